@@ -1,0 +1,44 @@
+#pragma once
+/// @file
+/// Conversions between the SISO forms (TransferFunction, Zpk) and StateSpace.
+///
+/// Numerical choices, stated once here:
+///  - TransferFunction → StateSpace: controllable canonical (companion) form, then a diagonal
+///    similarity balancing (powers of two, exact) so that the realization is not badly scaled;
+///    no root finding, so the coefficients map exactly.
+///  - Zpk → StateSpace: a cascade of real first- and second-order sections (poles paired with
+///    zeros nearest to them), the well-conditioned choice for high orders and clustered poles.
+///  - StateSpace → Zpk: poles = eig(A), zeros = transmission zeros (QZ), gain = first non-zero
+///    Markov parameter.
+///  - StateSpace → TransferFunction: den = ∏(x − λ_i(A)), num from det(xI − A + BC) − det(xI − A)
+///    (plus D·den); accurate for low and moderate orders.
+
+#include "core/lti/state_space.h"
+#include "core/lti/transfer_function.h"
+#include "core/lti/zpk.h"
+
+namespace fftune {
+
+/// @throws InvalidArgument("num") for an improper transfer function (deg num > deg den), or if
+///         the transfer function carries an input delay (approximate it first, lti/discretize.h).
+StateSpace to_state_space(const TransferFunction& tf);
+/// @throws InvalidArgument("zeros") if there are more zeros than poles (improper).
+StateSpace to_state_space(const Zpk& zpk);
+
+/// Factored form of a transfer function (roots of num and den, gain num[0]/den[0]).
+/// @throws InvalidArgument if the transfer function carries an input delay.
+Zpk to_zpk(const TransferFunction& tf);
+/// SISO state space to zpk. @throws InvalidArgument("system") if not SISO.
+Zpk to_zpk(const StateSpace& ss);
+
+/// Expanded polynomials of a zpk.
+TransferFunction to_transfer_function(const Zpk& zpk);
+/// SISO state space to transfer function. @throws InvalidArgument("system") if not SISO.
+TransferFunction to_transfer_function(const StateSpace& ss);
+
+/// Diagonal similarity balancing T^{-1} A T, T^{-1} B, C T with T = diag(2^k) (Parlett–Reinsch on
+/// the matrix [A B; C 0]); input/output behaviour is unchanged exactly (up to rounding of powers
+/// of two, i.e. not at all).
+StateSpace balance(const StateSpace& ss);
+
+}  // namespace fftune

@@ -1,0 +1,59 @@
+#include "core/lti/discretize.h"
+
+#include <cmath>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "core/common/checks.h"
+#include "core/common/error.h"
+#include "core/common/format.h"
+#include "core/lti/conversions.h"
+#include "core/lti/interconnect.h"
+
+namespace fftune {
+
+TransferFunction pade(double delay_s, int order) {
+  FFTUNE_CHECK_ARG(std::isfinite(delay_s) && delay_s >= 0.0, "delay_s",
+                   "must be finite and >= 0, got " + format_number(delay_s));
+  FFTUNE_CHECK_ARG(order >= 1 && order <= 10, "pade_order", "must be between 1 and 10, got " + std::to_string(order));
+  if (delay_s == 0.0) return TransferFunction::continuous(Eigen::VectorXd::Ones(1), Eigen::VectorXd::Ones(1));
+  // c_k computed by the recurrence c_{k+1} = c_k (p − k) / ((2p − k)(k + 1)), c_0 = 1.
+  Eigen::VectorXd num(order + 1), den(order + 1);
+  double c = 1.0;
+  for (int k = 0; k <= order; ++k) {
+    const double tk = std::pow(delay_s, k);
+    // Descending powers: coefficient of s^k sits at index order − k.
+    num(order - k) = c * tk * ((k % 2 == 0) ? 1.0 : -1.0);
+    den(order - k) = c * tk;
+    c *= static_cast<double>(order - k) / (static_cast<double>(2 * order - k) * static_cast<double>(k + 1));
+  }
+  return TransferFunction::continuous(num, den);
+}
+
+StateSpace discretize_zoh(const StateSpace& continuous, double sample_time_s) {
+  FFTUNE_CHECK_ARG(continuous.time_base().is_continuous(), "system", "ZOH discretization needs a continuous-time system");
+  require_positive(sample_time_s, "sample_time_s");
+  const int n = continuous.states();
+  const int m = continuous.inputs();
+  if (n == 0) return StateSpace::gain(continuous.D(), TimeBase::discrete(sample_time_s));
+  Eigen::MatrixXd augmented = Eigen::MatrixXd::Zero(n + m, n + m);
+  augmented.topLeftCorner(n, n) = continuous.A() * sample_time_s;
+  augmented.topRightCorner(n, m) = continuous.B() * sample_time_s;
+  const Eigen::MatrixXd E = augmented.exp();
+  require_finite(E, "system");
+  return StateSpace::discrete(E.topLeftCorner(n, n), E.topRightCorner(n, m), continuous.C(), continuous.D(), sample_time_s);
+}
+
+StateSpace discretize_zoh(const TransferFunction& continuous, double sample_time_s, int pade_order) {
+  FFTUNE_CHECK_ARG(continuous.time_base().is_continuous(), "system", "ZOH discretization needs a continuous-time model");
+  const TransferFunction rational(continuous.num(), continuous.den(), TimeBase::continuous());
+  StateSpace model = to_state_space(rational);
+  if (continuous.input_delay_s() > 0.0) model = series(to_state_space(pade(continuous.input_delay_s(), pade_order)), model);
+  return discretize_zoh(model, sample_time_s);
+}
+
+StateSpace discretize_zoh(const Zpk& continuous, double sample_time_s) {
+  FFTUNE_CHECK_ARG(continuous.time_base().is_continuous(), "system", "ZOH discretization needs a continuous-time model");
+  return discretize_zoh(to_state_space(continuous), sample_time_s);
+}
+
+}  // namespace fftune

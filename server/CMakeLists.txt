@@ -1,0 +1,3 @@
+add_executable(fftune_demo demo_main.cc)
+target_link_libraries(fftune_demo PRIVATE fftune_core)
+fftune_set_warnings(fftune_demo)

@@ -1,0 +1,8 @@
+file(GLOB_RECURSE FFTUNE_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+add_executable(core_tests ${FFTUNE_CORE_TESTS})
+target_link_libraries(core_tests PRIVATE fftune_core GTest::gtest_main)
+target_compile_definitions(core_tests PRIVATE FFTUNE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(core_tests PRIVATE nlohmann_json::nlohmann_json)
+fftune_set_warnings(core_tests)
+gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
