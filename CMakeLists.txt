@@ -19,11 +19,18 @@ include(cmake/warnings.cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 if(FFTUNE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1 keeps the sanitized Debug build (with Eigen's bounds assertions) fast enough to run every test.
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+find_package(SQLite3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs freetype)
+find_package(nlohmann_json 3 REQUIRED)
+
 add_subdirectory(core)
+add_subdirectory(storage)
+add_subdirectory(web)
 add_subdirectory(server)
 
 if(FFTUNE_BUILD_TESTS)

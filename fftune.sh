@@ -11,7 +11,9 @@ JOBS="${FFTUNE_JOBS:-$(nproc 2>/dev/null || echo 2)}"
 PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
-  nlohmann-json3-dev
+  nlohmann-json3-dev libsqlite3-dev libopencv-dev fonts-dejavu-core
+  libcpp-httplib-dev libspdlog-dev libcli11-dev libmstch-dev
+  curl jq
 )
 
 log() { printf '[fftune] %s\n' "$*" >&2; }
@@ -56,16 +58,79 @@ cmd_test() {
   log "all tests passed"
 }
 
+VAR="$ROOT/var"
+PID_FILE="$VAR/fftuned.pid"
+PORT_FILE="$VAR/fftuned.port"
+
+daemon_alive() {
+  [ -f "$PID_FILE" ] && kill -0 "$(cat "$PID_FILE")" 2>/dev/null && [ -f "$PORT_FILE" ] &&
+    curl -fsS "http://127.0.0.1:$(cat "$PORT_FILE")/api/v1/health" >/dev/null 2>&1
+}
+
+# start_daemon: starts build/release/server/fftuned on 127.0.0.1, port 8080 or the next free one.
+start_daemon() {
+  mkdir -p "$VAR"
+  local port
+  for port in $(seq 8080 8099); do
+    rm -f "$PORT_FILE"
+    nohup "$ROOT/build/release/server/fftuned" serve --listen 127.0.0.1 --port "$port" \
+      --storage "sqlite:$VAR/fftune.db" --port-file "$PORT_FILE" >>"$VAR/fftuned.log" 2>&1 &
+    echo $! >"$PID_FILE"
+    for _ in $(seq 1 100); do
+      if daemon_alive; then return 0; fi
+      kill -0 "$(cat "$PID_FILE")" 2>/dev/null || break
+      sleep 0.05
+    done
+    kill "$(cat "$PID_FILE")" 2>/dev/null || true
+  done
+  log "could not start fftuned on ports 8080-8099; see $VAR/fftuned.log"
+  exit 1
+}
+
+cmd_stop() {
+  if [ -f "$PID_FILE" ] && kill -0 "$(cat "$PID_FILE")" 2>/dev/null; then
+    local pid; pid="$(cat "$PID_FILE")"
+    kill -TERM "$pid"
+    for _ in $(seq 1 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+    log "fftuned (pid $pid) stopped"
+  else
+    log "fftuned is not running"
+  fi
+  rm -f "$PID_FILE" "$PORT_FILE"
+}
+
 cmd_demo() {
   ensure_packages
   build build/release Release
-  "$ROOT/build/release/server/fftune_demo"
+  if daemon_alive; then
+    # Restart so that the demo always runs the binary just built.
+    cmd_stop
+  fi
+  start_daemon
+  local base; base="http://127.0.0.1:$(cat "$PORT_FILE")"
+  local api="$base/api/v1"
+  log "fftuned running at $base (pid $(cat "$PID_FILE"), log $VAR/fftuned.log)"
+  post() { curl -fsS -X POST -H 'Content-Type: application/json' -d "$2" "$api$1"; }
+  local axis ref trial
+  axis=$(post /axes '{"name":"demo: dai-double-mass","preset":"dai-double-mass"}' | jq -r .id)
+  ref=$(post /references '{"name":"seed 000 trajectory one","sample_time":0.0002,"kind":"fourth_order",
+        "distance":0.06,"velocity":0.6,"acceleration":30,"jerk":2000,"snap":6e6,"dwell":0.05}' | jq -r .id)
+  trial=$(post "/axes/$axis/simulate" "{\"reference_id\":$ref}")
+  echo
+  echo "axis $axis (dai-double-mass): $(curl -fsS "$api/axes/$axis" | jq -r '.loop.channels[0] | "crossover \(.crossover_hz*100|round/100) Hz, phase margin \(.phase_margin_deg*10|round/10) deg"')"
+  echo "reference $ref: seed 000 trajectory one (60 mm, 600 mm/s, 30 m/s^2, 2000 m/s^3, 6e6 m/s^4)"
+  echo "trial $(echo "$trial" | jq -r .id), no feedforward: rms error $(echo "$trial" | jq -r '.metrics.rms*1e6*1000|round/1000') um, max |e| $(echo "$trial" | jq -r '.metrics.max*1e6*1000|round/1000') um"
+  echo
+  echo "report:  $base/reports/axes/$axis"
+  echo "         $base/reports"
+  echo "fftuned keeps running; ./fftune.sh stop stops it."
 }
 
 usage() {
   cat <<USAGE
 usage: ./fftune.sh COMMAND
-  demo    install what is missing, build, and run the demo
+  demo    install what is missing, build, start fftuned on 127.0.0.1 and run the demo through its API
+  stop    stop the fftuned started by demo
   test    install what is missing, build (Release and ASan/UBSan) and run every test suite
   build   install what is missing and build Release into build/release
 USAGE
@@ -73,6 +138,7 @@ USAGE
 
 case "${1:-}" in
   demo) cmd_demo ;;
+  stop) cmd_stop ;;
   test) cmd_test ;;
   build) cmd_build ;;
   -h|--help|help|"") usage ;;

@@ -1,3 +1,22 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+
+configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/server/version.h @ONLY)
+
+file(GLOB_RECURSE FFTUNE_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+list(FILTER FFTUNE_SERVER_SOURCES EXCLUDE REGEX "/(main|demo_main)\\.cc$")
+add_library(fftune_server STATIC ${FFTUNE_SERVER_SOURCES})
+target_include_directories(fftune_server PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(fftune_server PUBLIC fftune_core fftune_storage fftune_web nlohmann_json::nlohmann_json
+                      spdlog::spdlog PkgConfig::HTTPLIB)
+fftune_set_warnings(fftune_server)
+
+add_executable(fftuned main.cc)
+target_link_libraries(fftuned PRIVATE fftune_server CLI11::CLI11)
+fftune_set_warnings(fftuned)
+
 add_executable(fftune_demo demo_main.cc)
 target_link_libraries(fftune_demo PRIVATE fftune_core)
 fftune_set_warnings(fftune_demo)

@@ -84,9 +84,10 @@ class PresetLoops : public ::testing::TestWithParam<LoopTarget> {};
 TEST_P(PresetLoops, FeedbackIsStableAndMeetsItsStatedCrossoverAndMargins) {
   const LoopTarget target = GetParam();
   const AxisModel axis = make_preset(target.name);
-  const LoopAnalysis nominal = analyze_loop(axis.plant, axis.feedback, 0.1);
+  // 4000 grid points (crossings are refined by bisection on the loop itself).
+  const LoopAnalysis nominal = analyze_loop(axis.plant, axis.feedback, 0.1, 0.0, 4000);
   EXPECT_TRUE(nominal.closed_loop_stable);
-  const LoopAnalysis truth = analyze_loop(axis.simulator.plant, axis.feedback, 0.1);
+  const LoopAnalysis truth = analyze_loop(axis.simulator.plant, axis.feedback, 0.1, 0.0, 4000);
   EXPECT_TRUE(truth.closed_loop_stable) << "the virtual stage must be stable too";
   for (const SisoMargins& m : nominal.channels) {
     EXPECT_GE(m.bandwidth_hz(), target.bandwidth_min_hz);

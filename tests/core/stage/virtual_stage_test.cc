@@ -40,7 +40,8 @@ Eigen::VectorXd lifted_error_parallel(const StateSpace& P, const StateSpace& K, 
 TEST(VirtualStage, ParallelLoopEqualsLiftedClosedLoopSiso) {
   const AxisModel axis = dai_double_mass();
   const Eigen::Index N = 300;
-  const Reference ref = plan_fourth_order({0.002, 0.1, 10.0, 2000.0, 6e6}, axis.sample_time_s).reference;
+  const Reference ref = plan_fourth_order({0.002, 0.1, 10.0, 2000.0, 6e6, 0.0, 0.05}, axis.sample_time_s).reference;
+  ASSERT_GE(ref.length(), N);
   Eigen::MatrixXd r = ref.position.samples().topRows(N);
   Eigen::MatrixXd uff = 25.0 * ref.acceleration.samples().topRows(N);
   VirtualStage stage(axis.simulator);

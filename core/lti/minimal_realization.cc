@@ -1,0 +1,49 @@
+#include "core/lti/minimal_realization.h"
+
+#include <Eigen/SVD>
+#include <algorithm>
+
+namespace fftune {
+namespace {
+
+/// Orthonormal basis of the smallest A-invariant subspace containing range(B).
+Eigen::MatrixXd reachable_basis(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double threshold) {
+  const Eigen::Index n = A.rows();
+  Eigen::MatrixXd V(n, 0);
+  Eigen::MatrixXd candidates = B;
+  for (Eigen::Index iter = 0; iter <= n && V.cols() < n; ++iter) {
+    // Orthogonalize the candidates against V, keep the significant directions.
+    Eigen::MatrixXd residual = candidates - V * (V.transpose() * candidates);
+    residual -= V * (V.transpose() * residual);  // second pass for stability
+    if (residual.cols() == 0) break;
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(residual, Eigen::ComputeThinU);
+    Eigen::Index rank = 0;
+    while (rank < svd.singularValues().size() && svd.singularValues()(rank) > threshold) ++rank;
+    rank = std::min<Eigen::Index>(rank, n - V.cols());
+    if (rank == 0) break;
+    Eigen::MatrixXd extended(n, V.cols() + rank);
+    extended << V, svd.matrixU().leftCols(rank);
+    V = std::move(extended);
+    candidates = A * V.rightCols(rank);
+  }
+  return V;
+}
+
+StateSpace project(const StateSpace& sys, const Eigen::MatrixXd& V) {
+  return StateSpace(V.transpose() * sys.A() * V, V.transpose() * sys.B(), sys.C() * V, sys.D(), sys.time_base());
+}
+
+}  // namespace
+
+StateSpace minimal_realization(const StateSpace& sys, double tol) {
+  if (sys.states() == 0) return sys;
+  const double scale = std::max({sys.A().norm(), sys.B().norm(), sys.C().norm(), 1.0});
+  const double threshold = tol * scale;
+  const StateSpace controllable = project(sys, reachable_basis(sys.A(), sys.B(), threshold));
+  if (controllable.states() == 0) return StateSpace::gain(sys.D(), sys.time_base());
+  const Eigen::MatrixXd W = reachable_basis(controllable.A().transpose(), controllable.C().transpose(), threshold);
+  if (W.cols() == 0) return StateSpace::gain(sys.D(), sys.time_base());
+  return project(controllable, W);
+}
+
+}  // namespace fftune

@@ -1,0 +1,18 @@
+#pragma once
+/// @file
+/// Removal of uncontrollable and unobservable modes (Kalman decomposition by orthogonal
+/// projections), e.g. after a transfer-function matrix was realized entry by entry.
+
+#include "core/lti/state_space.h"
+
+namespace fftune {
+
+/// A minimal realization with the same transfer function: first the controllable subspace
+/// (orthonormal Krylov basis of [B, AB, A²B, …] with SVD rank decisions), then the observable
+/// subspace of that (same on the dual). Rank tolerance: singular values below
+/// tol · max(‖A‖, ‖B‖, ‖C‖, 1) count as zero.
+/// The input-decoupling and output-decoupling zeros of the original (its removed modes) are
+/// gone, so transmission zeros and inverses of the result are the system's own.
+StateSpace minimal_realization(const StateSpace& sys, double tol = 1e-10);
+
+}  // namespace fftune

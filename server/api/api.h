@@ -1,0 +1,28 @@
+#pragma once
+/// @file
+/// Registration of the API v1 endpoints (DESIGN.md "API v1"). Each function adds one resource's
+/// routes; handlers parse typed values through server/json and use only the Repository.
+
+#include "server/app/app.h"
+#include "server/http/router.h"
+
+namespace fftune::server {
+
+void register_health_api(Router& router, App& app);
+void register_axes_api(Router& router, App& app);
+void register_references_api(Router& router, App& app);
+void register_trials_api(Router& router, App& app);
+void register_plots_api(Router& router, App& app);
+void register_reports(Router& router, App& app);
+
+/// All of the above.
+void register_all(Router& router, App& app);
+
+/// ?limit= (1…1000, default 50) and ?offset= (≥ 0, default 0). @throws ApiError 400.
+std::pair<int, int> page_params(const Request& request);
+/// An optional positive integer query parameter. @throws ApiError 400.
+std::optional<std::int64_t> id_param(const Request& request, const std::string& name);
+/// {"items": […], "total": n, "limit", "offset"}.
+Json page_json(Json items, std::int64_t total, int limit, int offset);
+
+}  // namespace fftune::server

@@ -1,0 +1,111 @@
+#include "core/presets/presets.h"
+#include "server/api/api.h"
+#include "server/http/problem.h"
+#include "server/json/axis_json.h"
+#include "server/json/model_json.h"
+
+namespace fftune::server {
+namespace {
+
+Json axis_json(const AxisView& view, bool with_models) {
+  const storage::AxisRecord& r = view.record;
+  Json j = {{"id", r.id},
+            {"name", r.name},
+            {"preset", r.preset.empty() ? Json(nullptr) : Json(r.preset)},
+            {"sample_time", r.sample_time_s},
+            {"inputs", r.inputs},
+            {"outputs", r.outputs},
+            {"structure", r.structure},
+            {"units", {{"input", view.model->input_unit}, {"output", view.model->output_unit}}},
+            {"definition", Json::parse(r.definition_json)},
+            {"loop", view.loop},
+            {"plots", {"bode"}},
+            {"created_at", r.stamp.created_at},
+            {"created_by", r.stamp.created_by},
+            {"updated_at", r.updated_at}};
+  if (with_models) {
+    j["description"] = view.model->description;
+    j["models"] = {{"plant", model_to_json(view.model->plant)},
+                   {"feedback", model_to_json(view.model->feedback)},
+                   {"simulator_plant", model_to_json(view.model->simulator.plant)}};
+    const auto& sigma = view.model->simulator.noise_std;
+    j["simulator"] = {{"noise_std", std::vector<double>(sigma.data(), sigma.data() + sigma.size())},
+                      {"seed", view.model->simulator.seed},
+                      {"true_plant_differs", !(view.model->simulator.plant.A() == view.model->plant.A() &&
+                                               view.model->simulator.plant.C() == view.model->plant.C())}};
+  }
+  return j;
+}
+
+}  // namespace
+
+void register_axes_api(Router& router, App& app) {
+  router.get("/api/v1/presets", "the axis presets that ship with fftune", [](const Request&) {
+    Json items = Json::array();
+    for (const auto& name : preset_names()) {
+      const AxisModel m = make_preset(name);
+      items.push_back({{"name", name},
+                       {"description", m.description},
+                       {"sample_time", m.sample_time_s},
+                       {"inputs", m.plant.inputs()},
+                       {"outputs", m.plant.outputs()}});
+    }
+    return Response::json(200, dump({{"items", items}, {"total", items.size()}}));
+  });
+
+  router.post("/api/v1/axes", "create an axis from a preset or explicit models", [&app](const Request& req) {
+    const Json body = parse_object(req.body);
+    storage::NewAxis axis = new_axis_from_json(body, app.limits);
+    axis.created_by = "local";
+    const storage::AxisRecord rec = app.repo.create_axis(axis);
+    Response r = Response::json(201, dump(axis_json(app.axes.get(app.repo, rec.id, app.limits), true)));
+    r.headers["Location"] = "/api/v1/axes/" + std::to_string(rec.id);
+    return r;
+  });
+
+  router.get("/api/v1/axes", "list axes (filters: name, preset)", [&app](const Request& req) {
+    const auto [limit, offset] = page_params(req);
+    storage::AxisQuery q;
+    q.limit = limit;
+    q.offset = offset;
+    q.name = req.query_value("name");
+    q.preset = req.query_value("preset");
+    const auto page = app.repo.list_axes(q);
+    Json items = Json::array();
+    for (const auto& rec : page.items) items.push_back(axis_json(app.axes.get(app.repo, rec.id, app.limits), false));
+    return Response::json(200, dump(page_json(items, page.total, limit, offset)));
+  });
+
+  router.get("/api/v1/axes/{id}", "one axis with its models and loop analysis", [&app](const Request& req) {
+    return Response::json(200, dump(axis_json(app.axes.get(app.repo, req.path_id("id"), app.limits), true)));
+  });
+
+  router.patch("/api/v1/axes/{id}", "rename or change an axis (JSON merge patch of its definition)", [&app](const Request& req) {
+    const std::int64_t id = req.path_id("id");
+    const Json patch = parse_object(req.body);
+    const auto current = app.repo.get_axis(id);
+    if (!current) throw ApiError::not_found("axis " + std::to_string(id) + " does not exist");
+    const storage::AxisUpdate update = axis_update_from_json(*current, patch, app.limits);
+    if (!app.repo.update_axis(id, update)) throw ApiError::not_found("axis " + std::to_string(id) + " does not exist");
+    app.axes.forget(id);
+    return Response::json(200, dump(axis_json(app.axes.get(app.repo, id, app.limits), true)));
+  });
+
+  router.del("/api/v1/axes/{id}", "delete an axis (?cascade=true also deletes its trials)", [&app](const Request& req) {
+    const std::int64_t id = req.path_id("id");
+    const auto cascade = req.query_value("cascade");
+    if (cascade && *cascade != "true" && *cascade != "false") throw ApiError::bad_request("must be true or false", "cascade");
+    switch (app.repo.delete_axis(id, cascade && *cascade == "true")) {
+      case storage::DeleteOutcome::kDeleted:
+        app.axes.forget(id);
+        return Response::text(204, "text/plain", "");
+      case storage::DeleteOutcome::kNotFound:
+        throw ApiError::not_found("axis " + std::to_string(id) + " does not exist");
+      case storage::DeleteOutcome::kHasDependents:
+        throw ApiError::conflict("axis " + std::to_string(id) + " has trials; delete with ?cascade=true to remove them too");
+    }
+    throw ApiError::conflict("unexpected delete outcome");
+  });
+}
+
+}  // namespace fftune::server

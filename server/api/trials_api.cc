@@ -1,0 +1,145 @@
+#include <random>
+
+#include "core/common/error.h"
+#include "core/stage/virtual_stage.h"
+#include "server/api/api.h"
+#include "server/http/problem.h"
+#include "server/json/reference_json.h"
+#include "server/json/trial_json.h"
+
+namespace fftune::server {
+namespace {
+
+std::optional<storage::ReferenceRecord> load_reference(App& app, std::optional<std::int64_t> id, const std::string& field) {
+  if (!id) return std::nullopt;
+  auto r = app.repo.get_reference(*id, true);
+  // An unknown id inside a body is the client's mistake in that field, not a missing URL.
+  if (!r) throw ApiError::unprocessable("reference " + std::to_string(*id) + " does not exist", field);
+  return r;
+}
+
+Response created_trial(App& app, storage::NewTrial trial) {
+  trial.created_by = "local";
+  const storage::TrialRecord rec = app.repo.create_trial(trial);
+  Response r = Response::json(201, dump(trial_to_json(rec)));
+  r.headers["Location"] = "/api/v1/trials/" + std::to_string(rec.id);
+  return r;
+}
+
+storage::TrialRecord load_trial(App& app, std::int64_t id, bool signals) {
+  auto t = app.repo.get_trial(id, signals);
+  if (!t) throw ApiError::not_found("trial " + std::to_string(id) + " does not exist");
+  return *t;
+}
+
+}  // namespace
+
+void register_trials_api(Router& router, App& app) {
+  router.get("/api/v1/axes/{id}/trials", "the axis's trials (filters: reference_id, source)", [&app](const Request& req) {
+    const std::int64_t axis_id = req.path_id("id");
+    if (!app.repo.get_axis(axis_id)) throw ApiError::not_found("axis " + std::to_string(axis_id) + " does not exist");
+    const auto [limit, offset] = page_params(req);
+    storage::TrialQuery q;
+    q.limit = limit;
+    q.offset = offset;
+    q.axis_id = axis_id;
+    q.reference_id = id_param(req, "reference_id");
+    q.source = req.query_value("source");
+    if (q.source && *q.source != "sim" && *q.source != "lab") throw ApiError::bad_request("must be sim or lab", "source");
+    const auto page = app.repo.list_trials(q);
+    Json items = Json::array();
+    for (const auto& t : page.items) items.push_back(trial_to_json(t));
+    return Response::json(200, dump(page_json(items, page.total, limit, offset)));
+  });
+
+  router.post("/api/v1/axes/{id}/trials", "upload a measured trial (JSON, or CSV with ?reference_id=)", [&app](const Request& req) {
+    const AxisView axis = app.axes.get(app.repo, req.path_id("id"), app.limits);
+    const std::string type = req.header("content-type").value_or("application/json");
+    if (type.find("text/csv") != std::string::npos) {
+      const auto ref = load_reference(app, id_param(req, "reference_id"), "reference_id");
+      const TrialContext ctx{axis.record, *axis.model, ref ? &*ref : nullptr, app.limits};
+      return created_trial(app, trial_from_csv(req.body, ctx));
+    }
+    if (type.find("json") == std::string::npos) {
+      throw ApiError(415, "Unsupported Media Type", "send application/json or text/csv (got " + type + ")", "content-type");
+    }
+    const Json body = parse_object(req.body);
+    const auto ref_id = optional_integer(body, "reference_id", "", 1, std::int64_t{1} << 62);
+    const auto ref = load_reference(app, ref_id, "reference_id");
+    const TrialContext ctx{axis.record, *axis.model, ref ? &*ref : nullptr, app.limits};
+    return created_trial(app, trial_from_upload_json(body, ctx));
+  });
+
+  router.post("/api/v1/axes/{id}/simulate", "run the virtual stage on a reference → a stored trial", [&app](const Request& req) {
+    const AxisView axis = app.axes.get(app.repo, req.path_id("id"), app.limits);
+    const Json body = parse_object(req.body);
+    for (const auto& [key, _] : body.items()) {
+      if (key != "reference_id" && key != "feedforward" && key != "noise_std" && key != "seed" && key != "controller_id") {
+        throw ApiError::bad_request("unknown field; known: reference_id, feedforward, noise_std, seed, controller_id", key);
+      }
+    }
+    if (body.contains("controller_id")) {
+      throw ApiError::unprocessable("no controller with that id: candidate controllers are not stored yet", "controller_id");
+    }
+    const auto ref = load_reference(app, require_integer(body, "reference_id", "", 1, std::int64_t{1} << 62), "reference_id");
+    if (std::abs(ref->sample_time_s - axis.record.sample_time_s) > 1e-12 * axis.record.sample_time_s) {
+      throw ApiError::bad_request("reference sample time " + std::to_string(ref->sample_time_s) + " s differs from the axis's " +
+                                      std::to_string(axis.record.sample_time_s) + " s",
+                                  "reference_id");
+    }
+    if (ref->channels > axis.record.outputs) {
+      throw ApiError::bad_request("the reference has " + std::to_string(ref->channels) + " channels but the axis " +
+                                      std::to_string(axis.record.outputs) + " outputs",
+                                  "reference_id");
+    }
+    VirtualStageConfig config = axis.model->simulator;
+    Json applied = {{"stage", "sim"}};
+    if (body.contains("noise_std")) {
+      const Json& n = body["noise_std"];
+      const Eigen::VectorXd sigma = n.is_number() ? Eigen::VectorXd::Constant(axis.record.outputs, as_number(n, "noise_std"))
+                                                  : as_vector(n, "noise_std", axis.record.outputs);
+      if (sigma.size() != axis.record.outputs || (sigma.array() < 0).any()) {
+        throw ApiError::bad_request("one value >= 0, or one per output", "noise_std");
+      }
+      config.noise_std = sigma;
+      applied["noise_std"] = std::vector<double>(sigma.data(), sigma.data() + sigma.size());
+    }
+    const Reference reference = reference_from_record(*ref);
+    Signal feedforward = Signal::zeros(0, 1, axis.record.sample_time_s);
+    if (body.contains("feedforward")) {
+      feedforward = Signal(as_channels(body["feedforward"], "feedforward", app.limits), axis.record.sample_time_s);
+      applied["feedforward"] = "explicit";
+    }
+    // A trial without a seed gets a fresh one (like a real measurement), recorded so that it
+    // can be reproduced.
+    std::uint64_t seed = 0;
+    if (auto s = optional_integer(body, "seed", "", 0, std::int64_t{1} << 53)) {
+      seed = static_cast<std::uint64_t>(*s);
+    } else {
+      seed = std::random_device{}() & ((std::uint64_t{1} << 53) - 1);
+    }
+    applied["seed"] = seed;
+    VirtualStage stage(config);
+    TrialSignals signals = [&] {
+      try {
+        return stage.run({reference.position, feedforward, seed});
+      } catch (const InvalidArgument& e) {
+        throw ApiError::bad_request(e.reason(), e.field());
+      }
+    }();
+    const TrialContext ctx{axis.record, *axis.model, &*ref, app.limits};
+    return created_trial(app, trial_from_simulation(signals, ctx, applied));
+  });
+
+  router.get("/api/v1/trials/{id}", "one trial with its metrics", [&app](const Request& req) {
+    return Response::json(200, dump(trial_to_json(load_trial(app, req.path_id("id"), false))));
+  });
+
+  router.get("/api/v1/trials/{id}/signals", "a trial's signals (JSON, or CSV by Accept: text/csv)", [&app](const Request& req) {
+    const storage::TrialRecord t = load_trial(app, req.path_id("id"), true);
+    if (req.accepts("text/csv")) return Response::text(200, "text/csv", trial_signals_to_csv(t));
+    return Response::json(200, dump(trial_signals_to_json(t)));
+  });
+}
+
+}  // namespace fftune::server

@@ -1,0 +1,51 @@
+#pragma once
+/// @file
+/// What every handler shares: the repository, the input limits, and a cache of built axis
+/// models (building a preset or parsing models costs milliseconds; loop analysis more).
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "core/presets/presets.h"
+#include "server/json/json_util.h"
+#include "storage/repository.h"
+
+namespace fftune::server {
+
+/// An axis as the handlers use it: the stored record, its core model, and its loop summary.
+struct AxisView {
+  storage::AxisRecord record;
+  std::shared_ptr<const AxisModel> model;
+  Json loop;  ///< {"stable", "spectral_radius", "peak_sensitivity_db", "channels": [{crossover_hz, …}]}
+};
+
+/// Thread-safe cache of AxisModel + loop summary keyed by axis id and updated_at.
+class AxisCache {
+ public:
+  /// @throws ApiError 404 if the axis does not exist.
+  AxisView get(storage::Repository& repo, std::int64_t id, const InputLimits& limits);
+  void forget(std::int64_t id);
+
+ private:
+  struct Entry {
+    std::string updated_at;
+    std::shared_ptr<const AxisModel> model;
+    Json loop;
+  };
+  std::mutex mutex_;
+  std::map<std::int64_t, Entry> entries_;  // guarded by mutex_
+};
+
+struct App {
+  storage::Repository& repo;
+  InputLimits limits;
+  std::string version;
+  AxisCache axes;
+};
+
+/// The loop summary of an axis (analysis on a 4000-point grid).
+Json loop_summary(const AxisModel& model);
+
+}  // namespace fftune::server

@@ -1,0 +1,175 @@
+#include "server/json/json_util.h"
+
+#include <cmath>
+
+#include "core/common/format.h"
+#include "server/http/problem.h"
+
+namespace fftune::server {
+
+Json parse_object(const std::string& body) {
+  constexpr int kMaxDepth = 64;
+  Json j;
+  try {
+    j = Json::parse(body, [](int depth, Json::parse_event_t, Json&) {
+      if (depth > kMaxDepth) throw ApiError::bad_request("JSON nested deeper than " + std::to_string(kMaxDepth) + " levels");
+      return true;
+    });
+  } catch (const Json::exception& e) {
+    throw ApiError::bad_request(std::string("malformed JSON body: ") + e.what());
+  }
+  if (!j.is_object()) throw ApiError::bad_request("the request body must be a JSON object");
+  return j;
+}
+
+std::string join_path(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+
+const Json& require_field(const Json& object, const std::string& key, const std::string& path) {
+  const auto it = object.find(key);
+  if (it == object.end() || it->is_null()) throw ApiError::bad_request("missing required field", join_path(path, key));
+  return *it;
+}
+
+double as_number(const Json& value, const std::string& path) {
+  if (!value.is_number()) throw ApiError::bad_request("must be a number, got " + std::string(value.type_name()), path);
+  const double x = value.get<double>();
+  if (!std::isfinite(x)) throw ApiError::bad_request("must be finite", path);
+  return x;
+}
+
+double require_number(const Json& object, const std::string& key, const std::string& path) {
+  return as_number(require_field(object, key, path), join_path(path, key));
+}
+
+std::optional<double> optional_number(const Json& object, const std::string& key, const std::string& path) {
+  const auto it = object.find(key);
+  if (it == object.end() || it->is_null()) return std::nullopt;
+  return as_number(*it, join_path(path, key));
+}
+
+double require_positive_number(const Json& object, const std::string& key, const std::string& path) {
+  const double x = require_number(object, key, path);
+  if (!(x > 0.0)) throw ApiError::bad_request("must be > 0, got " + format_number(x), join_path(path, key));
+  return x;
+}
+
+namespace {
+std::int64_t integer_value(const Json& value, const std::string& path, std::int64_t min, std::int64_t max) {
+  if (!value.is_number_integer() && !(value.is_number_float() && std::floor(value.get<double>()) == value.get<double>())) {
+    throw ApiError::bad_request("must be an integer, got " + std::string(value.type_name()), path);
+  }
+  const double x = value.get<double>();
+  if (x < static_cast<double>(min) || x > static_cast<double>(max)) {
+    throw ApiError::bad_request("must be between " + std::to_string(min) + " and " + std::to_string(max), path);
+  }
+  return value.is_number_integer() ? value.get<std::int64_t>() : static_cast<std::int64_t>(x);
+}
+}  // namespace
+
+std::int64_t require_integer(const Json& object, const std::string& key, const std::string& path, std::int64_t min,
+                             std::int64_t max) {
+  return integer_value(require_field(object, key, path), join_path(path, key), min, max);
+}
+
+std::optional<std::int64_t> optional_integer(const Json& object, const std::string& key, const std::string& path,
+                                             std::int64_t min, std::int64_t max) {
+  const auto it = object.find(key);
+  if (it == object.end() || it->is_null()) return std::nullopt;
+  return integer_value(*it, join_path(path, key), min, max);
+}
+
+std::string require_string(const Json& object, const std::string& key, const std::string& path, std::size_t max_length) {
+  const Json& v = require_field(object, key, path);
+  if (!v.is_string()) throw ApiError::bad_request("must be a string, got " + std::string(v.type_name()), join_path(path, key));
+  std::string s = v.get<std::string>();
+  if (s.empty()) throw ApiError::bad_request("must not be empty", join_path(path, key));
+  if (s.size() > max_length) {
+    throw ApiError::bad_request("longer than " + std::to_string(max_length) + " characters", join_path(path, key));
+  }
+  return s;
+}
+
+std::optional<std::string> optional_string(const Json& object, const std::string& key, const std::string& path,
+                                           std::size_t max_length) {
+  const auto it = object.find(key);
+  if (it == object.end() || it->is_null()) return std::nullopt;
+  return require_string(object, key, path, max_length);
+}
+
+std::optional<bool> optional_bool(const Json& object, const std::string& key, const std::string& path) {
+  const auto it = object.find(key);
+  if (it == object.end() || it->is_null()) return std::nullopt;
+  if (!it->is_boolean()) throw ApiError::bad_request("must be true or false", join_path(path, key));
+  return it->get<bool>();
+}
+
+Eigen::VectorXd as_vector(const Json& value, const std::string& path, std::int64_t max_length) {
+  if (!value.is_array()) throw ApiError::bad_request("must be an array of numbers, got " + std::string(value.type_name()), path);
+  if (static_cast<std::int64_t>(value.size()) > max_length) {
+    throw ApiError::bad_request("has " + std::to_string(value.size()) + " entries; the limit is " + std::to_string(max_length), path);
+  }
+  Eigen::VectorXd v(static_cast<Eigen::Index>(value.size()));
+  for (std::size_t i = 0; i < value.size(); ++i) v(static_cast<Eigen::Index>(i)) = as_number(value[i], path + "[" + std::to_string(i) + "]");
+  return v;
+}
+
+Eigen::MatrixXd as_matrix(const Json& value, const std::string& path, std::int64_t max_rows, std::int64_t max_cols) {
+  if (!value.is_array()) throw ApiError::bad_request("must be an array of rows, got " + std::string(value.type_name()), path);
+  if (value.empty()) return Eigen::MatrixXd(0, 0);
+  if (static_cast<std::int64_t>(value.size()) > max_rows) {
+    throw ApiError::bad_request("has more than " + std::to_string(max_rows) + " rows", path);
+  }
+  const std::string row0 = path + "[0]";
+  if (!value[0].is_array()) throw ApiError::bad_request("each row must be an array of numbers", row0);
+  const std::size_t cols = value[0].size();
+  Eigen::MatrixXd M(static_cast<Eigen::Index>(value.size()), static_cast<Eigen::Index>(cols));
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    const std::string rp = path + "[" + std::to_string(i) + "]";
+    const Eigen::VectorXd row = as_vector(value[i], rp, max_cols);
+    if (static_cast<std::size_t>(row.size()) != cols) {
+      throw ApiError::bad_request("has " + std::to_string(row.size()) + " entries but row 0 has " + std::to_string(cols), rp);
+    }
+    M.row(static_cast<Eigen::Index>(i)) = row.transpose();
+  }
+  return M;
+}
+
+Eigen::MatrixXd as_channels(const Json& value, const std::string& path, const InputLimits& limits) {
+  if (!value.is_array() || value.empty()) throw ApiError::bad_request("must be a non-empty array (or an array per channel)", path);
+  if (!value[0].is_array()) {
+    const Eigen::VectorXd v = as_vector(value, path, limits.max_samples);
+    return v;
+  }
+  if (static_cast<int>(value.size()) > limits.max_channels) {
+    throw ApiError::bad_request("has " + std::to_string(value.size()) + " channels; the limit is " + std::to_string(limits.max_channels), path);
+  }
+  const std::size_t n = value[0].size();
+  if (n == 0) throw ApiError::bad_request("channel 0 is empty", path + "[0]");
+  Eigen::MatrixXd M(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(value.size()));
+  for (std::size_t c = 0; c < value.size(); ++c) {
+    const std::string cp = path + "[" + std::to_string(c) + "]";
+    const Eigen::VectorXd v = as_vector(value[c], cp, limits.max_samples);
+    if (static_cast<std::size_t>(v.size()) != n) {
+      throw ApiError::bad_request("has " + std::to_string(v.size()) + " samples but channel 0 has " + std::to_string(n), cp);
+    }
+    M.col(static_cast<Eigen::Index>(c)) = v;
+  }
+  return M;
+}
+
+Json channels_to_json(const Eigen::Ref<const Eigen::MatrixXd>& samples) {
+  auto column = [&](Eigen::Index c) {
+    Json a = Json::array();
+    const auto col = samples.col(c);
+    for (Eigen::Index k = 0; k < samples.rows(); ++k) a.push_back(col(k));
+    return a;
+  };
+  if (samples.cols() == 1) return column(0);
+  Json out = Json::array();
+  for (Eigen::Index c = 0; c < samples.cols(); ++c) out.push_back(column(c));
+  return out;
+}
+
+std::string dump(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
+
+}  // namespace fftune::server

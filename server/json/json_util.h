@@ -1,0 +1,61 @@
+#pragma once
+/// @file
+/// Strict, typed reading of JSON request bodies with the JSON path of every offending value in
+/// the error (ApiError 400, field = path). NaN/Inf cannot arrive (not JSON; 1e400 overflows and
+/// is rejected by the parser), nesting is limited, numbers must be finite and of the right kind.
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+namespace fftune::server {
+
+using Json = nlohmann::json;
+
+/// Limits on what a request may contain.
+struct InputLimits {
+  std::int64_t max_samples = 1'000'000;  ///< per signal channel
+  int max_channels = 16;
+  int max_model_order = 200;             ///< states / polynomial degree
+};
+
+/// Parses a body that must be a JSON object. Nesting deeper than 64 levels is refused.
+/// @throws ApiError 400 for malformed JSON or a non-object.
+Json parse_object(const std::string& body);
+
+/// "path.key" (or "key" when path is empty).
+std::string join_path(const std::string& path, const std::string& key);
+
+/// Field access, each @throws ApiError 400 naming path.key when missing (for required ones) or
+/// of the wrong type / out of range.
+const Json& require_field(const Json& object, const std::string& key, const std::string& path);
+double require_number(const Json& object, const std::string& key, const std::string& path);
+std::optional<double> optional_number(const Json& object, const std::string& key, const std::string& path);
+double require_positive_number(const Json& object, const std::string& key, const std::string& path);
+std::int64_t require_integer(const Json& object, const std::string& key, const std::string& path, std::int64_t min,
+                             std::int64_t max);
+std::optional<std::int64_t> optional_integer(const Json& object, const std::string& key, const std::string& path,
+                                             std::int64_t min, std::int64_t max);
+std::string require_string(const Json& object, const std::string& key, const std::string& path, std::size_t max_length = 200);
+std::optional<std::string> optional_string(const Json& object, const std::string& key, const std::string& path,
+                                           std::size_t max_length = 200);
+std::optional<bool> optional_bool(const Json& object, const std::string& key, const std::string& path);
+
+/// A JSON number that must be finite. @throws ApiError 400 naming path.
+double as_number(const Json& value, const std::string& path);
+/// [x0, x1, …] of finite numbers, at most max_length. @throws ApiError 400 naming path[i].
+Eigen::VectorXd as_vector(const Json& value, const std::string& path, std::int64_t max_length);
+/// [[row0…], [row1…], …] (rows of equal length). An empty array gives a 0 × 0 matrix.
+Eigen::MatrixXd as_matrix(const Json& value, const std::string& path, std::int64_t max_rows, std::int64_t max_cols);
+/// A signal in the API's layout: [x0, x1, …] for one channel or [[ch0…], [ch1…], …] per channel;
+/// returns N × channels. @throws ApiError 400 for ragged channels, empty signals, limits.
+Eigen::MatrixXd as_channels(const Json& value, const std::string& path, const InputLimits& limits);
+
+/// The API's layout of an N × channels matrix: a flat array for one channel, else per channel.
+Json channels_to_json(const Eigen::Ref<const Eigen::MatrixXd>& samples);
+
+/// Serializes with invalid UTF-8 replaced (never throws on user strings).
+std::string dump(const Json& j);
+
+}  // namespace fftune::server

@@ -1,0 +1,25 @@
+#pragma once
+/// @file
+/// JSON ↔ LTI models (DESIGN.md "Models in JSON"): discrete tf/zpk/ss/tf_matrix at the axis's
+/// sample time, and continuous ones ("domain":"s") with an optional input delay ("delay_s")
+/// approximated by Padé of "pade_order" (default 2), discretized by zero-order hold.
+/// Discrete models may carry "delay_samples": an integer input delay z^{-k}.
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/lti/state_space.h"
+#include "server/json/json_util.h"
+
+namespace fftune::server {
+
+/// The discrete state-space form of a model at sample time T. Realizations are minimal.
+/// @throws ApiError 400 with field = path of the offending part (e.g. "plant.den", "plant.A",
+///         "feedback.entries[1][0].poles[2]").
+StateSpace model_from_json(const Json& model, double sample_time_s, const std::string& path, const InputLimits& limits);
+
+/// A display form: SISO → {"type":"zpk", zeros, poles, gain} together with "tf" {num, den};
+/// MIMO → {"type":"ss", A, B, C, D}. Discrete, with "sample_time".
+Json model_to_json(const StateSpace& sys);
+
+}  // namespace fftune::server

@@ -1,0 +1,48 @@
+#pragma once
+/// @file
+/// Trials in JSON and CSV (DESIGN.md "trial"):
+///  - upload JSON: {"reference_id"?, "signals": {"e", "y"?, "r"?, "u_ff"?, "u_fb"?}, "applied"?: {…}}
+///    (each signal [x…] or per channel [[ch0…], …]); e is required; r comes from the reference,
+///    or "r", or y + e; y from r − e when absent;
+///  - upload CSV: a header row naming the columns t?, r?, y?, e, u_ff?, u_fb? (channel i of a
+///    MIMO axis as e_0, e_1, …), one row per sample; ?reference_id= in the query;
+///  - output: metadata with "metrics" {"rms","max","two_norm"} (numbers for one channel, arrays
+///    per channel otherwise), signals as JSON or CSV.
+
+#include <optional>
+#include <string>
+
+#include "core/presets/presets.h"
+#include "core/stage/stage.h"
+#include "server/json/json_util.h"
+#include "storage/records.h"
+
+namespace fftune::server {
+
+/// What an upload needs to know about its axis and (optional) reference.
+struct TrialContext {
+  const storage::AxisRecord& axis;
+  const AxisModel& model;
+  const storage::ReferenceRecord* reference;  ///< with signals, or nullptr
+  const InputLimits& limits;
+};
+
+/// @throws ApiError 400 naming the field (lengths, channels, non-finite values, missing e).
+storage::NewTrial trial_from_upload_json(const Json& body, const TrialContext& context);
+/// @throws ApiError 400 naming the column or the line.
+storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& context);
+/// A simulated trial of the virtual stage.
+storage::NewTrial trial_from_simulation(const TrialSignals& signals, const TrialContext& context, const Json& applied);
+
+/// {"rms","max","two_norm"} of the error.
+Json error_metrics_json(const Signal& e);
+Json trial_to_json(const storage::TrialRecord& trial);
+/// {"sample_time","length","r","y","e","u_ff","u_fb"} (the signals present).
+Json trial_signals_to_json(const storage::TrialRecord& trial);
+/// CSV with a header row: t, then each present signal's channels; values with 17 digits.
+std::string trial_signals_to_csv(const storage::TrialRecord& trial);
+
+/// The trial's signal of that name, or nullptr.
+const Signal* find_signal(const storage::TrialRecord& trial, const std::string& name);
+
+}  // namespace fftune::server

@@ -1,0 +1,81 @@
+#pragma once
+/// @file
+/// The storage interface. The server and the job runner use only this; backends (SQLite now,
+/// PostgreSQL later) implement it, so neither server/ nor core/ changes when one is added.
+///
+/// Semantics every backend keeps:
+///  - every write is one transaction: it happens whole or not at all;
+///  - not-found is a value (std::nullopt / DeleteOutcome::kNotFound), distinct from failure;
+///  - failures throw StorageError with a kind the server maps to an HTTP status;
+///  - lists are newest first (by id, descending) with limit/offset and the total count;
+///  - signals are read back bit-exact.
+/// Thread-safety: every method may be called concurrently from several threads.
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "storage/records.h"
+
+namespace fftune::storage {
+
+/// A storage failure (not a not-found).
+class StorageError : public std::runtime_error {
+ public:
+  enum class Kind {
+    kUnavailable,  ///< the database cannot be reached or is locked past the timeout (→ 503)
+    kConflict,     ///< a constraint forbids the write (e.g. a referenced record is missing) (→ 409)
+    kFull,         ///< the disk or database is full (→ 507)
+    kCorrupt,      ///< stored data does not decode (→ 500)
+    kInternal,     ///< anything else (→ 500)
+  };
+  StorageError(Kind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
+  Kind kind() const noexcept { return kind_; }
+
+ private:
+  Kind kind_;
+};
+
+enum class DeleteOutcome {
+  kDeleted,
+  kNotFound,
+  kHasDependents,  ///< the record still has dependents and cascade was not asked for
+};
+
+class Repository {
+ public:
+  virtual ~Repository() = default;
+
+  /// "sqlite" or "postgresql".
+  virtual std::string backend() const = 0;
+  /// Current schema version (the number of applied migrations).
+  virtual int schema_version() = 0;
+
+  // Axes.
+  virtual AxisRecord create_axis(const NewAxis& axis) = 0;
+  virtual std::optional<AxisRecord> get_axis(Id id) = 0;
+  virtual Page<AxisRecord> list_axes(const AxisQuery& query) = 0;
+  /// @return the updated record, or nullopt if there is no such axis.
+  virtual std::optional<AxisRecord> update_axis(Id id, const AxisUpdate& update) = 0;
+  /// Deletes the axis; with cascade, also its trials (and, later, its sessions, controllers and
+  /// jobs); without, refuses while it has any (kHasDependents).
+  virtual DeleteOutcome delete_axis(Id id, bool cascade) = 0;
+
+  // References.
+  virtual ReferenceRecord create_reference(const NewReference& reference) = 0;
+  virtual std::optional<ReferenceRecord> get_reference(Id id, bool with_signals) = 0;
+  virtual Page<ReferenceRecord> list_references(const ReferenceQuery& query) = 0;
+
+  // Trials. create_trial throws StorageError(kConflict) if the axis or the reference is missing.
+  virtual TrialRecord create_trial(const NewTrial& trial) = 0;
+  virtual std::optional<TrialRecord> get_trial(Id id, bool with_signals) = 0;
+  virtual Page<TrialRecord> list_trials(const TrialQuery& query) = 0;
+};
+
+/// Opens (creating if needed) the storage named by a URL and applies pending migrations:
+/// "sqlite:PATH" (PATH relative to the working directory; parent directories are created).
+/// @throws StorageError(kUnavailable) if it cannot be opened; std::invalid_argument for an
+///         unknown URL scheme (the message lists the known ones).
+std::unique_ptr<Repository> open_repository(const std::string& url);
+
+}  // namespace fftune::storage

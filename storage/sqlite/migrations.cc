@@ -1,0 +1,157 @@
+#include "storage/sqlite/migrations.h"
+
+#include <array>
+#include <stdexcept>
+
+#include "storage/sqlite/database_file.h"
+
+namespace fftune::storage::sqlite {
+
+namespace {
+
+// Migration 1: the records of the first API version (axes, references, trials and their signals).
+// Ids use AUTOINCREMENT so that the id of a deleted record is never handed out again: an old URL
+// must not start pointing at a different axis.
+constexpr const char* kInitialSchema = R"sql(
+CREATE TABLE axes (
+  id              INTEGER PRIMARY KEY AUTOINCREMENT,
+  name            TEXT    NOT NULL,
+  preset          TEXT    NOT NULL DEFAULT '',
+  sample_time_s   REAL    NOT NULL,
+  inputs          INTEGER NOT NULL,
+  outputs         INTEGER NOT NULL,
+  structure       TEXT    NOT NULL,
+  definition_json TEXT    NOT NULL,
+  created_at      TEXT    NOT NULL,
+  created_by      TEXT    NOT NULL,
+  updated_at      TEXT    NOT NULL
+);
+CREATE INDEX axes_by_name ON axes(name);
+CREATE INDEX axes_by_preset ON axes(preset);
+
+CREATE TABLE references_ (
+  id            INTEGER PRIMARY KEY AUTOINCREMENT,
+  name          TEXT    NOT NULL,
+  kind          TEXT    NOT NULL,
+  sample_time_s REAL    NOT NULL,
+  params_json   TEXT    NOT NULL,
+  length        INTEGER NOT NULL CHECK (length >= 0),
+  channels      INTEGER NOT NULL CHECK (channels >= 0),
+  created_at    TEXT    NOT NULL,
+  created_by    TEXT    NOT NULL
+);
+CREATE INDEX references_by_kind ON references_(kind);
+
+CREATE TABLE reference_signals (
+  id            INTEGER PRIMARY KEY,
+  reference_id  INTEGER NOT NULL REFERENCES references_(id) ON DELETE CASCADE,
+  name          TEXT    NOT NULL,
+  channels      INTEGER NOT NULL CHECK (channels >= 1),
+  length        INTEGER NOT NULL CHECK (length >= 0),
+  sample_time_s REAL    NOT NULL,
+  data          BLOB    NOT NULL,
+  UNIQUE (reference_id, name)
+);
+
+CREATE TABLE trials (
+  id            INTEGER PRIMARY KEY AUTOINCREMENT,
+  axis_id       INTEGER NOT NULL REFERENCES axes(id),
+  reference_id  INTEGER REFERENCES references_(id),
+  source        TEXT    NOT NULL,
+  applied_json  TEXT    NOT NULL,
+  metrics_json  TEXT    NOT NULL,
+  sample_time_s REAL    NOT NULL,
+  length        INTEGER NOT NULL CHECK (length >= 0),
+  created_at    TEXT    NOT NULL,
+  created_by    TEXT    NOT NULL
+);
+CREATE INDEX trials_by_axis ON trials(axis_id);
+CREATE INDEX trials_by_reference ON trials(reference_id);
+CREATE INDEX trials_by_source ON trials(source);
+
+CREATE TABLE trial_signals (
+  id            INTEGER PRIMARY KEY,
+  trial_id      INTEGER NOT NULL REFERENCES trials(id) ON DELETE CASCADE,
+  name          TEXT    NOT NULL,
+  channels      INTEGER NOT NULL CHECK (channels >= 1),
+  length        INTEGER NOT NULL CHECK (length >= 0),
+  sample_time_s REAL    NOT NULL,
+  data          BLOB    NOT NULL,
+  UNIQUE (trial_id, name)
+);
+)sql";
+
+constexpr std::array kMigrations = {
+    Migration{1, "axes, references, trials and their signals", kInitialSchema},
+};
+
+constexpr const char* kCreateMigrationTable =
+    "CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY, applied_at TEXT NOT NULL)";
+
+void check_order(std::span<const Migration> migrations) {
+  for (std::size_t i = 0; i < migrations.size(); ++i) {
+    if (migrations[i].version != static_cast<int>(i) + 1) {
+      throw std::invalid_argument("migration " + std::to_string(i) + " has version " +
+                                  std::to_string(migrations[i].version) + ", expected " + std::to_string(i + 1));
+    }
+  }
+}
+
+bool is_applied(Connection& connection, int version) {
+  auto query = connection.prepare("SELECT 1 FROM schema_migrations WHERE version = ?");
+  query->bind_int64(1, version);
+  return query->step();
+}
+
+}  // namespace
+
+std::span<const Migration> sqlite_migrations() { return kMigrations; }
+
+int latest_sqlite_schema_version() { return kMigrations.back().version; }
+
+int applied_schema_version(Connection& connection) {
+  auto table = connection.prepare(
+      "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = 'schema_migrations'");
+  if (!table->step() || table->column_int64(0) == 0) return 0;
+  auto query = connection.prepare("SELECT coalesce(max(version), 0) FROM schema_migrations");
+  query->step();
+  return static_cast<int>(query->column_int64(0));
+}
+
+MigrationResult apply_migrations(Connection& connection, const Clock& clock, std::span<const Migration> migrations) {
+  check_order(migrations);
+  {
+    Transaction transaction(connection, Transaction::Mode::kWrite);
+    connection.exec(kCreateMigrationTable);
+    transaction.commit();
+  }
+  MigrationResult result;
+  result.from_version = applied_schema_version(connection);
+  const int known = migrations.empty() ? 0 : migrations.back().version;
+  if (result.from_version > known) {
+    throw StorageError(StorageError::Kind::kUnavailable,
+                       "sqlite: the database is at schema version " + std::to_string(result.from_version) +
+                           ", newer than this fftuned knows (" + std::to_string(known) + "); upgrade fftuned");
+  }
+  for (const Migration& migration : migrations) {
+    Transaction transaction(connection, Transaction::Mode::kWrite);
+    if (is_applied(connection, migration.version)) continue;  // another process was faster
+    connection.exec(migration.sql);
+    {
+      auto record = connection.prepare("INSERT INTO schema_migrations (version, applied_at) VALUES (?, ?)");
+      record->bind_int64(1, migration.version);
+      record->bind_text(2, clock());
+      record->run();
+    }
+    transaction.commit();
+  }
+  result.to_version = applied_schema_version(connection);
+  return result;
+}
+
+int migrate_sqlite(const std::string& path) {
+  const std::unique_ptr<Connection> connection = open_database_file(path, kDefaultBusyTimeout);
+  return apply_migrations(*connection, system_clock_utc_iso8601).to_version;
+}
+
+}  // namespace fftune::storage::sqlite

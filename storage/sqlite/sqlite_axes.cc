@@ -1,0 +1,132 @@
+// SqliteRepository: axes.
+#include "storage/sqlite/sqlite_repository_internal.h"
+
+namespace fftune::storage::sqlite {
+
+namespace {
+
+constexpr const char* kAxisColumns =
+    "id, name, preset, sample_time_s, inputs, outputs, structure, definition_json, created_at, created_by, updated_at";
+
+AxisRecord read_axis(const Statement& row) {
+  AxisRecord axis;
+  axis.id = row.column_int64(0);
+  axis.name = row.column_text(1);
+  axis.preset = row.column_text(2);
+  axis.sample_time_s = row.column_double(3);
+  axis.inputs = static_cast<int>(row.column_int64(4));
+  axis.outputs = static_cast<int>(row.column_int64(5));
+  axis.structure = row.column_text(6);
+  axis.definition_json = row.column_text(7);
+  axis.stamp.created_at = row.column_text(8);
+  axis.stamp.created_by = row.column_text(9);
+  axis.updated_at = row.column_text(10);
+  return axis;
+}
+
+std::optional<AxisRecord> find_axis(Connection& connection, Id id) {
+  auto select = connection.prepare(std::string("SELECT ") + kAxisColumns + " FROM axes WHERE id = ?");
+  select->bind_int64(1, id);
+  if (!select->step()) return std::nullopt;
+  return read_axis(*select);
+}
+
+bool has_any_field(const AxisUpdate& update) {
+  return update.name || update.structure || update.definition_json || update.inputs || update.outputs;
+}
+
+}  // namespace
+
+AxisRecord SqliteRepository::create_axis(const NewAxis& axis) {
+  AxisRecord record;
+  record.name = axis.name;
+  record.preset = axis.preset;
+  record.sample_time_s = axis.sample_time_s;
+  record.inputs = axis.inputs;
+  record.outputs = axis.outputs;
+  record.structure = axis.structure;
+  record.definition_json = axis.definition_json;
+  record.id = write([this, &record, &axis](Connection& connection) {
+    // Stamped under the write lock, so that created_at never decreases as ids increase.
+    record.stamp = Stamp{clock_(), axis.created_by};
+    record.updated_at = record.stamp.created_at;
+    auto insert = connection.prepare(
+        "INSERT INTO axes (name, preset, sample_time_s, inputs, outputs, structure, definition_json, created_at, "
+        "created_by, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    insert->bind_text(1, record.name);
+    insert->bind_text(2, record.preset);
+    insert->bind_double(3, record.sample_time_s);
+    insert->bind_int64(4, record.inputs);
+    insert->bind_int64(5, record.outputs);
+    insert->bind_text(6, record.structure);
+    insert->bind_text(7, record.definition_json);
+    insert->bind_text(8, record.stamp.created_at);
+    insert->bind_text(9, record.stamp.created_by);
+    insert->bind_text(10, record.updated_at);
+    insert->run();
+    return connection.last_insert_rowid();
+  });
+  return record;
+}
+
+std::optional<AxisRecord> SqliteRepository::get_axis(Id id) {
+  return read([id](Connection& connection) { return find_axis(connection, id); });
+}
+
+Page<AxisRecord> SqliteRepository::list_axes(const AxisQuery& query) {
+  Filter filter;
+  if (query.name) filter.add("name = ?", *query.name);
+  if (query.preset) filter.add("preset = ?", *query.preset);
+  return read([&](Connection& connection) {
+    return list_page<AxisRecord>(connection, "axes", kAxisColumns, filter, query.limit, query.offset, read_axis);
+  });
+}
+
+std::optional<AxisRecord> SqliteRepository::update_axis(Id id, const AxisUpdate& update) {
+  if (!has_any_field(update)) return get_axis(id);
+  return write([&](Connection& connection) -> std::optional<AxisRecord> {
+    std::optional<AxisRecord> axis = find_axis(connection, id);
+    if (!axis) return std::nullopt;
+    if (update.name) axis->name = *update.name;
+    if (update.structure) axis->structure = *update.structure;
+    if (update.definition_json) axis->definition_json = *update.definition_json;
+    if (update.inputs) axis->inputs = *update.inputs;
+    if (update.outputs) axis->outputs = *update.outputs;
+    axis->updated_at = clock_();
+    auto store = connection.prepare(
+        "UPDATE axes SET name = ?, structure = ?, definition_json = ?, inputs = ?, outputs = ?, updated_at = ? "
+        "WHERE id = ?");
+    store->bind_text(1, axis->name);
+    store->bind_text(2, axis->structure);
+    store->bind_text(3, axis->definition_json);
+    store->bind_int64(4, axis->inputs);
+    store->bind_int64(5, axis->outputs);
+    store->bind_text(6, axis->updated_at);
+    store->bind_int64(7, id);
+    store->run();
+    return axis;
+  });
+}
+
+DeleteOutcome SqliteRepository::delete_axis(Id id, bool cascade) {
+  return write([id, cascade](Connection& connection) {
+    if (!row_exists(connection, "axes", id)) return DeleteOutcome::kNotFound;
+    {
+      auto dependents = connection.prepare("SELECT 1 FROM trials WHERE axis_id = ? LIMIT 1");
+      dependents->bind_int64(1, id);
+      if (dependents->step() && !cascade) return DeleteOutcome::kHasDependents;
+    }
+    {
+      // Their signals go with them (trial_signals.trial_id ON DELETE CASCADE).
+      auto trials = connection.prepare("DELETE FROM trials WHERE axis_id = ?");
+      trials->bind_int64(1, id);
+      trials->run();
+    }
+    auto axis = connection.prepare("DELETE FROM axes WHERE id = ?");
+    axis->bind_int64(1, id);
+    axis->run();
+    return DeleteOutcome::kDeleted;
+  });
+}
+
+}  // namespace fftune::storage::sqlite

@@ -1,0 +1,101 @@
+// SqliteRepository: references.
+#include "core/common/error.h"
+#include "storage/sqlite/signal_table.h"
+#include "storage/sqlite/sqlite_repository_internal.h"
+
+namespace fftune::storage::sqlite {
+
+namespace {
+
+constexpr const char* kReferenceColumns =
+    "id, name, kind, sample_time_s, params_json, length, channels, created_at, created_by";
+
+ReferenceRecord read_reference(const Statement& row) {
+  ReferenceRecord reference;
+  reference.id = row.column_int64(0);
+  reference.name = row.column_text(1);
+  reference.kind = row.column_text(2);
+  reference.sample_time_s = row.column_double(3);
+  reference.params_json = row.column_text(4);
+  reference.length = row.column_int64(5);
+  reference.channels = static_cast<int>(row.column_int64(6));
+  reference.stamp.created_at = row.column_text(7);
+  reference.stamp.created_by = row.column_text(8);
+  return reference;
+}
+
+// All signals of a reference share one length and channel count (records.h).
+void require_uniform_shape(const std::vector<NamedSignal>& signals) {
+  require_unique_names(signals);
+  if (signals.empty()) return;
+  const Signal& first = signals.front().signal;
+  for (const NamedSignal& named : signals) {
+    FFTUNE_CHECK_ARG(named.signal.length() == first.length() && named.signal.channels() == first.channels(),
+                     "signals." + named.name,
+                     std::to_string(named.signal.length()) + " samples x " + std::to_string(named.signal.channels()) +
+                         " channels differ from \"" + signals.front().name + "\" (" + std::to_string(first.length()) +
+                         " x " + std::to_string(first.channels()) + ")");
+  }
+}
+
+}  // namespace
+
+ReferenceRecord SqliteRepository::create_reference(const NewReference& reference) {
+  require_uniform_shape(reference.signals);
+  ReferenceRecord record;
+  record.name = reference.name;
+  record.kind = reference.kind;
+  record.sample_time_s = reference.sample_time_s;
+  record.params_json = reference.params_json;
+  if (!reference.signals.empty()) {
+    record.length = reference.signals.front().signal.length();
+    record.channels = static_cast<int>(reference.signals.front().signal.channels());
+  }
+  record.id = write([this, &record, &reference](Connection& connection) {
+    record.stamp = Stamp{clock_(), reference.created_by};
+    {
+      auto insert = connection.prepare(
+          "INSERT INTO references_ (name, kind, sample_time_s, params_json, length, channels, created_at, created_by) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+      insert->bind_text(1, record.name);
+      insert->bind_text(2, record.kind);
+      insert->bind_double(3, record.sample_time_s);
+      insert->bind_text(4, record.params_json);
+      insert->bind_int64(5, record.length);
+      insert->bind_int64(6, record.channels);
+      insert->bind_text(7, record.stamp.created_at);
+      insert->bind_text(8, record.stamp.created_by);
+      insert->run();
+    }
+    const Id id = connection.last_insert_rowid();
+    insert_signals(connection, SignalOwner::kReference, id, reference.signals);
+    return id;
+  });
+  record.signals = reference.signals;
+  return record;
+}
+
+std::optional<ReferenceRecord> SqliteRepository::get_reference(Id id, bool with_signals) {
+  return read([id, with_signals](Connection& connection) -> std::optional<ReferenceRecord> {
+    std::optional<ReferenceRecord> reference;
+    {
+      auto select = connection.prepare(std::string("SELECT ") + kReferenceColumns + " FROM references_ WHERE id = ?");
+      select->bind_int64(1, id);
+      if (!select->step()) return std::nullopt;
+      reference = read_reference(*select);
+    }
+    if (with_signals) reference->signals = load_signals(connection, SignalOwner::kReference, id);
+    return reference;
+  });
+}
+
+Page<ReferenceRecord> SqliteRepository::list_references(const ReferenceQuery& query) {
+  Filter filter;
+  if (query.kind) filter.add("kind = ?", *query.kind);
+  return read([&](Connection& connection) {
+    return list_page<ReferenceRecord>(connection, "references_", kReferenceColumns, filter, query.limit, query.offset,
+                                      read_reference);
+  });
+}
+
+}  // namespace fftune::storage::sqlite

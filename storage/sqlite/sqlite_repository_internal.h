@@ -1,0 +1,94 @@
+#pragma once
+/// @file
+/// Pieces shared by the files that implement SqliteRepository (one per record type).
+
+#include <algorithm>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "storage/sqlite/connection.h"
+#include "storage/sqlite/connection_pool.h"
+#include "storage/sqlite/sqlite_repository.h"
+
+namespace fftune::storage::sqlite {
+
+template <typename Body>
+auto SqliteRepository::write(Body&& body) {
+  ConnectionPool::Lease connection = pool_->borrow();
+  std::lock_guard lock(write_mutex_);
+  Transaction transaction(*connection, Transaction::Mode::kWrite);
+  auto result = body(*connection);
+  transaction.commit();
+  return result;
+}
+
+template <typename Body>
+auto SqliteRepository::read(Body&& body) {
+  ConnectionPool::Lease connection = pool_->borrow();
+  Transaction transaction(*connection, Transaction::Mode::kRead);
+  auto result = body(*connection);
+  transaction.commit();
+  return result;
+}
+
+/// limit clamped to 1 … 1000.
+inline int clamp_limit(int limit) { return std::clamp(limit, 1, 1000); }
+/// offset clamped to ≥ 0.
+inline int clamp_offset(int offset) { return std::max(offset, 0); }
+
+/// A WHERE clause assembled from constant conditions ("axis_id = ?") and bound values; the SQL
+/// text never contains a value.
+class Filter {
+ public:
+  void add(const char* condition, BoundValue value) {
+    sql_ += sql_.empty() ? " WHERE " : " AND ";
+    sql_ += condition;
+    values_.push_back(std::move(value));
+  }
+  const std::string& sql() const noexcept { return sql_; }
+  /// Binds the values to parameters 1 … n. @return n.
+  int bind(Statement& statement) const {
+    int index = 0;
+    for (const BoundValue& value : values_) statement.bind_value(++index, value);
+    return index;
+  }
+
+ private:
+  std::string sql_;
+  std::vector<BoundValue> values_;
+};
+
+/// Runs "SELECT count(*) FROM table<filter>" and "SELECT columns FROM table<filter> ORDER BY id
+/// DESC LIMIT ? OFFSET ?", decoding each row with read_row(Statement&). table and columns are
+/// constants of the caller.
+template <typename Record, typename ReadRow>
+Page<Record> list_page(Connection& connection, const char* table, const char* columns, const Filter& filter, int limit,
+                       int offset, ReadRow read_row) {
+  Page<Record> page;
+  {
+    auto count = connection.prepare(std::string("SELECT count(*) FROM ") + table + filter.sql());
+    filter.bind(*count);
+    count->step();
+    page.total = count->column_int64(0);
+  }
+  auto select = connection.prepare(std::string("SELECT ") + columns + " FROM " + table + filter.sql() +
+                                    " ORDER BY id DESC LIMIT ? OFFSET ?");
+  const int bound = filter.bind(*select);
+  select->bind_int64(bound + 1, clamp_limit(limit));
+  select->bind_int64(bound + 2, clamp_offset(offset));
+  while (select->step()) page.items.push_back(read_row(*select));
+  return page;
+}
+
+/// True if table has a row with this id (table is a constant of the caller).
+inline bool row_exists(Connection& connection, const char* table, Id id) {
+  auto query = connection.prepare(std::string("SELECT 1 FROM ") + table + " WHERE id = ?");
+  query->bind_int64(1, id);
+  return query->step();
+}
+
+/// @throws fftune::InvalidArgument("signals") if two signals share a name.
+void require_unique_names(const std::vector<NamedSignal>& signals);
+
+}  // namespace fftune::storage::sqlite

@@ -1,0 +1,108 @@
+// SqliteRepository: trials.
+#include "core/common/error.h"
+#include "storage/sqlite/signal_table.h"
+#include "storage/sqlite/sqlite_repository_internal.h"
+
+namespace fftune::storage::sqlite {
+
+namespace {
+
+constexpr const char* kTrialColumns =
+    "id, axis_id, reference_id, source, applied_json, metrics_json, sample_time_s, length, created_at, created_by";
+
+TrialRecord read_trial(const Statement& row) {
+  TrialRecord trial;
+  trial.id = row.column_int64(0);
+  trial.axis_id = row.column_int64(1);
+  trial.reference_id = row.column_optional_int64(2);
+  trial.source = row.column_text(3);
+  trial.applied_json = row.column_text(4);
+  trial.metrics_json = row.column_text(5);
+  trial.sample_time_s = row.column_double(6);
+  trial.length = row.column_int64(7);
+  trial.stamp.created_at = row.column_text(8);
+  trial.stamp.created_by = row.column_text(9);
+  return trial;
+}
+
+// A trial's signals share its length; their channel counts may differ (records.h).
+void require_trial_length(const NewTrial& trial) {
+  require_unique_names(trial.signals);
+  for (const NamedSignal& named : trial.signals) {
+    FFTUNE_CHECK_ARG(named.signal.length() == trial.length, "signals." + named.name,
+                     "has " + std::to_string(named.signal.length()) + " samples, the trial has length " +
+                         std::to_string(trial.length));
+  }
+}
+
+}  // namespace
+
+TrialRecord SqliteRepository::create_trial(const NewTrial& trial) {
+  require_trial_length(trial);
+  TrialRecord record;
+  record.axis_id = trial.axis_id;
+  record.reference_id = trial.reference_id;
+  record.source = trial.source;
+  record.applied_json = trial.applied_json;
+  record.metrics_json = trial.metrics_json;
+  record.sample_time_s = trial.sample_time_s;
+  record.length = trial.length;
+  record.id = write([this, &record, &trial](Connection& connection) {
+    // Checked here for a message that names the id; the foreign keys would refuse as well.
+    if (!row_exists(connection, "axes", trial.axis_id)) {
+      throw StorageError(StorageError::Kind::kConflict,
+                         "axis " + std::to_string(trial.axis_id) + " does not exist (trial not stored)");
+    }
+    if (trial.reference_id && !row_exists(connection, "references_", *trial.reference_id)) {
+      throw StorageError(StorageError::Kind::kConflict,
+                         "reference " + std::to_string(*trial.reference_id) + " does not exist (trial not stored)");
+    }
+    record.stamp = Stamp{clock_(), trial.created_by};
+    {
+      auto insert = connection.prepare(
+          "INSERT INTO trials (axis_id, reference_id, source, applied_json, metrics_json, sample_time_s, length, "
+          "created_at, created_by) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      insert->bind_int64(1, record.axis_id);
+      insert->bind_optional_int64(2, record.reference_id);
+      insert->bind_text(3, record.source);
+      insert->bind_text(4, record.applied_json);
+      insert->bind_text(5, record.metrics_json);
+      insert->bind_double(6, record.sample_time_s);
+      insert->bind_int64(7, record.length);
+      insert->bind_text(8, record.stamp.created_at);
+      insert->bind_text(9, record.stamp.created_by);
+      insert->run();
+    }
+    const Id id = connection.last_insert_rowid();
+    insert_signals(connection, SignalOwner::kTrial, id, trial.signals);
+    return id;
+  });
+  record.signals = trial.signals;
+  return record;
+}
+
+std::optional<TrialRecord> SqliteRepository::get_trial(Id id, bool with_signals) {
+  return read([id, with_signals](Connection& connection) -> std::optional<TrialRecord> {
+    std::optional<TrialRecord> trial;
+    {
+      auto select = connection.prepare(std::string("SELECT ") + kTrialColumns + " FROM trials WHERE id = ?");
+      select->bind_int64(1, id);
+      if (!select->step()) return std::nullopt;
+      trial = read_trial(*select);
+    }
+    if (with_signals) trial->signals = load_signals(connection, SignalOwner::kTrial, id);
+    return trial;
+  });
+}
+
+Page<TrialRecord> SqliteRepository::list_trials(const TrialQuery& query) {
+  Filter filter;
+  if (query.axis_id) filter.add("axis_id = ?", *query.axis_id);
+  if (query.reference_id) filter.add("reference_id = ?", *query.reference_id);
+  if (query.source) filter.add("source = ?", *query.source);
+  return read([&](Connection& connection) {
+    return list_page<TrialRecord>(connection, "trials", kTrialColumns, filter, query.limit, query.offset, read_trial);
+  });
+}
+
+}  // namespace fftune::storage::sqlite

@@ -1,0 +1,7 @@
+file(GLOB FFTUNE_API_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+add_executable(api_tests ${FFTUNE_API_TESTS} daemon_fixture.cc)
+target_link_libraries(api_tests PRIVATE fftune_server GTest::gtest_main SQLite::SQLite3 ${OpenCV_LIBS})
+target_compile_definitions(api_tests PRIVATE FFTUNED_BINARY="$<TARGET_FILE:fftuned>")
+add_dependencies(api_tests fftuned)
+fftune_set_warnings(api_tests)
+gtest_discover_tests(api_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)

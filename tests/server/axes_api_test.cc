@@ -1,0 +1,163 @@
+// API tests of /health, /presets and /axes against a real fftuned on loopback.
+#include <gtest/gtest.h>
+
+#include "tests/server/daemon_fixture.h"
+
+namespace fftune::testing {
+namespace {
+
+class AxesApi : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { daemon_ = new Daemon(); }
+  static void TearDownTestSuite() {
+    delete daemon_;
+    daemon_ = nullptr;
+  }
+  static Daemon* daemon_;
+  const Daemon& d() const { return *daemon_; }
+
+  static Json explicit_axis(const std::string& name) {
+    // 1/(m s²) rigid body of 2 kg, continuous with a 0.5 ms delay, and a discrete PD + lowpass.
+    return {{"name", name},
+            {"sample_time", 1e-3},
+            {"plant", {{"type", "tf"}, {"domain", "s"}, {"num", {1.0}}, {"den", {2.0, 0.0, 0.0}}, {"delay_s", 5e-4}}},
+            {"feedback", {{"type", "zpk"}, {"zeros", {{0.95, 0.0}}}, {"poles", {{0.5, 0.0}}}, {"gain", 4000.0}}},
+            {"structure", "parallel"},
+            {"simulator", {{"noise_std", 1e-7}, {"seed", 3}}},
+            {"units", {{"input", "N"}, {"output", "m"}}}};
+  }
+};
+Daemon* AxesApi::daemon_ = nullptr;
+
+TEST_F(AxesApi, HealthNamesVersionAndStorage) {
+  const auto r = d().get("/api/v1/health");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  const Json j = body_json(r);
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["storage"], "sqlite");
+  EXPECT_FALSE(j["version"].get<std::string>().empty());
+}
+
+TEST_F(AxesApi, PresetsAreListed) {
+  const Json j = body_json(d().get("/api/v1/presets"));
+  ASSERT_EQ(j["total"], 4);
+  EXPECT_EQ(j["items"][0]["name"], "dai-double-mass");
+  EXPECT_EQ(j["items"][3]["outputs"], 3);
+}
+
+TEST_F(AxesApi, CreateFromPresetGivesModelsAndTheAuthorsLoopFigures) {
+  const auto r = d().post_json("/api/v1/axes", {{"name", "x stage"}, {"preset", "dai-double-mass"}});
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 201) << r->body;
+  const Json j = body_json(r);
+  EXPECT_EQ(j["preset"], "dai-double-mass");
+  EXPECT_DOUBLE_EQ(j["sample_time"].get<double>(), 2e-4);
+  EXPECT_EQ(j["models"]["feedback"]["type"], "zpk");
+  EXPECT_EQ(j["models"]["plant"]["poles"].size(), 6u);
+  EXPECT_NEAR(j["loop"]["channels"][0]["crossover_hz"].get<double>(), 176.08, 0.05);
+  EXPECT_NEAR(j["loop"]["channels"][0]["phase_margin_deg"].get<double>(), 44.5, 0.1);
+  EXPECT_TRUE(j["loop"]["closed_loop_stable"].get<bool>());
+  EXPECT_EQ(r->get_header_value("Location"), "/api/v1/axes/" + std::to_string(j["id"].get<int>()));
+  const Json again = body_json(d().get("/api/v1/axes/" + std::to_string(j["id"].get<int>())));
+  EXPECT_EQ(again["name"], "x stage");
+}
+
+TEST_F(AxesApi, CreateFromExplicitModelsInEveryForm) {
+  const auto r = d().post_json("/api/v1/axes", explicit_axis("rigid"));
+  ASSERT_EQ(r->status, 201) << r->body;
+  const Json j = body_json(r);
+  EXPECT_EQ(j["inputs"], 1);
+  // Padé order 2 of the delay plus the double integrator: 4 states.
+  EXPECT_EQ(j["models"]["plant"]["poles"].size(), 4u);
+  Json ss = explicit_axis("ss form");
+  ss["plant"] = {{"type", "ss"}, {"A", {{1.0, 1e-3}, {0.0, 1.0}}}, {"B", {{2.5e-7}, {5e-4}}}, {"C", {{1.0, 0.0}}}, {"D", {{0.0}}}};
+  EXPECT_EQ(d().post_json("/api/v1/axes", ss)->status, 201);
+  Json mimo = {{"name", "2x2"},
+               {"sample_time", 1e-3},
+               {"plant", {{"type", "tf_matrix"},
+                          {"entries", {{{{"type", "tf"}, {"num", {0.1}}, {"den", {1.0, -0.9}}}, {{"type", "tf"}, {"num", {0.02}}, {"den", {1.0, -0.9}}}},
+                                       {{{"type", "tf"}, {"num", {0.01}}, {"den", {1.0, -0.8}}}, {{"type", "tf"}, {"num", {0.1}}, {"den", {1.0, -0.8}}}}}}}},
+               {"feedback", {{"type", "ss"}, {"A", Json::array()}, {"B", Json::array()}, {"C", Json::array()}, {"D", {{1.0, 0.0}, {0.0, 1.0}}}}}};
+  const auto m = d().post_json("/api/v1/axes", mimo);
+  ASSERT_EQ(m->status, 201) << m->body;
+  EXPECT_EQ(body_json(m)["outputs"], 2);
+  // Entry-wise realization has 4 states; the shared column poles make the minimal one 2.
+  EXPECT_EQ(body_json(m)["models"]["plant"]["A"].size(), 2u);
+}
+
+TEST_F(AxesApi, ListIsPaginatedNewestFirst) {
+  for (int i = 0; i < 3; ++i) d().post_json("/api/v1/axes", {{"name", "page " + std::to_string(i)}, {"preset", "feng-piezo"}});
+  const Json all = body_json(d().get("/api/v1/axes?preset=feng-piezo"));
+  ASSERT_GE(all["total"].get<int>(), 3);
+  const Json page = body_json(d().get("/api/v1/axes?preset=feng-piezo&limit=2&offset=1"));
+  ASSERT_EQ(page["items"].size(), 2u);
+  EXPECT_EQ(page["items"][0]["id"], all["items"][1]["id"]);
+  EXPECT_GT(all["items"][0]["id"].get<int>(), all["items"][1]["id"].get<int>());
+  EXPECT_TRUE(is_problem(d().get("/api/v1/axes?limit=0"), 400, "limit"));
+  EXPECT_TRUE(is_problem(d().get("/api/v1/axes?offset=-3"), 400, "offset"));
+}
+
+TEST_F(AxesApi, PatchRenamesAndChangesTheSimulatorButRejectsBadValues) {
+  const Json a = body_json(d().post_json("/api/v1/axes", explicit_axis("patch me")));
+  const std::string path = "/api/v1/axes/" + std::to_string(a["id"].get<int>());
+  const auto r = d().patch_json(path, {{"name", "renamed"}, {"simulator", {{"noise_std", 0.0}}}});
+  ASSERT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(body_json(r)["name"], "renamed");
+  EXPECT_EQ(body_json(r)["simulator"]["noise_std"][0], 0.0);
+  // An invalid change is refused and nothing changes.
+  EXPECT_TRUE(is_problem(d().patch_json(path, {{"plant", {{"type", "tf"}, {"num", {1.0}}, {"den", {0.0, 1.0}}}}}), 400, "plant.den"));
+  EXPECT_EQ(body_json(d().get(path))["definition"]["plant"]["den"][0], 2.0);
+}
+
+TEST_F(AxesApi, DeleteRefusesWithTrialsUnlessCascade) {
+  const Json a = body_json(d().post_json("/api/v1/axes", {{"name", "delete me"}, {"preset", "boeren-two-mass"}}));
+  const std::string path = "/api/v1/axes/" + std::to_string(a["id"].get<int>());
+  const Json ref = body_json(d().post_json("/api/v1/references", {{"name", "r"}, {"sample_time", 1e-3}, {"kind", "triangle"}, {"period", 1.0}, {"amplitude", 1.0}}));
+  ASSERT_EQ(d().post_json(path + "/simulate", {{"reference_id", ref["id"]}})->status, 201);
+  EXPECT_TRUE(is_problem(d().del(path), 409));
+  EXPECT_EQ(d().get(path)->status, 200);
+  EXPECT_EQ(d().del(path + "?cascade=true")->status, 204);
+  EXPECT_TRUE(is_problem(d().get(path), 404));
+  EXPECT_TRUE(is_problem(d().del(path), 404));
+}
+
+TEST_F(AxesApi, BadAxisBodiesNameTheField) {
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/axes", {{"name", "u"}, {"preset", "no-such"}}), 400, "preset"));
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/axes", {{"preset", "feng-piezo"}}), 400, "name"));
+  EXPECT_TRUE(is_problem(d().post("/api/v1/axes", "{\"name\": ", "application/json"), 400));
+  EXPECT_TRUE(is_problem(d().post("/api/v1/axes", "{\"name\":\"x\",\"sample_time\":1e400}", "application/json"), 400));
+  EXPECT_TRUE(is_problem(d().post("/api/v1/axes", "[1,2]", "application/json"), 400));
+  Json a = explicit_axis("bad");
+  a["sample_time"] = -1e-3;
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/axes", a), 400, "sample_time"));
+  a = explicit_axis("bad");
+  a["plant"]["den"] = {0.0, 1.0};
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/axes", a), 400, "plant.den"));
+  a = explicit_axis("bad");
+  a["plant"]["type"] = "bode";
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/axes", a), 400, "plant.type"));
+  a = explicit_axis("bad");
+  a["feedback"] = {{"type", "ss"}, {"A", Json::array()}, {"B", Json::array()}, {"C", Json::array()}, {"D", {{1.0, 1.0}}}};
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/axes", a), 400, "feedback"));
+  a = explicit_axis("bad");
+  a["feedback"]["poles"] = {{0.5, 0.1}};  // complex pole without its conjugate
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/axes", a), 400, "feedback.poles"));
+  a = explicit_axis("bad");
+  a["plant"]["delay_s"] = "soon";
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/axes", a), 400, "plant.delay_s"));
+  // Nothing of the above was stored.
+  EXPECT_EQ(body_json(d().get("/api/v1/axes?name=bad"))["total"], 0);
+}
+
+TEST_F(AxesApi, UnknownIdsPathsAndMethods) {
+  EXPECT_TRUE(is_problem(d().get("/api/v1/axes/999999"), 404));
+  EXPECT_TRUE(is_problem(d().get("/api/v1/axes/abc"), 404));
+  EXPECT_TRUE(is_problem(d().get("/api/v1/nothing"), 404));
+  const auto r = d().del("/api/v1/presets");
+  EXPECT_TRUE(is_problem(r, 405));
+  EXPECT_EQ(r->get_header_value("Allow"), "GET");
+}
+
+}  // namespace
+}  // namespace fftune::testing

@@ -1,0 +1,53 @@
+#pragma once
+// Starts a real fftuned on loopback (random port, temporary SQLite database) for API tests and
+// talks to it over HTTP.
+#include <gtest/gtest.h>
+#include <httplib.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace fftune::testing {
+
+using Json = nlohmann::json;
+
+/// One running daemon. Started in the constructor, stopped with SIGTERM in the destructor.
+class Daemon {
+ public:
+  /// @param extra_args appended to "fftuned serve …".
+  explicit Daemon(const std::string& extra_args = "", const std::string& database_dir = "");
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  int port() const { return port_; }
+  const std::string& database_path() const { return db_path_; }
+  std::string url(const std::string& path) const { return "http://127.0.0.1:" + std::to_string(port_) + path; }
+  /// Sends SIGTERM and waits; returns the exit status (as from waitpid).
+  int stop();
+  bool running() const { return pid_ > 0; }
+  /// The daemon's combined stdout/stderr so far.
+  std::string log() const;
+
+  httplib::Result get(const std::string& path, const httplib::Headers& headers = {}) const;
+  httplib::Result post_json(const std::string& path, const Json& body) const;
+  httplib::Result post(const std::string& path, const std::string& body, const std::string& content_type) const;
+  httplib::Result patch_json(const std::string& path, const Json& body) const;
+  httplib::Result del(const std::string& path) const;
+
+ private:
+  std::string dir_;
+  std::string db_path_;
+  std::string log_path_;
+  int pid_ = -1;
+  int port_ = 0;
+  bool own_dir_ = true;
+};
+
+/// Parses a response body as JSON (fails the test on error).
+Json body_json(const httplib::Result& r);
+
+/// Expects a problem+json error with that status (and field, if given).
+::testing::AssertionResult is_problem(const httplib::Result& r, int status, const std::string& field = "");
+
+}  // namespace fftune::testing

@@ -1,0 +1,7 @@
+file(GLOB_RECURSE FFTUNE_STORAGE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+if(FFTUNE_STORAGE_TESTS)
+  add_executable(storage_tests ${FFTUNE_STORAGE_TESTS})
+  target_link_libraries(storage_tests PRIVATE fftune_storage GTest::gtest_main SQLite::SQLite3)
+  fftune_set_warnings(storage_tests)
+  gtest_discover_tests(storage_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS storage)
+endif()

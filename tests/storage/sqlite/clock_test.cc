@@ -1,0 +1,34 @@
+// The repository clock's ISO 8601 format.
+#include "storage/sqlite/clock.h"
+
+#include <regex>
+
+#include "tests/storage/storage_test_support.h"
+
+namespace fftune::storage::testing {
+namespace {
+
+using std::chrono::milliseconds;
+using std::chrono::system_clock;
+
+TEST(SqliteClock, FormatsUtcWithMilliseconds) {
+  // 1797281462 s after the epoch is 2026-12-14T20:51:02Z (date -u -d @1797281462).
+  const system_clock::time_point time{milliseconds(1797281462123)};
+  EXPECT_EQ(format_utc_iso8601(time), "2026-12-14T20:51:02.123Z");
+}
+
+TEST(SqliteClock, TruncatesBelowAMillisecond) {
+  const system_clock::time_point time =
+      system_clock::time_point{milliseconds(1797281462999)} + std::chrono::microseconds(999);
+  EXPECT_EQ(format_utc_iso8601(time), "2026-12-14T20:51:02.999Z");
+}
+
+TEST(SqliteClock, FormatsTheEpoch) { EXPECT_EQ(format_utc_iso8601(system_clock::time_point{}), "1970-01-01T00:00:00.000Z"); }
+
+TEST(SqliteClock, SystemClockHasTheIsoShape) {
+  EXPECT_TRUE(std::regex_match(system_clock_utc_iso8601(),
+                               std::regex(R"(\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}\.\d{3}Z)")));
+}
+
+}  // namespace
+}  // namespace fftune::storage::testing

@@ -1,0 +1,8 @@
+file(GLOB_RECURSE FFTUNE_WEB_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+if(FFTUNE_WEB_TESTS)
+  add_executable(web_tests ${FFTUNE_WEB_TESTS})
+  target_link_libraries(web_tests PRIVATE fftune_web GTest::gtest_main)
+  target_compile_definitions(web_tests PRIVATE FFTUNE_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/test-artifacts")
+  fftune_set_warnings(web_tests)
+  gtest_discover_tests(web_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS web)
+endif()

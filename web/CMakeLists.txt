@@ -1,0 +1,7 @@
+# web: off-screen plots (OpenCV → PNG), figures and HTML report pages. May use core and storage.
+find_package(mstch REQUIRED)
+file(GLOB_RECURSE FFTUNE_WEB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(fftune_web STATIC ${FFTUNE_WEB_SOURCES})
+target_link_libraries(fftune_web PUBLIC fftune_core ${OpenCV_LIBS} PRIVATE mstch::mstch)
+target_include_directories(fftune_web SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+fftune_set_warnings(fftune_web)

@@ -1,0 +1,186 @@
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "web/plot/layout_internal.h"
+
+namespace fftune::plot::internal {
+namespace {
+
+AxisRequest x_request(const Panel& p, const PreparedPanel& prep) {
+  return {p.x_scale, prep.x_rule, p.x_limits, prep.x_data, false};
+}
+
+AxisRequest y_request(const Panel& p, const PreparedPanel& prep) {
+  return {p.y_scale, prep.y_rule, p.y_limits, prep.y_data, !p.heat_map.has_value()};
+}
+
+// The x axis every panel uses when share_x: the first panel's fixed limits, else all data.
+AxisRequest shared_x_request(const Figure& f, const std::vector<PreparedPanel>& prep) {
+  AxisRequest r = x_request(f.panels.back(), prep.back());
+  r.fixed.reset();
+  r.data = Extent{};
+  for (std::size_t i = 0; i < f.panels.size(); ++i) {
+    if (!r.fixed && f.panels[i].x_limits) r.fixed = f.panels[i].x_limits;
+    r.data.add(prep[i].x_data);
+  }
+  return r;
+}
+
+std::string shared_x_label(const Figure& f) {
+  if (!f.panels.back().x_label.empty()) return f.panels.back().x_label;
+  for (const Panel& p : f.panels)
+    if (!p.x_label.empty()) return p.x_label;
+  return {};
+}
+
+// Room the colour bar of a heat-map panel takes right of the plot area.
+int color_bar_block(const PanelGeometry& g, const Style& st, TextRenderer& text) {
+  const int bar = std::max(10, static_cast<int>(std::lround(16 * st.scale)));
+  int w = 2 * st.pad + bar + st.tick_length + st.pad / 2 + widest_tick_label(g.color_axis, st, text) + st.pad;
+  if (!g.color_label.empty()) w += TextRenderer::height(st.label_font) + st.pad;
+  return w;
+}
+
+// How far the x tick labels stick out of [plot_left, plot_right].
+std::pair<int, int> x_label_overhang(const AxisModel& x, const Style& st, TextRenderer& text) {
+  int left = 0;
+  int right = 0;
+  for (const Tick& t : x.ticks.major) {
+    const double p = x.to_px(t.value);
+    const double half = 0.5 * text.width(t.label, st.tick_font);
+    left = std::max(left, static_cast<int>(std::ceil(x.px_lo + half - p)));
+    right = std::max(right, static_cast<int>(std::ceil(p + half - x.px_hi)));
+  }
+  return {left, right};
+}
+
+void map_x(AxisModel& a, int left, int width) {
+  a.px_lo = left;
+  a.px_hi = left + width;
+}
+
+}  // namespace
+
+FigureGeometry layout_figure(const Figure& f, const std::vector<PreparedPanel>& prep, const Style& st,
+                             const std::vector<int>& legend_below_height, TextRenderer& text) {
+  const std::size_t n = f.panels.size();
+  const int tick_h = TextRenderer::height(st.tick_font);
+  const int label_h = TextRenderer::height(st.label_font);
+  FigureGeometry geo;
+  geo.panels.resize(n);
+
+  // Vertical budget.
+  int y = st.pad;
+  if (!f.title.empty()) {
+    geo.title_top = y;
+    y += TextRenderer::height(st.figure_title_font) + st.pad;
+  }
+  std::vector<int> above(n);
+  std::vector<int> below(n);
+  int fixed_height = y + st.pad;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Panel& p = f.panels[i];
+    PanelGeometry& g = geo.panels[i];
+    g.x_tick_labels = !f.share_x || i + 1 == n;
+    g.x_label = g.x_tick_labels ? (f.share_x ? shared_x_label(f) : p.x_label) : std::string();
+    g.y_label = p.y_label;
+    // Half a tick label sticks out above the top y tick / below the bottom one.
+    above[i] = p.title.empty() ? tick_h / 2 + 1 : TextRenderer::height(st.title_font) + st.pad;
+    below[i] = g.x_tick_labels ? st.tick_length + st.pad / 2 + tick_h : tick_h / 2 + 1;
+    if (!g.x_label.empty()) below[i] += st.pad / 2 + label_h;
+    if (legend_below_height[i] > 0) below[i] += st.pad + legend_below_height[i];
+    fixed_height += above[i] + below[i] + (i > 0 ? st.pad : 0);
+  }
+  const double ratio_sum = f.height_ratios.empty() ? static_cast<double>(n)
+                                                   : std::accumulate(f.height_ratios.begin(), f.height_ratios.end(), 0.0);
+  const int available = std::max(static_cast<int>(10 * n), f.height_px - fixed_height);
+  std::vector<int> heights(n);
+  int used = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = f.height_ratios.empty() ? 1.0 : f.height_ratios[i];
+    heights[i] = i + 1 == n ? available - used : std::max(10, static_cast<int>(std::lround(available * r / ratio_sum)));
+    heights[i] = std::max(10, heights[i]);
+    used += heights[i];
+  }
+
+  // y axes and colour-bar axes first: their labels set the left and right margins.
+  bool any_y_label = false;
+  int widest_y = 0;
+  int right = 2 * st.pad;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Panel& p = f.panels[i];
+    PanelGeometry& g = geo.panels[i];
+    g.y = make_axis(y_request(p, prep[i]), heights[i], false, st, text);
+    if (!g.y.ticks.multiplier.empty()) g.y_label = label_with_multiplier(g.y_label, g.y.ticks.multiplier);
+    any_y_label = any_y_label || !g.y_label.empty();
+    widest_y = std::max(widest_y, widest_tick_label(g.y, st, text));
+    if (p.heat_map) {
+      AxisRequest c{p.heat_map->log_color ? Scale::log10 : Scale::linear, TickRule::plain, prep[i].color_range, {}, false};
+      g.color_axis = make_axis(c, heights[i], false, st, text);
+      g.color_label = label_with_multiplier(p.heat_map->color_label, g.color_axis.ticks.multiplier);
+      right = std::max(right, color_bar_block(g, st, text));
+    }
+  }
+  const int y_label_band = any_y_label ? label_h + st.pad : 0;
+  int left = st.pad + y_label_band + widest_y + st.pad / 2 + st.tick_length;
+
+  // x axes; widen the margins if the outer tick labels stick out, then redo them once.
+  auto make_x_axes = [&]() {
+    const int width = std::max(10, f.width_px - left - right);
+    if (f.share_x) {
+      AxisModel shared = make_axis(shared_x_request(f, prep), width, true, st, text);
+      map_x(shared, left, width);
+      for (PanelGeometry& g : geo.panels) g.x = shared;
+    } else {
+      for (std::size_t i = 0; i < n; ++i) {
+        geo.panels[i].x = make_axis(x_request(f.panels[i], prep[i]), width, true, st, text);
+        map_x(geo.panels[i].x, left, width);
+      }
+    }
+  };
+  make_x_axes();
+  int need_left = 0;
+  int need_right = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!geo.panels[i].x_tick_labels) continue;
+    const auto [l, r] = x_label_overhang(geo.panels[i].x, st, text);
+    need_left = std::max(need_left, l + st.pad);
+    need_right = std::max(need_right, r + st.pad);
+  }
+  if (need_left > left || need_right > right) {
+    left = std::max(left, need_left);
+    right = std::max(right, need_right);
+    make_x_axes();
+  }
+  const int width = std::max(10, f.width_px - left - right);
+
+  // Place the panels.
+  for (std::size_t i = 0; i < n; ++i) {
+    PanelGeometry& g = geo.panels[i];
+    const Panel& p = f.panels[i];
+    if (i > 0) y += st.pad;
+    y += above[i];
+    g.plot = cv::Rect(left, y, width, heights[i]);
+    g.y.px_lo = g.plot.y + g.plot.height;
+    g.y.px_hi = g.plot.y;
+    if (!g.x.ticks.multiplier.empty()) g.x_label = label_with_multiplier(g.x_label, g.x.ticks.multiplier);
+    g.x_tick_label_top = g.plot.y + g.plot.height + st.tick_length + st.pad / 2;
+    g.x_label_top = g.x_tick_label_top + tick_h + st.pad / 2;
+    g.below_top = (g.x_label.empty() ? g.x_tick_label_top + tick_h : g.x_label_top + label_h) + st.pad;
+    g.y_label_center_x = st.pad + label_h / 2;
+    if (p.heat_map) {
+      const int bar = std::max(10, static_cast<int>(std::lround(16 * st.scale)));
+      g.color_bar = cv::Rect(g.plot.x + g.plot.width + 2 * st.pad, g.plot.y, bar, g.plot.height);
+      g.color_axis.px_lo = g.plot.y + g.plot.height - 1;  // first and last gradient rows
+      g.color_axis.px_hi = g.plot.y + 1;
+      g.color_label_center_x = g.color_bar->x + bar + st.tick_length + st.pad / 2 +
+                               widest_tick_label(g.color_axis, st, text) + st.pad + label_h / 2;
+    }
+    y += heights[i] + below[i];
+  }
+  geo.title_center_x = left + width / 2;
+  return geo;
+}
+
+}  // namespace fftune::plot::internal

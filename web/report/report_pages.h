@@ -1,0 +1,54 @@
+#pragma once
+/// @file
+/// HTML report pages (mustache templates via mstch; every {{value}} is HTML-escaped). The server
+/// gathers the data into these views; the pages need no JavaScript and print cleanly.
+
+#include <string>
+#include <vector>
+
+namespace fftune::report {
+
+struct Link {
+  std::string text;
+  std::string href;
+};
+
+struct AxisRow {
+  std::string id, name, preset, sample_time, channels, structure, crossover, created_at, href;
+};
+
+struct TrialRow {
+  std::string id, axis, axis_href, reference, source, length, rms, max, created_at, plot_href, plot_large_href, csv_href, json_href;
+};
+
+struct KeyValue {
+  std::string key, value;
+};
+
+struct IndexView {
+  std::string version;
+  std::string storage;
+  std::vector<AxisRow> axes;
+  std::string axes_total;
+  std::vector<TrialRow> trials;
+  std::string trials_total;
+};
+
+struct AxisView {
+  std::string id, name, title;
+  std::vector<KeyValue> facts;     ///< sample time, structure, units, preset, I/O, simulator
+  std::string description;
+  std::vector<KeyValue> models;    ///< "plant zeros" → "…", "plant poles" → "…", …
+  std::vector<KeyValue> loop;      ///< crossover, margins, peak sensitivity
+  std::string bode_href, bode_large_href;
+  std::vector<TrialRow> trials;
+  std::string trials_total;
+  std::vector<Link> pages;         ///< pagination of the trials table
+};
+
+std::string render_index(const IndexView& view);
+std::string render_axis(const AxisView& view);
+/// A page for errors (404, 400): title and message.
+std::string render_message(const std::string& title, const std::string& message);
+
+}  // namespace fftune::report
