@@ -13,7 +13,7 @@ PACKAGES=(
   libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libsqlite3-dev libopencv-dev fonts-dejavu-core
   libcpp-httplib-dev libspdlog-dev libcli11-dev libmstch-dev
-  curl jq
+  curl jq chromium
 )
 
 log() { printf '[fftune] %s\n' "$*" >&2; }
@@ -34,6 +34,17 @@ ensure_packages() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 }
 
+# Node.js drives the browser tests (playwright-core with Debian's Chromium; no browser download).
+ensure_node_modules() {
+  if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+    PACKAGES=(nodejs npm); ensure_packages
+  fi
+  if [ ! -d "$ROOT/tests/browser/node_modules/playwright-core" ]; then
+    log "installing playwright-core for the browser tests (npm ci)"
+    (cd "$ROOT/tests/browser" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+  fi
+}
+
 # build DIR BUILD_TYPE [extra cmake args...]
 build() {
   local dir="$1" type="$2"; shift 2
@@ -48,6 +59,7 @@ cmd_build() {
 
 cmd_test() {
   ensure_packages
+  ensure_node_modules
   log "Release build and tests"
   build build/release Release
   ctest --test-dir build/release --output-on-failure -j "$JOBS"
@@ -112,8 +124,11 @@ cmd_demo() {
   log "fftuned running at $base (pid $(cat "$PID_FILE"), log $VAR/fftuned.log)"
   post() { curl -fsS -X POST -H 'Content-Type: application/json' -d "$2" "$api$1"; }
   local axis ref trial
-  axis=$(post /axes '{"name":"demo: dai-double-mass","preset":"dai-double-mass"}' | jq -r .id)
-  ref=$(post /references '{"name":"seed 000 trajectory one","sample_time":0.0002,"kind":"fourth_order",
+  # A second demo reuses the axis and reference of the first (the history accumulates trials).
+  axis=$(curl -fsS "$api/axes?name=demo-dai-double-mass&limit=1" | jq -r '.items[0].id // empty')
+  [ -n "$axis" ] || axis=$(post /axes '{"name":"demo-dai-double-mass","preset":"dai-double-mass"}' | jq -r .id)
+  ref=$(curl -fsS "$api/references?kind=fourth_order&limit=100" | jq -r '[.items[] | select(.name=="seed 000 trajectory one")][0].id // empty')
+  [ -n "$ref" ] || ref=$(post /references '{"name":"seed 000 trajectory one","sample_time":0.0002,"kind":"fourth_order",
         "distance":0.06,"velocity":0.6,"acceleration":30,"jerk":2000,"snap":6e6,"dwell":0.05}' | jq -r .id)
   trial=$(post "/axes/$axis/simulate" "{\"reference_id\":$ref}")
   echo

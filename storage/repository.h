@@ -8,7 +8,10 @@
 ///  - not-found is a value (std::nullopt / DeleteOutcome::kNotFound), distinct from failure;
 ///  - failures throw StorageError with a kind the server maps to an HTTP status;
 ///  - lists are newest first (by id, descending) with limit/offset and the total count;
-///  - signals are read back bit-exact.
+///  - signals are read back bit-exact;
+///  - caller mistakes inside a record (a trial's signal whose length differs from the trial's,
+///    two signals with one name, reference signals of differing length or channel count) throw
+///    fftune::InvalidArgument naming the field ("signals.y"), like the core does.
 /// Thread-safety: every method may be called concurrently from several threads.
 
 #include <memory>

@@ -59,7 +59,7 @@ report::TrialRow trial_row(const storage::TrialRecord& t, const std::string& axi
           with_unit(metrics.value("rms", Json()), unit),
           with_unit(metrics.value("max", Json()), unit),
           t.stamp.created_at,
-          base + "/plots/error.png?width=600&height=300",
+          base + "/plots/error.png?width=800&height=400",
           base + "/plots/error.png?width=1600&height=800",
           base + "/signals?format=csv",
           base + "/signals"};

@@ -168,7 +168,6 @@ Connection::Connection(const std::string& path, std::chrono::milliseconds busy_t
     sqlite3_extended_result_codes(db_, 1);
     const auto timeout_ms = std::min<std::chrono::milliseconds::rep>(busy_timeout.count(), std::numeric_limits<int>::max());
     sqlite3_busy_timeout(db_, static_cast<int>(timeout_ms));
-    // The first statement that touches the file: a non-database surfaces here as NOTADB.
     exec("PRAGMA foreign_keys=ON; PRAGMA synchronous=NORMAL;");
     if (query_text("PRAGMA foreign_keys") != "1") {
       throw StorageError(StorageError::Kind::kInternal, "sqlite: foreign keys cannot be enabled on \"" + path + "\"");

@@ -115,7 +115,8 @@ class Connection {
   /// Opens (creating if needed) the database file at path and sets, on this connection:
   /// extended result codes, the busy timeout, `PRAGMA foreign_keys=ON` and
   /// `PRAGMA synchronous=NORMAL`. Does not change the journal mode (see enable_wal()).
-  /// @throws StorageError (kUnavailable for CANTOPEN, kCorrupt for NOTADB, …).
+  /// @throws StorageError (kUnavailable for CANTOPEN, …). A file that is not a database is found
+  ///         out by the first statement that reads it (kCorrupt), e.g. enable_wal().
   Connection(const std::string& path, std::chrono::milliseconds busy_timeout);
   /// Finalizes every cached statement, then sqlite3_close_v2.
   ~Connection();
@@ -128,7 +129,8 @@ class Connection {
   /// Never pass user values here: use prepare() and bind them.
   void exec(const char* sql);
   /// Switches the database file to WAL (persistent in the file).
-  /// @throws StorageError(kUnavailable) if SQLite answers with another journal mode.
+  /// @throws StorageError(kUnavailable) if SQLite answers with another journal mode;
+  ///         StorageError(kCorrupt) if the file is not a database.
   void enable_wal();
   /// A single-row, single-column query with constant SQL, as text (e.g. a pragma's value).
   std::string query_text(const char* sql);

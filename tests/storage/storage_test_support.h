@@ -142,7 +142,7 @@ inline std::vector<double> awkward_doubles() {
 inline Signal random_signal(Eigen::Index rows, Eigen::Index cols, std::uint64_t seed, double sample_time_s = 2e-4) {
   Eigen::MatrixXd samples(rows, cols);
   const std::vector<double> random = random_finite_doubles(static_cast<std::size_t>(samples.size()), seed);
-  std::memcpy(samples.data(), random.data(), random.size() * sizeof(double));
+  if (!random.empty()) std::memcpy(samples.data(), random.data(), random.size() * sizeof(double));
   const std::vector<double> awkward = awkward_doubles();
   for (std::size_t i = 0; i < awkward.size() && static_cast<Eigen::Index>(i) < samples.size(); ++i) {
     samples.data()[i] = awkward[i];

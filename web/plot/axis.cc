@@ -6,10 +6,12 @@
 namespace fftune::plot::internal {
 namespace {
 
-Limits limits_for(const AxisRequest& r, int max_ticks) {
+// Limits and, for auto linear limits, the step they were rounded with (0 otherwise).
+Limits limits_for(const AxisRequest& r, int max_ticks, double& step) {
+  step = 0.0;
   if (r.fixed) return *r.fixed;
   if (r.data.empty()) return r.scale == Scale::log10 ? Limits{1.0, 10.0} : Limits{0.0, 1.0};
-  return auto_limits(r.scale, r.data.min, r.data.max, max_ticks, r.rule, r.pad);
+  return auto_limits(r.scale, r.data.min, r.data.max, max_ticks, r.rule, r.pad, &step);
 }
 
 // True if neighbouring tick labels keep a gap of about one character.
@@ -36,9 +38,14 @@ AxisModel make_axis(const AxisRequest& request, double length_px, bool horizonta
   AxisModel axis;
   axis.scale = request.scale;
   for (;; --max_ticks) {
-    axis.limits = limits_for(request, max_ticks);
-    axis.ticks = request.scale == Scale::log10 ? log_ticks(axis.limits.min, axis.limits.max, max_ticks)
-                                               : linear_ticks(axis.limits.min, axis.limits.max, max_ticks, request.rule);
+    double step = 0.0;
+    axis.limits = limits_for(request, max_ticks, step);
+    if (request.scale == Scale::log10)
+      axis.ticks = log_ticks(axis.limits.min, axis.limits.max, max_ticks);
+    else if (step > 0.0)  // keep the step the limits were rounded with
+      axis.ticks = linear_ticks_for_step(axis.limits.min, axis.limits.max, step, request.rule);
+    else
+      axis.ticks = linear_ticks(axis.limits.min, axis.limits.max, max_ticks, request.rule);
     axis.px_lo = 0.0;
     axis.px_hi = 1.0;  // normalised while checking label collisions
     if (max_ticks <= 2 || labels_fit(axis, length_px, horizontal, st, text)) break;

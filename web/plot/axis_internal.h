@@ -1,6 +1,7 @@
 #pragma once
 // One axis of a panel: its limits, its ticks, and the data → pixel mapping.
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -12,6 +13,9 @@
 
 namespace fftune::plot::internal {
 
+// Largest magnitude taken as data; beyond it a value is a gap like NaN (spans must stay finite).
+inline constexpr double kMaxMagnitude = 1e300;
+
 // Range of the finite data values that can appear on an axis of the given scale (≤ 0 is not
 // representable on a log axis and is skipped, like NaN).
 struct Extent {
@@ -19,7 +23,7 @@ struct Extent {
   double max = -std::numeric_limits<double>::infinity();
 
   void add(double v, Scale scale) {
-    if (!std::isfinite(v) || (scale == Scale::log10 && v <= 0.0)) return;
+    if (!(std::abs(v) <= kMaxMagnitude) || (scale == Scale::log10 && v <= 0.0)) return;
     min = std::min(min, v);
     max = std::max(max, v);
   }

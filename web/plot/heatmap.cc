@@ -93,7 +93,7 @@ void draw_color_bar(cv::Mat& img, const HeatMap& map, const PanelGeometry& geo, 
     auto* line = img.ptr<cv::Vec3b>(r);
     for (int x = bar.x + 1; x < bar.x + bar.width; ++x) line[x] = c;
   }
-  cv::rectangle(img, bar, cv::Scalar::all(0), st.frame, cv::LINE_8);
+  cv::rectangle(img, bar.tl(), {bar.x + bar.width, bar.y + bar.height}, cv::Scalar::all(0), st.frame, cv::LINE_8);
   const int x0 = bar.x + bar.width;
   for (const Tick& t : geo.color_axis.ticks.major) {
     const int y = static_cast<int>(std::lround(geo.color_axis.to_px(t.value)));
@@ -105,8 +105,8 @@ void draw_color_bar(cv::Mat& img, const HeatMap& map, const PanelGeometry& geo, 
     const int y = static_cast<int>(std::lround(geo.color_axis.to_px(v)));
     cv::line(img, {x0, y}, {x0 + st.minor_tick_length, y}, cv::Scalar::all(0), st.frame, cv::LINE_8);
   }
-  text.draw_vertical(img, geo.color_label, {geo.color_label_center_x, bar.y + bar.height / 2}, st.label_font,
-                     Color{0, 0, 0});
+  const auto [label, size] = text.fit(geo.color_label, bar.height + 2, st.label_font, std::min(8, st.label_font));
+  text.draw_vertical(img, label, {geo.color_label_center_x, bar.y + bar.height / 2}, size, Color{0, 0, 0});
 }
 
 }  // namespace fftune::plot::internal

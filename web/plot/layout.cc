@@ -1,14 +1,24 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <string>
 
+#include "core/common/error.h"
 #include "web/plot/layout_internal.h"
 
 namespace fftune::plot::internal {
 namespace {
 
+constexpr int kMinPlotPx = 20;  // smallest plot area (either direction) worth drawing
+
+// x is tight (a time or frequency axis ends where the data ends) unless dots are drawn at the
+// samples: those would be cut in half at the frame.
+bool has_markers(const Panel& p) {
+  return std::any_of(p.series.begin(), p.series.end(), [](const Series& s) { return s.markers; });
+}
+
 AxisRequest x_request(const Panel& p, const PreparedPanel& prep) {
-  return {p.x_scale, prep.x_rule, p.x_limits, prep.x_data, false};
+  return {p.x_scale, prep.x_rule, p.x_limits, prep.x_data, has_markers(p)};
 }
 
 AxisRequest y_request(const Panel& p, const PreparedPanel& prep) {
@@ -23,6 +33,7 @@ AxisRequest shared_x_request(const Figure& f, const std::vector<PreparedPanel>& 
   for (std::size_t i = 0; i < f.panels.size(); ++i) {
     if (!r.fixed && f.panels[i].x_limits) r.fixed = f.panels[i].x_limits;
     r.data.add(prep[i].x_data);
+    r.pad = r.pad || has_markers(f.panels[i]);
   }
   return r;
 }
@@ -63,7 +74,7 @@ void map_x(AxisModel& a, int left, int width) {
 }  // namespace
 
 FigureGeometry layout_figure(const Figure& f, const std::vector<PreparedPanel>& prep, const Style& st,
-                             const std::vector<int>& legend_below_height, TextRenderer& text) {
+                             const std::vector<int>& legend_outside_height, TextRenderer& text) {
   const std::size_t n = f.panels.size();
   const int tick_h = TextRenderer::height(st.tick_font);
   const int label_h = TextRenderer::height(st.label_font);
@@ -78,6 +89,9 @@ FigureGeometry layout_figure(const Figure& f, const std::vector<PreparedPanel>& 
   }
   std::vector<int> above(n);
   std::vector<int> below(n);
+  // An outside legend of an upper shared-x panel goes above its plot area: under it, it would sit
+  // on top of the next panel and read as that one's.
+  auto legend_above = [&](std::size_t i) { return legend_outside_height[i] > 0 && f.share_x && i + 1 < n; };
   int fixed_height = y + st.pad;
   for (std::size_t i = 0; i < n; ++i) {
     const Panel& p = f.panels[i];
@@ -87,20 +101,26 @@ FigureGeometry layout_figure(const Figure& f, const std::vector<PreparedPanel>& 
     g.y_label = p.y_label;
     // Half a tick label sticks out above the top y tick / below the bottom one.
     above[i] = p.title.empty() ? tick_h / 2 + 1 : TextRenderer::height(st.title_font) + st.pad;
+    if (legend_above(i)) above[i] += legend_outside_height[i] + st.pad;
     below[i] = g.x_tick_labels ? st.tick_length + st.pad / 2 + tick_h : tick_h / 2 + 1;
     if (!g.x_label.empty()) below[i] += st.pad / 2 + label_h;
-    if (legend_below_height[i] > 0) below[i] += st.pad + legend_below_height[i];
+    if (legend_outside_height[i] > 0 && !legend_above(i)) below[i] += st.pad + legend_outside_height[i];
     fixed_height += above[i] + below[i] + (i > 0 ? st.pad : 0);
   }
   const double ratio_sum = f.height_ratios.empty() ? static_cast<double>(n)
                                                    : std::accumulate(f.height_ratios.begin(), f.height_ratios.end(), 0.0);
-  const int available = std::max(static_cast<int>(10 * n), f.height_px - fixed_height);
+  const int available = f.height_px - fixed_height;
+  FFTUNE_CHECK_ARG(available >= static_cast<int>(kMinPlotPx * n), "height_px",
+                   std::to_string(f.height_px) + " px is too small for the plot areas of " + std::to_string(n) +
+                       " panel(s) and their labels; need at least " +
+                       std::to_string(fixed_height + kMinPlotPx * static_cast<int>(n)) + " px");
   std::vector<int> heights(n);
   int used = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double r = f.height_ratios.empty() ? 1.0 : f.height_ratios[i];
-    heights[i] = i + 1 == n ? available - used : std::max(10, static_cast<int>(std::lround(available * r / ratio_sum)));
-    heights[i] = std::max(10, heights[i]);
+    heights[i] = i + 1 == n ? available - used
+                            : std::max(kMinPlotPx, static_cast<int>(std::lround(available * r / ratio_sum)));
+    heights[i] = std::max(kMinPlotPx, heights[i]);
     used += heights[i];
   }
 
@@ -127,7 +147,10 @@ FigureGeometry layout_figure(const Figure& f, const std::vector<PreparedPanel>& 
 
   // x axes; widen the margins if the outer tick labels stick out, then redo them once.
   auto make_x_axes = [&]() {
-    const int width = std::max(10, f.width_px - left - right);
+    const int width = f.width_px - left - right;
+    FFTUNE_CHECK_ARG(width >= kMinPlotPx, "width_px",
+                     std::to_string(f.width_px) + " px is too small for the plot area beside the axis labels; need at least " +
+                         std::to_string(left + right + kMinPlotPx) + " px");
     if (f.share_x) {
       AxisModel shared = make_axis(shared_x_request(f, prep), width, true, st, text);
       map_x(shared, left, width);
@@ -153,7 +176,7 @@ FigureGeometry layout_figure(const Figure& f, const std::vector<PreparedPanel>& 
     right = std::max(right, need_right);
     make_x_axes();
   }
-  const int width = std::max(10, f.width_px - left - right);
+  const int width = f.width_px - left - right;
 
   // Place the panels.
   for (std::size_t i = 0; i < n; ++i) {
@@ -167,7 +190,12 @@ FigureGeometry layout_figure(const Figure& f, const std::vector<PreparedPanel>& 
     if (!g.x.ticks.multiplier.empty()) g.x_label = label_with_multiplier(g.x_label, g.x.ticks.multiplier);
     g.x_tick_label_top = g.plot.y + g.plot.height + st.tick_length + st.pad / 2;
     g.x_label_top = g.x_tick_label_top + tick_h + st.pad / 2;
-    g.below_top = (g.x_label.empty() ? g.x_tick_label_top + tick_h : g.x_label_top + label_h) + st.pad;
+    g.title_bottom = g.plot.y - st.pad;
+    g.legend_row_top = (g.x_label.empty() ? g.x_tick_label_top + tick_h : g.x_label_top + label_h) + st.pad;
+    if (legend_above(i)) {
+      g.legend_row_top = g.plot.y - st.pad / 2 - legend_outside_height[i];
+      g.title_bottom = g.legend_row_top - st.pad;
+    }
     g.y_label_center_x = st.pad + label_h / 2;
     if (p.heat_map) {
       const int bar = std::max(10, static_cast<int>(std::lround(16 * st.scale)));

@@ -15,8 +15,11 @@ struct FigureGeometry {
   std::vector<PanelGeometry> panels;
 };
 
-// legend_below_height[i] > 0 reserves that much room under panel i for its legend.
+// legend_outside_height[i] > 0 reserves that much room for panel i's legend row: under its x labels,
+// or right above its plot area for the upper panels of a shared-x stack.
+// Throws InvalidArgument("height_px" / "width_px") when the figure is too small for its panels and
+// their labels (at least 20 px of plot area each way).
 FigureGeometry layout_figure(const Figure& figure, const std::vector<PreparedPanel>& prepared, const Style& style,
-                             const std::vector<int>& legend_below_height, TextRenderer& text);
+                             const std::vector<int>& legend_outside_height, TextRenderer& text);
 
 }  // namespace fftune::plot::internal

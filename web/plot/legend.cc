@@ -32,15 +32,18 @@ int entry_width(const LegendEntry& e, const Metrics& m, TextRenderer& text) {
 
 // Line sample (or swatch) and label of one entry; `middle` is the row's vertical centre line.
 void draw_entry(cv::Mat& img, const LegendEntry& e, int x, int middle, const Metrics& m, TextRenderer& text) {
+  // A near-white sample (a line meant for a dark heat map) would vanish on the legend's white: give it
+  // a dark chip to sit on.
+  const double luma = 0.299 * e.color.r + 0.587 * e.color.g + 0.114 * e.color.b;
+  const int swatch_h = static_cast<int>(std::lround(0.75 * m.font));
+  if (luma > 200.0) fill_rect(img, cv::Rect(x - 2, middle - swatch_h / 2 - 2, m.sample + 4, swatch_h + 4), cv::Scalar::all(70), 1.0);
   if (e.band) {
-    const int h = static_cast<int>(std::lround(0.75 * m.font));
-    fill_rect(img, cv::Rect(x, middle - h / 2, m.sample, h), to_bgr(e.color), e.alpha);
+    fill_rect(img, cv::Rect(x, middle - swatch_h / 2, m.sample, swatch_h), to_bgr(e.color), e.alpha);
   } else {
     const Polyline sample{{static_cast<double>(x), static_cast<double>(middle)},
                           {static_cast<double>(x + m.sample), static_cast<double>(middle)}};
-    stroke(img, {sample}, to_bgr(e.color), e.thickness, e.style);
-    if (e.markers)
-      dots(img, {{x + 0.5 * m.sample, static_cast<double>(middle)}}, to_bgr(e.color), std::max(2, e.thickness + 1));
+    stroke(img, {sample}, to_bgr(e.color), e.width_px, e.style);
+    if (e.markers) dots(img, {{x + 0.5 * m.sample, static_cast<double>(middle)}}, to_bgr(e.color), marker_radius(e.width_px));
   }
   text.draw(img, e.label, {x + m.sample + m.gap, middle}, HAlign::left, VAlign::middle, m.font, Color{0, 0, 0});
 }
@@ -80,16 +83,21 @@ int legend_flow_height(const std::vector<LegendEntry>& entries, int width, const
 cv::Rect corner_box(LegendPlacement corner, const cv::Rect& plot, cv::Size size, const Style& st) {
   const int inset = st.pad + st.frame;
   const bool right = corner == LegendPlacement::upper_right || corner == LegendPlacement::lower_right;
-  const bool upper = corner == LegendPlacement::upper_right || corner == LegendPlacement::upper_left;
-  const int x = right ? plot.x + plot.width - inset - size.width : plot.x + inset;
+  const bool center = corner == LegendPlacement::upper_center || corner == LegendPlacement::lower_center;
+  const bool upper = corner == LegendPlacement::upper_right || corner == LegendPlacement::upper_left ||
+                     corner == LegendPlacement::upper_center;
+  const int x = center ? plot.x + (plot.width - size.width) / 2
+                : right ? plot.x + plot.width - inset - size.width
+                        : plot.x + inset;
   const int y = upper ? plot.y + inset : plot.y + plot.height - inset - size.height;
   return {x, y, size.width, size.height};
 }
 
 LegendPlacement choose_corner(const cv::Mat& occupancy, const cv::Rect& plot, cv::Size size, const Style& st,
                               bool allow_outside) {
-  constexpr std::array<LegendPlacement, 4> kOrder{LegendPlacement::upper_right, LegendPlacement::upper_left,
-                                                  LegendPlacement::lower_left, LegendPlacement::lower_right};
+  constexpr std::array<LegendPlacement, 6> kOrder{LegendPlacement::upper_right,  LegendPlacement::upper_left,
+                                                  LegendPlacement::lower_left,   LegendPlacement::lower_right,
+                                                  LegendPlacement::upper_center, LegendPlacement::lower_center};
   const int inset = st.pad + st.frame;
   const bool fits = size.width + 2 * inset <= plot.width && size.height + 2 * inset <= plot.height;
   if (!fits) return allow_outside ? LegendPlacement::outside_below : LegendPlacement::upper_right;
@@ -104,7 +112,8 @@ LegendPlacement choose_corner(const cv::Mat& occupancy, const cv::Rect& plot, cv
       best_count = count;
     }
   }
-  if (best_count > 0 && allow_outside) return LegendPlacement::outside_below;
+  const int tolerated = size.area() * 3 / 1000;  // a stray pixel or two in a corner of the box
+  if (best_count > tolerated && allow_outside) return LegendPlacement::outside_below;
   return best;
 }
 

@@ -15,12 +15,13 @@ cv::Size legend_box_size(const std::vector<LegendEntry>& entries, const Style& s
 // Height of the legend laid out in rows below a panel of the given width.
 int legend_flow_height(const std::vector<LegendEntry>& entries, int width, const Style& style, TextRenderer& text);
 
-// The legend box in a plot corner (image coordinates), inset from the frame.
+// The legend box at an inside position (a corner or top/bottom centre; image coordinates), inset from the frame.
 cv::Rect corner_box(LegendPlacement corner, const cv::Rect& plot, cv::Size size, const Style& style);
 
-// The corner whose box covers the fewest data pixels of `occupancy` (plot-sized mask); ties go to
-// upper right, upper left, lower left, lower right. Returns outside_below if allow_outside and every
-// corner covers data or the box does not fit.
+// The inside position whose box covers the fewest data pixels of `occupancy` (plot-sized mask); ties
+// go to upper right, upper left, lower left, lower right, upper centre, lower centre. Covering less
+// than 0.3 % of the box counts as free. Returns outside_below if allow_outside and every position
+// covers data or the box does not fit.
 LegendPlacement choose_corner(const cv::Mat& occupancy, const cv::Rect& plot, cv::Size size, const Style& style,
                               bool allow_outside);
 

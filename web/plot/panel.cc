@@ -66,16 +66,16 @@ std::vector<Polyline> band_polygons(const Band& b, const PanelGeometry& g) {
 }
 
 void draw_series(cv::Mat& roi, const Series& s, Color color, const PanelGeometry& g, const Style& st, bool mask) {
-  const int thickness = st.line_px(s.line_width) + (mask ? 2 : 0);
+  const double width = st.line_px(s.line_width) + (mask ? 2.0 : 0.0);
   const cv::Scalar ink = mask ? cv::Scalar::all(255) : to_bgr(color);
   const std::vector<Polyline> runs = sample_runs(s.x, s.y, g);
   std::vector<Polyline> lines;
   Polyline isolated;  // a run of one sample would be invisible as a line: draw it as a dot
   for (const Polyline& r : runs) (r.size() == 1 ? isolated.push_back(r.front()) : lines.push_back(r));
-  stroke_clipped(roi, lines, ink, thickness, s.style);
-  const int radius = std::max(2, thickness + 1);
-  dots(roi, isolated, ink, std::max(1, thickness / 2 + 1));
+  stroke_clipped(roi, lines, ink, width, s.style);
+  dots(roi, isolated, ink, std::max(1.0, 0.8 * width));
   if (!s.markers) return;
+  const double radius = marker_radius(width);
   Polyline at;
   for (Eigen::Index k = 0; k < s.x.size(); ++k) {
     const cv::Point2d p(g.x.to_px(s.x[k]) - g.plot.x, g.y.to_px(s.y[k]) - g.plot.y);
@@ -88,7 +88,7 @@ void draw_series(cv::Mat& roi, const Series& s, Color color, const PanelGeometry
 
 void draw_marker_line(cv::Mat& roi, const Marker& m, const PanelGeometry& g, const Style& st, bool mask) {
   const cv::Scalar ink = mask ? cv::Scalar::all(255) : to_bgr(m.color);
-  const int thickness = st.line_px(m.line_width);
+  const double width = st.line_px(m.line_width);
   Polyline line;
   if (m.orientation == Orientation::vertical) {
     const double px = g.x.to_px(m.value) - g.plot.x;
@@ -99,7 +99,7 @@ void draw_marker_line(cv::Mat& roi, const Marker& m, const PanelGeometry& g, con
     if (!(py >= 0.0 && py <= g.plot.height)) return;
     line = {{-2.0, py}, {g.plot.width + 2.0, py}};
   }
-  stroke_clipped(roi, {line}, ink, thickness, m.style);
+  stroke_clipped(roi, {line}, ink, width, m.style);
 }
 
 struct PlacedLabel {
@@ -108,12 +108,37 @@ struct PlacedLabel {
   Color color;
 };
 
+// Outlines of the panel's rectangles in image pixels (marker labels keep clear of them).
+std::vector<cv::Rect> rectangle_boxes(const Panel& p, const PanelGeometry& g) {
+  std::vector<cv::Rect> boxes;
+  for (const Rectangle& r : p.rectangles) {
+    const double x0 = g.x.to_px(r.x.min);
+    const double x1 = g.x.to_px(r.x.max);
+    const double y0 = g.y.to_px(r.y.min);
+    const double y1 = g.y.to_px(r.y.max);
+    if (!std::isfinite(x0) || !std::isfinite(x1) || !std::isfinite(y0) || !std::isfinite(y1)) continue;
+    boxes.emplace_back(cv::Point(static_cast<int>(std::min(x0, x1)) - 2, static_cast<int>(std::min(y0, y1)) - 20),
+                       cv::Point(static_cast<int>(std::max(x0, x1)) + 2, static_cast<int>(std::max(y0, y1)) + 2));
+  }
+  return boxes;
+}
+
 // Marker labels: vertical markers near the top, right of the line (left if it would not fit),
-// stacked downwards when they would collide; horizontal markers at the right end, above the line.
+// stacked downwards when they would collide; horizontal markers above the line, as far right as they
+// stay clear of rectangles and other labels (else below the line, else at the right end regardless).
 std::vector<PlacedLabel> marker_labels(const Panel& p, const PanelGeometry& g, const Style& st, TextRenderer& text) {
   std::vector<PlacedLabel> placed;
+  const std::vector<cv::Rect> obstacles = rectangle_boxes(p, g);
+  auto collides = [&](const cv::Rect& box) {
+    for (const PlacedLabel& other : placed)
+      if ((box & other.box).area() > 0) return true;
+    for (const cv::Rect& r : obstacles)
+      if ((box & r).area() > 0) return true;
+    return false;
+  };
   const int font = st.tick_font;
   const int gap = std::max(3, st.pad / 2 + 1);
+  const int left_edge = g.plot.x + st.pad;
   const int right_edge = g.plot.x + g.plot.width - st.pad;
   for (const Marker& m : p.markers) {
     if (m.label.empty()) continue;
@@ -137,9 +162,20 @@ std::vector<PlacedLabel> marker_labels(const Panel& p, const PanelGeometry& g, c
     } else {
       const double py = g.y.to_px(m.value);
       if (!(py >= g.plot.y && py <= g.plot.y + g.plot.height)) continue;
-      int y = static_cast<int>(std::lround(py)) - gap - h;
-      if (y < g.plot.y + st.pad) y = static_cast<int>(std::lround(py)) + gap;
-      box = cv::Rect(right_edge - w, y, w, h);
+      const int line = static_cast<int>(std::lround(py));
+      const int above = line - gap - h >= g.plot.y + st.pad ? line - gap - h : line + gap;
+      const int below = line + gap + h <= g.plot.y + g.plot.height - st.pad ? line + gap : above;
+      // Slide along the line from the right end to the left end, above first, then below.
+      box = cv::Rect(right_edge - w, above, w, h);
+      const int step = std::max(4, h / 2);
+      bool found = false;
+      for (int y : {above, below}) {
+        for (int x = right_edge - w; x >= left_edge && !found; x -= step)
+          if (!collides({x, y, w, h})) {
+            box = cv::Rect(x, y, w, h);
+            found = true;
+          }
+      }
     }
     placed.push_back({m.label, box, m.color});
   }
@@ -159,12 +195,16 @@ void draw_rectangles(cv::Mat& roi, const PreparedPanel& prep, const PanelGeometr
     const cv::Scalar ink = mask ? cv::Scalar::all(255) : to_bgr(prep.rectangle_colors[i]);
     stroke_clipped(roi, {{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}, {x0, y0}}}, ink, st.line_px(r.line_width), r.style);
     if (r.label.empty()) continue;
-    const cv::Point anchor(static_cast<int>(std::lround(std::min(x0, x1))) + st.pad / 2 + 2,
-                           static_cast<int>(std::lround(std::min(y0, y1))) + st.pad / 2 + 2);
+    // Above the top-left corner (clear of what the rectangle outlines), inside if there is no room.
+    const int left = static_cast<int>(std::lround(std::min(x0, x1)));
+    const int top = static_cast<int>(std::lround(std::min(y0, y1)));
+    const bool above = top - TextRenderer::height(st.tick_font) - 3 >= 0;
+    const cv::Point anchor(left + 1, above ? top - 3 : top + 3);
+    const VAlign v = above ? VAlign::bottom : VAlign::top;
     if (mask)
-      cv::rectangle(roi, text.box(r.label, anchor, HAlign::left, VAlign::top, st.tick_font), cv::Scalar::all(255), cv::FILLED);
+      cv::rectangle(roi, text.box(r.label, anchor, HAlign::left, v, st.tick_font), cv::Scalar::all(255), cv::FILLED);
     else
-      text.draw(roi, r.label, anchor, HAlign::left, VAlign::top, st.tick_font, prep.rectangle_colors[i]);
+      text.draw(roi, r.label, anchor, HAlign::left, v, st.tick_font, prep.rectangle_colors[i]);
   }
 }
 
@@ -237,12 +277,22 @@ void draw_axes(cv::Mat& img, const Panel& p, const PanelGeometry& g, const Style
       const int py = static_cast<int>(std::lround(g.y.to_px(v)));
       cv::line(img, {g.plot.x - st.minor_tick_length, py}, {g.plot.x, py}, black, st.frame, cv::LINE_8);
     }
+  // Labels longer than their panel shrink (to 8 px at most) and are then elided, never overlapping
+  // the neighbouring panel's.
   const int center_x = g.plot.x + g.plot.width / 2;
-  if (!g.x_label.empty())
-    text.draw(img, g.x_label, {center_x, g.x_label_top}, HAlign::center, VAlign::top, st.label_font, kBlack);
-  text.draw_vertical(img, g.y_label, {g.y_label_center_x, g.plot.y + g.plot.height / 2}, st.label_font, kBlack);
-  if (!p.title.empty())
-    text.draw(img, p.title, {center_x, g.plot.y - st.pad}, HAlign::center, VAlign::bottom, st.title_font, kBlack);
+  const int min_font = std::min(8, st.label_font);
+  if (!g.x_label.empty()) {
+    const auto [label, size] = text.fit(g.x_label, g.plot.width, st.label_font, min_font);
+    text.draw(img, label, {center_x, g.x_label_top}, HAlign::center, VAlign::top, size, kBlack);
+  }
+  if (!g.y_label.empty()) {
+    const auto [label, size] = text.fit(g.y_label, g.plot.height + 2, st.label_font, min_font);
+    text.draw_vertical(img, label, {g.y_label_center_x, g.plot.y + g.plot.height / 2}, size, kBlack);
+  }
+  if (!p.title.empty()) {
+    const auto [title, size] = text.fit(p.title, g.plot.width, st.title_font, min_font);
+    text.draw(img, title, {center_x, g.title_bottom}, HAlign::center, VAlign::bottom, size, kBlack);
+  }
 }
 
 }  // namespace
@@ -330,13 +380,16 @@ void draw_panel(cv::Mat& img, const PreparedPanel& prep, const PanelGeometry& g,
     text.draw(img, "no data", {g.plot.x + g.plot.width / 2, g.plot.y + g.plot.height / 2}, HAlign::center,
               VAlign::middle, st.label_font, Color{110, 110, 110});
   for (const PlacedLabel& l : marker_labels(p, g, st, text)) {
-    fill_rect(img, cv::Rect(l.box.x - 2, l.box.y - 1, l.box.width + 4, l.box.height + 2), cv::Scalar::all(255), 0.8);
+    // light text (a white marker over a heat map) on a dark backing, dark text on a light one
+    const bool light = 0.299 * l.color.r + 0.587 * l.color.g + 0.114 * l.color.b > 160.0;
+    fill_rect(img, cv::Rect(l.box.x - 2, l.box.y - 1, l.box.width + 4, l.box.height + 2),
+              cv::Scalar::all(light ? 0 : 255), light ? 0.45 : 0.8);
     text.draw(img, l.text, l.box.tl(), HAlign::left, VAlign::top, st.tick_font, l.color);
   }
   draw_axes(img, p, g, st, text);
   if (p.heat_map) draw_color_bar(img, *p.heat_map, g, st, text);
   if (g.legend == LegendPlacement::outside_below)
-    draw_legend_flow(img, prep.legend_entries, g.plot.x, g.plot.width, g.below_top, st, text);
+    draw_legend_flow(img, prep.legend_entries, g.plot.x, g.plot.width, g.legend_row_top, st, text);
   else if (g.legend != LegendPlacement::hidden)
     draw_legend_box(img, prep.legend_entries, g.legend_box, st, text);
 }

@@ -19,7 +19,7 @@ struct LegendEntry {
   std::string label;
   Color color;
   LineStyle style = LineStyle::solid;
-  int thickness = 1;
+  double width_px = 1.0;  // pen width of the line sample
   bool markers = false;
   bool band = false;      // a filled swatch instead of a line sample
   double alpha = 1.0;     // swatch opacity
@@ -53,7 +53,8 @@ struct PanelGeometry {
   int x_tick_label_top = 0;             // top of the x tick-label row
   int x_label_top = 0;
   int y_label_center_x = 0;
-  int below_top = 0;                    // first free row under the x labels (legend below)
+  int title_bottom = 0;                 // bottom of the panel title's text box
+  int legend_row_top = 0;               // top of the outside legend row (under the x labels, or above the plot)
   std::optional<cv::Rect> color_bar;    // gradient frame
   AxisModel color_axis;                 // colour-bar ticks, mapped to the bar's pixels
   std::string color_label;

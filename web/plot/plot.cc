@@ -3,6 +3,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -37,6 +38,9 @@ void check_size(int v, const char* field) {
 void check_range(const Limits& l, Scale scale, const std::string& field) {
   FFTUNE_CHECK_ARG(std::isfinite(l.min) && std::isfinite(l.max) && l.min < l.max, field,
                    "need finite min < max, got [" + num(l.min) + ", " + num(l.max) + "]");
+  FFTUNE_CHECK_ARG(std::abs(l.min) <= 1e300 && std::abs(l.max) <= 1e300 &&
+                       l.max - l.min > 1e-12 * std::max(std::abs(l.min), std::abs(l.max)),
+                   field, "span of [" + num(l.min) + ", " + num(l.max) + "] is too small (or too large) to draw");
   FFTUNE_CHECK_ARG(scale == Scale::linear || l.min > 0.0, field,
                    "a log axis needs min > 0, got [" + num(l.min) + ", " + num(l.max) + "]");
 }
@@ -150,9 +154,14 @@ cv::Mat render(const Figure& f, FigureLayout* layout) {
   }
 
   cv::Mat img(f.height_px, f.width_px, CV_8UC3, cv::Scalar::all(255));
-  if (!f.title.empty())
-    text.draw(img, f.title, {geo.title_center_x, geo.title_top}, HAlign::center, VAlign::top, st.figure_title_font,
-              Color{0, 0, 0}, Weight::bold);
+  if (!f.title.empty()) {
+    const auto [title, size] = text.fit(f.title, f.width_px - 2 * st.pad, st.figure_title_font,
+                                        std::min(9, st.figure_title_font), Weight::bold);
+    // centred over the plot areas, shifted as far as needed to stay inside the image
+    const int half = text.width(title, size, Weight::bold) / 2;
+    const int center = std::clamp(geo.title_center_x, st.pad + half, std::max(st.pad + half, f.width_px - st.pad - half));
+    text.draw(img, title, {center, geo.title_top}, HAlign::center, VAlign::top, size, Color{0, 0, 0}, Weight::bold);
+  }
   for (std::size_t i = 0; i < n; ++i) draw_panel(img, prep[i], geo.panels[i], st, text);
 
   if (layout != nullptr) {

@@ -59,10 +59,23 @@ enum class LineStyle { solid, dashed, dotted };
 /// Log axes ignore the rule (decades).
 enum class TickRule { automatic, plain, degrees, decibels };
 
-/// Where a panel's legend goes. automatic chooses the inside corner that covers the fewest data
-/// pixels (preference on ties: upper right, upper left, lower left, lower right) and moves the legend
-/// below the panel when every corner would cover data. Only labelled series and bands get entries.
-enum class LegendPlacement { automatic, upper_right, upper_left, lower_left, lower_right, outside_below, hidden };
+/// Where a panel's legend goes. automatic chooses the inside position that covers the fewest data
+/// pixels (preference on ties: upper right, upper left, lower left, lower right, upper centre, lower
+/// centre; covering under 0.3 % of the box counts as free) and moves the legend outside when every
+/// position would cover data. outside_below is a row under the panel's x labels — except for the
+/// upper panels of a shared-x stack, where it sits right above the plot area (under the panel would
+/// read as belonging to the next panel). Only labelled series and bands get entries.
+enum class LegendPlacement {
+  automatic,
+  upper_right,
+  upper_left,
+  lower_left,
+  lower_right,
+  upper_center,
+  lower_center,
+  outside_below,
+  hidden
+};
 
 /// Perceptually uniform colour maps (matplotlib's tables, as shipped by OpenCV's applyColorMap).
 enum class ColorMap { viridis, magma, inferno, cividis };
@@ -147,9 +160,11 @@ struct Panel {
   Scale y_scale = Scale::linear;
   TickRule x_ticks = TickRule::automatic;
   TickRule y_ticks = TickRule::automatic;
-  /// Unset: from the data (series, bands, markers, rectangles, heat map). Linear auto limits are
-  /// rounded to half a tick step (y also gets 5 % padding; x is tight); log auto limits are rounded
-  /// out to k·10ⁿ (x) or to 1-2-5·10ⁿ with a little padding (y).
+  /// Unset: from the data (series, bands, markers, rectangles, heat map). y gets 4 % padding, x is
+  /// tight (padded only if a series draws dots at its samples, which would be cut at the frame);
+  /// linear limits are then rounded out to a fraction of the tick step (see auto_limits in ticks.h),
+  /// log limits to k·10ⁿ (tight) or 1-2-5·10ⁿ (padded). A heat map makes both axes tight.
+  /// With fixed x limits, auto y limits fit the data visible inside them.
   std::optional<Limits> x_limits;
   std::optional<Limits> y_limits;
   std::vector<Series> series;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "web/plot/raster_internal.h"
 
@@ -109,24 +110,96 @@ std::vector<Polyline> clip_polyline(const Polyline& line, const cv::Rect2d& box)
   return pieces;
 }
 
-void stroke(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& color, int thickness, LineStyle style) {
+namespace {
+
+// How a pen of a given visible width is drawn with OpenCV's antialiased lines.
+struct PenPasses {
+  int thickness = 1;
+  std::vector<cv::Point2d> offsets{{0.0, 0.0}};
+};
+
+PenPasses pen_passes(double width_px) {
+  // Visible widths of one antialiased OpenCV pass (ink per unit length, averaged over directions).
+  constexpr double kThin = 1.33;   // thickness 1
+  constexpr double kThick = 3.38;  // thickness 2 (3 and 4 jump to 5.5 px)
+  // Spreading the centre pass plus four passes shifted by ±h in x and in y widens the union by
+  // about kSpread·h (measured, all directions averaged; the union is taken with max(), so
+  // antialiased edges do not pile up).
+  constexpr double kSpread = 1.7;
+  PenPasses pen;
+  if (width_px < kThin + 0.15) return pen;
+  pen.thickness = width_px < kThick ? 1 : 2;
+  const double base = pen.thickness == 1 ? kThin : kThick;
+  const double h = std::min((width_px - base) / kSpread, 0.9 * base);  // keep passes overlapping
+  if (h > 0.05) pen.offsets = {{0.0, 0.0}, {-h, 0.0}, {h, 0.0}, {0.0, -h}, {0.0, h}};
+  return pen;
+}
+
+std::vector<std::vector<cv::Point>> fixed_lines(const std::vector<Polyline>& lines, const cv::Point2d& shift) {
+  std::vector<std::vector<cv::Point>> pts(lines.size());
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    for (const cv::Point2d& p : lines[i]) pts[i].push_back(fixed(p + shift));
+  return pts;
+}
+
+void draw_passes(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& color, const PenPasses& pen) {
+  if (lines.empty()) return;
+  if (pen.offsets.size() == 1) {
+    cv::polylines(img, fixed_lines(lines, pen.offsets.front()), false, color, pen.thickness, cv::LINE_AA, kShift);
+    return;
+  }
+  // Several passes: take their union as coverage (max), then blend the colour in once.
+  cv::Rect region;
+  for (const Polyline& l : lines)
+    for (const cv::Point2d& p : l) {
+      const cv::Rect px(static_cast<int>(std::floor(p.x)) - 8, static_cast<int>(std::floor(p.y)) - 8, 17, 17);
+      region = region.empty() ? px : (region | px);
+    }
+  region &= cv::Rect(0, 0, img.cols, img.rows);
+  if (region.empty()) return;
+  const cv::Point2d origin(region.x, region.y);
+  cv::Mat coverage(region.size(), CV_8UC1, cv::Scalar::all(0));
+  cv::Mat pass(region.size(), CV_8UC1);
+  for (const cv::Point2d& offset : pen.offsets) {
+    pass.setTo(0);
+    cv::polylines(pass, fixed_lines(lines, offset - origin), false, cv::Scalar::all(255), pen.thickness, cv::LINE_AA, kShift);
+    cv::max(coverage, pass, coverage);
+  }
+  cv::Mat target = img(region);
+  const int channels = target.channels();
+  for (int r = 0; r < region.height; ++r) {
+    const auto* a = coverage.ptr<std::uint8_t>(r);
+    auto* px = target.ptr<std::uint8_t>(r);
+    for (int c = 0; c < region.width; ++c) {
+      if (a[c] == 0) continue;
+      const double t = a[c] / 255.0;
+      for (int k = 0; k < channels; ++k) {
+        std::uint8_t& v = px[c * channels + k];
+        v = cv::saturate_cast<std::uint8_t>(v + (color[k] - v) * t);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void stroke(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& color, double width_px, LineStyle style) {
+  const PenPasses pen = pen_passes(width_px);
   if (style == LineStyle::solid) {
-    std::vector<std::vector<cv::Point>> pts;
-    pts.reserve(lines.size());
-    for (const Polyline& l : lines) pts.push_back(fixed(l));
-    if (!pts.empty()) cv::polylines(img, pts, false, color, thickness, cv::LINE_AA, kShift);
+    draw_passes(img, lines, color, pen);
     return;
   }
   // Walk the arc length: "on" stretches become dashes (or dot centres), "off" stretches are skipped.
+  const double w = std::max(1.0, width_px);
   const bool dotted = style == LineStyle::dotted;
-  const double on = dotted ? 0.0 : 3.5 * thickness + 3.0;
-  const double period = dotted ? 2.0 * thickness + 2.5 : on + 2.0 * thickness + 3.0;
-  std::vector<std::vector<cv::Point>> dashes;
+  const double on = dotted ? 0.0 : 3.5 * w + 2.5;
+  const double period = dotted ? 2.2 * w + 2.0 : on + 2.0 * w + 2.5;
+  std::vector<Polyline> dashes;
   Polyline dots_at;
   Polyline dash;
   double phase = 0.0;
   auto flush = [&] {
-    if (dash.size() >= 2) dashes.push_back(fixed(dash));
+    if (dash.size() >= 2) dashes.push_back(dash);
     dash.clear();
   };
   for (const Polyline& line : lines) {
@@ -160,18 +233,17 @@ void stroke(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& 
     }
     flush();
   }
-  if (!dashes.empty()) cv::polylines(img, dashes, false, color, thickness, cv::LINE_AA, kShift);
-  const int radius = static_cast<int>(std::lround(std::max(0.9, 0.65 * thickness) * kOne));
-  for (const cv::Point2d& c : dots_at) cv::circle(img, fixed(c), radius, color, cv::FILLED, cv::LINE_AA, kShift);
+  draw_passes(img, dashes, color, pen);
+  dots(img, dots_at, color, std::max(0.6, 0.5 * width_px));
 }
 
-void stroke_clipped(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& color, int thickness,
+void stroke_clipped(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& color, double width_px,
                     LineStyle style) {
-  const cv::Rect2d box = image_box(img, thickness + 2.0);
+  const cv::Rect2d box = image_box(img, width_px + 2.0);
   std::vector<Polyline> clipped;
   for (const Polyline& l : lines)
     for (Polyline& piece : clip_polyline(l, box)) clipped.push_back(std::move(piece));
-  stroke(img, clipped, color, thickness, style);
+  stroke(img, clipped, color, width_px, style);
 }
 
 void fill_polygons(cv::Mat& img, const std::vector<Polyline>& polygons, const cv::Scalar& color, double alpha) {
@@ -219,10 +291,12 @@ void fill_rect(cv::Mat& img, const cv::Rect& rect, const cv::Scalar& color, doub
   cv::addWeighted(layer, alpha, region, 1.0 - alpha, 0.0, region);
 }
 
-void dots(cv::Mat& img, const Polyline& points, const cv::Scalar& color, int radius) {
+void dots(cv::Mat& img, const Polyline& points, const cv::Scalar& color, double radius_px) {
+  // OpenCV's antialiased discs come out about half a pixel larger in radius than asked.
+  const int r = static_cast<int>(std::lround(std::max(0.25, radius_px - 0.45) * kOne));
   for (const cv::Point2d& p : points) {
-    if (p.x < -radius || p.y < -radius || p.x > img.cols + radius || p.y > img.rows + radius) continue;
-    cv::circle(img, fixed(p), radius * static_cast<int>(kOne), color, cv::FILLED, cv::LINE_AA, kShift);
+    if (p.x < -radius_px || p.y < -radius_px || p.x > img.cols + radius_px || p.y > img.rows + radius_px) continue;
+    cv::circle(img, fixed(p), r, color, cv::FILLED, cv::LINE_AA, kShift);
   }
 }
 

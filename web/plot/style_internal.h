@@ -1,6 +1,6 @@
 #pragma once
 // Sizes of everything that is not data (fonts, ticks, gaps), derived from the figure size.
-// Reference size 1000×600 px: 13 px tick labels, 14 px axis labels, 2 px series lines.
+// Reference size 1000×600 px: 13 px tick labels, 14 px axis labels, 1.5 px series lines.
 // Scale s = sqrt((w/1000)(h/600)) (geometric mean, so wide strips and tall columns both work),
 // clamped to [0.5, 3]; fonts have a floor so that a 300×200 thumbnail stays readable.
 
@@ -36,8 +36,8 @@ struct Style {
     return st;
   }
 
-  // Pixel thickness of a line whose width is given in px at the reference size.
-  int line_px(double line_width) const { return std::max(1, static_cast<int>(std::lround(line_width * scale))); }
+  // Visible pen width in px of a line whose width is given in px at the reference size.
+  double line_px(double line_width) const { return std::max(1.0, line_width * scale); }
 };
 
 }  // namespace fftune::plot::internal

@@ -122,6 +122,23 @@ int TextRenderer::width(std::string_view text, int size_px, Weight weight) {
       .width;
 }
 
+std::pair<std::string, int> TextRenderer::fit(std::string_view text, int max_width, int size_px, int min_size_px,
+                                              Weight weight) {
+  std::string s(text);
+  int size = size_px;
+  while (size > min_size_px && width(s, size, weight) > max_width) --size;
+  if (width(s, size, weight) <= max_width) return {s, size};
+  // Elide: drop whole UTF-8 code points from the end until "text…" fits.
+  while (!s.empty()) {
+    std::size_t cut = s.size() - 1;
+    while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;
+    s.erase(cut);
+    while (!s.empty() && s.back() == ' ') s.pop_back();
+    if (width(s + "\u2026", size, weight) <= max_width) return {s + "\u2026", size};
+  }
+  return {width("\u2026", size, weight) <= max_width ? "\u2026" : "", size};
+}
+
 cv::Rect TextRenderer::box(std::string_view text, cv::Point anchor, HAlign h, VAlign v, int size_px, Weight weight) {
   const int w = width(text, size_px, weight);
   const int x = h == HAlign::left ? anchor.x : h == HAlign::center ? anchor.x - w / 2 : anchor.x - w;

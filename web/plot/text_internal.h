@@ -9,6 +9,7 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "web/plot/plot.h"
 
@@ -39,6 +40,11 @@ class TextRenderer {
   // Rotated 90° counter-clockwise (reads bottom to top), centred on `center`.
   void draw_vertical(cv::Mat& img, std::string_view text, cv::Point center, int size_px, Color color,
                      Weight weight = Weight::regular);
+
+  // The text and size to draw so that it is at most max_width px wide: the size shrinks down to
+  // min_size_px, then the end is elided with "…". Returns {"", size} if not even "…" fits.
+  std::pair<std::string, int> fit(std::string_view text, int max_width, int size_px, int min_size_px,
+                                  Weight weight = Weight::regular);
 
   bool uses_freetype() const { return !regular_.empty(); }
 

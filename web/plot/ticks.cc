@@ -22,6 +22,8 @@ std::string number_text(double v) {
 void check_limits(double lo, double hi) {
   FFTUNE_CHECK_ARG(std::isfinite(lo) && std::isfinite(hi) && lo < hi, "limits",
                    "need finite lo < hi, got [" + number_text(lo) + ", " + number_text(hi) + "]");
+  FFTUNE_CHECK_ARG(std::isfinite(hi - lo) && hi - lo > 1e-12 * std::max(std::abs(lo), std::abs(hi)), "limits",
+                   "span of [" + number_text(lo) + ", " + number_text(hi) + "] is not resolvable in double precision");
 }
 
 double pow10(int e) { return std::pow(10.0, e); }
@@ -39,7 +41,7 @@ std::vector<double> candidate_steps(double span, TickRule rule) {
   }
   if (rule == TickRule::decibels && span >= 30.0) {
     for (int e = 1; pow10(e) < 4.0 * span; ++e)
-      for (double m : {1.0, 2.0, 4.0}) steps.push_back(m * pow10(e));
+      for (double m : {1.0, 2.0, 4.0, 5.0}) steps.push_back(m * pow10(e));
     return steps;
   }
   const int e0 = static_cast<int>(std::floor(std::log10(span))) - 3;
@@ -56,13 +58,26 @@ std::vector<double> candidate_steps(double span, TickRule rule) {
 int decimals_for(double step) {
   for (int d = 0; d < 6; ++d) {
     const double x = step * pow10(d);
-    if (std::abs(x - std::round(x)) <= 1e-6 * std::max(1.0, std::abs(x))) return d;
+    const double r = std::round(x);
+    if (r >= 1.0 && std::abs(x - r) <= 1e-6 * x) return d;
   }
   return 6;
 }
 
 // Plain label of m·10^e on a log axis: as many decimals as that value needs.
 std::string plain_log_label(double value, int exponent) { return format_fixed(value, std::max(0, -exponent)); }
+
+// Grids to round auto limits to, coarsest first (each a divisor of the step, so ticks stay aligned).
+std::vector<double> rounding_grids(double step, TickRule rule) {
+  if (rule == TickRule::degrees && step >= 45.0) {
+    std::vector<double> g;
+    for (double d : {step, 45.0, 15.0, 5.0})
+      if (d <= step && (g.empty() || d < g.back())) g.push_back(d);
+    return g;
+  }
+  const double m = std::round(step / pow10(static_cast<int>(std::floor(std::log10(step) + 1e-12))));
+  return {step / 2.0, (m == 2.0 || m == 4.0) ? step / 4.0 : step / 5.0, step / 10.0};
+}
 
 bool inside(double v, double lo, double hi) { return v >= lo * (1.0 - kSlack) && v <= hi * (1.0 + kSlack); }
 
@@ -80,7 +95,13 @@ double nice_step(double lo, double hi, int max_ticks, TickRule rule) {
 }
 
 TickSet linear_ticks(double lo, double hi, int max_ticks, TickRule rule) {
-  const double step = nice_step(lo, hi, max_ticks, rule);
+  return linear_ticks_for_step(lo, hi, nice_step(lo, hi, max_ticks, rule), rule);
+}
+
+TickSet linear_ticks_for_step(double lo, double hi, double step, TickRule rule) {
+  check_limits(lo, hi);
+  FFTUNE_CHECK_ARG(std::isfinite(step) && step > 0.0 && (hi - lo) / step < 1e4, "step",
+                   "need a positive step of at most 10000 ticks, got " + number_text(step));
   const long k0 = first_index(lo, step);
   const long k1 = last_index(hi, step);
   TickSet ticks;
@@ -166,14 +187,16 @@ TickSet log_ticks(double lo, double hi, int max_ticks) {
   return ticks;
 }
 
-Limits auto_limits(Scale scale, double data_min, double data_max, int max_ticks, TickRule rule, bool pad) {
+Limits auto_limits(Scale scale, double data_min, double data_max, int max_ticks, TickRule rule, bool pad,
+                   double* step_out) {
+  if (step_out != nullptr) *step_out = 0.0;
   FFTUNE_CHECK_ARG(std::isfinite(data_min) && std::isfinite(data_max) && data_min <= data_max, "data",
                    "need a finite range min <= max, got [" + number_text(data_min) + ", " + number_text(data_max) + "]");
   if (scale == Scale::log10) {
     FFTUNE_CHECK_ARG(data_min > 0.0, "data", "a log axis needs positive data, got min " + number_text(data_min));
     double lo = data_min;
     double hi = data_max;
-    if (lo == hi) {
+    if (hi / lo < 1.0 + 1e-12) {
       lo /= 3.0;
       hi *= 3.0;
     }
@@ -196,18 +219,25 @@ Limits auto_limits(Scale scale, double data_min, double data_max, int max_ticks,
   }
   double lo = data_min;
   double hi = data_max;
-  if (lo == hi) {
+  if (hi - lo <= 1e-12 * std::max(std::abs(lo), std::abs(hi))) {  // zero width, or below double resolution
+    lo = hi = 0.5 * (lo + hi);
     const double half = lo == 0.0 ? 1.0 : 0.1 * std::abs(lo);
     lo -= half;
     hi += half;
   } else if (pad) {
-    const double margin = 0.05 * (hi - lo);
+    const double margin = 0.04 * (hi - lo);
     lo -= margin;
     hi += margin;
   }
   const double step = nice_step(lo, hi, max_ticks, rule);
-  const double grid = rule == TickRule::degrees ? step : 0.5 * step;
-  return {std::floor(lo / grid + kSlack) * grid, std::ceil(hi / grid - kSlack) * grid};
+  if (step_out != nullptr) *step_out = step;
+  const double budget = 0.05 * (hi - lo);  // room rounding may add, both ends together
+  Limits rounded{lo, hi};
+  for (double grid : rounding_grids(step, rule)) {
+    rounded = {std::floor(lo / grid + kSlack) * grid, std::ceil(hi / grid - kSlack) * grid};
+    if ((lo - rounded.min) + (rounded.max - hi) <= budget) break;
+  }
+  return rounded;
 }
 
 TickRule resolve_tick_rule(TickRule rule, std::string_view axis_label) {

@@ -3,7 +3,7 @@
 /// Axis tick generation and tick-label formatting (the "nice numbers" part of the plotting module).
 ///
 /// Linear axes: major ticks at k·step inside [lo, hi] with step = m·10ⁿ, m ∈ {1, 2, 5} (plus the
-/// degree and decibel families of TickRule), the smallest step giving at most max_ticks ticks.
+/// degree and decibel families of TickRule: 45°·2ⁿ; 10, 20, 40, 50, 100 … dB), the smallest step giving at most max_ticks ticks.
 /// Labels share one number of decimals per axis; a common factor ×10³ⁿ (engineering exponent) is
 /// taken out when the labels would otherwise need more than 3 decimals or reach 10⁵.
 /// Log axes: majors at decades (every 2nd/3rd/… decade when there are too many), minors at
@@ -40,15 +40,23 @@ double nice_step(double lo, double hi, int max_ticks, TickRule rule);
 /// @throws InvalidArgument("limits") unless lo < hi, both finite.
 TickSet linear_ticks(double lo, double hi, int max_ticks, TickRule rule = TickRule::plain);
 
+/// Linear ticks at the multiples of a given step (> 0) inside [lo, hi] (used with the step that
+/// auto_limits chose, so that rounding the limits out does not change the step).
+/// @throws InvalidArgument("limits") unless lo < hi, both finite, and step > 0.
+TickSet linear_ticks_for_step(double lo, double hi, double step, TickRule rule = TickRule::plain);
+
 /// Log10 ticks in [lo, hi]. @throws InvalidArgument("limits") unless 0 < lo < hi, both finite.
 TickSet log_ticks(double lo, double hi, int max_ticks);
 
 /// Auto limits from the data range [data_min, data_max] (finite, data_min ≤ data_max; positive on a
-/// log axis). Linear: padded by 5 % of the span each side if pad, then rounded out to half a step
-/// (a whole step for degrees). Log: rounded out to k·10ⁿ (pad = false) or, after padding by 4 % of
-/// the decades, to 1-2-5·10ⁿ (pad = true). A zero-width range is widened first.
+/// log axis). Linear: padded by 4 % of the span each side if pad, then rounded out to the coarsest of
+/// step/2, step/4 or step/5, step/10 (degrees: 45°, 15°, 5°) that adds at most 5 % of the span, so the
+/// limits are round numbers without wasting room. Log: rounded out to k·10ⁿ (pad = false) or, after
+/// padding by 4 % of the decades, to 1-2-5·10ⁿ (pad = true). A zero-width range is widened first.
+/// @param step if not null, receives the linear major step the limits were rounded with (0 on log).
 /// @throws InvalidArgument("data") on non-finite or reversed input, or non-positive log input.
-Limits auto_limits(Scale scale, double data_min, double data_max, int max_ticks, TickRule rule, bool pad);
+Limits auto_limits(Scale scale, double data_min, double data_max, int max_ticks, TickRule rule, bool pad,
+                   double* step = nullptr);
 
 /// TickRule::automatic resolved from the unit in the axis label ("(°)", "(deg)" → degrees, "(dB)" →
 /// decibels, else plain); other rules are returned unchanged.

@@ -9,6 +9,7 @@ const char* const kLayout = R"HTML(<!DOCTYPE html>
 <head>
 <meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
+<link rel="icon" href="data:,">
 <title>{{title}} — fftune</title>
 <style>
   :root { --fg: #1b1f24; --muted: #5a6472; --line: #d9dee5; --accent: #1f5fa8; }
@@ -32,7 +33,7 @@ const char* const kLayout = R"HTML(<!DOCTYPE html>
   figure img { max-width: 100%; height: auto; border: 1px solid var(--line); }
   figcaption { font-size: 0.85rem; color: var(--muted); }
   a { color: var(--accent); }
-  .trial-plots { display: grid; grid-template-columns: repeat(auto-fill, minmax(360px, 1fr)); gap: 1rem; }
+  .trial-plots { display: grid; grid-template-columns: repeat(auto-fill, minmax(480px, 1fr)); gap: 1rem; }
   .pages a, .pages span { margin-right: 0.6rem; }
   code, .mono { font-family: "DejaVu Sans Mono", monospace; font-size: 0.85rem; word-break: break-all; }
   @media print {
@@ -101,7 +102,7 @@ const char* const kAxis = R"HTML(<h1>{{title}}</h1>
 {{> trials_table}}
 <p class="pages">{{#pages}}<a href="{{href}}">{{text}}</a>{{/pages}}</p>
 <div class="trial-plots">
-{{#trials}}<figure><a href="{{plot_large_href}}"><img src="{{plot_href}}" width="600" height="300" loading="lazy" alt="tracking error of trial {{id}}"></a><figcaption>Trial #{{id}} ({{source}}, {{reference}}): RMS {{rms}}, max {{max}}. <a href="{{csv_href}}">signals (CSV)</a></figcaption></figure>
+{{#trials}}<figure><a href="{{plot_large_href}}"><img src="{{plot_href}}" width="800" height="400" loading="lazy" alt="tracking error of trial {{id}}"></a><figcaption>Trial #{{id}} ({{source}}, {{reference}}): RMS {{rms}}, max {{max}}. <a href="{{csv_href}}">signals (CSV)</a></figcaption></figure>
 {{/trials}}
 </div>
 )HTML";

@@ -1,7 +1,7 @@
 // The repository clock's ISO 8601 format.
 #include "storage/sqlite/clock.h"
 
-#include <regex>
+#include <cctype>
 
 #include "tests/storage/storage_test_support.h"
 
@@ -26,8 +26,17 @@ TEST(SqliteClock, TruncatesBelowAMillisecond) {
 TEST(SqliteClock, FormatsTheEpoch) { EXPECT_EQ(format_utc_iso8601(system_clock::time_point{}), "1970-01-01T00:00:00.000Z"); }
 
 TEST(SqliteClock, SystemClockHasTheIsoShape) {
-  EXPECT_TRUE(std::regex_match(system_clock_utc_iso8601(),
-                               std::regex(R"(\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}\.\d{3}Z)")));
+  // (std::regex trips GCC 12's -Wmaybe-uninitialized in the sanitizer build, hence by hand.)
+  const std::string now = system_clock_utc_iso8601();
+  const std::string shape = "dddd-dd-ddTdd:dd:dd.dddZ";
+  ASSERT_EQ(now.size(), shape.size()) << now;
+  for (std::size_t i = 0; i < shape.size(); ++i) {
+    if (shape[i] == 'd') {
+      EXPECT_TRUE(std::isdigit(static_cast<unsigned char>(now[i]))) << now;
+    } else {
+      EXPECT_EQ(now[i], shape[i]) << now;
+    }
+  }
 }
 
 }  // namespace

@@ -69,6 +69,13 @@ TEST_F(SqliteConnection, ForeignKeyViolationIsAConflict) {
   EXPECT_STORAGE_ERROR(connection->exec("INSERT INTO c VALUES (5)"), Kind::kConflict, "FOREIGN KEY");
 }
 
+TEST_F(SqliteConnection, FullDatabaseIsFull) {
+  const std::unique_ptr<Connection> connection = connect();
+  connection->exec("CREATE TABLE t (b BLOB)");
+  connection->query_text("PRAGMA max_page_count = 8");  // a database of at most 8 pages
+  EXPECT_STORAGE_ERROR(connection->exec("INSERT INTO t VALUES (zeroblob(1000000))"), Kind::kFull, "full");
+}
+
 TEST_F(SqliteConnection, TransactionRollsBackUnlessCommitted) {
   const std::unique_ptr<Connection> connection = connect();
   connection->exec("CREATE TABLE t (x INTEGER)");
