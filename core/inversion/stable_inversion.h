@@ -41,8 +41,9 @@ struct StableInverse {
   StateSpace anticausal;         ///< (A_nt, B_nt, C_nt, D_nt), run by filter_anticausal
   Eigen::VectorXi preview_steps; ///< forward shift per plant output channel (the delay correction)
   int unstable_modes;            ///< modes moved to the anticausal part (non-minimum-phase zeros)
-  int marginal_modes;            ///< modes with |λ| within 1e-6 of the unit circle (kept causal
-                                 ///< when |λ| ≤ 1: bounded but undamped, e.g. a zero at z = −1)
+  int marginal_modes;            ///< modes with |λ| within 1e-6 of the unit circle, always kept
+                                 ///< causal: bounded but undamped (a zero of P at z = −1), or an
+                                 ///< integrator (a zero of P at z = 1, e.g. S G under PI feedback)
 };
 
 /// @throws as delayed_inverse(); NumericalFailure if the modal split fails.

@@ -63,17 +63,18 @@ Eigen::MatrixXd invariant_subspace_by_modulus(const Eigen::Ref<const Eigen::Matr
   return svd.matrixU().leftCols(k);
 }
 
-ModulusSplit split_by_modulus(const StateSpace& sys, double radius) {
+ModulusSplit split_by_modulus(const StateSpace& sys, double radius, double tolerance) {
   FFTUNE_CHECK_ARG(radius > 0.0 && std::isfinite(radius), "radius", "must be finite and > 0");
+  FFTUNE_CHECK_ARG(tolerance >= 0.0 && tolerance < radius, "tolerance", "must be >= 0 and below the radius");
   const int n = sys.states();
   const TimeBase tb = sys.time_base();
   const Eigen::VectorXcd eig = sys.poles();
   int marginal = 0;
   for (Eigen::Index i = 0; i < eig.size(); ++i) {
-    if (std::abs(std::abs(eig(i)) - radius) <= 1e-6) ++marginal;
+    if (std::abs(std::abs(eig(i)) - radius) <= std::max(tolerance, 1e-6)) ++marginal;
   }
-  const Eigen::MatrixXd W_in = invariant_subspace_by_modulus(sys.A(), radius, true);
-  const Eigen::MatrixXd W_out = invariant_subspace_by_modulus(sys.A(), radius, false);
+  const Eigen::MatrixXd W_in = invariant_subspace_by_modulus(sys.A(), radius + tolerance, true);
+  const Eigen::MatrixXd W_out = invariant_subspace_by_modulus(sys.A(), radius + tolerance, false);
   const Eigen::Index ni = W_in.cols();
   const Eigen::Index no = W_out.cols();
   if (ni + no != n) throw NumericalFailure("invariant subspaces do not add up to the state dimension");

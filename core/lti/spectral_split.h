@@ -12,8 +12,9 @@ namespace fftune {
 
 /// Result of split_by_modulus(): a real similarity x = V x̃ with
 ///   V^{-1} A V = diag(A_inner, A_outer)
-/// where every eigenvalue of A_inner has |λ| ≤ radius and every eigenvalue of A_outer has
-/// |λ| > radius.
+/// where every eigenvalue of A_inner has |λ| ≤ radius + tolerance and every eigenvalue of
+/// A_outer has |λ| > radius + tolerance. The tolerance (1e-6 by default) puts modes on the circle
+/// — an integrator, computed as 1 ± 1e-15 — deterministically inside, whatever the rounding.
 struct ModulusSplit {
   StateSpace inner;   ///< (A_inner, B_inner, C_inner, D) — carries the whole D
   StateSpace outer;   ///< (A_outer, B_outer, C_outer, 0)
@@ -31,10 +32,11 @@ struct ModulusSplit {
 /// @param radius the circle, > 0 (1 for discrete-time stability).
 /// @throws InvalidArgument("radius") unless radius > 0; NumericalFailure if the Schur iteration
 ///         fails or the subspaces are numerically dependent (V singular).
-ModulusSplit split_by_modulus(const StateSpace& sys, double radius = 1.0);
+ModulusSplit split_by_modulus(const StateSpace& sys, double radius = 1.0, double tolerance = 1e-6);
 
 /// Orthonormal real basis (n × k) of the invariant subspace of A for its eigenvalues with
 /// |λ| ≤ radius (inner = true) or |λ| > radius (inner = false).
+/// (split_by_modulus passes radius + tolerance.)
 Eigen::MatrixXd invariant_subspace_by_modulus(const Eigen::Ref<const Eigen::MatrixXd>& A, double radius, bool inner);
 
 }  // namespace fftune

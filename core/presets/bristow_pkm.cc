@@ -20,11 +20,11 @@ inline constexpr double kCommonModeHz = 1350.0;       ///< a higher mode seen on
 inline constexpr double kCommonModeWeight = 0.08;
 inline constexpr double kAmplifierHz = 1500.0;        ///< piezo amplifier bandwidth (first order)
 // "True" plant: what the rig really is.
-inline constexpr double kTrueModeScale = 0.92;        ///< modes 8 % lower
-inline constexpr double kTrueDampingScale = 0.7;
-inline constexpr double kTrueAmplifierHz = 1200.0;
-inline constexpr double kTrueExtraDelayS = 0.4 / 4000.0;  ///< unmodelled 0.4-sample delay
-inline constexpr double kTrueCouplingPerturbation = 0.05;
+inline constexpr double kTrueModeScale = 0.965;       ///< modes 3.5 % lower
+inline constexpr double kTrueDampingScale = 0.9;
+inline constexpr double kTrueAmplifierHz = 1350.0;
+inline constexpr double kTrueExtraDelayS = 0.35 / 4000.0;  ///< unmodelled 0.35-sample delay
+inline constexpr double kTrueCouplingPerturbation = 0.04;
 inline constexpr double kNoiseStdM = 10e-9;           ///< ~60 nm machine precision (6 sigma)
 // Feedback: static decoupling G(0)^{-1}, then per axis an integrator with roll-off.
 inline constexpr double kCrossoverHz = 40.0;
@@ -134,8 +134,8 @@ AxisModel bristow_pkm() {
                    "outputs X, Y, Z in m). Flat region I (8.5 um/V, strongly coupled kinematics), lightly damped leg "
                    "modes at 640/700/780 Hz and a common mode at 1350 Hz (region II), amplifier roll-off and one sample "
                    "of computational delay (region III). Feedback: static decoupling and per-axis integral control with "
-                   "roll-off, about 40 Hz bandwidth. True plant: modes 6 % lower and less damped, slower amplifier, "
-                   "perturbed coupling and an extra 0.4-sample delay.",
+                   "roll-off, about 40 Hz bandwidth. True plant: modes 3.5 % lower and 10 % less damped, slower amplifier, "
+                   "coupling perturbed by 4 % and an extra 0.35-sample delay.",
                    kSampleTimeS,
                    plant,
                    feedback,

@@ -1,0 +1,151 @@
+#include "core/ilc/noilc.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <algorithm>
+#include <vector>
+
+#include "core/common/error.h"
+#include "core/common/format.h"
+
+namespace fftune {
+namespace {
+
+struct Aligned {
+  int shift;            // r
+  Eigen::MatrixXd Ct;   // C A^r
+  Eigen::MatrixXd Dt;   // C A^{r−1} B (or D if r = 0)
+};
+
+void check(const StateSpace& G, const Signal& u, const Signal& e, const NoilcWeights& w) {
+  FFTUNE_CHECK_ARG(G.time_base().is_discrete(), "process", "must be discrete-time");
+  FFTUNE_CHECK_ARG(u.channels() == G.inputs(), "u", "has " + std::to_string(u.channels()) + " channels, the process " +
+                                                         std::to_string(G.inputs()) + " inputs");
+  FFTUNE_CHECK_ARG(e.channels() == G.outputs(), "e", "has " + std::to_string(e.channels()) + " channels, the process " +
+                                                         std::to_string(G.outputs()) + " outputs");
+  FFTUNE_CHECK_ARG(u.length() == e.length() && u.length() > 0, "e", "must have the length of u (" + std::to_string(u.length()) + ")");
+  FFTUNE_CHECK_ARG(std::isfinite(w.we) && w.we > 0, "we", "must be > 0, got " + format_number(w.we));
+  FFTUNE_CHECK_ARG(std::isfinite(w.wu) && w.wu >= 0, "wu", "must be >= 0, got " + format_number(w.wu));
+  FFTUNE_CHECK_ARG(std::isfinite(w.wdu) && w.wdu >= 0, "wdu", "must be >= 0, got " + format_number(w.wdu));
+}
+
+Aligned align(const StateSpace& G) {
+  const Eigen::VectorXi r = G.relative_degrees();
+  int shift = std::numeric_limits<int>::max();
+  for (Eigen::Index i = 0; i < r.size(); ++i) {
+    if (r(i) >= 0) shift = std::min(shift, r(i));
+  }
+  FFTUNE_CHECK_ARG(shift != std::numeric_limits<int>::max(), "process", "does not respond to its inputs");
+  Aligned a{shift, G.C(), G.D()};
+  if (shift > 0) {
+    Eigen::MatrixXd CAk = G.C();  // C A^{k}
+    for (int k = 1; k < shift; ++k) CAk = CAk * G.A();
+    a.Dt = CAk * G.B();
+    a.Ct = CAk * G.A();
+  }
+  return a;
+}
+
+/// ẽ[k] = e[k + r], zero beyond the trial, and the weight per sample (0 for the last r).
+Eigen::MatrixXd shifted_error(const Signal& e, int r) {
+  const Eigen::Index N = e.length();
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(N, e.channels());
+  if (r < N) out.topRows(N - r) = e.samples().bottomRows(N - r);
+  return out;
+}
+
+}  // namespace
+
+Signal noilc_update_lifted(const StateSpace& G, const Signal& u_i, const Signal& e_i, const NoilcWeights& w) {
+  check(G, u_i, e_i, w);
+  const Eigen::Index N = u_i.length();
+  FFTUNE_CHECK_ARG(N <= 20000, "signal", "the lifted oracle is limited to 20000 samples (it needs N² memory)");
+  const Aligned a = align(G);
+  const int m = G.inputs(), p = G.outputs();
+  // G̃ block (k, j) = C̃ A^{k−j−1} B for k > j, D̃ for k = j: output sample k (ẽ index) vs input j.
+  std::vector<Eigen::MatrixXd> h(static_cast<std::size_t>(N));
+  h[0] = a.Dt;
+  Eigen::MatrixXd AkB = G.B();
+  for (Eigen::Index k = 1; k < N; ++k) {
+    h[static_cast<std::size_t>(k)] = a.Ct * AkB;
+    AkB = G.A() * AkB;
+  }
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(N * p, N * m);
+  for (Eigen::Index k = 0; k < N; ++k)
+    for (Eigen::Index j = 0; j <= k; ++j) L.block(k * p, j * m, p, m) = h[static_cast<std::size_t>(k - j)];
+  // Stacked vectors, sample-major.
+  const Eigen::MatrixXd et = shifted_error(e_i, a.shift);
+  Eigen::VectorXd ev(N * p), uv(N * m), we(N * p);
+  for (Eigen::Index k = 0; k < N; ++k) {
+    ev.segment(k * p, p) = et.row(k).transpose();
+    uv.segment(k * m, m) = u_i.samples().row(k).transpose();
+    we.segment(k * p, p).setConstant(k + a.shift < N ? w.we : 0.0);
+  }
+  Eigen::MatrixXd H = L.transpose() * we.asDiagonal() * L;
+  H.diagonal().array() += w.wu + w.wdu;
+  const Eigen::VectorXd rhs = L.transpose() * we.cwiseProduct(ev) - w.wu * uv;
+  const Eigen::VectorXd delta = H.ldlt().solve(rhs);
+  Eigen::MatrixXd out(N, m);
+  for (Eigen::Index k = 0; k < N; ++k) out.row(k) = (uv.segment(k * m, m) + delta.segment(k * m, m)).transpose();
+  return Signal(std::move(out), u_i.sample_time_s());
+}
+
+Signal noilc_update(const StateSpace& G, const Signal& u_i, const Signal& e_i, const NoilcWeights& w) {
+  check(G, u_i, e_i, w);
+  const Eigen::Index N = u_i.length();
+  const Aligned al = align(G);
+  const int n = G.states(), m = G.inputs();
+  const Eigen::MatrixXd& A = G.A();
+  const Eigen::MatrixXd& B = G.B();
+  const Eigen::MatrixXd& C = al.Ct;
+  const Eigen::MatrixXd& D = al.Dt;
+  const Eigen::MatrixXd et = shifted_error(e_i, al.shift);
+  // Backward pass. V_k(x) = xᵀP x + 2 pᵀx; per step minimize over Δ
+  //   w (C x + D Δ − ẽ)ᵀ(C x + D Δ − ẽ) + w_u ‖a + Δ‖² + w_du ‖Δ‖² + V_{k+1}(A x + B Δ).
+  std::vector<Eigen::MatrixXd> K(static_cast<std::size_t>(N));  // Δ = K x + κ
+  Eigen::MatrixXd kappa(m, N);
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd pv = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd Huu, Hux, Pn;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt;
+  bool frozen = false;        // P stopped changing: reuse the gain
+  double frozen_weight = -1;  // the weight it froze for
+  for (Eigen::Index k = N - 1; k >= 0; --k) {
+    const double wk = k + al.shift < N ? w.we : 0.0;
+    const Eigen::VectorXd r = et.row(k).transpose();
+    const Eigen::VectorXd a = u_i.samples().row(k).transpose();
+    if (!(frozen && wk == frozen_weight)) {
+      frozen = false;
+      Huu = wk * D.transpose() * D + B.transpose() * P * B;
+      Huu.diagonal().array() += w.wu + w.wdu;
+      Hux = wk * D.transpose() * C + B.transpose() * P * A;
+      ldlt.compute(Huu);
+      if (ldlt.info() != Eigen::Success) throw NumericalFailure("NOILC Riccati step is singular (add wu or wdu)");
+      K[static_cast<std::size_t>(k)] = -ldlt.solve(Hux);
+      Pn = wk * C.transpose() * C + A.transpose() * P * A + Hux.transpose() * K[static_cast<std::size_t>(k)];
+      Pn = 0.5 * (Pn + Pn.transpose());
+      if ((Pn - P).norm() <= 1e-15 * std::max(1e-300, Pn.norm())) {
+        frozen = true;
+        frozen_weight = wk;
+      }
+      P = Pn;
+    } else {
+      K[static_cast<std::size_t>(k)] = K[static_cast<std::size_t>(k + 1)];
+    }
+    const Eigen::VectorXd hu = -wk * D.transpose() * r + w.wu * a + B.transpose() * pv;
+    kappa.col(k) = -ldlt.solve(hu);
+    // p_k = h_x + Hux^T κ, h_x = −w Cᵀ r + Aᵀ p
+    pv = -wk * C.transpose() * r + A.transpose() * pv + Hux.transpose() * kappa.col(k);
+  }
+  // Forward pass from x(0) = 0.
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd out(N, m);
+  for (Eigen::Index k = 0; k < N; ++k) {
+    const Eigen::VectorXd delta = K[static_cast<std::size_t>(k)] * x + kappa.col(k);
+    out.row(k) = (u_i.samples().row(k).transpose() + delta).transpose();
+    x = A * x + B * delta;
+  }
+  return Signal(std::move(out), u_i.sample_time_s());
+}
+
+}  // namespace fftune

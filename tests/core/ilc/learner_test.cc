@@ -1,0 +1,153 @@
+#include "core/ilc/learner.h"
+
+#include <gtest/gtest.h>
+
+#include "core/ilc/convergence.h"
+#include "core/presets/presets.h"
+#include "core/stage/virtual_stage.h"
+#include "core/trajectory/fourth_order.h"
+#include "core/trajectory/star.h"
+#include "tests/core/test_util.h"
+
+namespace fftune {
+namespace {
+
+Reference trajectory_one(double lead_in = 0.01) {
+  return plan_fourth_order({0.06, 0.6, 30.0, 2000.0, 6e6, lead_in, 0.05}, 2e-4).reference;
+}
+
+TEST(IlcLearner, Seed000TcInversionConvergesInAFewIterations) {
+  // Seed 000 sec. III/V-A: u_{k+1} = u_k + T_c^{-1} u_fb with NMPZITC; "converges after 2 iterations".
+  const AxisModel axis = dai_double_mass();
+  IlcSettings s;
+  s.algorithm = IlcAlgorithm::kTcInversion;
+  s.max_iterations = 5;
+  IlcLearner learner(axis, trajectory_one(), s);
+  VirtualStage stage(axis.simulator);
+  run_ilc(learner, stage, 5);
+  const auto& h = learner.history();
+  ASSERT_GE(h.size(), 3u);
+  EXPECT_GT(h[0].max_abs(0), 50e-6);              // ~83 µm without feedforward
+  EXPECT_LT(h[2].max_abs(0), 1e-3 * h[0].max_abs(0));  // ≥ 99.9 % down after two iterations
+  EXPECT_LT(h.back().max_abs(0), 1e-7);           // below 100 nm
+  EXPECT_NE(learner.status(), IlcStatus::kDiverged);
+}
+
+TEST(IlcLearner, ModelInversionWithTheTrueModelIsDeadbeat) {
+  // Seed 002 eq. 8: with P̂_inv an exact inverse and Q = 1, e_1 = 0 (here up to rounding).
+  const AxisModel axis = dai_double_mass();
+  IlcSettings s;
+  s.max_iterations = 2;
+  IlcLearner learner(axis, trajectory_one(), s);
+  VirtualStage stage(axis.simulator);
+  run_ilc(learner, stage, 2);
+  ASSERT_EQ(learner.history().size(), 2u);
+  EXPECT_LT(learner.history()[1].max_abs(0), 1e-8 * learner.history()[0].max_abs(0));  // < 1 pm of 83 µm
+}
+
+TEST(IlcLearner, DivergenceStopsTheSessionBeforeARunawaySignalIsHandedOut) {
+  // bristow-pkm with a 600 Hz Q is beyond Ω*: the error grows; and with a tight u_limit the
+  // learner refuses the signal that would exceed it.
+  const AxisModel axis = bristow_pkm();
+  const Reference star = star_reference(StarSpec{}, axis.sample_time_s);
+  IlcSettings s;
+  s.q = QFilter::gaussian(600.0, 50, axis.sample_time_s);
+  s.max_iterations = 20;
+  IlcLearner learner(axis, star, s);
+  VirtualStage stage(axis.simulator);
+  run_ilc(learner, stage, 20);
+  EXPECT_EQ(learner.status(), IlcStatus::kDiverged);
+  EXPECT_NE(learner.status_reason().find("grew"), std::string::npos);
+  EXPECT_LT(learner.iteration(), 20);
+
+  s.q = QFilter::gaussian(150.0, 50, axis.sample_time_s);
+  s.u_limit = 0.5;  // V; the converged feedforward needs about 1.4 V
+  IlcLearner limited(axis, star, s);
+  VirtualStage stage2(axis.simulator);
+  run_ilc(limited, stage2, 5);
+  EXPECT_EQ(limited.status(), IlcStatus::kDiverged);
+  EXPECT_NE(limited.status_reason().find("u_limit"), std::string::npos);
+  EXPECT_LE(limited.feedforward().samples().cwiseAbs().maxCoeff(), 0.5);
+  for (const auto& it : limited.history()) EXPECT_LE(it.feedforward_max_abs, 0.5);
+}
+
+TEST(IlcLearner, RestoreContinuesExactlyWhereItStopped) {
+  const AxisModel axis = bristow_pkm();
+  const Reference star = star_reference(StarSpec{}, axis.sample_time_s);
+  IlcSettings s;
+  s.q = QFilter::gaussian(150.0, 50, axis.sample_time_s);
+  s.max_iterations = 6;
+  s.convergence_tolerance = 0.0;
+  IlcLearner a(axis, star, s);
+  VirtualStage stage(axis.simulator);
+  for (int i = 0; i < 3; ++i) a.submit(stage.run({star.position, a.feedforward(), 100 + static_cast<std::uint64_t>(i)}));
+  IlcLearner b(axis, star, s);
+  b.restore(a.learned(), a.history(), a.status(), a.status_reason());
+  const TrialSignals t = stage.run({star.position, a.feedforward(), 200});
+  a.submit(t);
+  b.submit(t);
+  EXPECT_EQ(a.learned().samples(), b.learned().samples());
+  EXPECT_EQ(b.iteration(), 4);
+}
+
+TEST(IlcLearner, RejectsTrialsThatDoNotFitAndSettingsThatCannotWork) {
+  const AxisModel axis = dai_double_mass();
+  const Reference ref = trajectory_one();
+  IlcLearner learner(axis, ref, IlcSettings{});
+  TrialSignals bad{Signal::zeros(10, 1, 2e-4), Signal::zeros(10, 1, 2e-4), Signal::zeros(10, 1, 2e-4), Signal::zeros(10, 1, 2e-4),
+                   Signal::zeros(10, 1, 2e-4)};
+  EXPECT_TRUE(testing::throws_invalid([&] { learner.submit(bad); }, "trial", "samples"));
+  learner.stop("test");
+  const Eigen::Index N = ref.length();
+  TrialSignals fits{ref.position, ref.position, Signal::zeros(N, 1, 2e-4), Signal::zeros(N, 1, 2e-4), Signal::zeros(N, 1, 2e-4)};
+  EXPECT_TRUE(testing::throws_invalid([&] { learner.submit(fits); }, "trial", "not waiting"));
+  IlcSettings s;
+  s.q = QFilter::gaussian(50.0, 600, 2e-4);
+  EXPECT_TRUE(testing::throws_invalid([&] { IlcLearner l(axis, ref, s); }, "q.support", "longer than the trial"));
+  s = IlcSettings{};
+  s.gamma = 1.5;
+  EXPECT_TRUE(testing::throws_invalid([&] { IlcLearner l(axis, ref, s); }, "gamma"));
+  s = IlcSettings{};
+  s.algorithm = IlcAlgorithm::kTcInversion;
+  EXPECT_TRUE(testing::throws_invalid([&] { IlcLearner l(bristow_pkm(), star_reference(StarSpec{}, 2.5e-4), s); }, "algorithm", "SISO"));
+}
+
+TEST(Convergence, Eq5AndTheTimeDomainAgreeOnBristowPkm) {
+  // Frequency-domain bound (eq. 5) vs the finite-trial learning: both say 150 Hz converges and
+  // 400 Hz does not; the boundary where σ̄(I − L P) reaches 1 sits near the shifted modes.
+  const AxisModel axis = bristow_pkm();
+  const auto at150 = analyze_model_inversion(axis, 1.0, QFilter::gaussian(150.0, 50, axis.sample_time_s));
+  const auto at400 = analyze_model_inversion(axis, 1.0, QFilter::gaussian(400.0, 50, axis.sample_time_s));
+  EXPECT_TRUE(at150.converges);
+  EXPECT_FALSE(at400.converges);
+  EXPECT_GT(at150.first_failure_hz, 350.0);
+  EXPECT_LT(at150.first_failure_hz, 500.0);
+  // With the true plant as the model, σ̄(I − L P) = 1 − γ everywhere.
+  AxisModel exact = axis;
+  exact.simulator.plant = exact.plant;
+  const auto perfect = analyze_model_inversion(exact, 0.5, QFilter::none(), 200);
+  EXPECT_LT((perfect.sigma.array() - 0.5).abs().maxCoeff(), 1e-9);
+}
+
+TEST(Convergence, PredictedAsymptoticErrorEqualsTheConvergedSimulation) {
+  // Eq. 7 (frequency domain, A4) against 30 learning iterations in the time domain.
+  AxisModel axis = bristow_pkm();
+  axis.simulator.noise_std.setZero();
+  const Reference star = star_reference(StarSpec{}, axis.sample_time_s);
+  const QFilter q = QFilter::gaussian(150.0, 50, axis.sample_time_s);
+  const Signal predicted = predicted_asymptotic_error(axis, 1.0, q, star.position);
+  IlcSettings s;
+  s.q = q;
+  s.max_iterations = 40;
+  s.convergence_tolerance = 0.0;
+  IlcLearner learner(axis, star, s);
+  VirtualStage stage(axis.simulator);
+  const auto trials = run_ilc(learner, stage, 40);
+  const Eigen::MatrixXd e = trials.back().e.samples();
+  const Eigen::Index N = e.rows();
+  // Away from the trial's ends (the finite-trial effects the A4 analysis ignores).
+  EXPECT_LT((e - predicted.samples()).middleRows(100, N - 200).cwiseAbs().maxCoeff(), 1e-6 * e.cwiseAbs().maxCoeff());
+}
+
+}  // namespace
+}  // namespace fftune

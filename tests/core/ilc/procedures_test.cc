@@ -1,0 +1,92 @@
+#include "core/ilc/procedures.h"
+
+#include <gtest/gtest.h>
+
+#include "core/presets/presets.h"
+#include "core/stage/virtual_stage.h"
+#include "core/trajectory/star.h"
+#include "tests/core/test_util.h"
+
+namespace fftune {
+namespace {
+
+// Seed 002 sec. VI on bristow-pkm with the star: the bandwidth search finds Ω*_LTI (the paper:
+// 300 Hz convergent, 360 Hz unstable), and the LTV Q lowers the peak error further (Table II:
+// feedback → ILC1 ≈ −91 %, ILC1 → ILC2 ≈ −60 %).
+class Seed002Story : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    axis_ = new AxisModel(bristow_pkm());
+    star_ = new Reference(star_reference(StarSpec{}, axis_->sample_time_s));
+    VirtualStage stage(axis_->simulator);
+    LtvTuningSpec spec;
+    spec.search.start_hz = 100.0;
+    spec.search.step_hz = 50.0;
+    result_ = new LtvTuningResult(ltv_q_tuning(*axis_, stage, *star_, spec));
+  }
+  static void TearDownTestSuite() {
+    delete result_;
+    delete star_;
+    delete axis_;
+  }
+  static AxisModel* axis_;
+  static Reference* star_;
+  static LtvTuningResult* result_;
+};
+AxisModel* Seed002Story::axis_ = nullptr;
+Reference* Seed002Story::star_ = nullptr;
+LtvTuningResult* Seed002Story::result_ = nullptr;
+
+TEST_F(Seed002Story, BandwidthSearchFindsAFewHundredHertz) {
+  ASSERT_TRUE(result_->search.has_value());
+  EXPECT_EQ(result_->lti_bandwidth_hz, 300.0);
+  const auto& steps = result_->search->steps;
+  EXPECT_TRUE(steps[steps.size() - 2].converged);
+  EXPECT_FALSE(steps.back().converged);  // the next step, 350 Hz, diverges
+  EXPECT_EQ(steps.back().bandwidth_hz, 350.0);
+}
+
+TEST_F(Seed002Story, AlphaSegmentsAtTheOuterCornersAcrossAxes) {
+  // Every outer corner of the star (where the reference turns within a sample, |a| > 1 m/s²)
+  // has a detected α-segment within 1 ms, reaching far above Ω*_LTI (seed 002 Table I: 2 kHz).
+  const Eigen::VectorXd acc = star_->acceleration.samples().rowwise().norm();
+  std::vector<double> corners;
+  for (Eigen::Index k = 0; k < acc.size(); ++k) {
+    const double t = static_cast<double>(k) * axis_->sample_time_s;
+    if (acc(k) > 1.0 && (corners.empty() || t - corners.back() > 0.005)) corners.push_back(t);
+  }
+  ASSERT_EQ(corners.size(), 5u);
+  for (double t : corners) {
+    bool found = false;
+    for (const auto& s : result_->alpha_segments) found = found || (std::abs(s.time_s - t) < 0.001 && s.frequency_hz > 1500.0);
+    EXPECT_TRUE(found) << "no α-segment at the corner at " << t << " s";
+  }
+}
+
+TEST_F(Seed002Story, LtiThenLtvQReduceThePeakErrorAsTable2) {
+  for (int axis : {0, 1}) {
+    const double lti_reduction = 1.0 - result_->lti_max(axis) / result_->feedback_max(axis);
+    const double ltv_reduction = 1.0 - result_->ltv_max(axis) / result_->lti_max(axis);
+    EXPECT_GT(lti_reduction, 0.85) << "axis " << axis;
+    EXPECT_GT(ltv_reduction, 0.40) << "axis " << axis;
+  }
+  // The profile: Ω_β below Ω*_LTI (10–20 %), Ω_α above it at every α-segment.
+  EXPECT_LT(result_->profile.beta_hz, result_->lti_bandwidth_hz);
+  EXPECT_GE(result_->profile.beta_hz, 0.7 * result_->lti_bandwidth_hz);
+  ASSERT_FALSE(result_->profile.segments.empty());
+  EXPECT_GT(result_->profile.segments[0].bandwidth_hz, result_->lti_bandwidth_hz);
+  EXPECT_EQ(result_->profile_hz.size(), star_->length());
+}
+
+TEST(BandwidthSearch, CancelsThroughItsProgressCallbackAndRejectsBadSpecs) {
+  const AxisModel axis = bristow_pkm();
+  const Reference star = star_reference(StarSpec{}, axis.sample_time_s);
+  VirtualStage stage(axis.simulator);
+  BandwidthSearchSpec spec;
+  EXPECT_THROW(q_bandwidth_search(axis, stage, star, spec, [](double, const std::string&) { return false; }), Cancelled);
+  spec.step_hz = 0.0;
+  EXPECT_TRUE(testing::throws_invalid([&] { q_bandwidth_search(axis, stage, star, spec); }, "step_hz"));
+}
+
+}  // namespace
+}  // namespace fftune
