@@ -249,6 +249,14 @@ void check_and_write(const Figure& fig, const std::string& name) {
   EXPECT_EQ(img.cols, fig.width_px);
   EXPECT_EQ(img.rows, fig.height_px);
   EXPECT_GT(count_non_white(img), static_cast<int>(img.total() / 50)) << path;
+  // nothing clipped at the image border: the outermost pixel ring stays white
+  const int W = img.cols;
+  const int H = img.rows;
+  auto white = [](Color c) { return c.r >= 250 && c.g >= 250 && c.b >= 250; };
+  EXPECT_EQ(test::count_pixels(img, cv::Rect(0, 0, W, 1), white), W) << path << " top";
+  EXPECT_EQ(test::count_pixels(img, cv::Rect(0, H - 1, W, 1), white), W) << path << " bottom";
+  EXPECT_EQ(test::count_pixels(img, cv::Rect(0, 0, 1, H), white), H) << path << " left";
+  EXPECT_EQ(test::count_pixels(img, cv::Rect(W - 1, 0, 1, H), white), H) << path << " right";
   std::printf("[ artifact ] %s\n", path.c_str());
 }
 
@@ -263,6 +271,22 @@ TEST(PlotExamples, TrackingErrorWithBand) { check_and_write(tracking_figure(), "
 TEST(PlotExamples, ConvergenceOnLogAxis) { check_and_write(convergence_figure(), "example_convergence.png"); }
 
 TEST(PlotExamples, HeatMapWithColourBarAndSegments) { check_and_write(heat_map_figure(), "example_heat_map.png"); }
+
+TEST(PlotExamples, AxisFactorsFindRoomEvenWithoutLabels) {
+  // x in 0…3·10⁶ without an x label: the ×10⁶ factor needs its own row; y in metres gets "(×10⁻⁶ m)".
+  Series s;
+  s.label = "drift";
+  s.x = linspace(0.0, 3e6, 50);
+  s.y = s.x.array() * 1e-12;
+  Figure fig;
+  fig.width_px = 640;
+  fig.height_px = 400;
+  Panel p;
+  p.y_label = "position (m)";
+  p.series.push_back(s);
+  fig.panels = {p};
+  check_and_write(fig, "axis_factors.png");
+}
 
 TEST(PlotExamples, RenderTimeOfAHundredThousandPointSeries) {
   const Eigen::Index n = 100000;

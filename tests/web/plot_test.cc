@@ -114,6 +114,19 @@ TEST(RenderPng, LogAxisPutsDecadesWhereLog10MappingSays) {
   const int row = plot.y + plot.height / 2;
   EXPECT_NEAR(first_column(img, row, plot.x, plot.x + plot.width, red), plot.x + 0.5 * plot.width, 1.0);
   EXPECT_NEAR(first_column(img, row, plot.x, plot.x + plot.width, blue), plot.x + 0.25 * plot.width, 1.0);
+
+  // the grid: a major line at the decade 10³ (3/4 of the width), a lighter minor one at 2 (log10 2 / 4)
+  p.markers.clear();
+  p.grid = true;
+  const cv::Mat grid = render(f, &layout);
+  const cv::Rect area = layout.panels.at(0).plot_area;
+  const int mid = area.y + area.height / 2;
+  const Color major = pixel(grid, static_cast<int>(std::lround(area.x + 0.75 * area.width)), mid);
+  const Color minor = pixel(grid, static_cast<int>(std::lround(area.x + std::log10(2.0) / 4.0 * area.width)), mid);
+  const Color between = pixel(grid, static_cast<int>(std::lround(area.x + std::log10(1.5) / 4.0 * area.width)), mid);
+  EXPECT_LT(major.r, minor.r);
+  EXPECT_LT(minor.r, 250);
+  EXPECT_EQ(between, (Color{255, 255, 255}));
 }
 
 TEST(RenderPng, DecimationKeepsASingleSampleSpike) {

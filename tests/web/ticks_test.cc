@@ -155,18 +155,26 @@ TEST(LogTicks, RejectsNonPositiveLimits) {
 TEST(AutoLimits, LinearPadsThenRoundsToTheCoarsestGridWithinBudget) {
   // 0…0.3 padded by 4 % → [−0.012, 0.312]; step 0.05; step/2 = 0.025 would add 0.026 (> 5 % of the
   // span), step/5 = 0.01 adds 0.016: limits [−0.02, 0.32].
-  const Limits l = auto_limits(Scale::linear, 0.0, 0.3, 8, TickRule::plain, true);
+  const Limits l = auto_limits(Scale::linear, 0.0, 0.3, 8, TickRule::plain, kYPadding);
   EXPECT_NEAR(l.min, -0.02, 1e-12);
   EXPECT_NEAR(l.max, 0.32, 1e-12);
   // a coarse grid when it costs little: 0…0.98 → [−0.05, 1.05]... step 0.2, grid 0.1 adds too much, 0.05 fits
-  const Limits m = auto_limits(Scale::linear, 0.0, 0.98, 8, TickRule::plain, true);
+  const Limits m = auto_limits(Scale::linear, 0.0, 0.98, 8, TickRule::plain, kYPadding);
   EXPECT_NEAR(m.min, -0.05, 1e-12);
   EXPECT_NEAR(m.max, 1.05, 1e-12);
 }
 
+TEST(AutoLimits, IterationAxisWithDotsGetsHalfAStepOfRoom) {
+  const Limits l = auto_limits(Scale::linear, 0.0, 15.0, 8, TickRule::plain, kXMarkerPadding);
+  EXPECT_NEAR(l.min, -0.5, 1e-12);
+  EXPECT_NEAR(l.max, 15.5, 1e-12);
+}
+
+TEST(AutoLimits, RejectsAbsurdPadding) { EXPECT_THROW(auto_limits(Scale::linear, 0.0, 1.0, 8, TickRule::plain, 2.0), InvalidArgument); }
+
 TEST(AutoLimits, PhaseLimitsStayOnMultiplesOfFiveDegrees) {
   double step = 0.0;
-  const Limits l = auto_limits(Scale::linear, -270.0, -10.0, 7, TickRule::degrees, true, &step);
+  const Limits l = auto_limits(Scale::linear, -270.0, -10.0, 7, TickRule::degrees, kYPadding, &step);
   EXPECT_EQ(step, 45.0);
   EXPECT_EQ(std::fmod(l.min, 5.0), 0.0);
   EXPECT_EQ(std::fmod(l.max, 5.0), 0.0);
@@ -175,25 +183,25 @@ TEST(AutoLimits, PhaseLimitsStayOnMultiplesOfFiveDegrees) {
 }
 
 TEST(AutoLimits, LinearTightRoundsOutToHalfSteps) {
-  const Limits l = auto_limits(Scale::linear, 0.0, 0.137, 8, TickRule::plain, false);
+  const Limits l = auto_limits(Scale::linear, 0.0, 0.137, 8, TickRule::plain, 0.0);
   EXPECT_EQ(l.min, 0.0);
   EXPECT_NEAR(l.max, 0.14, 1e-12);
 }
 
 TEST(AutoLimits, ZeroWidthRangeIsWidened) {
-  const Limits l = auto_limits(Scale::linear, 2.0, 2.0, 8, TickRule::plain, true);
+  const Limits l = auto_limits(Scale::linear, 2.0, 2.0, 8, TickRule::plain, kYPadding);
   EXPECT_LT(l.min, 2.0);
   EXPECT_GT(l.max, 2.0);
 }
 
 TEST(AutoLimits, LogTightSnapsToMinorTicks) {
-  const Limits l = auto_limits(Scale::log10, 1.0, 2500.0, 8, TickRule::plain, false);
+  const Limits l = auto_limits(Scale::log10, 1.0, 2500.0, 8, TickRule::plain, 0.0);
   EXPECT_NEAR(l.min, 1.0, 1e-12);
   EXPECT_NEAR(l.max, 3000.0, 1e-9);
 }
 
 TEST(AutoLimits, LogPaddedSnapsToOneTwoFive) {
-  const Limits l = auto_limits(Scale::log10, 1e-7, 1e-4, 8, TickRule::plain, true);
+  const Limits l = auto_limits(Scale::log10, 1e-7, 1e-4, 8, TickRule::plain, kYPadding);
   EXPECT_NEAR(l.min, 5e-8, 1e-20);
   EXPECT_NEAR(l.max, 2e-4, 1e-16);
 }

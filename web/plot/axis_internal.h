@@ -66,7 +66,7 @@ struct AxisRequest {
   TickRule rule = TickRule::plain;     // resolved (not automatic)
   std::optional<Limits> fixed;         // user limits, already validated
   Extent data;
-  bool pad = false;                    // 5 % padding (y axes) or tight (x axes)
+  double pad = 0.0;                    // fraction of the span added each side (0 = tight)
 };
 
 // Limits and ticks for an axis `length_px` long, with as many ticks (≤ 8) as fit without tick

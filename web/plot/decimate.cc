@@ -5,32 +5,53 @@
 
 namespace fftune::plot {
 
-std::vector<cv::Point2d> decimate_min_max(std::span<const cv::Point2d> pixel_points) {
-  std::vector<cv::Point2d> kept;
-  const std::size_t n = pixel_points.size();
-  kept.reserve(std::min<std::size_t>(n, 4096));
-  std::size_t begin = 0;
-  while (begin < n) {
-    const double column = std::floor(pixel_points[begin].x);
-    std::size_t end = begin + 1;
-    std::size_t lowest = begin;
-    std::size_t highest = begin;
-    while (end < n && std::floor(pixel_points[end].x) == column) {
-      if (pixel_points[end].y < pixel_points[lowest].y) lowest = end;
-      if (pixel_points[end].y > pixel_points[highest].y) highest = end;
-      ++end;
-    }
-    const std::size_t last = end - 1;
-    // first, the two extremes in index order, last — each at most once
-    const std::size_t a = std::min(lowest, highest);
-    const std::size_t b = std::max(lowest, highest);
-    kept.push_back(pixel_points[begin]);
-    if (a != begin) kept.push_back(pixel_points[a]);
-    if (b != a && b != begin) kept.push_back(pixel_points[b]);
-    if (last != b && last != a && last != begin) kept.push_back(pixel_points[last]);
-    begin = end;
+void MinMaxDecimator::add(const cv::Point2d& p) {
+  const double column = std::floor(p.x);
+  if (count_ > 0 && column != column_) close_column();
+  if (count_ == 0) {
+    column_ = column;
+    first_ = lowest_ = highest_ = last_ = p;
+    lowest_at_ = highest_at_ = 0;
+    count_ = 1;
+    return;
   }
-  return kept;
+  if (p.y < lowest_.y) {
+    lowest_ = p;
+    lowest_at_ = count_;
+  }
+  if (p.y > highest_.y) {
+    highest_ = p;
+    highest_at_ = count_;
+  }
+  last_ = p;
+  ++count_;
+}
+
+void MinMaxDecimator::close_column() {
+  if (count_ == 0) return;
+  // first, the two extremes in their original order, last — each position at most once
+  const std::size_t last_at = count_ - 1;
+  const bool low_first = lowest_at_ <= highest_at_;
+  const std::size_t a_at = low_first ? lowest_at_ : highest_at_;
+  const std::size_t b_at = low_first ? highest_at_ : lowest_at_;
+  kept_.push_back(first_);
+  if (a_at != 0) kept_.push_back(low_first ? lowest_ : highest_);
+  if (b_at != a_at && b_at != 0) kept_.push_back(low_first ? highest_ : lowest_);
+  if (last_at != b_at && last_at != a_at && last_at != 0) kept_.push_back(last_);
+  count_ = 0;
+}
+
+std::vector<cv::Point2d> MinMaxDecimator::take() {
+  close_column();
+  std::vector<cv::Point2d> out;
+  out.swap(kept_);
+  return out;
+}
+
+std::vector<cv::Point2d> decimate_min_max(std::span<const cv::Point2d> pixel_points) {
+  MinMaxDecimator d;
+  for (const cv::Point2d& p : pixel_points) d.add(p);
+  return d.take();
 }
 
 }  // namespace fftune::plot

@@ -22,4 +22,23 @@ namespace fftune::plot {
 /// Returns the kept points in their original order; at most 4 per run, and never more than the input.
 std::vector<cv::Point2d> decimate_min_max(std::span<const cv::Point2d> pixel_points);
 
+/// The same reduction fed one point at a time, so that a long series never has to exist at full
+/// resolution in pixel coordinates: add() the points of one run in order, then take().
+class MinMaxDecimator {
+ public:
+  void add(const cv::Point2d& p);
+  /// The kept points so far (the open column included); resets the decimator.
+  std::vector<cv::Point2d> take();
+  bool empty() const { return count_ == 0 && kept_.empty(); }
+
+ private:
+  void close_column();
+
+  std::vector<cv::Point2d> kept_;
+  double column_ = 0.0;
+  std::size_t count_ = 0;  // points in the open column
+  cv::Point2d first_, lowest_, highest_, last_;
+  std::size_t lowest_at_ = 0, highest_at_ = 0;  // positions inside the column, for the original order
+};
+
 }  // namespace fftune::plot

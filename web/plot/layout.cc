@@ -18,11 +18,11 @@ bool has_markers(const Panel& p) {
 }
 
 AxisRequest x_request(const Panel& p, const PreparedPanel& prep) {
-  return {p.x_scale, prep.x_rule, p.x_limits, prep.x_data, has_markers(p)};
+  return {p.x_scale, prep.x_rule, p.x_limits, prep.x_data, has_markers(p) ? kXMarkerPadding : 0.0};
 }
 
 AxisRequest y_request(const Panel& p, const PreparedPanel& prep) {
-  return {p.y_scale, prep.y_rule, p.y_limits, prep.y_data, !p.heat_map.has_value()};
+  return {p.y_scale, prep.y_rule, p.y_limits, prep.y_data, p.heat_map ? 0.0 : kYPadding};
 }
 
 // The x axis every panel uses when share_x: the first panel's fixed limits, else all data.
@@ -33,7 +33,7 @@ AxisRequest shared_x_request(const Figure& f, const std::vector<PreparedPanel>& 
   for (std::size_t i = 0; i < f.panels.size(); ++i) {
     if (!r.fixed && f.panels[i].x_limits) r.fixed = f.panels[i].x_limits;
     r.data.add(prep[i].x_data);
-    r.pad = r.pad || has_markers(f.panels[i]);
+    if (has_markers(f.panels[i])) r.pad = kXMarkerPadding;
   }
   return r;
 }
@@ -73,8 +73,13 @@ void map_x(AxisModel& a, int left, int width) {
 
 }  // namespace
 
-FigureGeometry layout_figure(const Figure& f, const std::vector<PreparedPanel>& prep, const Style& st,
-                             const std::vector<int>& legend_outside_height, TextRenderer& text) {
+namespace {
+
+// One layout pass. label_row[i]: reserve the x-label row under panel i even if its label is empty
+// (an x multiplier found only once the x axis exists needs it).
+FigureGeometry layout_pass(const Figure& f, const std::vector<PreparedPanel>& prep, const Style& st,
+                           const std::vector<int>& legend_outside_height, const std::vector<bool>& label_row,
+                           TextRenderer& text) {
   const std::size_t n = f.panels.size();
   const int tick_h = TextRenderer::height(st.tick_font);
   const int label_h = TextRenderer::height(st.label_font);
@@ -103,7 +108,7 @@ FigureGeometry layout_figure(const Figure& f, const std::vector<PreparedPanel>& 
     above[i] = p.title.empty() ? tick_h / 2 + 1 : TextRenderer::height(st.title_font) + st.pad;
     if (legend_above(i)) above[i] += legend_outside_height[i] + st.pad;
     below[i] = g.x_tick_labels ? st.tick_length + st.pad / 2 + tick_h : tick_h / 2 + 1;
-    if (!g.x_label.empty()) below[i] += st.pad / 2 + label_h;
+    if (g.x_tick_labels && (!g.x_label.empty() || label_row[i])) below[i] += st.pad / 2 + label_h;
     if (legend_outside_height[i] > 0 && !legend_above(i)) below[i] += st.pad + legend_outside_height[i];
     fixed_height += above[i] + below[i] + (i > 0 ? st.pad : 0);
   }
@@ -136,7 +141,7 @@ FigureGeometry layout_figure(const Figure& f, const std::vector<PreparedPanel>& 
     any_y_label = any_y_label || !g.y_label.empty();
     widest_y = std::max(widest_y, widest_tick_label(g.y, st, text));
     if (p.heat_map) {
-      AxisRequest c{p.heat_map->log_color ? Scale::log10 : Scale::linear, TickRule::plain, prep[i].color_range, {}, false};
+      AxisRequest c{p.heat_map->log_color ? Scale::log10 : Scale::linear, TickRule::plain, prep[i].color_range, {}, 0.0};
       g.color_axis = make_axis(c, heights[i], false, st, text);
       g.color_label = label_with_multiplier(p.heat_map->color_label, g.color_axis.ticks.multiplier);
       right = std::max(right, color_bar_block(g, st, text));
@@ -191,7 +196,7 @@ FigureGeometry layout_figure(const Figure& f, const std::vector<PreparedPanel>& 
     g.x_tick_label_top = g.plot.y + g.plot.height + st.tick_length + st.pad / 2;
     g.x_label_top = g.x_tick_label_top + tick_h + st.pad / 2;
     g.title_bottom = g.plot.y - st.pad;
-    g.legend_row_top = (g.x_label.empty() ? g.x_tick_label_top + tick_h : g.x_label_top + label_h) + st.pad;
+    g.legend_row_top = (g.x_label.empty() && !label_row[i] ? g.x_tick_label_top + tick_h : g.x_label_top + label_h) + st.pad;
     if (legend_above(i)) {
       g.legend_row_top = g.plot.y - st.pad / 2 - legend_outside_height[i];
       g.title_bottom = g.legend_row_top - st.pad;
@@ -209,6 +214,21 @@ FigureGeometry layout_figure(const Figure& f, const std::vector<PreparedPanel>& 
   }
   geo.title_center_x = left + width / 2;
   return geo;
+}
+
+}  // namespace
+
+FigureGeometry layout_figure(const Figure& f, const std::vector<PreparedPanel>& prep, const Style& st,
+                             const std::vector<int>& legend_outside_height, TextRenderer& text) {
+  std::vector<bool> label_row(f.panels.size(), false);
+  FigureGeometry geo = layout_pass(f, prep, st, legend_outside_height, label_row, text);
+  bool again = false;
+  for (std::size_t i = 0; i < geo.panels.size(); ++i) {
+    const PanelGeometry& g = geo.panels[i];
+    const std::string& given = f.share_x ? shared_x_label(f) : f.panels[i].x_label;
+    if (g.x_tick_labels && given.empty() && !g.x_label.empty()) again = label_row[i] = true;  // a lone ×10ⁿ
+  }
+  return again ? layout_pass(f, prep, st, legend_outside_height, label_row, text) : geo;
 }
 
 }  // namespace fftune::plot::internal

@@ -19,13 +19,12 @@ const cv::Scalar kMinorGrid = cv::Scalar::all(239);
 bool on_scale(double v, Scale s) { return std::isfinite(v) && (s == Scale::linear || v > 0.0); }
 
 // Runs of representable samples in plot-local pixels (a gap at every NaN/Inf, or ≤ 0 on a log
-// axis), each run M4-decimated (see decimate.h).
+// axis), each run M4-decimated on the fly (see decimate.h).
 std::vector<Polyline> sample_runs(const Eigen::VectorXd& xs, const Eigen::VectorXd& ys, const PanelGeometry& g) {
   std::vector<Polyline> runs;
-  Polyline run;
+  MinMaxDecimator run;
   auto flush = [&] {
-    if (!run.empty()) runs.push_back(run.size() > 4 ? decimate_min_max(run) : run);
-    run.clear();
+    if (!run.empty()) runs.push_back(run.take());
   };
   for (Eigen::Index k = 0; k < xs.size(); ++k) {
     const double px = g.x.to_px(xs[k]) - g.plot.x;
@@ -34,7 +33,7 @@ std::vector<Polyline> sample_runs(const Eigen::VectorXd& xs, const Eigen::Vector
       flush();
       continue;
     }
-    run.push_back({px, py});
+    run.add({px, py});
   }
   flush();
   return runs;
@@ -49,16 +48,16 @@ std::vector<Polyline> band_polygons(const Band& b, const PanelGeometry& g) {
   };
   while (k < n) {
     while (k < n && !valid(k)) ++k;
-    Polyline upper;
-    Polyline lower;
+    MinMaxDecimator upper;
+    MinMaxDecimator lower;
     for (; k < n && valid(k); ++k) {
       const double px = g.x.to_px(b.x[k]) - g.plot.x;
-      upper.push_back({px, g.y.to_px(b.upper[k]) - g.plot.y});
-      lower.push_back({px, g.y.to_px(b.lower[k]) - g.plot.y});
+      upper.add({px, g.y.to_px(b.upper[k]) - g.plot.y});
+      lower.add({px, g.y.to_px(b.lower[k]) - g.plot.y});
     }
-    if (upper.size() < 2) continue;
-    Polyline poly = decimate_min_max(upper);
-    const Polyline low = decimate_min_max(lower);
+    Polyline poly = upper.take();
+    const Polyline low = lower.take();
+    if (poly.size() + low.size() < 3) continue;
     poly.insert(poly.end(), low.rbegin(), low.rend());
     polygons.push_back(std::move(poly));
   }
@@ -338,7 +337,12 @@ PreparedPanel prepare_panel(const Panel& panel, const Style& st, const std::opti
     prep.has_data = true;
   }
   if (panel.heat_map) prep.color_range = heat_map_color_range(*panel.heat_map);
-  for (const Marker& m : panel.markers) (m.orientation == Orientation::vertical ? prep.x_data : prep.y_data).add(m.value, m.orientation == Orientation::vertical ? xs : ys);
+  for (const Marker& m : panel.markers) {
+    if (m.orientation == Orientation::vertical)
+      prep.x_data.add(m.value, xs);
+    else
+      prep.y_data.add(m.value, ys);
+  }
   for (const Rectangle& r : panel.rectangles) {
     prep.x_data.add(r.x.min, xs);
     prep.x_data.add(r.x.max, xs);

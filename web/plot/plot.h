@@ -87,7 +87,9 @@ struct Limits {
 };
 
 /// A line (optionally with dots at the samples) through the points (x[k], y[k]).
-/// A non-finite x[k] or y[k] (or ≤ 0 on a log axis) breaks the line: a gap, not a jump.
+/// A non-finite x[k] or y[k] (or ≤ 0 on a log axis, or |v| > 1e300) breaks the line: a gap, not a
+/// jump; a lone finite sample between gaps is drawn as a dot. Long series are decimated per pixel
+/// column without changing the picture (decimate.h).
 struct Series {
   std::string label;                 ///< legend text; empty = no legend entry
   Eigen::VectorXd x;                 ///< abscissa, same length as y
@@ -173,7 +175,7 @@ struct Panel {
   std::vector<Rectangle> rectangles;
   std::optional<HeatMap> heat_map;
   LegendPlacement legend = LegendPlacement::automatic;
-  bool grid = true;                     ///< light grid at the major ticks (and minor ticks of log axes)
+  bool grid = true;                     ///< light grid at the major ticks (and minor ticks of log axes); none over a heat map
 };
 
 /// Smallest and largest accepted Figure::width_px / height_px.
@@ -202,7 +204,7 @@ struct PanelLayout {
   Limits x_limits;
   Limits y_limits;
   std::optional<cv::Rect> color_bar;    ///< gradient rectangle (lowest colour at the bottom)
-  std::optional<cv::Rect> legend;       ///< legend box, if any
+  std::optional<cv::Rect> legend;       ///< the boxed legend inside the plot area, if it went there
 };
 
 struct FigureLayout {

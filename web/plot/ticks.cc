@@ -187,8 +187,9 @@ TickSet log_ticks(double lo, double hi, int max_ticks) {
   return ticks;
 }
 
-Limits auto_limits(Scale scale, double data_min, double data_max, int max_ticks, TickRule rule, bool pad,
+Limits auto_limits(Scale scale, double data_min, double data_max, int max_ticks, TickRule rule, double pad,
                    double* step_out) {
+  FFTUNE_CHECK_ARG(pad >= 0.0 && pad <= 0.5, "pad", "must be in [0, 0.5], got " + number_text(pad));
   if (step_out != nullptr) *step_out = 0.0;
   FFTUNE_CHECK_ARG(std::isfinite(data_min) && std::isfinite(data_max) && data_min <= data_max, "data",
                    "need a finite range min <= max, got [" + number_text(data_min) + ", " + number_text(data_max) + "]");
@@ -200,8 +201,8 @@ Limits auto_limits(Scale scale, double data_min, double data_max, int max_ticks,
       lo /= 3.0;
       hi *= 3.0;
     }
-    if (pad) {
-      const double widen = std::pow(10.0, 0.04 * std::max(1.0, std::log10(hi / lo)));
+    if (pad > 0.0) {
+      const double widen = std::pow(10.0, pad * std::max(1.0, std::log10(hi / lo)));
       lo /= widen;
       hi *= widen;
     }
@@ -209,7 +210,7 @@ Limits auto_limits(Scale scale, double data_min, double data_max, int max_ticks,
       const int e = static_cast<int>(std::floor(std::log10(v)));
       const double m = v / pow10(e);  // in [1, 10)
       static constexpr std::array<double, 4> k125{1.0, 2.0, 5.0, 10.0};
-      if (pad) {
+      if (pad > 0.0) {
         if (up) return *std::find_if(k125.begin(), k125.end(), [&](double k) { return k >= m * (1.0 - kSlack); }) * pow10(e);
         return *std::find_if(k125.rbegin(), k125.rend(), [&](double k) { return k <= m * (1.0 + kSlack); }) * pow10(e);
       }
@@ -224,8 +225,8 @@ Limits auto_limits(Scale scale, double data_min, double data_max, int max_ticks,
     const double half = lo == 0.0 ? 1.0 : 0.1 * std::abs(lo);
     lo -= half;
     hi += half;
-  } else if (pad) {
-    const double margin = 0.04 * (hi - lo);
+  } else if (pad > 0.0) {
+    const double margin = pad * (hi - lo);
     lo -= margin;
     hi += margin;
   }

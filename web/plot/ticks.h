@@ -49,14 +49,21 @@ TickSet linear_ticks_for_step(double lo, double hi, double step, TickRule rule =
 TickSet log_ticks(double lo, double hi, int max_ticks);
 
 /// Auto limits from the data range [data_min, data_max] (finite, data_min ≤ data_max; positive on a
-/// log axis). Linear: padded by 4 % of the span each side if pad, then rounded out to the coarsest of
-/// step/2, step/4 or step/5, step/10 (degrees: 45°, 15°, 5°) that adds at most 5 % of the span, so the
-/// limits are round numbers without wasting room. Log: rounded out to k·10ⁿ (pad = false) or, after
-/// padding by 4 % of the decades, to 1-2-5·10ⁿ (pad = true). A zero-width range is widened first.
+/// log axis). Linear: padded by the fraction `pad` of the span each side (kYPadding for y axes, 0 =
+/// tight), then rounded out to the coarsest of step/2, step/4 or step/5, step/10 (degrees: 45°, 15°,
+/// 5°) that adds at most 5 % of the span, so the limits are round numbers without wasting room.
+/// Log: tight limits round out to k·10ⁿ; padded ones (by `pad` of the decades) to 1-2-5·10ⁿ.
+/// A zero-width range is widened first.
 /// @param step if not null, receives the linear major step the limits were rounded with (0 on log).
-/// @throws InvalidArgument("data") on non-finite or reversed input, or non-positive log input.
-Limits auto_limits(Scale scale, double data_min, double data_max, int max_ticks, TickRule rule, bool pad,
+/// @throws InvalidArgument("data") on non-finite or reversed input, or non-positive log input;
+///         InvalidArgument("pad") unless 0 ≤ pad ≤ 0.5.
+Limits auto_limits(Scale scale, double data_min, double data_max, int max_ticks, TickRule rule, double pad,
                    double* step = nullptr);
+
+/// Padding of auto y limits (fraction of the data span, each side).
+inline constexpr double kYPadding = 0.04;
+/// Padding of auto x limits when dots are drawn at the samples (else x is tight).
+inline constexpr double kXMarkerPadding = 0.03;
 
 /// TickRule::automatic resolved from the unit in the axis label ("(°)", "(deg)" → degrees, "(dB)" →
 /// decibels, else plain); other rules are returned unchanged.
