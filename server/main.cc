@@ -2,12 +2,16 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
 #include <csignal>
 #include <cstdio>
 #include <thread>
 
 #include "server/api/api.h"
 #include "server/http/http_server.h"
+#include "server/jobs/ilc_jobs.h"
+#include "server/jobs/job_runner.h"
 #include "server/version.h"
 #include "storage/repository.h"
 
@@ -17,7 +21,7 @@ bool is_loopback(const std::string& address) {
   return address == "127.0.0.1" || address == "localhost" || address == "::1" || address.rfind("127.", 0) == 0;
 }
 
-int serve(const std::string& listen, int port, const std::string& storage_url, int http_threads, std::int64_t max_samples,
+int serve(const std::string& listen, int port, const std::string& storage_url, int http_threads, int workers, std::int64_t max_samples,
           std::size_t max_body_mb, const std::string& port_file) {
   using namespace fftune;
   if (!is_loopback(listen)) {
@@ -34,6 +38,9 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   std::unique_ptr<storage::Repository> repo = storage::open_repository(storage_url);
   server::App app{*repo, server::InputLimits{}, FFTUNE_VERSION_STRING, {}};
   app.limits.max_samples = max_samples;
+  server::JobRunner jobs(*repo, workers, "fftuned-" + std::to_string(getpid()));
+  server::register_ilc_jobs(jobs, app);
+  app.jobs = &jobs;
   server::Router router;
   server::register_all(router, app);
   server::HttpConfig config;
@@ -43,8 +50,9 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   config.max_body_bytes = max_body_mb << 20;
   server::HttpServer http(router, config);
   const int bound = http.bind();
-  spdlog::info("fftuned {} listening on http://{}:{} (storage {}, schema v{})", FFTUNE_VERSION_STRING, listen, bound,
-               repo->backend(), repo->schema_version());
+  jobs.start();
+  spdlog::info("fftuned {} listening on http://{}:{} (storage {}, schema v{}, {} job worker(s))", FFTUNE_VERSION_STRING, listen, bound,
+               repo->backend(), repo->schema_version(), workers);
   if (!port_file.empty()) {
     if (FILE* f = std::fopen(port_file.c_str(), "w")) {
       std::fprintf(f, "%d\n", bound);
@@ -61,6 +69,7 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   // serve() returned: if it did so without a signal (bind lost), release the waiter.
   pthread_kill(waiter.native_handle(), SIGTERM);
   waiter.join();
+  jobs.stop();   // running jobs stop at their next progress report and are re-queued
   repo.reset();  // closes the database cleanly
   spdlog::info("stopped");
   return 0;
@@ -77,6 +86,7 @@ int main(int argc, char** argv) {
   std::string listen = "127.0.0.1";
   int port = 8080;
   int http_threads = 8;
+  int workers = 1;
   std::int64_t max_samples = 1'000'000;
   std::size_t max_body_mb = 256;
   std::string port_file;
@@ -84,6 +94,7 @@ int main(int argc, char** argv) {
   serve_cmd->add_option("--port", port, "port (0: any free port)")->capture_default_str()->check(CLI::Range(0, 65535));
   serve_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH")->capture_default_str();
   serve_cmd->add_option("--http-threads", http_threads, "HTTP worker threads")->capture_default_str()->check(CLI::Range(1, 256));
+  serve_cmd->add_option("--workers", workers, "job worker threads")->capture_default_str()->check(CLI::Range(1, 64));
   serve_cmd->add_option("--max-samples", max_samples, "longest signal accepted (samples per channel)")
       ->capture_default_str()
       ->check(CLI::Range(std::int64_t{2}, std::int64_t{100'000'000}));
@@ -96,7 +107,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(cli, argc, argv);
   try {
-    if (serve_cmd->parsed()) return serve(listen, port, storage_url, http_threads, max_samples, max_body_mb, port_file);
+    if (serve_cmd->parsed()) return serve(listen, port, storage_url, http_threads, workers, max_samples, max_body_mb, port_file);
     if (migrate_cmd->parsed()) {
       auto repo = fftune::storage::open_repository(storage_url);
       std::printf("schema version %d (%s)\n", repo->schema_version(), repo->backend().c_str());

@@ -141,6 +141,106 @@ struct TrialQuery {
 };
 
 // ---------------------------------------------------------------------------------------------
+// ILC sessions (DESIGN.md "ILC session"): a learning loop on one axis and reference. The learned
+// feedforward of every iteration (the "ILC signal") is stored; iteration j's signal is the one
+// applied in trial j, and the signal with the highest iteration is the one to apply next.
+
+struct NewIlcSession {
+  Id axis_id = 0;
+  Id reference_id = 0;
+  std::string stage;          ///< "sim" | "lab"
+  std::string algorithm;      ///< "model_inversion" | "tc_inversion" | "noilc"
+  std::string settings_json;  ///< the normalized session parameters
+  std::string status;         ///< initial status, normally "waiting_for_trial"
+  Signal initial_signal = Signal::zeros(0, 1, 1.0);  ///< the learned signal of iteration 0 (zeros, usually)
+  std::string created_by;
+};
+
+struct IlcSessionRecord {
+  Id id = 0;
+  Id axis_id = 0;
+  Id reference_id = 0;
+  std::string stage;
+  std::string algorithm;
+  std::string settings_json;
+  std::string status;         ///< "waiting_for_trial" | "running" | "converged" | "diverged" | "stopped"
+  std::string status_reason;
+  int iteration = 0;          ///< trials learned from so far = index of the signal to apply next
+  Stamp stamp;
+  std::string updated_at;
+};
+
+/// One learned iteration: trial j was run with ILC signal j; learning produced signal j + 1.
+struct IlcIterationRecord {
+  int iteration = 0;
+  Id trial_id = 0;
+  std::string metrics_json;  ///< {"rms","max", "feedforward_max"} as the server writes them
+  std::string created_at;
+};
+
+/// Everything one learning step writes, in one transaction.
+struct IlcStep {
+  int expected_iteration = 0;           ///< the session's iteration before this step (else kConflict)
+  NewTrial trial;                       ///< the trial learned from (stored, linked to the iteration)
+  std::string metrics_json;
+  std::optional<Signal> next_signal;    ///< ILC signal j + 1 (absent when learning stopped, e.g. diverged)
+  std::string status;                   ///< the session's status after the step
+  std::string status_reason;
+};
+
+struct IlcSessionQuery {
+  int limit = 50;
+  int offset = 0;
+  std::optional<Id> axis_id;
+  std::optional<std::string> status;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Jobs (DESIGN.md "job"): background computations with status, progress, result and named
+// result signals (for plots and downloads). The queue lives in the database.
+
+struct NewJob {
+  std::string kind;
+  std::string params_json;
+  std::optional<Id> axis_id;  ///< the axis it concerns, if any (for listing and cascade delete)
+  std::string created_by;
+};
+
+struct JobRecord {
+  Id id = 0;
+  std::string kind;
+  std::string params_json;
+  std::optional<Id> axis_id;
+  std::string status;         ///< "queued" | "running" | "succeeded" | "failed" | "cancelled"
+  double progress = 0.0;      ///< 0 … 1
+  std::string message;
+  std::string error;          ///< on failure
+  std::string result_json;    ///< on success ("{}" before)
+  bool cancel_requested = false;
+  std::string worker;         ///< who runs (ran) it
+  int attempts = 0;           ///< times it was claimed
+  Stamp stamp;
+  std::string started_at;     ///< empty until claimed
+  std::string finished_at;    ///< empty until terminal
+  std::string updated_at;
+};
+
+struct JobQuery {
+  int limit = 50;
+  int offset = 0;
+  std::optional<std::string> kind;
+  std::optional<std::string> status;
+  std::optional<Id> axis_id;
+};
+
+enum class CancelOutcome {
+  kCancelled,       ///< it was queued: now cancelled
+  kRequested,       ///< it is running: the flag is set, the worker stops at its next progress report
+  kAlreadyFinished, ///< it had already reached a terminal state
+  kNotFound,
+};
+
+// ---------------------------------------------------------------------------------------------
 
 /// One page of a list, newest first, and the total count of matching records.
 template <typename Record>

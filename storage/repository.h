@@ -60,8 +60,8 @@ class Repository {
   virtual Page<AxisRecord> list_axes(const AxisQuery& query) = 0;
   /// @return the updated record, or nullopt if there is no such axis.
   virtual std::optional<AxisRecord> update_axis(Id id, const AxisUpdate& update) = 0;
-  /// Deletes the axis; with cascade, also its trials (and, later, its sessions, controllers and
-  /// jobs); without, refuses while it has any (kHasDependents).
+  /// Deletes the axis; with cascade, also its trials, ILC sessions (with their iterations and
+  /// signals) and jobs (with their signals); without, refuses while it has any (kHasDependents).
   virtual DeleteOutcome delete_axis(Id id, bool cascade) = 0;
 
   // References.
@@ -73,6 +73,43 @@ class Repository {
   virtual TrialRecord create_trial(const NewTrial& trial) = 0;
   virtual std::optional<TrialRecord> get_trial(Id id, bool with_signals) = 0;
   virtual Page<TrialRecord> list_trials(const TrialQuery& query) = 0;
+
+  // ILC sessions. create_ilc_session throws StorageError(kConflict) if the axis or the reference
+  // is missing. record_ilc_step writes the trial, the iteration, the next signal and the new
+  // status atomically; it throws StorageError(kConflict) if the session's iteration is not
+  // step.expected_iteration (another step got there first) — nothing is written then.
+  virtual IlcSessionRecord create_ilc_session(const NewIlcSession& session) = 0;
+  virtual std::optional<IlcSessionRecord> get_ilc_session(Id id) = 0;
+  virtual Page<IlcSessionRecord> list_ilc_sessions(const IlcSessionQuery& query) = 0;
+  /// @return the stored trial's id.
+  virtual Id record_ilc_step(Id session_id, const IlcStep& step) = 0;
+  /// @return false if there is no such session.
+  virtual bool set_ilc_session_status(Id session_id, const std::string& status, const std::string& reason) = 0;
+  /// Iterations in ascending order.
+  virtual std::vector<IlcIterationRecord> list_ilc_iterations(Id session_id) = 0;
+  /// The ILC signal of an iteration (0 … iteration), or nullopt.
+  virtual std::optional<Signal> get_ilc_signal(Id session_id, int iteration) = 0;
+
+  // Jobs. The queue: create_job → status queued; claim_next_job hands the oldest queued job to
+  // one worker (atomically: never to two), status running, attempts + 1; update_job_progress
+  // returns whether cancellation was requested; finish_job sets a terminal status (with the
+  // result, or the error) and stores the result signals. requeue_interrupted_jobs runs at start-up:
+  // jobs left running by a process that died are queued again, or failed once they were claimed
+  // max_attempts times.
+  virtual JobRecord create_job(const NewJob& job) = 0;
+  virtual std::optional<JobRecord> get_job(Id id) = 0;
+  virtual Page<JobRecord> list_jobs(const JobQuery& query) = 0;
+  virtual std::optional<JobRecord> claim_next_job(const std::string& worker) = 0;
+  /// @return true if cancellation was requested (the worker should stop).
+  virtual bool update_job_progress(Id id, double progress, const std::string& message) = 0;
+  virtual void finish_job(Id id, const std::string& status, const std::string& result_json, const std::string& error,
+                          const std::vector<NamedSignal>& signals) = 0;
+  virtual CancelOutcome request_job_cancel(Id id) = 0;
+  /// @return the number of jobs re-queued or failed.
+  virtual int requeue_interrupted_jobs(int max_attempts) = 0;
+  /// The names of a job's result signals, in insertion order.
+  virtual std::vector<std::string> list_job_signal_names(Id job_id) = 0;
+  virtual std::optional<Signal> get_job_signal(Id job_id, const std::string& name) = 0;
 };
 
 /// Opens (creating if needed) the storage named by a URL and applies pending migrations:

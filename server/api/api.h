@@ -13,7 +13,10 @@ void register_axes_api(Router& router, App& app);
 void register_references_api(Router& router, App& app);
 void register_trials_api(Router& router, App& app);
 void register_plots_api(Router& router, App& app);
+void register_ilc_api(Router& router, App& app);
+void register_jobs_api(Router& router, App& app);
 void register_reports(Router& router, App& app);
+void register_ilc_reports(Router& router, App& app);
 
 /// All of the above.
 void register_all(Router& router, App& app);

@@ -48,7 +48,10 @@ void register_all(Router& router, App& app) {
   register_references_api(router, app);
   register_trials_api(router, app);
   register_plots_api(router, app);
+  register_ilc_api(router, app);
+  register_jobs_api(router, app);
   register_reports(router, app);
+  register_ilc_reports(router, app);
 }
 
 }  // namespace fftune::server

@@ -6,6 +6,9 @@
 #include "server/json/trial_json.h"
 #include "web/figures/bode_figure.h"
 #include "web/figures/error_figure.h"
+#include "web/figures/ilc_figures.h"
+#include "server/app/ilc_service.h"
+#include "server/json/reference_json.h"
 #include "web/plot/plot.h"
 
 namespace fftune::server {
@@ -39,9 +42,142 @@ std::vector<std::string> channel_names(const AxisModel& model) {
   return names;
 }
 
+figures::FigureSize size_of(const Request& req, int w, int h) {
+  return {size_param(req, "width", w), size_param(req, "height", h)};
+}
+
+Signal output_of(const storage::TrialRecord& t) {
+  const Signal* y = find_signal(t, "y");
+  return y ? *y : Signal::zeros(t.length, 1, t.sample_time_s);
+}
+
+Signal error_of(const storage::TrialRecord& t) {
+  const Signal* e = find_signal(t, "e");
+  return e ? *e : Signal::zeros(t.length, 1, t.sample_time_s);
+}
+
+std::vector<DetectedSegment> segments_from(const Json& a) {
+  std::vector<DetectedSegment> out;
+  for (const auto& s : a) {
+    out.push_back({s.at("time_s"), s.value("start_s", s.at("time_s").get<double>()), s.value("end_s", s.at("time_s").get<double>()),
+                   s.at("frequency_hz"), s.at("axis").get<std::vector<int>>()});
+  }
+  return out;
+}
+
+Response session_plot(App& app, const Request& req) {
+  const std::int64_t id = req.path_id("id");
+  const std::string name = req.path_params.at("name");
+  const LoadedSession s = load_session(app, id);
+  const auto iterations = app.repo.list_ilc_iterations(id);
+  const std::string title = "ILC session " + std::to_string(id) + " on " + s.axis.record.name;
+  const std::string unit = s.axis.model->output_unit;
+  if (name == "convergence.png") {
+    return png(figures::convergence_figure(s.learner->history(), unit, title + ": convergence", size_of(req, 1000, 500)));
+  }
+  if (name == "feedforward.png") {
+    return png(figures::feedforward_figure(s.learner->learned(), s.axis.model->input_unit,
+                                           title + ": learned feedforward, iteration " + std::to_string(s.record.iteration),
+                                           size_of(req, 1000, 300 * std::max(1, s.learner->feedforward_channels()))));
+  }
+  if (name == "errors.png" || name == "contour.png") {
+    if (iterations.empty()) throw ApiError::not_found("the session has no trial yet");
+    const auto first = app.repo.get_trial(iterations.front().trial_id, true);
+    const auto last = app.repo.get_trial(iterations.back().trial_id, true);
+    if (!first || !last) throw ApiError::not_found("the session's trials were deleted");
+    const std::string first_label = "iteration " + std::to_string(iterations.front().iteration);
+    const std::string last_label = "iteration " + std::to_string(iterations.back().iteration);
+    if (name == "errors.png") {
+      return png(figures::compare_errors_figure({{first_label, "feedback", error_of(*first)}, {last_label, "ilc", error_of(*last)}}, unit,
+                                                title + ": first and last iteration", size_of(req, 1000, 300 * s.axis.record.outputs)));
+    }
+    if (s.axis.record.outputs < 2) throw ApiError::not_found("contour.png needs an axis with two or more outputs");
+    const Reference ref = reference_from_record(s.reference);
+    return png(figures::contour_figure(Signal(Eigen::MatrixXd(ref.position.samples().leftCols(2)), ref.sample_time_s()),
+                                       {{first_label, "feedback", output_of(*first)}, {last_label, "ilc", output_of(*last)}},
+                                       title + ": X–Y contour", size_of(req, 900, 1100)));
+  }
+  throw ApiError::not_found("session plots: convergence.png, errors.png, feedforward.png, contour.png");
+}
+
+Response job_plot(App& app, const Request& req) {
+  const std::int64_t id = req.path_id("id");
+  const std::string name = req.path_params.at("name");
+  const auto job = app.repo.get_job(id);
+  if (!job) throw ApiError::not_found("job " + std::to_string(id) + " does not exist");
+  if (job->status != "succeeded") throw ApiError::not_found("job " + std::to_string(id) + " is " + job->status + ": no plots yet");
+  const Json result = Json::parse(job->result_json);
+  const Json params = Json::parse(job->params_json);
+  auto signal = [&](const std::string& n) {
+    auto sig = app.repo.get_job_signal(id, n);
+    if (!sig) throw ApiError::not_found("job " + std::to_string(id) + " has no signal " + n);
+    return *sig;
+  };
+  std::string unit = "m";
+  if (job->axis_id) {
+    if (auto a = app.repo.get_axis(*job->axis_id)) unit = app.axes.get(app.repo, a->id, app.limits).model->output_unit;
+  }
+  const std::string title = "Job " + std::to_string(id) + " (" + job->kind + ")";
+  const Json* steps = result.contains("steps") ? &result["steps"] : result.contains("search") ? &result["search"]["steps"] : nullptr;
+  if (name == "bandwidth_search.png" && steps) {
+    std::vector<figures::SearchStepView> views;
+    for (const auto& st : *steps) {
+      figures::SearchStepView v{st.at("bandwidth_hz"), st.at("converged"), {}};
+      for (const auto& h : st.at("history")) {
+        const Json& r = h.at("rms");
+        double norm = 0.0;
+        if (r.is_number()) norm = std::abs(r.get<double>());
+        else for (const auto& x : r) norm += x.get<double>() * x.get<double>();
+        v.rms.push_back(r.is_number() ? norm : std::sqrt(norm));
+      }
+      views.push_back(std::move(v));
+    }
+    const double best = result.contains("max_convergent_hz") ? result["max_convergent_hz"].get<double>() : result["search"]["max_convergent_hz"].get<double>();
+    return png(figures::bandwidth_search_figure(views, best, unit, title + ": Q-bandwidth search", size_of(req, 1000, 550)));
+  }
+  if (name == "wvtf.png" && (job->kind == "wvtf" || job->kind == "ltv_q_tuning")) {
+    std::vector<Signal> maps;
+    for (int c = 0; c < 16; ++c) {
+      auto m = app.repo.get_job_signal(id, "wvtf_" + std::to_string(c));
+      if (!m) break;
+      maps.push_back(*m);
+    }
+    const double lti = job->kind == "wvtf" ? params.at("lti_bandwidth_hz").get<double>() : result.at("lti_bandwidth_hz").get<double>();
+    const double T = job->kind == "wvtf" ? signal("error").sample_time_s() : signal("lti_error").sample_time_s();
+    return png(figures::wvtf_figure(maps, segments_from(result.at("alpha_segments")), lti, 0.5 / T, title + ": Wigner–Ville distribution of the error",
+                                    size_of(req, 1000, 330 * static_cast<int>(std::max<std::size_t>(1, maps.size())))));
+  }
+  if (job->kind == "ltv_q_tuning") {
+    if (name == "errors.png") {
+      return png(figures::compare_errors_figure({{"feedback", "feedback", signal("feedback_error")}, {"LTI Q (ILC1)", "lti", signal("lti_error")},
+                                                 {"LTV Q (ILC2)", "ltv", signal("ltv_error")}},
+                                                unit, title + ": feedback, LTI-Q and LTV-Q ILC", size_of(req, 1000, 900)));
+    }
+    if (name == "profile.png") {
+      return png(figures::profile_figure(signal("profile_hz"), result.at("lti_bandwidth_hz"), segments_from(result.at("alpha_segments")),
+                                         title + ": bandwidth profile Ω(k)", size_of(req, 1000, 450)));
+    }
+    if (name == "contour.png") {
+      const Signal r = signal("reference");
+      if (r.channels() < 2) throw ApiError::not_found("contour.png needs a two-axis reference");
+      auto output = [&](const char* n) {
+        const Signal e = signal(n);
+        return Signal(Eigen::MatrixXd(r.samples().leftCols(2) - e.samples().leftCols(2)), r.sample_time_s());
+      };
+      return png(figures::contour_figure(r, {{"feedback", "feedback", output("feedback_error")}, {"LTI Q (ILC1)", "lti", output("lti_error")},
+                                             {"LTV Q (ILC2)", "ltv", output("ltv_error")}},
+                                         title + ": X–Y contour", size_of(req, 900, 1100)));
+    }
+  }
+  throw ApiError::not_found("job " + std::to_string(id) + " (" + job->kind + ") has no plot " + name);
+}
+
 }  // namespace
 
 void register_plots_api(Router& router, App& app) {
+  router.get("/api/v1/ilc-sessions/{id}/plots/{name}", "a session's plot: convergence, errors, feedforward, contour (.png)",
+             [&app](const Request& req) { return session_plot(app, req); });
+  router.get("/api/v1/jobs/{id}/plots/{name}", "a job's plot (names in its result's \"plots\")", [&app](const Request& req) { return job_plot(app, req); });
   router.get("/api/v1/trials/{id}/plots/{name}", "a trial's plot: error.png (?width=&height=&window=)", [&app](const Request& req) {
     const std::int64_t id = req.path_id("id");
     const std::string name = req.path_params.at("name");

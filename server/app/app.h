@@ -38,11 +38,14 @@ class AxisCache {
   std::map<std::int64_t, Entry> entries_;  // guarded by mutex_
 };
 
+class JobRunner;
+
 struct App {
   storage::Repository& repo;
   InputLimits limits;
   std::string version;
   AxisCache axes;
+  JobRunner* jobs = nullptr;  ///< set by main() before serving
 };
 
 /// The loop summary of an axis (analysis on a 4000-point grid).

@@ -218,6 +218,8 @@ StatementLease Connection::prepare(const std::string& sql) {
 
 std::int64_t Connection::last_insert_rowid() const noexcept { return sqlite3_last_insert_rowid(db_); }
 
+std::int64_t Connection::changes() const noexcept { return sqlite3_changes64(db_); }
+
 bool Connection::autocommit() const noexcept { return sqlite3_get_autocommit(db_) != 0; }
 
 // ---------------------------------------------------------------------------------------------

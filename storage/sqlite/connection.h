@@ -139,6 +139,8 @@ class Connection {
   StatementLease prepare(const std::string& sql);
 
   std::int64_t last_insert_rowid() const noexcept;
+  /// Rows changed by the last INSERT, UPDATE or DELETE on this connection (sqlite3_changes64).
+  std::int64_t changes() const noexcept;
   /// True unless a transaction is open.
   bool autocommit() const noexcept;
 

@@ -81,8 +81,89 @@ CREATE TABLE trial_signals (
 );
 )sql";
 
+// Migration 2: ILC sessions (their iterations and learned signals) and the job queue (with the jobs'
+// result signals). Signal tables keep the blob format of migration 1. ilc_iterations.trial_id and
+// the axis_id columns have no ON DELETE action: delete_axis removes sessions, jobs and trials in
+// that order, and a stray DELETE that skips the repository is refused.
+constexpr const char* kIlcAndJobs = R"sql(
+CREATE TABLE ilc_sessions (
+  id            INTEGER PRIMARY KEY AUTOINCREMENT,
+  axis_id       INTEGER NOT NULL REFERENCES axes(id),
+  reference_id  INTEGER NOT NULL REFERENCES references_(id),
+  stage         TEXT    NOT NULL,
+  algorithm     TEXT    NOT NULL,
+  settings_json TEXT    NOT NULL,
+  status        TEXT    NOT NULL,
+  status_reason TEXT    NOT NULL DEFAULT '',
+  iteration     INTEGER NOT NULL DEFAULT 0 CHECK (iteration >= 0),
+  created_at    TEXT    NOT NULL,
+  created_by    TEXT    NOT NULL,
+  updated_at    TEXT    NOT NULL
+);
+CREATE INDEX ilc_sessions_by_axis ON ilc_sessions(axis_id);
+CREATE INDEX ilc_sessions_by_status ON ilc_sessions(status);
+
+CREATE TABLE ilc_iterations (
+  id           INTEGER PRIMARY KEY,
+  session_id   INTEGER NOT NULL REFERENCES ilc_sessions(id) ON DELETE CASCADE,
+  iteration    INTEGER NOT NULL CHECK (iteration >= 0),
+  trial_id     INTEGER NOT NULL REFERENCES trials(id),
+  metrics_json TEXT    NOT NULL,
+  created_at   TEXT    NOT NULL,
+  UNIQUE (session_id, iteration)
+);
+CREATE INDEX ilc_iterations_by_trial ON ilc_iterations(trial_id);
+
+CREATE TABLE ilc_signals (
+  id            INTEGER PRIMARY KEY,
+  session_id    INTEGER NOT NULL REFERENCES ilc_sessions(id) ON DELETE CASCADE,
+  iteration     INTEGER NOT NULL CHECK (iteration >= 0),
+  channels      INTEGER NOT NULL CHECK (channels >= 1),
+  length        INTEGER NOT NULL CHECK (length >= 0),
+  sample_time_s REAL    NOT NULL,
+  data          BLOB    NOT NULL,
+  UNIQUE (session_id, iteration)
+);
+
+CREATE TABLE jobs (
+  id               INTEGER PRIMARY KEY AUTOINCREMENT,
+  kind             TEXT    NOT NULL,
+  params_json      TEXT    NOT NULL,
+  axis_id          INTEGER REFERENCES axes(id),
+  status           TEXT    NOT NULL
+                   CHECK (status IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
+  progress         REAL    NOT NULL DEFAULT 0 CHECK (progress >= 0 AND progress <= 1),
+  message          TEXT    NOT NULL DEFAULT '',
+  error            TEXT    NOT NULL DEFAULT '',
+  result_json      TEXT    NOT NULL DEFAULT '{}',
+  cancel_requested INTEGER NOT NULL DEFAULT 0 CHECK (cancel_requested IN (0, 1)),
+  worker           TEXT    NOT NULL DEFAULT '',
+  attempts         INTEGER NOT NULL DEFAULT 0 CHECK (attempts >= 0),
+  created_at       TEXT    NOT NULL,
+  created_by       TEXT    NOT NULL,
+  started_at       TEXT,
+  finished_at      TEXT,
+  updated_at       TEXT    NOT NULL
+);
+CREATE INDEX jobs_by_status ON jobs(status);
+CREATE INDEX jobs_by_kind ON jobs(kind);
+CREATE INDEX jobs_by_axis ON jobs(axis_id);
+
+CREATE TABLE job_signals (
+  id            INTEGER PRIMARY KEY,
+  job_id        INTEGER NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  name          TEXT    NOT NULL,
+  channels      INTEGER NOT NULL CHECK (channels >= 1),
+  length        INTEGER NOT NULL CHECK (length >= 0),
+  sample_time_s REAL    NOT NULL,
+  data          BLOB    NOT NULL,
+  UNIQUE (job_id, name)
+);
+)sql";
+
 constexpr std::array kMigrations = {
     Migration{1, "axes, references, trials and their signals", kInitialSchema},
+    Migration{2, "ILC sessions (iterations, learned signals) and the job queue (with result signals)", kIlcAndJobs},
 };
 
 constexpr const char* kCreateMigrationTable =

@@ -10,72 +10,140 @@ namespace fftune::storage::sqlite {
 
 namespace {
 
-// Constant SQL per table; only values are bound.
-const std::string& insert_sql(SignalOwner owner) {
-  static const std::string reference =
-      "INSERT INTO reference_signals (reference_id, name, channels, length, sample_time_s, data) VALUES (?, ?, ?, ?, ?, ?)";
-  static const std::string trial =
-      "INSERT INTO trial_signals (trial_id, name, channels, length, sample_time_s, data) VALUES (?, ?, ?, ?, ?, ?)";
-  return owner == SignalOwner::kReference ? reference : trial;
-}
+// Every signal table has the columns (OWNER, KEY, channels, length, sample_time_s, data); the SQL is
+// assembled from these constants only, values are bound.
+constexpr const char* kShapeColumns = "channels, length, sample_time_s, data";
 
-const std::string& select_sql(SignalOwner owner) {
-  static const std::string reference =
-      "SELECT name, channels, length, sample_time_s, data FROM reference_signals WHERE reference_id = ? ORDER BY id";
-  static const std::string trial =
-      "SELECT name, channels, length, sample_time_s, data FROM trial_signals WHERE trial_id = ? ORDER BY id";
-  return owner == SignalOwner::kReference ? reference : trial;
+struct OwnerTable {
+  const char* table;
+  const char* owner_column;
+  const char* label;  // for messages: "trial 5, signal "e""
+};
+
+const OwnerTable& table_of(SignalOwner owner) {
+  static constexpr OwnerTable kReference{"reference_signals", "reference_id", "reference "};
+  static constexpr OwnerTable kTrial{"trial_signals", "trial_id", "trial "};
+  static constexpr OwnerTable kJob{"job_signals", "job_id", "job "};
+  switch (owner) {
+    case SignalOwner::kReference:
+      return kReference;
+    case SignalOwner::kTrial:
+      return kTrial;
+    case SignalOwner::kJob:
+      break;
+  }
+  return kJob;
 }
 
 std::string describe(SignalOwner owner, Id owner_id, const std::string& name) {
-  return std::string(owner == SignalOwner::kReference ? "reference " : "trial ") + std::to_string(owner_id) +
-         ", signal \"" + name + "\"";
+  return table_of(owner).label + std::to_string(owner_id) + ", signal \"" + name + "\"";
+}
+
+std::string describe_ilc(Id session_id, int iteration) {
+  return "ILC session " + std::to_string(session_id) + ", signal of iteration " + std::to_string(iteration);
+}
+
+// Binds channels, length, sample_time_s and data to parameters first … first + 3. blob must stay
+// alive until the statement is reset.
+void bind_shape(Statement& statement, int first, const Signal& signal, const std::vector<unsigned char>& blob) {
+  statement.bind_int64(first, signal.samples().cols());
+  statement.bind_int64(first + 1, signal.samples().rows());
+  statement.bind_double(first + 2, signal.sample_time_s());
+  statement.bind_blob(first + 3, blob);
+}
+
+// Decodes channels, length, sample_time_s and data from columns first … first + 3.
+// @throws StorageError(kCorrupt) prefixed with what.
+Signal read_shape(const Statement& row, int first, const std::string& what) {
+  try {
+    const std::int64_t channels = row.column_int64(first);
+    const std::int64_t length = row.column_int64(first + 1);
+    const double sample_time_s = row.column_double(first + 2);
+    if (row.column_type(first + 3) != SQLITE_BLOB) {
+      throw StorageError(StorageError::Kind::kCorrupt, "the data column does not hold a BLOB");
+    }
+    return Signal(decode_signal_blob(row.column_blob(first + 3), length, channels), sample_time_s);
+  } catch (const StorageError& error) {
+    throw StorageError(StorageError::Kind::kCorrupt, what + ": " + error.what());
+  } catch (const std::invalid_argument& error) {  // fftune::InvalidArgument from Signal
+    throw StorageError(StorageError::Kind::kCorrupt, what + ": " + error.what());
+  }
+}
+
+// Steps an INSERT whose key parameters are bound, binding the shape at parameter 3.
+void run_insert(Statement& insert, const Signal& signal, const std::string& what) {
+  const std::vector<unsigned char> blob = encode_signal_blob(signal.samples());
+  bind_shape(insert, 3, signal, blob);
+  try {
+    insert.run();
+  } catch (const StorageError& error) {
+    throw StorageError(error.kind(), what + ": " + error.what());
+  }
+  insert.reset();  // blob dies at the end of this call
 }
 
 }  // namespace
 
 void insert_signals(Connection& connection, SignalOwner owner, Id owner_id, const std::vector<NamedSignal>& signals) {
-  auto insert = connection.prepare(insert_sql(owner));
+  const OwnerTable& table = table_of(owner);
+  auto insert = connection.prepare(std::string("INSERT INTO ") + table.table + " (" + table.owner_column + ", name, " +
+                                   kShapeColumns + ") VALUES (?, ?, ?, ?, ?, ?)");
   for (const NamedSignal& named : signals) {
-    const Eigen::MatrixXd& samples = named.signal.samples();
-    const std::vector<unsigned char> blob = encode_signal_blob(samples);
     insert->bind_int64(1, owner_id);
     insert->bind_text(2, named.name);
-    insert->bind_int64(3, samples.cols());
-    insert->bind_int64(4, samples.rows());
-    insert->bind_double(5, named.signal.sample_time_s());
-    insert->bind_blob(6, blob);
-    try {
-      insert->run();
-    } catch (const StorageError& error) {
-      throw StorageError(error.kind(), describe(owner, owner_id, named.name) + ": " + error.what());
-    }
-    insert->reset();  // blob dies at the end of this iteration
+    run_insert(*insert, named.signal, describe(owner, owner_id, named.name));
   }
 }
 
 std::vector<NamedSignal> load_signals(Connection& connection, SignalOwner owner, Id owner_id) {
-  auto select = connection.prepare(select_sql(owner));
+  const OwnerTable& table = table_of(owner);
+  auto select = connection.prepare(std::string("SELECT name, ") + kShapeColumns + " FROM " + table.table + " WHERE " +
+                                   table.owner_column + " = ? ORDER BY id");
   select->bind_int64(1, owner_id);
   std::vector<NamedSignal> signals;
   while (select->step()) {
     std::string name = select->column_text(0);
-    const std::int64_t channels = select->column_int64(1);
-    const std::int64_t length = select->column_int64(2);
-    const double sample_time_s = select->column_double(3);
-    try {
-      if (select->column_type(4) != SQLITE_BLOB) {
-        throw StorageError(StorageError::Kind::kCorrupt, "the data column does not hold a BLOB");
-      }
-      Eigen::MatrixXd samples = decode_signal_blob(select->column_blob(4), length, channels);
-      signals.push_back(NamedSignal{name, Signal(std::move(samples), sample_time_s)});
-    } catch (const StorageError& error) {
-      throw StorageError(StorageError::Kind::kCorrupt, describe(owner, owner_id, name) + ": " + error.what());
-    } catch (const std::invalid_argument& error) {  // fftune::InvalidArgument from Signal
-      throw StorageError(StorageError::Kind::kCorrupt, describe(owner, owner_id, name) + ": " + error.what());
-    }
+    Signal signal = read_shape(*select, 1, describe(owner, owner_id, name));
+    signals.push_back(NamedSignal{std::move(name), std::move(signal)});
   }
   return signals;
+}
+
+std::vector<std::string> load_signal_names(Connection& connection, SignalOwner owner, Id owner_id) {
+  const OwnerTable& table = table_of(owner);
+  auto select = connection.prepare(std::string("SELECT name FROM ") + table.table + " WHERE " + table.owner_column +
+                                   " = ? ORDER BY id");
+  select->bind_int64(1, owner_id);
+  std::vector<std::string> names;
+  while (select->step()) names.push_back(select->column_text(0));
+  return names;
+}
+
+std::optional<Signal> load_signal(Connection& connection, SignalOwner owner, Id owner_id, const std::string& name) {
+  const OwnerTable& table = table_of(owner);
+  auto select = connection.prepare(std::string("SELECT ") + kShapeColumns + " FROM " + table.table + " WHERE " +
+                                   table.owner_column + " = ? AND name = ?");
+  select->bind_int64(1, owner_id);
+  select->bind_text(2, name);
+  if (!select->step()) return std::nullopt;
+  return read_shape(*select, 0, describe(owner, owner_id, name));
+}
+
+void insert_ilc_signal(Connection& connection, Id session_id, int iteration, const Signal& signal) {
+  auto insert = connection.prepare(std::string("INSERT INTO ilc_signals (session_id, iteration, ") + kShapeColumns +
+                                   ") VALUES (?, ?, ?, ?, ?, ?)");
+  insert->bind_int64(1, session_id);
+  insert->bind_int64(2, iteration);
+  run_insert(*insert, signal, describe_ilc(session_id, iteration));
+}
+
+std::optional<Signal> load_ilc_signal(Connection& connection, Id session_id, int iteration) {
+  auto select = connection.prepare(std::string("SELECT ") + kShapeColumns +
+                                   " FROM ilc_signals WHERE session_id = ? AND iteration = ?");
+  select->bind_int64(1, session_id);
+  select->bind_int64(2, iteration);
+  if (!select->step()) return std::nullopt;
+  return read_shape(*select, 0, describe_ilc(session_id, iteration));
 }
 
 }  // namespace fftune::storage::sqlite

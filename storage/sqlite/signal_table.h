@@ -1,9 +1,11 @@
 #pragma once
 /// @file
-/// Reading and writing the named signals of a record (tables reference_signals and
-/// trial_signals: one row per signal with its owner, name, channels, length, sample time and
-/// BLOB, see signal_blob.h). Internal to the SQLite backend.
+/// Reading and writing the stored signals of a record: one row per signal with its owner, its key
+/// (a name, or an ILC iteration), channels, length, sample time and BLOB (see signal_blob.h).
+/// Tables: reference_signals, trial_signals and job_signals (keyed by name), ilc_signals (keyed by
+/// iteration). All share one row layout and one codec. Internal to the SQLite backend.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,10 +14,11 @@
 
 namespace fftune::storage::sqlite {
 
-/// Which table holds the signals, and what owns them.
+/// Which table holds the named signals, and what owns them.
 enum class SignalOwner {
   kReference,  ///< reference_signals.reference_id → references_.id
   kTrial,      ///< trial_signals.trial_id → trials.id
+  kJob,        ///< job_signals.job_id → jobs.id
 };
 
 /// Inserts the signals of owner_id in order (they are read back in the same order). Must run
@@ -27,5 +30,19 @@ void insert_signals(Connection& connection, SignalOwner owner, Id owner_id, cons
 /// @throws StorageError(kCorrupt) if a stored BLOB does not match its length and channel count, or
 ///         holds values a Signal rejects (non-finite samples, sample time ≤ 0).
 std::vector<NamedSignal> load_signals(Connection& connection, SignalOwner owner, Id owner_id);
+
+/// The names of owner_id's signals in insertion order (the BLOBs are not read).
+std::vector<std::string> load_signal_names(Connection& connection, SignalOwner owner, Id owner_id);
+
+/// One signal of owner_id by name, or nullopt. @throws StorageError(kCorrupt) as load_signals.
+std::optional<Signal> load_signal(Connection& connection, SignalOwner owner, Id owner_id, const std::string& name);
+
+/// Inserts the learned signal of one ILC iteration (table ilc_signals), inside the caller's write
+/// transaction. @throws StorageError(kConflict) if the iteration already has one or the session is
+///         missing.
+void insert_ilc_signal(Connection& connection, Id session_id, int iteration, const Signal& signal);
+
+/// The learned signal of one ILC iteration, or nullopt. @throws StorageError(kCorrupt) as load_signals.
+std::optional<Signal> load_ilc_signal(Connection& connection, Id session_id, int iteration);
 
 }  // namespace fftune::storage::sqlite

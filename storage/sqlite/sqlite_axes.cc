@@ -31,6 +31,30 @@ std::optional<AxisRecord> find_axis(Connection& connection, Id id) {
   return read_axis(*select);
 }
 
+// What refers to an axis (and blocks delete_axis without cascade), one query per table.
+constexpr const char* kDependents[] = {
+    "SELECT 1 FROM trials WHERE axis_id = ? LIMIT 1",
+    "SELECT 1 FROM ilc_sessions WHERE axis_id = ? LIMIT 1",
+    "SELECT 1 FROM jobs WHERE axis_id = ? LIMIT 1",
+};
+
+// delete_axis with cascade, in this order (foreign keys: ilc_iterations.trial_id → trials).
+constexpr const char* kCascadeDeletes[] = {
+    "DELETE FROM ilc_sessions WHERE axis_id = ?",
+    "DELETE FROM jobs WHERE axis_id = ?",
+    "DELETE FROM trials WHERE axis_id = ?",
+    "DELETE FROM axes WHERE id = ?",
+};
+
+bool has_dependents(Connection& connection, Id axis_id) {
+  for (const char* sql : kDependents) {
+    auto query = connection.prepare(sql);
+    query->bind_int64(1, axis_id);
+    if (query->step()) return true;
+  }
+  return false;
+}
+
 bool has_any_field(const AxisUpdate& update) {
   return update.name || update.structure || update.definition_json || update.inputs || update.outputs;
 }
@@ -111,20 +135,14 @@ std::optional<AxisRecord> SqliteRepository::update_axis(Id id, const AxisUpdate&
 DeleteOutcome SqliteRepository::delete_axis(Id id, bool cascade) {
   return write([id, cascade](Connection& connection) {
     if (!row_exists(connection, "axes", id)) return DeleteOutcome::kNotFound;
-    {
-      auto dependents = connection.prepare("SELECT 1 FROM trials WHERE axis_id = ? LIMIT 1");
-      dependents->bind_int64(1, id);
-      if (dependents->step() && !cascade) return DeleteOutcome::kHasDependents;
+    if (!cascade && has_dependents(connection, id)) return DeleteOutcome::kHasDependents;
+    // Sessions first: their iterations (ON DELETE CASCADE) reference the trials. Then the jobs
+    // (their signals cascade), the trials (their signals cascade) and the axis.
+    for (const char* sql : kCascadeDeletes) {
+      auto remove = connection.prepare(sql);
+      remove->bind_int64(1, id);
+      remove->run();
     }
-    {
-      // Their signals go with them (trial_signals.trial_id ON DELETE CASCADE).
-      auto trials = connection.prepare("DELETE FROM trials WHERE axis_id = ?");
-      trials->bind_int64(1, id);
-      trials->run();
-    }
-    auto axis = connection.prepare("DELETE FROM axes WHERE id = ?");
-    axis->bind_int64(1, id);
-    axis->run();
     return DeleteOutcome::kDeleted;
   });
 }

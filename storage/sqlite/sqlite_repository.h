@@ -67,7 +67,11 @@ class SqliteRepository final : public Repository {
   /// Sets updated_at = clock() when at least one field is set; an update with no field set
   /// returns the record unchanged and writes nothing.
   std::optional<AxisRecord> update_axis(Id id, const AxisUpdate& update) override;
-  /// With cascade, deletes the axis's trials and their signals in the same transaction.
+  /// Dependents are the axis's trials, ILC sessions and jobs (whatever their status). With
+  /// cascade, deletes in one transaction the sessions (their iterations and signals go by ON DELETE
+  /// CASCADE), then the jobs (their signals likewise), then the trials (and their signals), then
+  /// the axis. A worker still running a deleted job finds out at its next update_job_progress
+  /// (true: stop) or finish_job (kConflict).
   DeleteOutcome delete_axis(Id id, bool cascade) override;
 
   /// The record's length and channels are those of its signals (0 and 0 without signals).
@@ -85,6 +89,63 @@ class SqliteRepository final : public Repository {
   std::optional<TrialRecord> get_trial(Id id, bool with_signals) override;
   /// Filters axis_id, reference_id and source are exact matches; limit and offset as list_axes.
   Page<TrialRecord> list_trials(const TrialQuery& query) override;
+
+  /// Stores the session at iteration 0 with status_reason "" and initial_signal as ILC signal 0,
+  /// stamped created_at = updated_at = clock().
+  /// @throws StorageError(kConflict) naming the missing id if the axis or the reference does not
+  ///         exist (nothing is written).
+  IlcSessionRecord create_ilc_session(const NewIlcSession& session) override;
+  std::optional<IlcSessionRecord> get_ilc_session(Id id) override;
+  /// Filters axis_id and status are exact matches; limit and offset as list_axes.
+  Page<IlcSessionRecord> list_ilc_sessions(const IlcSessionQuery& query) override;
+  /// In one write transaction: checks the session (kConflict "ILC session N does not exist";
+  /// kConflict "ILC session N is at iteration M, not K" unless its iteration is
+  /// step.expected_iteration), stores step.trial exactly as create_trial does, the iteration row
+  /// (expected_iteration, the trial's id, step.metrics_json), ILC signal expected_iteration + 1 if
+  /// step.next_signal is set, and sets the session's iteration to expected_iteration + 1 with
+  /// step.status, step.status_reason and updated_at. Any failure writes nothing.
+  /// @throws fftune::InvalidArgument as create_trial; ("trial.axis_id") if the trial is not on the
+  ///         session's axis; StorageError(kConflict) as create_trial for a missing reference.
+  Id record_ilc_step(Id session_id, const IlcStep& step) override;
+  /// Sets status, status_reason and updated_at.
+  bool set_ilc_session_status(Id session_id, const std::string& status, const std::string& reason) override;
+  /// Empty for a missing session.
+  std::vector<IlcIterationRecord> list_ilc_iterations(Id session_id) override;
+  std::optional<Signal> get_ilc_signal(Id session_id, int iteration) override;
+
+  /// status "queued", progress 0, result_json "{}", attempts 0, created_at = updated_at = clock().
+  /// @throws StorageError(kConflict) naming the id if job.axis_id is set and the axis is missing.
+  JobRecord create_job(const NewJob& job) override;
+  std::optional<JobRecord> get_job(Id id) override;
+  /// Filters kind, status and axis_id are exact matches; limit and offset as list_axes.
+  Page<JobRecord> list_jobs(const JobQuery& query) override;
+  /// In one BEGIN IMMEDIATE transaction (so neither another thread nor another process on the same
+  /// file can claim the same job): takes the queued job with the lowest id and sets status
+  /// "running", worker, started_at = updated_at = clock(), attempts + 1, progress 0, message "".
+  /// @return the claimed job as stored, or nullopt if none is queued.
+  std::optional<JobRecord> claim_next_job(const std::string& worker) override;
+  /// Stores progress (clamped to 0 … 1; NaN keeps the stored value), message and updated_at of a
+  /// running job. A job that is not running (or does not exist) is left as it is.
+  /// @return cancel_requested for a running job; true for any other (so that its worker stops).
+  bool update_job_progress(Id id, double progress, const std::string& message) override;
+  /// Finishes a running job: status, result_json (kept "{}" if empty), error, finished_at =
+  /// updated_at = clock(), progress 1 on "succeeded", and the signals in job_signals, all in one
+  /// transaction.
+  /// @throws std::invalid_argument unless status is "succeeded", "failed" or "cancelled";
+  ///         fftune::InvalidArgument("signals") if two signals share a name;
+  ///         StorageError(kConflict) if the job does not exist or is not running (nothing written).
+  void finish_job(Id id, const std::string& status, const std::string& result_json, const std::string& error,
+                  const std::vector<NamedSignal>& signals) override;
+  /// queued → cancelled (finished_at set): kCancelled; running → cancel_requested: kRequested;
+  /// succeeded/failed/cancelled: kAlreadyFinished; missing: kNotFound.
+  CancelOutcome request_job_cancel(Id id) override;
+  /// For start-up, before any worker runs. Every running job: if cancellation was requested,
+  /// cancelled; else if attempts ≥ max_attempts, failed with error "interrupted (daemon restart)
+  /// after N attempts"; else queued again (worker, started_at and progress cleared, message
+  /// "re-queued after an interrupted run"). One transaction. @return the number of jobs changed.
+  int requeue_interrupted_jobs(int max_attempts) override;
+  std::vector<std::string> list_job_signal_names(Id job_id) override;
+  std::optional<Signal> get_job_signal(Id job_id, const std::string& name) override;
 
  private:
   /// Runs body(connection) in a write transaction on a borrowed connection; commits if it

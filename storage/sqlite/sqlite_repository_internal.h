@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <mutex>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "storage/sqlite/connection.h"
@@ -18,9 +19,14 @@ auto SqliteRepository::write(Body&& body) {
   ConnectionPool::Lease connection = pool_->borrow();
   std::lock_guard lock(write_mutex_);
   Transaction transaction(*connection, Transaction::Mode::kWrite);
-  auto result = body(*connection);
-  transaction.commit();
-  return result;
+  if constexpr (std::is_void_v<decltype(body(*connection))>) {
+    body(*connection);
+    transaction.commit();
+  } else {
+    auto result = body(*connection);
+    transaction.commit();
+    return result;
+  }
 }
 
 template <typename Body>
@@ -90,5 +96,17 @@ inline bool row_exists(Connection& connection, const char* table, Id id) {
 
 /// @throws fftune::InvalidArgument("signals") if two signals share a name.
 void require_unique_names(const std::vector<NamedSignal>& signals);
+
+/// The checks of a new trial that need no database (sqlite_trials.cc).
+/// @throws fftune::InvalidArgument("signals.NAME") if a signal's length differs from trial.length;
+///         ("signals") if two signals share a name.
+void require_valid_trial(const NewTrial& trial);
+
+/// Inserts a trial (its row and its signals) inside the caller's write transaction, stamped
+/// created_at; create_trial and record_ilc_step both store trials through this. Call
+/// require_valid_trial first.
+/// @return the new trial's id.
+/// @throws StorageError(kConflict) naming the id if the axis or the reference does not exist.
+Id insert_trial(Connection& connection, const NewTrial& trial, const std::string& created_at);
 
 }  // namespace fftune::storage::sqlite

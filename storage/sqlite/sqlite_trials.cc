@@ -25,8 +25,10 @@ TrialRecord read_trial(const Statement& row) {
   return trial;
 }
 
+}  // namespace
+
 // A trial's signals share its length; their channel counts may differ (records.h).
-void require_trial_length(const NewTrial& trial) {
+void require_valid_trial(const NewTrial& trial) {
   require_unique_names(trial.signals);
   for (const NamedSignal& named : trial.signals) {
     FFTUNE_CHECK_ARG(named.signal.length() == trial.length, "signals." + named.name,
@@ -35,10 +37,38 @@ void require_trial_length(const NewTrial& trial) {
   }
 }
 
-}  // namespace
+Id insert_trial(Connection& connection, const NewTrial& trial, const std::string& created_at) {
+  // Checked here for a message that names the id; the foreign keys would refuse as well.
+  if (!row_exists(connection, "axes", trial.axis_id)) {
+    throw StorageError(StorageError::Kind::kConflict,
+                       "axis " + std::to_string(trial.axis_id) + " does not exist (trial not stored)");
+  }
+  if (trial.reference_id && !row_exists(connection, "references_", *trial.reference_id)) {
+    throw StorageError(StorageError::Kind::kConflict,
+                       "reference " + std::to_string(*trial.reference_id) + " does not exist (trial not stored)");
+  }
+  {
+    auto insert = connection.prepare(
+        "INSERT INTO trials (axis_id, reference_id, source, applied_json, metrics_json, sample_time_s, length, "
+        "created_at, created_by) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    insert->bind_int64(1, trial.axis_id);
+    insert->bind_optional_int64(2, trial.reference_id);
+    insert->bind_text(3, trial.source);
+    insert->bind_text(4, trial.applied_json);
+    insert->bind_text(5, trial.metrics_json);
+    insert->bind_double(6, trial.sample_time_s);
+    insert->bind_int64(7, trial.length);
+    insert->bind_text(8, created_at);
+    insert->bind_text(9, trial.created_by);
+    insert->run();
+  }
+  const Id id = connection.last_insert_rowid();
+  insert_signals(connection, SignalOwner::kTrial, id, trial.signals);
+  return id;
+}
 
 TrialRecord SqliteRepository::create_trial(const NewTrial& trial) {
-  require_trial_length(trial);
+  require_valid_trial(trial);
   TrialRecord record;
   record.axis_id = trial.axis_id;
   record.reference_id = trial.reference_id;
@@ -48,34 +78,8 @@ TrialRecord SqliteRepository::create_trial(const NewTrial& trial) {
   record.sample_time_s = trial.sample_time_s;
   record.length = trial.length;
   record.id = write([this, &record, &trial](Connection& connection) {
-    // Checked here for a message that names the id; the foreign keys would refuse as well.
-    if (!row_exists(connection, "axes", trial.axis_id)) {
-      throw StorageError(StorageError::Kind::kConflict,
-                         "axis " + std::to_string(trial.axis_id) + " does not exist (trial not stored)");
-    }
-    if (trial.reference_id && !row_exists(connection, "references_", *trial.reference_id)) {
-      throw StorageError(StorageError::Kind::kConflict,
-                         "reference " + std::to_string(*trial.reference_id) + " does not exist (trial not stored)");
-    }
     record.stamp = Stamp{clock_(), trial.created_by};
-    {
-      auto insert = connection.prepare(
-          "INSERT INTO trials (axis_id, reference_id, source, applied_json, metrics_json, sample_time_s, length, "
-          "created_at, created_by) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
-      insert->bind_int64(1, record.axis_id);
-      insert->bind_optional_int64(2, record.reference_id);
-      insert->bind_text(3, record.source);
-      insert->bind_text(4, record.applied_json);
-      insert->bind_text(5, record.metrics_json);
-      insert->bind_double(6, record.sample_time_s);
-      insert->bind_int64(7, record.length);
-      insert->bind_text(8, record.stamp.created_at);
-      insert->bind_text(9, record.stamp.created_by);
-      insert->run();
-    }
-    const Id id = connection.last_insert_rowid();
-    insert_signals(connection, SignalOwner::kTrial, id, trial.signals);
-    return id;
+    return insert_trial(connection, trial, record.stamp.created_at);
   });
   record.signals = trial.signals;
   return record;

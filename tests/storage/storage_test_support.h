@@ -212,6 +212,45 @@ inline NewTrial make_trial(Id axis_id, std::optional<Id> reference_id, const std
   return trial;
 }
 
+/// An ILC session on axis/reference whose ILC signal 0 is a random length × channels signal.
+inline NewIlcSession make_ilc_session(Id axis_id, Id reference_id, Eigen::Index length = 32,
+                                      Eigen::Index channels = 1) {
+  NewIlcSession session;
+  session.axis_id = axis_id;
+  session.reference_id = reference_id;
+  session.stage = "sim";
+  session.algorithm = "model_inversion";
+  session.settings_json = R"({"learning_gain":0.5,"q_filter":{"type":"gaussian","bandwidth_hz":400}})";
+  session.status = "waiting_for_trial";
+  session.initial_signal = random_signal(length, channels, 31);
+  session.created_by = "local";
+  return session;
+}
+
+/// The learning step from iteration `expected`: a trial (make_trial) on axis/reference, metrics,
+/// a random next signal (seeded by the iteration) and status "running".
+inline IlcStep make_ilc_step(Id axis_id, Id reference_id, int expected, Eigen::Index length = 32,
+                             Eigen::Index channels = 1) {
+  IlcStep step;
+  step.expected_iteration = expected;
+  step.trial = make_trial(axis_id, reference_id, "sim", length);
+  step.trial.applied_json = R"({"ilc_iteration":)" + std::to_string(expected) + "}";
+  step.metrics_json = R"({"rms":[1e-6],"max":[2e-6],"feedforward_max":[0.3]})";
+  step.next_signal = random_signal(length, channels, 40 + static_cast<std::uint64_t>(expected));
+  step.status = "running";
+  step.status_reason = "iteration " + std::to_string(expected) + " learned";
+  return step;
+}
+
+inline NewJob make_job(const std::string& kind = "simulate", std::optional<Id> axis_id = std::nullopt) {
+  NewJob job;
+  job.kind = kind;
+  job.params_json = R"({"duration_s":0.5})";
+  job.axis_id = axis_id;
+  job.created_by = "local";
+  return job;
+}
+
 /// A fresh database file per test, opened with a fixed clock.
 class SqliteFixture : public ::testing::Test {
  protected:

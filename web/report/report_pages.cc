@@ -33,8 +33,28 @@ mstch::array pairs(const std::vector<KeyValue>& kv) {
   return out;
 }
 
-std::string page(const std::string& title, const std::string& content) {
-  return mstch::render(templates::kLayout, mstch::map{{"title", title}, {"content", content}});
+std::string page(const std::string& title, const std::string& content, int refresh = 0) {
+  mstch::map context{{"title", title}, {"content", content}};
+  if (refresh > 0) context.emplace("refresh", std::to_string(refresh));
+  return mstch::render(templates::kLayout, context);
+}
+
+mstch::array table_json(const std::vector<Table>& tables) {
+  mstch::array out;
+  for (const Table& t : tables) {
+    auto numeric = [&](std::size_t i) { return i < t.numeric.size() && t.numeric[i]; };
+    mstch::array headers, rows;
+    for (std::size_t i = 0; i < t.headers.size(); ++i) headers.push_back(mstch::map{{"text", t.headers[i]}, {"numeric", numeric(i)}});
+    for (const auto& r : t.rows) {
+      mstch::array cells;
+      for (std::size_t i = 0; i < r.size(); ++i) cells.push_back(mstch::map{{"text", r[i]}, {"numeric", numeric(i)}});
+      rows.push_back(mstch::map{{"cells", cells}});
+    }
+    mstch::map m{{"headers", headers}, {"rows", rows}};
+    if (!t.csv_href.empty()) m.emplace("csv_href", t.csv_href);
+    out.push_back(m);
+  }
+  return out;
 }
 
 const std::map<std::string, std::string>& partials() {
@@ -80,6 +100,29 @@ std::string render_axis(const AxisView& v) {
                            {"pages", pages},
                            {"show_axis", false}};
   return page(v.title, mstch::render(templates::kAxis, context, partials()));
+}
+
+std::string render_document(const DocumentView& v) {
+  mstch::array sections;
+  for (const Section& s : v.sections) {
+    mstch::array figures;
+    for (const Figure& f : s.figures) {
+      mstch::map m{{"src", f.src}, {"large_href", f.large_href}, {"caption", f.caption}, {"alt", f.alt},
+                   {"width", std::to_string(f.width)}, {"height", std::to_string(f.height)}};
+      if (!f.data_href.empty()) m.emplace("data_href", f.data_href);
+      figures.push_back(m);
+    }
+    mstch::map m{{"heading", s.heading}, {"facts", pairs(s.facts)}, {"has_facts", !s.facts.empty()}, {"tables", table_json(s.tables)},
+                 {"figures", figures}};
+    if (!s.text.empty()) m.emplace("text", s.text);
+    sections.push_back(m);
+  }
+  mstch::array links;
+  for (const auto& l : v.links) links.push_back(mstch::map{{"text", l.text}, {"href", l.href}});
+  mstch::map context{{"title", v.title}, {"facts", pairs(v.facts)}, {"sections", sections}, {"links", links}, {"has_links", !v.links.empty()}};
+  if (!v.subtitle.empty()) context.emplace("subtitle", v.subtitle);
+  if (v.refresh_seconds > 0) context.emplace("refresh", std::to_string(v.refresh_seconds));
+  return page(v.title, mstch::render(templates::kDocument, context), v.refresh_seconds);
 }
 
 std::string render_message(const std::string& title, const std::string& message) {

@@ -46,7 +46,39 @@ struct AxisView {
   std::vector<Link> pages;         ///< pagination of the trials table
 };
 
+/// A generic report document: facts, then sections with a table and/or figures. Used for ILC
+/// sessions and jobs (one layout per job kind is assembled by the server from these parts).
+struct Table {
+  std::vector<std::string> headers;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<bool> numeric;         ///< per column: right-aligned
+  std::string csv_href;              ///< download link, if any
+};
+
+struct Figure {
+  std::string src, large_href, data_href, caption, alt;
+  int width = 1000, height = 600;
+};
+
+struct Section {
+  std::string heading;
+  std::string text;
+  std::vector<KeyValue> facts;
+  std::vector<Table> tables;
+  std::vector<Figure> figures;
+};
+
+struct DocumentView {
+  std::string title;
+  std::string subtitle;
+  std::vector<KeyValue> facts;
+  std::vector<Section> sections;
+  int refresh_seconds = 0;           ///< > 0: the page reloads itself (a running job)
+  std::vector<Link> links;           ///< related pages (axis, session, job JSON)
+};
+
 std::string render_index(const IndexView& view);
+std::string render_document(const DocumentView& view);
 std::string render_axis(const AxisView& view);
 /// A page for errors (404, 400): title and message.
 std::string render_message(const std::string& title, const std::string& message);

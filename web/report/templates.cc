@@ -10,6 +10,7 @@ const char* const kLayout = R"HTML(<!DOCTYPE html>
 <meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
 <link rel="icon" href="data:,">
+{{#refresh}}<meta http-equiv="refresh" content="{{refresh}}">{{/refresh}}
 <title>{{title}} — fftune</title>
 <style>
   :root { --fg: #1b1f24; --muted: #5a6472; --line: #d9dee5; --accent: #1f5fa8; }
@@ -105,6 +106,36 @@ const char* const kAxis = R"HTML(<h1>{{title}}</h1>
 {{#trials}}<figure><a href="{{plot_large_href}}"><img src="{{plot_href}}" width="800" height="400" loading="lazy" alt="tracking error of trial {{id}}"></a><figcaption>Trial #{{id}} ({{source}}, {{reference}}): RMS {{rms}}, max {{max}}. <a href="{{csv_href}}">signals (CSV)</a></figcaption></figure>
 {{/trials}}
 </div>
+)HTML";
+
+const char* const kDocument = R"HTML(<h1>{{title}}</h1>
+{{#subtitle}}<p class="muted">{{subtitle}}</p>{{/subtitle}}
+{{#refresh}}<p class="muted noprint">This page refreshes every {{refresh}} s until the job ends.</p>{{/refresh}}
+<dl class="facts">
+{{#facts}}<dt>{{key}}</dt><dd>{{value}}</dd>
+{{/facts}}
+</dl>
+{{#has_links}}<p class="noprint">{{#links}}<a href="{{href}}">{{text}}</a> · {{/links}}</p>{{/has_links}}
+{{#sections}}
+<h2>{{heading}}</h2>
+{{#text}}<p>{{text}}</p>{{/text}}
+{{#has_facts}}<dl class="facts">
+{{#facts}}<dt>{{key}}</dt><dd>{{value}}</dd>
+{{/facts}}
+</dl>{{/has_facts}}
+{{#tables}}<table>
+<thead><tr>{{#headers}}<th{{#numeric}} class="num"{{/numeric}}>{{text}}</th>{{/headers}}</tr></thead>
+<tbody>
+{{#rows}}<tr>{{#cells}}<td{{#numeric}} class="num"{{/numeric}}>{{text}}</td>{{/cells}}</tr>
+{{/rows}}
+</tbody>
+</table>
+{{#csv_href}}<p class="noprint"><a href="{{csv_href}}">download as CSV</a></p>{{/csv_href}}
+{{/tables}}
+{{#figures}}<figure><a href="{{large_href}}"><img src="{{src}}" width="{{width}}" height="{{height}}" alt="{{alt}}"></a>
+<figcaption>{{caption}} <a href="{{large_href}}">Larger rendering</a>{{#data_href}} · <a href="{{data_href}}">data</a>{{/data_href}}.</figcaption></figure>
+{{/figures}}
+{{/sections}}
 )HTML";
 
 const char* const kMessage = R"HTML(<h1>{{title}}</h1>

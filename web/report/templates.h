@@ -6,4 +6,5 @@ extern const char* const kIndex;
 extern const char* const kAxis;
 extern const char* const kMessage;
 extern const char* const kTrialsTable;
+extern const char* const kDocument;
 }  // namespace fftune::report::templates

@@ -202,6 +202,67 @@ TEST_F(SqliteAxes, DeleteWithCascadeRemovesTrialsAndTheirSignals) {
   EXPECT_EQ(raw.count("trial_signals"), 2);  // only the kept trial's
 }
 
+TEST_F(SqliteAxes, DeleteWithoutCascadeRefusesWhileAnIlcSessionExists) {
+  const Id axis = repo_->create_axis(make_axis("learning")).id;
+  const Id reference = repo_->create_reference(make_reference("p2p")).id;
+  const Id session = repo_->create_ilc_session(make_ilc_session(axis, reference)).id;
+  EXPECT_EQ(repo_->delete_axis(axis, false), DeleteOutcome::kHasDependents);
+  EXPECT_TRUE(repo_->get_axis(axis));
+  EXPECT_TRUE(repo_->get_ilc_session(session));
+}
+
+TEST_F(SqliteAxes, DeleteWithoutCascadeRefusesWhileAJobExists) {
+  const Id axis = repo_->create_axis(make_axis("computing")).id;
+  const Id job = repo_->create_job(make_job("bode", axis)).id;
+  ASSERT_EQ(repo_->request_job_cancel(job), CancelOutcome::kCancelled);  // finished jobs count too
+  EXPECT_EQ(repo_->delete_axis(axis, false), DeleteOutcome::kHasDependents);
+  EXPECT_TRUE(repo_->get_job(job));
+}
+
+TEST_F(SqliteAxes, DeleteWithCascadeRemovesSessionsJobsTrialsAndAllTheirRows) {
+  const Id reference = repo_->create_reference(make_reference("p2p")).id;
+  const Id axis = repo_->create_axis(make_axis("busy")).id;
+  const Id other = repo_->create_axis(make_axis("other")).id;
+  // On the axis: a session with two learned iterations, a finished job with a signal, a plain trial.
+  const Id session = repo_->create_ilc_session(make_ilc_session(axis, reference)).id;
+  repo_->record_ilc_step(session, make_ilc_step(axis, reference, 0));
+  repo_->record_ilc_step(session, make_ilc_step(axis, reference, 1));
+  const Id job = repo_->create_job(make_job("bode", axis)).id;
+  ASSERT_EQ(repo_->claim_next_job("w1")->id, job);
+  repo_->finish_job(job, "succeeded", "{}", "", {{"magnitude", random_signal(8, 1, 1)}});
+  repo_->create_trial(make_trial(axis, std::nullopt));
+  // On the other axis: one of each, kept.
+  const Id kept_session = repo_->create_ilc_session(make_ilc_session(other, reference)).id;
+  const Id kept_trial = repo_->record_ilc_step(kept_session, make_ilc_step(other, reference, 0));
+  const Id kept_job = repo_->create_job(make_job("bode", other)).id;
+
+  EXPECT_EQ(repo_->delete_axis(axis, true), DeleteOutcome::kDeleted);
+  EXPECT_FALSE(repo_->get_axis(axis));
+  EXPECT_FALSE(repo_->get_ilc_session(session));
+  EXPECT_FALSE(repo_->get_job(job));
+  EXPECT_TRUE(repo_->get_ilc_session(kept_session));
+  EXPECT_TRUE(repo_->get_trial(kept_trial, false));
+  EXPECT_TRUE(repo_->get_job(kept_job));
+  RawDb raw(db_path());
+  EXPECT_EQ(raw.count("ilc_sessions"), 1);
+  EXPECT_EQ(raw.count("ilc_iterations"), 1);  // the kept session's
+  EXPECT_EQ(raw.count("ilc_signals"), 2);     // the kept session's 0 and 1
+  EXPECT_EQ(raw.count("jobs"), 1);
+  EXPECT_EQ(raw.count("job_signals"), 0);
+  EXPECT_EQ(raw.count("trials"), 1);
+  EXPECT_EQ(raw.count("trial_signals"), 2);
+}
+
+TEST_F(SqliteAxes, DeleteOfAnAxisWhoseJobIsRunningTellsTheWorkerToStop) {
+  const Id axis = repo_->create_axis(make_axis("busy")).id;
+  const Id job = repo_->create_job(make_job("simulate", axis)).id;
+  ASSERT_TRUE(repo_->claim_next_job("w1"));
+  ASSERT_EQ(repo_->delete_axis(axis, true), DeleteOutcome::kDeleted);
+  EXPECT_TRUE(repo_->update_job_progress(job, 0.5, "still at it"));
+  EXPECT_STORAGE_ERROR(repo_->finish_job(job, "succeeded", "{}", "", {}), StorageError::Kind::kConflict,
+                       "does not exist");
+}
+
 TEST_F(SqliteAxes, IdsAreNotReusedAfterDelete) {
   const Id first = repo_->create_axis(make_axis("a")).id;
   const Id second = repo_->create_axis(make_axis("b")).id;

@@ -63,6 +63,83 @@ TEST_F(SqliteMigrations, ForeignKeysOfTrialsAndSignalsAreDeclared) {
   EXPECT_EQ(raw.text("SELECT on_delete FROM pragma_foreign_key_list('reference_signals')"), "CASCADE");
 }
 
+TEST_F(SqliteMigrations, FreshDatabaseHasTheIlcAndJobTablesAndIndexes) {
+  sqlite::apply_migrations(*connect(), clock_.clock());
+  RawDb raw(db_path());
+  for (const char* table : {"ilc_sessions", "ilc_iterations", "ilc_signals", "jobs", "job_signals"}) {
+    EXPECT_EQ(raw.text(std::string("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = '") + table + "'"),
+              "1")
+        << table;
+  }
+  const auto indexed = [&raw](const std::string& table, const std::string& column) {
+    return raw.text("SELECT count(*) FROM pragma_index_list('" + table + "') AS l, pragma_index_info(l.name) AS i " +
+                    "WHERE i.name = '" + column + "'");
+  };
+  EXPECT_EQ(indexed("ilc_sessions", "axis_id"), "1");
+  EXPECT_EQ(indexed("ilc_sessions", "status"), "1");
+  EXPECT_EQ(indexed("jobs", "status"), "1");
+  EXPECT_EQ(indexed("jobs", "kind"), "1");
+  EXPECT_EQ(indexed("jobs", "axis_id"), "1");
+  EXPECT_EQ(indexed("ilc_iterations", "trial_id"), "1");
+  // UNIQUE(session_id, iteration) and UNIQUE(job_id, name).
+  EXPECT_EQ(raw.text("SELECT count(*) FROM pragma_index_list('ilc_iterations') WHERE \"unique\" = 1"), "1");
+  EXPECT_EQ(raw.text("SELECT count(*) FROM pragma_index_list('ilc_signals') WHERE \"unique\" = 1"), "1");
+  EXPECT_EQ(raw.text("SELECT count(*) FROM pragma_index_list('job_signals') WHERE \"unique\" = 1"), "1");
+}
+
+TEST_F(SqliteMigrations, ForeignKeysOfTheIlcAndJobTablesAreDeclared) {
+  sqlite::apply_migrations(*connect(), clock_.clock());
+  RawDb raw(db_path());
+  const auto fk = [&raw](const std::string& table, const std::string& column) {
+    return raw.text("SELECT \"table\" || ' ' || on_delete FROM pragma_foreign_key_list('" + table +
+                    "') WHERE \"from\" = '" + column + "'");
+  };
+  EXPECT_EQ(fk("ilc_sessions", "axis_id"), "axes NO ACTION");
+  EXPECT_EQ(fk("ilc_sessions", "reference_id"), "references_ NO ACTION");
+  EXPECT_EQ(fk("ilc_iterations", "session_id"), "ilc_sessions CASCADE");
+  EXPECT_EQ(fk("ilc_iterations", "trial_id"), "trials NO ACTION");
+  EXPECT_EQ(fk("ilc_signals", "session_id"), "ilc_sessions CASCADE");
+  EXPECT_EQ(fk("jobs", "axis_id"), "axes NO ACTION");
+  EXPECT_EQ(fk("job_signals", "job_id"), "jobs CASCADE");
+}
+
+TEST_F(SqliteMigrations, VersionOneDatabaseWithRowsMigratesToVersionTwoKeepingThem) {
+  // A database as the previous release left it: migration 1 only, with an axis and a trial.
+  sqlite::apply_migrations(*connect(), clock_.clock(), sqlite::sqlite_migrations().first(1));
+  {
+    RawDb raw(db_path());
+    raw.exec(
+        "INSERT INTO axes (name, sample_time_s, inputs, outputs, structure, definition_json, created_at, created_by, "
+        "updated_at) VALUES ('old', 2e-4, 1, 1, 'parallel', '{}', 't0', 'local', 't0');"
+        "INSERT INTO trials (axis_id, source, applied_json, metrics_json, sample_time_s, length, created_at, "
+        "created_by) VALUES (1, 'lab', '{}', '{}', 2e-4, 0, 't1', 'local')");
+  }
+  sqlite::SqliteRepository repo(db_path().string(), sqlite::SqliteOptions{clock_.clock()});
+  EXPECT_EQ(repo.schema_version(), 2);
+  const std::optional<AxisRecord> axis = repo.get_axis(1);
+  ASSERT_TRUE(axis);
+  EXPECT_EQ(axis->name, "old");
+  EXPECT_EQ(repo.list_trials({}).total, 1);
+  // The new tables work with the old rows.
+  const Id reference = repo.create_reference(make_reference("p2p")).id;
+  const Id session = repo.create_ilc_session(make_ilc_session(axis->id, reference)).id;
+  EXPECT_EQ(repo.get_ilc_session(session)->axis_id, axis->id);
+  EXPECT_EQ(repo.create_job(make_job("bode", axis->id)).status, "queued");
+  EXPECT_EQ(repo.delete_axis(axis->id, false), DeleteOutcome::kHasDependents);
+  EXPECT_EQ(repo.delete_axis(axis->id, true), DeleteOutcome::kDeleted);
+}
+
+TEST_F(SqliteMigrations, StrayDeleteOfATrialOfAnIlcIterationIsRefused) {
+  sqlite::SqliteRepository repo(db_path().string(), sqlite::SqliteOptions{clock_.clock()});
+  const Id axis = repo.create_axis(make_axis("x")).id;
+  const Id reference = repo.create_reference(make_reference("p2p")).id;
+  const Id session = repo.create_ilc_session(make_ilc_session(axis, reference)).id;
+  const Id trial = repo.record_ilc_step(session, make_ilc_step(axis, reference, 0));
+  auto connection = connect();  // foreign keys on, like the repository's
+  EXPECT_STORAGE_ERROR(connection->exec(("DELETE FROM trials WHERE id = " + std::to_string(trial)).c_str()),
+                       StorageError::Kind::kConflict, "FOREIGN KEY");
+}
+
 TEST_F(SqliteMigrations, ReopeningAppliesNothingNew) {
   sqlite::apply_migrations(*connect(), clock_.clock());
   const sqlite::MigrationResult again = sqlite::apply_migrations(*connect(), clock_.clock());

@@ -1,0 +1,130 @@
+#include <chrono>
+#include <thread>
+
+#include "server/api/api.h"
+#include "server/http/problem.h"
+#include "server/jobs/job_runner.h"
+#include "server/json/trial_json.h"
+
+namespace fftune::server {
+
+Json job_to_json(const storage::JobRecord& j, const std::vector<std::string>& signals) {
+  Json out = {{"id", j.id},
+              {"kind", j.kind},
+              {"params", Json::parse(j.params_json)},
+              {"axis_id", j.axis_id ? Json(*j.axis_id) : Json(nullptr)},
+              {"status", j.status},
+              {"progress", j.progress},
+              {"message", j.message},
+              {"attempts", j.attempts},
+              {"signals", signals},
+              {"created_at", j.stamp.created_at},
+              {"created_by", j.stamp.created_by},
+              {"started_at", j.started_at.empty() ? Json(nullptr) : Json(j.started_at)},
+              {"finished_at", j.finished_at.empty() ? Json(nullptr) : Json(j.finished_at)}};
+  if (j.status == "failed" || j.status == "cancelled") out["error"] = j.error;
+  if (j.status == "succeeded") out["result"] = Json::parse(j.result_json);
+  return out;
+}
+
+namespace {
+
+bool terminal(const std::string& status) { return status == "succeeded" || status == "failed" || status == "cancelled"; }
+
+storage::JobRecord require_job(App& app, std::int64_t id) {
+  const auto j = app.repo.get_job(id);
+  if (!j) throw ApiError::not_found("job " + std::to_string(id) + " does not exist");
+  return *j;
+}
+
+}  // namespace
+
+void register_jobs_api(Router& router, App& app) {
+  router.get("/api/v1/jobs/kinds", "the job kinds with their parameters", [&app](const Request&) {
+    Json items = Json::array();
+    for (const auto& [name, kind] : app.jobs->kinds()) items.push_back({{"kind", name}, {"summary", kind.summary}, {"params", kind.parameters}});
+    return Response::json(200, dump({{"items", items}, {"total", items.size()}}));
+  });
+
+  router.post("/api/v1/jobs", "submit a job {\"kind\",\"params\"} → 202", [&app](const Request& req) {
+    const Json body = parse_object(req.body);
+    const std::string kind = require_string(body, "kind", "", 64);
+    const Json params = body.contains("params") ? body["params"] : Json::object();
+    const storage::JobRecord job = app.jobs->submit(kind, params, "local");
+    Response r = Response::json(202, dump(job_to_json(job, {})));
+    r.headers["Location"] = "/api/v1/jobs/" + std::to_string(job.id);
+    return r;
+  });
+
+  router.get("/api/v1/jobs", "list jobs (filters: kind, status, axis_id)", [&app](const Request& req) {
+    const auto [limit, offset] = page_params(req);
+    storage::JobQuery q;
+    q.limit = limit;
+    q.offset = offset;
+    q.kind = req.query_value("kind");
+    q.status = req.query_value("status");
+    q.axis_id = id_param(req, "axis_id");
+    const auto page = app.repo.list_jobs(q);
+    Json items = Json::array();
+    for (const auto& j : page.items) items.push_back(job_to_json(j, {}));
+    return Response::json(200, dump(page_json(items, page.total, limit, offset)));
+  });
+
+  router.get("/api/v1/jobs/{id}", "a job's state; ?wait=S long-polls up to S s (≤ 60) for a terminal state", [&app](const Request& req) {
+    const std::int64_t id = req.path_id("id");
+    double wait = 0.0;
+    if (auto w = req.query_value("wait")) {
+      try {
+        std::size_t used = 0;
+        wait = std::stod(*w, &used);
+        if (used != w->size() || !(wait >= 0) || wait > 60) throw std::invalid_argument("range");
+      } catch (const std::exception&) {
+        throw ApiError::bad_request("wait must be a number of seconds between 0 and 60", "wait");
+      }
+    }
+    storage::JobRecord job = require_job(app, id);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
+    while (!terminal(job.status) && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      job = require_job(app, id);
+    }
+    return Response::json(200, dump(job_to_json(job, app.repo.list_job_signal_names(id))));
+  });
+
+  router.post("/api/v1/jobs/{id}/cancel", "cancel a queued or running job", [&app](const Request& req) {
+    const std::int64_t id = req.path_id("id");
+    switch (app.repo.request_job_cancel(id)) {
+      case storage::CancelOutcome::kNotFound:
+        throw ApiError::not_found("job " + std::to_string(id) + " does not exist");
+      case storage::CancelOutcome::kAlreadyFinished:
+        throw ApiError::conflict("job " + std::to_string(id) + " has already finished");
+      case storage::CancelOutcome::kCancelled:
+      case storage::CancelOutcome::kRequested:
+        break;
+    }
+    return Response::json(200, dump(job_to_json(require_job(app, id), {})));
+  });
+
+  router.get("/api/v1/jobs/{id}/signals/{name}", "a result signal of a job (JSON, or CSV by Accept)", [&app](const Request& req) {
+    const std::int64_t id = req.path_id("id");
+    require_job(app, id);
+    const std::string name = req.path_params.at("name");
+    const auto s = app.repo.get_job_signal(id, name);
+    if (!s) throw ApiError::not_found("job " + std::to_string(id) + " has no signal '" + name + "'");
+    if (req.accepts("text/csv")) {
+      std::string csv = "t";
+      for (Eigen::Index c = 0; c < s->channels(); ++c) csv += "," + name + (s->channels() > 1 ? "_" + std::to_string(c) : "");
+      csv += "\n";
+      for (Eigen::Index k = 0; k < s->length(); ++k) {
+        csv += std::to_string(static_cast<double>(k) * s->sample_time_s());
+        for (Eigen::Index c = 0; c < s->channels(); ++c) csv += "," + dump(Json(s->samples()(k, c)));
+        csv += "\n";
+      }
+      return Response::text(200, "text/csv", csv);
+    }
+    return Response::json(200, dump({{"name", name}, {"sample_time", s->sample_time_s()}, {"length", s->length()}, {"channels", s->channels()},
+                                     {"values", channels_to_json(s->samples())}}));
+  });
+}
+
+}  // namespace fftune::server

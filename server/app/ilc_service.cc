@@ -1,0 +1,73 @@
+#include "server/app/ilc_service.h"
+
+#include "core/common/error.h"
+#include "server/http/problem.h"
+#include "server/json/ilc_json.h"
+#include "server/json/reference_json.h"
+#include "server/json/trial_json.h"
+
+namespace fftune::server {
+
+LoadedSession load_session(App& app, std::int64_t id) {
+  const auto record = app.repo.get_ilc_session(id);
+  if (!record) throw ApiError::not_found("ILC session " + std::to_string(id) + " does not exist");
+  AxisView axis = app.axes.get(app.repo, record->axis_id, app.limits);
+  const auto reference = app.repo.get_reference(record->reference_id, true);
+  if (!reference) throw ApiError::not_found("reference " + std::to_string(record->reference_id) + " of the session is gone");
+  Reference ref = reference_from_record(*reference);
+  const Json parameters = Json::parse(record->settings_json);
+  IlcSettings settings = ilc_settings_from_json(parameters, axis.record.sample_time_s, ref.length());
+  auto learner = std::make_unique<IlcLearner>(*axis.model, ref, settings);
+  const auto signal = app.repo.get_ilc_signal(id, record->iteration);
+  if (!signal) throw std::runtime_error("ILC session " + std::to_string(id) + " lacks its signal of iteration " + std::to_string(record->iteration));
+  std::vector<IlcIteration> history;
+  for (const auto& it : app.repo.list_ilc_iterations(id)) history.push_back(ilc_iteration_from_record(it));
+  learner->restore(*signal, std::move(history), ilc_status_from_string(record->status), record->status_reason);
+  return {*record, std::move(axis), *reference, std::move(learner)};
+}
+
+TrialSignals trial_signals_of(const storage::NewTrial& trial, const AxisModel& axis) {
+  const double T = trial.sample_time_s;
+  const Eigen::Index N = trial.length;
+  const int ff = axis.structure == FeedforwardStructure::kParallel ? axis.plant.inputs() : axis.plant.outputs();
+  auto get = [&](const char* name, int channels) {
+    for (const auto& s : trial.signals) {
+      if (s.name == name) return s.signal;
+    }
+    return Signal::zeros(N, channels, T);
+  };
+  return {get("r", axis.plant.outputs()), get("y", axis.plant.outputs()), get("e", axis.plant.outputs()), get("u_ff", ff),
+          get("u_fb", axis.plant.inputs())};
+}
+
+std::int64_t learn_from_trial(App& app, LoadedSession& s, const TrialSignals& signals, storage::NewTrial trial) {
+  if (s.learner->status() != IlcStatus::kWaitingForTrial) {
+    throw ApiError::conflict("ILC session " + std::to_string(s.record.id) + " is " + s.record.status + ", not waiting for a trial");
+  }
+  const int iteration = s.learner->iteration();
+  try {
+    s.learner->submit(signals);
+  } catch (const InvalidArgument& e) {
+    throw ApiError::bad_request(e.reason(), e.field() == "trial" ? "signals" : e.field());
+  }
+  Json applied = Json::parse(trial.applied_json.empty() ? "{}" : trial.applied_json);
+  applied["ilc_session_id"] = s.record.id;
+  applied["iteration"] = iteration;
+  trial.applied_json = dump(applied);
+  trial.created_by = "local";
+  storage::IlcStep step;
+  step.expected_iteration = iteration;
+  step.metrics_json = dump(ilc_iteration_metrics(s.learner->history().back()));
+  step.status = to_string(s.learner->status());
+  step.status_reason = s.learner->status_reason();
+  // After a divergence the learner kept the last safe signal: that one is stored as the next.
+  step.next_signal = s.learner->learned();
+  step.trial = std::move(trial);
+  const std::int64_t trial_id = app.repo.record_ilc_step(s.record.id, step);
+  s.record.iteration = iteration + 1;
+  s.record.status = step.status;
+  s.record.status_reason = step.status_reason;
+  return trial_id;
+}
+
+}  // namespace fftune::server

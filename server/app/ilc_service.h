@@ -1,0 +1,34 @@
+#pragma once
+/// @file
+/// ILC sessions between the API, the job runner and storage: a session's learner is rebuilt
+/// from what is stored (parameters, the latest ILC signal, the iteration history, the status),
+/// so that a daemon restart loses nothing; every learning step is stored in one transaction.
+
+#include <memory>
+
+#include "core/ilc/learner.h"
+#include "server/app/app.h"
+
+namespace fftune::server {
+
+struct LoadedSession {
+  storage::IlcSessionRecord record;
+  AxisView axis;
+  storage::ReferenceRecord reference;  ///< with signals
+  std::unique_ptr<IlcLearner> learner;
+};
+
+/// @throws ApiError 404 if the session (or its axis/reference) no longer exists.
+LoadedSession load_session(App& app, std::int64_t session_id);
+
+/// Learns from one trial measured with the session's current feedforward and stores it all
+/// (trial, iteration, next ILC signal, status) atomically. `trial` is the record to store; its
+/// "applied" is completed with the session id and iteration.
+/// @return the stored trial's id. @throws ApiError 409 if the session is not waiting for a
+///         trial or another step was recorded first; 400 for a trial that does not fit.
+std::int64_t learn_from_trial(App& app, LoadedSession& session, const TrialSignals& signals, storage::NewTrial trial);
+
+/// The TrialSignals of a stored-trial draft (missing u_ff/u_fb become zeros of the right shape).
+TrialSignals trial_signals_of(const storage::NewTrial& trial, const AxisModel& axis);
+
+}  // namespace fftune::server

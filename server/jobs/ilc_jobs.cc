@@ -1,0 +1,345 @@
+#include "server/jobs/ilc_jobs.h"
+
+#include <algorithm>
+
+#include "core/common/error.h"
+#include "core/ilc/procedures.h"
+#include "core/ilc/wigner_ville.h"
+#include "core/stage/virtual_stage.h"
+#include "server/app/ilc_service.h"
+#include "server/http/problem.h"
+#include "server/json/ilc_json.h"
+#include "server/json/reference_json.h"
+#include "server/json/trial_json.h"
+
+namespace fftune::server {
+
+Json per_axis(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+namespace {
+
+struct AxisAndReference {
+  AxisView axis;
+  storage::ReferenceRecord reference;
+  Reference ref;
+};
+
+AxisAndReference load_axis_and_reference(App& app, std::int64_t axis_id, std::int64_t reference_id) {
+  AxisView axis = app.axes.get(app.repo, axis_id, app.limits);
+  const auto r = app.repo.get_reference(reference_id, true);
+  if (!r) throw ApiError::unprocessable("reference " + std::to_string(reference_id) + " does not exist", "params.reference_id");
+  if (std::abs(r->sample_time_s - axis.record.sample_time_s) > 1e-12 * axis.record.sample_time_s) {
+    throw ApiError::bad_request("the reference's sample time differs from the axis's", "params.reference_id");
+  }
+  if (r->channels > axis.record.outputs) throw ApiError::bad_request("the reference has more channels than the axis outputs", "params.reference_id");
+  return {std::move(axis), *r, reference_from_record(*r)};
+}
+
+/// axis_id + reference_id of a job's params, validated (existence included).
+std::pair<std::int64_t, std::int64_t> axis_reference_ids(App& app, const Json& p) {
+  const std::int64_t axis = require_integer(p, "axis_id", "params", 1, std::int64_t{1} << 62);
+  const std::int64_t ref = require_integer(p, "reference_id", "params", 1, std::int64_t{1} << 62);
+  if (!app.repo.get_axis(axis)) throw ApiError::unprocessable("axis " + std::to_string(axis) + " does not exist", "params.axis_id");
+  load_axis_and_reference(app, axis, ref);
+  return {axis, ref};
+}
+
+LearningSpec learning_spec(const Json& p, const std::string& path) {
+  LearningSpec s;
+  s.iterations = static_cast<int>(optional_integer(p, "iterations", path, 2, 1000).value_or(10));
+  s.gamma = optional_number(p, "gamma", path).value_or(1.0);
+  if (!(s.gamma > 0 && s.gamma <= 1)) throw ApiError::bad_request("must be in (0, 1]", join_path(path, "gamma"));
+  s.support = static_cast<int>(optional_integer(p, "support", path, 1, 100000).value_or(50));
+  if (auto u = optional_number(p, "u_limit", path)) s.u_limit = *u;
+  return s;
+}
+
+Json history_json(const std::vector<IlcIteration>& history) {
+  Json h = Json::array();
+  for (const auto& it : history) {
+    Json j = ilc_iteration_metrics(it);
+    j["iteration"] = it.iteration;
+    h.push_back(j);
+  }
+  return h;
+}
+
+Json segments_json(const std::vector<DetectedSegment>& segments) {
+  Json a = Json::array();
+  for (const auto& s : segments) {
+    a.push_back({{"time_s", s.time_s}, {"start_s", s.start_s}, {"end_s", s.end_s}, {"frequency_hz", s.frequency_hz}, {"axis", s.channels}});
+  }
+  return a;
+}
+
+SegmentDetection detection_rule(const Json& p, double lti_bandwidth_hz) {
+  SegmentDetection r{lti_bandwidth_hz};
+  r.mad_factor = optional_number(p, "mad_factor", "params").value_or(r.mad_factor);
+  r.min_fraction = optional_number(p, "min_fraction", "params").value_or(r.min_fraction);
+  r.merge_gap_s = optional_number(p, "merge_gap_s", "params").value_or(r.merge_gap_s);
+  r.frequency_fraction = optional_number(p, "frequency_fraction", "params").value_or(r.frequency_fraction);
+  return r;
+}
+
+/// The stage a job learns on: the axis's virtual stage with a seed of its own.
+VirtualStage job_stage(const AxisModel& axis, std::int64_t job_id) {
+  VirtualStageConfig c = axis.simulator;
+  c.seed = axis.simulator.seed * 1000003ull + static_cast<std::uint64_t>(job_id) * 7919ull;
+  return VirtualStage(c);
+}
+
+template <typename F>
+auto core_call(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const InvalidArgument& e) {
+    throw ApiError::bad_request(e.reason(), "params." + e.field());
+  }
+}
+
+/// Decimates a WVTF map to at most `max_columns` time columns (max |value| per block, sign kept).
+Signal wvtf_signal(const WignerVille& w, double T, Eigen::Index max_columns) {
+  const Eigen::Index N = w.values.cols(), M = w.values.rows();
+  const Eigen::Index block = std::max<Eigen::Index>(1, (N + max_columns - 1) / max_columns);
+  const Eigen::Index cols = (N + block - 1) / block;
+  Eigen::MatrixXd out(cols, M);  // rows: time, cols: frequency
+  for (Eigen::Index c = 0; c < cols; ++c) {
+    for (Eigen::Index m = 0; m < M; ++m) {
+      double best = 0.0;
+      for (Eigen::Index k = c * block; k < std::min(N, (c + 1) * block); ++k) {
+        if (std::abs(w.values(m, k)) > std::abs(best)) best = w.values(m, k);
+      }
+      out(c, m) = best;
+    }
+  }
+  return Signal(std::move(out), T * static_cast<double>(block));
+}
+
+}  // namespace
+
+void register_ilc_jobs(JobRunner& runner, App& app) {
+  runner.add_kind(JobKind{
+      "ilc_run",
+      "run an ILC session on the virtual stage for a number of iterations (POST /ilc-sessions/{id}/run)",
+      {{"session_id", "the session"}, {"iterations", "learning iterations to run (1 … 1000)"}},
+      [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
+        const std::int64_t id = require_integer(p, "session_id", "params", 1, std::int64_t{1} << 62);
+        const int n = static_cast<int>(require_integer(p, "iterations", "params", 1, 1000));
+        const auto s = app.repo.get_ilc_session(id);
+        if (!s) throw ApiError::unprocessable("ILC session " + std::to_string(id) + " does not exist", "params.session_id");
+        if (s->stage != "sim") throw ApiError::bad_request("only sessions on the virtual stage (stage sim) can be run", "params.session_id");
+        if (s->status != "waiting_for_trial") throw ApiError::conflict("ILC session " + std::to_string(id) + " is " + s->status);
+        // The target iteration makes a re-queued run (after a restart) resume, not start over.
+        return {{{"session_id", id}, {"iterations", n}, {"until_iteration", s->iteration + n}}, s->axis_id};
+      },
+      [&app](JobContext& ctx) {
+        const std::int64_t id = ctx.params().at("session_id");
+        const int until = ctx.params().at("until_iteration");
+        LoadedSession s = load_session(app, id);
+        app.repo.set_ilc_session_status(id, "running", "learning on the virtual stage (job " + std::to_string(ctx.job().id) + ")");
+        VirtualStage stage(s.axis.model->simulator);
+        const int start = s.learner->iteration();
+        try {
+          while (s.learner->status() == IlcStatus::kWaitingForTrial && s.learner->iteration() < until) {
+            const int it = s.learner->iteration();
+            const std::uint64_t seed = s.axis.model->simulator.seed * 1000003ull + static_cast<std::uint64_t>(id) * 10007ull + static_cast<std::uint64_t>(it);
+            const Reference ref = reference_from_record(s.reference);
+            const TrialSignals t = stage.run({ref.position, s.learner->feedforward(), seed});
+            const TrialContext tc{s.axis.record, *s.axis.model, &s.reference, app.limits};
+            storage::NewTrial trial = trial_from_simulation(t, tc, {{"stage", "sim"}, {"seed", seed}, {"job_id", ctx.job().id}});
+            learn_from_trial(app, s, t, std::move(trial));
+            const double done = static_cast<double>(s.learner->iteration() - start) / std::max(1, until - start);
+            if (!ctx.progress(done, "iteration " + std::to_string(s.learner->iteration()))) throw Cancelled();
+          }
+        } catch (const Cancelled&) {
+          if (!ctx.stopping()) {
+            app.repo.set_ilc_session_status(id, to_string(s.learner->status()), s.learner->status_reason());
+          }
+          throw;
+        }
+        // A session that is still waiting stays waiting (more runs or uploads may follow).
+        app.repo.set_ilc_session_status(id, to_string(s.learner->status()), s.learner->status_reason());
+        Json history = Json::array();
+        for (const auto& h : s.learner->history()) history.push_back({{"iteration", h.iteration}, {"rms", per_axis(h.rms)}, {"max", per_axis(h.max_abs)}});
+        return JobOutput{{{"session_id", id}, {"status", to_string(s.learner->status())}, {"iteration", s.learner->iteration()}, {"history", history}}, {}};
+      }});
+
+  runner.add_kind(JobKind{
+      "q_bandwidth_search",
+      "seed 002 Fig. 10: raise the Gaussian Q bandwidth step by step, learn at each, stop at the first divergence",
+      {{"axis_id", ""}, {"reference_id", ""}, {"start_hz", "first bandwidth (default 50)"}, {"step_hz", "increment (default 50)"},
+       {"max_hz", "last bandwidth (default Nyquist)"}, {"iterations", "learning iterations per step (default 10)"},
+       {"support", "Q support N_Q (default 50)"}, {"gamma", "learning gain (default 1)"}, {"u_limit", "feedforward limit"}},
+      [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
+        const auto [axis, ref] = axis_reference_ids(app, p);
+        Json n = p;
+        n["start_hz"] = optional_number(p, "start_hz", "params").value_or(50.0);
+        n["step_hz"] = optional_number(p, "step_hz", "params").value_or(50.0);
+        learning_spec(p, "params");
+        return {n, axis};
+      },
+      [&app](JobContext& ctx) {
+        const Json& p = ctx.params();
+        const AxisAndReference ar = load_axis_and_reference(app, p.at("axis_id"), p.at("reference_id"));
+        BandwidthSearchSpec spec{p.at("start_hz"), p.at("step_hz"), optional_number(p, "max_hz", "params").value_or(0.0), learning_spec(p, "params")};
+        VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
+        const BandwidthSearchResult r = core_call([&] {
+          return q_bandwidth_search(*ar.axis.model, stage, ar.ref, spec, [&ctx](double f, const std::string& m) { return ctx.progress(f, m); });
+        });
+        Json steps = Json::array();
+        for (const auto& s : r.steps) {
+          steps.push_back({{"bandwidth_hz", s.bandwidth_hz}, {"converged", s.converged}, {"status", s.status}, {"reason", s.reason},
+                           {"history", history_json(s.history)}});
+        }
+        JobOutput out{{{"max_convergent_hz", r.max_convergent_hz}, {"steps", steps}, {"plots", {"bandwidth_search"}}}, {}};
+        if (r.best_error.length() > 0) out.signals.push_back({"best_error", r.best_error});
+        return out;
+      }});
+
+  runner.add_kind(JobKind{
+      "wvtf",
+      "seed 002 sec. V-B: Wigner–Ville distribution of a trial's error and its α-segments above the LTI bandwidth",
+      {{"trial_id", ""}, {"window", "N_W (default 64)"}, {"lti_bandwidth_hz", "Ω*_LTI"}, {"mad_factor", ""}, {"min_fraction", ""},
+       {"merge_gap_s", ""}, {"frequency_fraction", ""}},
+      [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
+        const std::int64_t id = require_integer(p, "trial_id", "params", 1, std::int64_t{1} << 62);
+        const auto t = app.repo.get_trial(id, false);
+        if (!t) throw ApiError::unprocessable("trial " + std::to_string(id) + " does not exist", "params.trial_id");
+        Json n = p;
+        n["window"] = optional_integer(p, "window", "params", 1, 4096).value_or(64);
+        n["lti_bandwidth_hz"] = require_positive_number(p, "lti_bandwidth_hz", "params");
+        if (2 * n["window"].get<std::int64_t>() + 1 > t->length) throw ApiError::bad_request("2 N_W + 1 exceeds the trial length", "params.window");
+        if (n["lti_bandwidth_hz"].get<double>() >= 0.5 / t->sample_time_s) throw ApiError::bad_request("must be below the Nyquist frequency", "params.lti_bandwidth_hz");
+        return {n, t->axis_id};
+      },
+      [&app](JobContext& ctx) {
+        const Json& p = ctx.params();
+        const auto t = app.repo.get_trial(p.at("trial_id"), true);
+        if (!t) throw ApiError::not_found("trial " + std::to_string(p.at("trial_id").get<std::int64_t>()) + " was deleted");
+        const Signal* e = find_signal(*t, "e");
+        if (!e) throw ApiError::bad_request("the trial has no error signal", "params.trial_id");
+        const int window = p.at("window");
+        const auto segments = core_call([&] { return detect_alpha_segments(*e, window, detection_rule(p, p.at("lti_bandwidth_hz"))); });
+        JobOutput out{{{"alpha_segments", segments_json(segments)}, {"window", window}, {"rule", "see docs/algorithms.md (α-segment detection)"},
+                       {"plots", {"wvtf"}}},
+                      {{"error", *e}}};
+        for (Eigen::Index c = 0; c < e->channels(); ++c) {
+          if (!ctx.progress(static_cast<double>(c) / static_cast<double>(e->channels()), "channel " + std::to_string(c))) throw Cancelled();
+          out.signals.push_back({"wvtf_" + std::to_string(c), wvtf_signal(wigner_ville(*e, window, c), e->sample_time_s(), 1500)});
+        }
+        out.result["frequency_bins"] = out.signals.back().signal.channels();
+        return out;
+      }});
+
+  runner.add_kind(JobKind{
+      "ltv_q_tuning",
+      "seed 002 sec. V, Fig. 14: Ω*_LTI, WVTF α-segments, then the bandwidth profile Ω(k) tuned over learning iterations",
+      {{"axis_id", ""}, {"reference_id", ""}, {"lti_bandwidth_hz", "Ω*_LTI if known (else a bandwidth search runs)"},
+       {"start_hz", "search start (default 50)"}, {"step_hz", "search step (default 50)"}, {"iterations", "per candidate (default 10)"},
+       {"support", "N_Q (default 50)"}, {"wigner_window", "N_W (default 64)"}, {"beta_fractions", "Ω_β/Ω*_LTI tried (default [0.8, 0.9, 0.7])"},
+       {"alpha_factors", "Ω_α/Ω*_LTI tried (default [2, 3, 4, 5])"}, {"alpha_widths", "N_α tried (default [3, 5, 7, 11, 15])"},
+       {"smoothing_samples", "default 5"}},
+      [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
+        const auto [axis, ref] = axis_reference_ids(app, p);
+        learning_spec(p, "params");
+        return {p, axis};
+      },
+      [&app](JobContext& ctx) {
+        const Json& p = ctx.params();
+        const AxisAndReference ar = load_axis_and_reference(app, p.at("axis_id"), p.at("reference_id"));
+        LtvTuningSpec spec;
+        spec.learning = learning_spec(p, "params");
+        spec.search.learning = spec.learning;
+        spec.search.start_hz = optional_number(p, "start_hz", "params").value_or(50.0);
+        spec.search.step_hz = optional_number(p, "step_hz", "params").value_or(50.0);
+        if (auto b = optional_number(p, "lti_bandwidth_hz", "params")) spec.lti_bandwidth_hz = *b;
+        spec.wigner_window = static_cast<int>(optional_integer(p, "wigner_window", "params", 1, 4096).value_or(64));
+        if (p.contains("beta_fractions")) spec.beta_fractions = p["beta_fractions"].get<std::vector<double>>();
+        if (p.contains("alpha_factors")) spec.alpha_factors = p["alpha_factors"].get<std::vector<double>>();
+        if (p.contains("alpha_widths")) spec.alpha_widths = p["alpha_widths"].get<std::vector<int>>();
+        spec.smoothing_samples = static_cast<int>(optional_integer(p, "smoothing_samples", "params", 0, 10000).value_or(5));
+        spec.detection = detection_rule(p, 1.0);
+        VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
+        const LtvTuningResult r = core_call([&] {
+          return ltv_q_tuning(*ar.axis.model, stage, ar.ref, spec, [&ctx](double f, const std::string& m) { return ctx.progress(f, m); });
+        });
+        Json segments = Json::array();
+        for (const auto& s : r.profile.segments) segments.push_back({{"time_s", s.time_s}, {"bandwidth_hz", s.bandwidth_hz}, {"width_samples", s.width_samples}});
+        Json candidates = Json::array();
+        for (const auto& c : r.candidates) {
+          candidates.push_back({{"beta_hz", c.beta_hz}, {"alpha_hz", c.alpha_hz}, {"width_samples", c.width}, {"converged", c.converged}, {"max_error", c.max_error}});
+        }
+        Json result = {{"lti_bandwidth_hz", r.lti_bandwidth_hz},
+                       {"alpha_segments", segments_json(r.alpha_segments)},
+                       {"profile", {{"type", "gaussian_ltv"}, {"beta_hz", r.profile.beta_hz}, {"segments", segments},
+                                    {"smoothing_samples", r.profile.smoothing_samples}, {"support", spec.learning.support}}},
+                       {"feedback_max", per_axis(r.feedback_max)},
+                       {"lti_max", per_axis(r.lti_max)},
+                       {"ltv_max", per_axis(r.ltv_max)},
+                       {"candidates", candidates},
+                       {"plots", {"errors", "profile", "wvtf", "contour", "bandwidth_search"}}};
+        if (r.search) {
+          Json steps = Json::array();
+          for (const auto& s : r.search->steps) steps.push_back({{"bandwidth_hz", s.bandwidth_hz}, {"converged", s.converged}, {"history", history_json(s.history)}});
+          result["search"] = {{"max_convergent_hz", r.search->max_convergent_hz}, {"steps", steps}};
+        }
+        JobOutput out{result, {}};
+        const double T = ar.axis.record.sample_time_s;
+        {
+          VirtualStage fb = job_stage(*ar.axis.model, ctx.job().id + 1);
+          out.signals.push_back({"feedback_error", fb.run({ar.ref.position, Signal::zeros(0, 1, T), std::nullopt}).e});
+        }
+        out.signals.push_back({"lti_error", r.lti_error});
+        out.signals.push_back({"ltv_error", r.ltv_error});
+        out.signals.push_back({"profile_hz", Signal(r.profile_hz, T)});
+        out.signals.push_back({"ltv_feedforward", r.ltv_feedforward});
+        out.signals.push_back({"reference", ar.ref.position});
+        for (Eigen::Index c = 0; c < r.lti_error.channels(); ++c) {
+          out.signals.push_back({"wvtf_" + std::to_string(c), wvtf_signal(wigner_ville(r.lti_error, spec.wigner_window, c), T, 1500)});
+        }
+        return out;
+      }});
+
+  runner.add_kind(JobKind{
+      "noilc",
+      "seed 003 Theorem 1: norm-optimal ILC on the virtual stage (creates and runs a session)",
+      {{"axis_id", ""}, {"reference_id", ""}, {"iterations", "default 10"}, {"we", "error weight (default 1)"}, {"wu", "input weight (default 0)"},
+       {"wdu", "input-change weight (default 0)"}, {"gamma", "default 1"}},
+      [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
+        const auto [axis, ref] = axis_reference_ids(app, p);
+        Json n = p;
+        n["iterations"] = optional_integer(p, "iterations", "params", 1, 1000).value_or(10);
+        n["we"] = optional_number(p, "we", "params").value_or(1.0);
+        n["wu"] = optional_number(p, "wu", "params").value_or(0.0);
+        n["wdu"] = optional_number(p, "wdu", "params").value_or(0.0);
+        if (!(n["we"].get<double>() > 0)) throw ApiError::bad_request("must be > 0", "params.we");
+        if (n["wu"].get<double>() < 0) throw ApiError::bad_request("must be >= 0", "params.wu");
+        if (n["wdu"].get<double>() < 0) throw ApiError::bad_request("must be >= 0", "params.wdu");
+        return {n, axis};
+      },
+      [&app](JobContext& ctx) {
+        const Json& p = ctx.params();
+        const AxisAndReference ar = load_axis_and_reference(app, p.at("axis_id"), p.at("reference_id"));
+        const Json body = {{"stage", "sim"}, {"algorithm", "noilc"}, {"we", p.at("we")}, {"wu", p.at("wu")}, {"wdu", p.at("wdu")},
+                           {"gamma", p.value("gamma", 1.0)}, {"max_iterations", p.at("iterations")}, {"convergence_tolerance", 0.0}};
+        const Json parameters = normalize_ilc_parameters(body, *ar.axis.model, ar.ref.length());
+        const int channels = ar.axis.model->structure == FeedforwardStructure::kParallel ? ar.axis.record.inputs : ar.axis.record.outputs;
+        storage::NewIlcSession ns{ar.axis.record.id, ar.reference.id, "sim", "noilc", dump(parameters), "waiting_for_trial",
+                                  Signal::zeros(ar.ref.length(), channels, ar.axis.record.sample_time_s), ctx.job().stamp.created_by};
+        const storage::IlcSessionRecord rec = app.repo.create_ilc_session(ns);
+        LoadedSession s = load_session(app, rec.id);
+        VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
+        const int n = p.at("iterations");
+        for (int i = 0; i < n && s.learner->status() == IlcStatus::kWaitingForTrial; ++i) {
+          const TrialSignals t = stage.run({ar.ref.position, s.learner->feedforward(), std::nullopt});
+          const TrialContext tc{s.axis.record, *s.axis.model, &s.reference, app.limits};
+          learn_from_trial(app, s, t, trial_from_simulation(t, tc, {{"stage", "sim"}, {"job_id", ctx.job().id}}));
+          if (!ctx.progress(static_cast<double>(i + 1) / n, "iteration " + std::to_string(i + 1))) throw Cancelled();
+        }
+        Json history = Json::array();
+        for (const auto& h : s.learner->history()) history.push_back({{"iteration", h.iteration}, {"rms", per_axis(h.rms)}, {"max", per_axis(h.max_abs)}});
+        return JobOutput{{{"session_id", rec.id}, {"history", history}, {"status", to_string(s.learner->status())}}, {}};
+      }});
+}
+
+}  // namespace fftune::server

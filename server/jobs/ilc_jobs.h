@@ -1,0 +1,17 @@
+#pragma once
+/// @file
+/// The ILC job kinds: ilc_run (a session on the virtual stage), q_bandwidth_search, wvtf,
+/// ltv_q_tuning and noilc (DESIGN.md "Job kinds"; result fields as "Result fields other programs
+/// rely on").
+
+#include "server/app/app.h"
+#include "server/jobs/job_runner.h"
+
+namespace fftune::server {
+
+void register_ilc_jobs(JobRunner& runner, App& app);
+
+/// Per-axis values as a JSON array (always an array, one entry per axis).
+Json per_axis(const Eigen::VectorXd& v);
+
+}  // namespace fftune::server

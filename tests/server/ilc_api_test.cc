@@ -1,0 +1,203 @@
+// API tests of ILC sessions and the ILC job kinds against a real fftuned.
+#include <gtest/gtest.h>
+
+#include "core/presets/presets.h"
+#include "core/stage/virtual_stage.h"
+#include "core/trajectory/fourth_order.h"
+#include "tests/server/daemon_fixture.h"
+
+namespace fftune::testing {
+namespace {
+
+const Json kTrajectoryOne = {{"name", "trajectory one"}, {"sample_time", 2e-4}, {"kind", "fourth_order"}, {"distance", 0.06},
+                             {"velocity", 0.6},           {"acceleration", 30.0}, {"jerk", 2000.0},      {"snap", 6e6},
+                             {"lead_in", 0.01},           {"dwell", 0.05}};
+
+class IlcApi : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    daemon_ = new Daemon("--workers 2");
+    dai_ = body_json(daemon_->post_json("/api/v1/axes", {{"name", "dai"}, {"preset", "dai-double-mass"}}))["id"];
+    pkm_ = body_json(daemon_->post_json("/api/v1/axes", {{"name", "pkm"}, {"preset", "bristow-pkm"}}))["id"];
+    t1_ = body_json(daemon_->post_json("/api/v1/references", kTrajectoryOne))["id"];
+    star_ = body_json(daemon_->post_json("/api/v1/references", {{"name", "star"}, {"sample_time", 2.5e-4}, {"kind", "star"}}))["id"];
+  }
+  static void TearDownTestSuite() {
+    delete daemon_;
+    daemon_ = nullptr;
+  }
+  static Daemon* daemon_;
+  static int dai_, pkm_, t1_, star_;
+  const Daemon& d() const { return *daemon_; }
+  static std::string sessions(int axis) { return "/api/v1/axes/" + std::to_string(axis) + "/ilc-sessions"; }
+  Json wait_job(int id) const {
+    const Json j = body_json(d().get("/api/v1/jobs/" + std::to_string(id) + "?wait=60"));
+    EXPECT_EQ(j["status"], "succeeded") << j.dump();
+    return j;
+  }
+};
+Daemon* IlcApi::daemon_ = nullptr;
+int IlcApi::dai_ = 0, IlcApi::pkm_ = 0, IlcApi::t1_ = 0, IlcApi::star_ = 0;
+
+TEST_F(IlcApi, SimSessionOnDaiConvergesThroughARunJob) {
+  const auto r = d().post_json(sessions(dai_), {{"reference_id", t1_}});
+  ASSERT_EQ(r->status, 201) << r->body;
+  const Json s = body_json(r);
+  EXPECT_EQ(s["algorithm"], "tc_inversion");  // the default for a SISO parallel axis
+  EXPECT_EQ(s["status"], "waiting_for_trial");
+  const std::string path = "/api/v1/ilc-sessions/" + std::to_string(s["id"].get<int>());
+  const auto run = d().post_json(path + "/run", {{"iterations", 3}});
+  ASSERT_EQ(run->status, 202) << run->body;
+  wait_job(body_json(run)["job_id"]);
+  const Json after = body_json(d().get(path));
+  EXPECT_EQ(after["iteration"], 3);
+  ASSERT_EQ(after["history"].size(), 3u);
+  EXPECT_LT(after["history"][2]["max"].get<double>(), 1e-3 * after["history"][0]["max"].get<double>());
+  const Json trial = body_json(d().get("/api/v1/trials/" + std::to_string(after["history"][1]["trial_id"].get<int>())));
+  EXPECT_EQ(trial["applied"]["ilc_session_id"], s["id"]);
+  EXPECT_EQ(trial["applied"]["iteration"], 1);
+  const Json ff = body_json(d().get(path + "/feedforward"));
+  EXPECT_EQ(ff["iteration"], 3);
+  EXPECT_EQ(ff["u_ff"].size(), body_json(d().get("/api/v1/references/" + std::to_string(t1_)))["length"].get<std::size_t>());
+  for (const char* plot : {"convergence", "errors", "feedforward"}) {
+    EXPECT_EQ(d().get(path + "/plots/" + plot + ".png")->status, 200) << plot;
+  }
+  const auto page = d().get("/reports/ilc-sessions/" + std::to_string(s["id"].get<int>()));
+  EXPECT_EQ(page->status, 200);
+  EXPECT_NE(page->body.find("Convergence"), std::string::npos);
+}
+
+TEST_F(IlcApi, LabSessionLearnsFromUploadedTrialsAndRejectsMisfits) {
+  EXPECT_TRUE(is_problem(d().post_json(sessions(dai_), {{"reference_id", t1_}, {"stage", "lab"}}), 400, "u_limit"));
+  const Json s = body_json(d().post_json(sessions(dai_), {{"reference_id", t1_}, {"stage", "lab"}, {"u_limit", 2000.0}}));
+  const std::string path = "/api/v1/ilc-sessions/" + std::to_string(s["id"].get<int>());
+  // The "rig": the same virtual stage, driven here with the feedforward the session hands out.
+  const AxisModel axis = dai_double_mass();
+  VirtualStage rig(axis.simulator);
+  const Reference ref = plan_fourth_order({0.06, 0.6, 30.0, 2000.0, 6e6, 0.01, 0.05}, 2e-4).reference;
+  auto run_on_rig = [&]() {
+    const Json ff = body_json(d().get(path + "/feedforward"));
+    Eigen::VectorXd u(static_cast<Eigen::Index>(ff["u_ff"].size()));
+    for (Eigen::Index k = 0; k < u.size(); ++k) u(k) = ff["u_ff"][static_cast<std::size_t>(k)];
+    const TrialSignals t = rig.run({ref.position, Signal(u, 2e-4), std::nullopt});
+    Json e = Json::array(), ufb = Json::array();
+    for (Eigen::Index k = 0; k < t.e.length(); ++k) {
+      e.push_back(t.e.samples()(k, 0));
+      ufb.push_back(t.u_fb.samples()(k, 0));
+    }
+    return Json{{"signals", {{"e", e}, {"u_fb", ufb}}}};
+  };
+  const Json first = run_on_rig();
+  const auto r1 = d().post_json(path + "/trials", first);
+  ASSERT_EQ(r1->status, 200) << r1->body;
+  EXPECT_EQ(body_json(r1)["iteration"], 1);
+  // Misfits change nothing.
+  EXPECT_TRUE(is_problem(d().post_json(path + "/trials", {{"signals", {{"e", {1.0, 2.0}}, {"u_fb", {1.0, 2.0}}}}}), 400, "signals.e"));
+  Json no_ufb = first;
+  no_ufb["signals"].erase("u_fb");
+  EXPECT_TRUE(is_problem(d().post_json(path + "/trials", no_ufb), 400, "signals.u_fb"));
+  EXPECT_EQ(body_json(d().get(path))["iteration"], 1);
+  const auto r2 = d().post_json(path + "/trials", run_on_rig());
+  ASSERT_EQ(r2->status, 200) << r2->body;
+  const Json after = body_json(r2);
+  EXPECT_LT(after["history"][1]["max"].get<double>(), 0.01 * after["history"][0]["max"].get<double>());
+  // Stopped sessions take no more trials; sim sessions take none.
+  ASSERT_EQ(d().post_json(path + "/stop", Json::object())->status, 200);
+  EXPECT_TRUE(is_problem(d().post_json(path + "/trials", run_on_rig()), 409));
+  const Json sim = body_json(d().post_json(sessions(dai_), {{"reference_id", t1_}}));
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/ilc-sessions/" + std::to_string(sim["id"].get<int>()) + "/trials", first), 400, "stage"));
+}
+
+TEST_F(IlcApi, BadSessionParametersNameTheField) {
+  EXPECT_TRUE(is_problem(d().post_json(sessions(dai_), {{"reference_id", 99999}}), 422, "reference_id"));
+  EXPECT_TRUE(is_problem(d().post_json(sessions(dai_), {{"reference_id", t1_}, {"gamma", 2.0}}), 400, "gamma"));
+  EXPECT_TRUE(is_problem(d().post_json(sessions(dai_), {{"reference_id", t1_}, {"q", {{"type", "gaussian"}, {"bandwidth_hz", 3000.0}}}}), 400, "q.bandwidth_hz"));
+  EXPECT_TRUE(is_problem(d().post_json(sessions(dai_), {{"reference_id", t1_}, {"q", {{"type", "gaussian"}, {"bandwidth_hz", 50.0}, {"support", 5000}}}}), 400, "q.support"));
+  EXPECT_TRUE(is_problem(d().post_json(sessions(dai_), {{"reference_id", t1_}, {"q", {{"type", "gaussian_ltv"}, {"beta_hz", 100.0},
+                                                              {"segments", {{{"time_s", 0.05}, {"bandwidth_hz", -5.0}, {"width_samples", 7}}}}}}}), 400, "q.segments[0].bandwidth_hz"));
+  EXPECT_TRUE(is_problem(d().post_json(sessions(dai_), {{"reference_id", t1_}, {"algorithm", "magic"}}), 400, "algorithm"));
+  EXPECT_TRUE(is_problem(d().post_json(sessions(pkm_), {{"reference_id", star_}, {"algorithm", "tc_inversion"}}), 422, "algorithm"));
+  EXPECT_TRUE(is_problem(d().post_json(sessions(pkm_), {{"reference_id", t1_}}), 400, "reference_id"));  // 5 kHz reference on a 4 kHz axis
+  EXPECT_TRUE(is_problem(d().get("/api/v1/ilc-sessions/987654"), 404));
+}
+
+TEST_F(IlcApi, SessionSurvivesARestartAndResumes) {
+  char tmpl[] = "/tmp/fftune-ilc-restart-XXXXXX";
+  const std::string dir = mkdtemp(tmpl);
+  std::string path;
+  Json before;
+  {
+    Daemon a("", dir);
+    const int axis = body_json(a.post_json("/api/v1/axes", {{"name", "dai"}, {"preset", "dai-double-mass"}}))["id"];
+    const int ref = body_json(a.post_json("/api/v1/references", kTrajectoryOne))["id"];
+    const Json s = body_json(a.post_json("/api/v1/axes/" + std::to_string(axis) + "/ilc-sessions", {{"reference_id", ref}}));
+    path = "/api/v1/ilc-sessions/" + std::to_string(s["id"].get<int>());
+    body_json(a.get("/api/v1/jobs/" + std::to_string(body_json(a.post_json(path + "/run", {{"iterations", 2}}))["job_id"].get<int>()) + "?wait=60"));
+    before = body_json(a.get(path + "/feedforward"));
+    a.stop();
+  }
+  Daemon b("", dir);
+  const Json after = body_json(b.get(path + "/feedforward"));
+  EXPECT_EQ(after["iteration"], 2);
+  EXPECT_EQ(after["u_ff"], before["u_ff"]);
+  const Json job = body_json(b.get("/api/v1/jobs/" + std::to_string(body_json(b.post_json(path + "/run", {{"iterations", 1}}))["job_id"].get<int>()) + "?wait=60"));
+  EXPECT_EQ(job["status"], "succeeded");
+  EXPECT_EQ(body_json(b.get(path))["iteration"], 3);
+  b.stop();
+  std::system(("rm -rf '" + dir + "'").c_str());
+}
+
+TEST_F(IlcApi, Seed002JobsOnBristowPkm) {
+  // Bandwidth search around the answer (fast), then the LTV tuning from Ω*_LTI.
+  const auto search = d().post_json("/api/v1/jobs", {{"kind", "q_bandwidth_search"},
+                                                      {"params", {{"axis_id", pkm_}, {"reference_id", star_}, {"start_hz", 250.0}, {"step_hz", 50.0}, {"max_hz", 400.0}}}});
+  ASSERT_EQ(search->status, 202) << search->body;
+  const Json s = wait_job(body_json(search)["id"]);
+  EXPECT_EQ(s["result"]["max_convergent_hz"], 300.0);
+  EXPECT_FALSE(s["result"]["steps"].back()["converged"].get<bool>());
+  EXPECT_EQ(d().get("/api/v1/jobs/" + std::to_string(s["id"].get<int>()) + "/plots/bandwidth_search.png")->status, 200);
+  const auto ltv = d().post_json("/api/v1/jobs", {{"kind", "ltv_q_tuning"},
+                                                   {"params", {{"axis_id", pkm_}, {"reference_id", star_}, {"lti_bandwidth_hz", 300.0}}}});
+  ASSERT_EQ(ltv->status, 202) << ltv->body;
+  const Json t = wait_job(body_json(ltv)["id"]);
+  const Json& r = t["result"];
+  EXPECT_EQ(r["profile"]["type"], "gaussian_ltv");
+  EXPECT_FALSE(r["alpha_segments"].empty());
+  ASSERT_EQ(r["feedback_max"].size(), 3u);
+  for (int axis : {0, 1}) {
+    EXPECT_LT(r["lti_max"][axis].get<double>(), 0.15 * r["feedback_max"][axis].get<double>());
+    EXPECT_LT(r["ltv_max"][axis].get<double>(), 0.6 * r["lti_max"][axis].get<double>());
+  }
+  const std::string base = "/api/v1/jobs/" + std::to_string(t["id"].get<int>());
+  for (const char* plot : {"errors", "profile", "wvtf", "contour"}) EXPECT_EQ(d().get(base + "/plots/" + plot + ".png")->status, 200) << plot;
+  EXPECT_EQ(d().get(base + "/signals/profile_hz")->status, 200);
+  const auto page = d().get("/reports/jobs/" + std::to_string(t["id"].get<int>()));
+  EXPECT_EQ(page->status, 200);
+  EXPECT_NE(page->body.find("Table II"), std::string::npos);
+  // The profile the job found is a valid session Q.
+  Json q = r["profile"];
+  const auto session = d().post_json(sessions(pkm_), {{"reference_id", star_}, {"q", q}});
+  EXPECT_EQ(session->status, 201) << session->body;
+}
+
+TEST_F(IlcApi, JobSubmissionErrorsAndCancellation) {
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/jobs", {{"kind", "nope"}, {"params", Json::object()}}), 400, "kind"));
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/jobs", {{"kind", "q_bandwidth_search"}, {"params", {{"reference_id", star_}}}}), 400, "params.axis_id"));
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/jobs", {{"kind", "q_bandwidth_search"}, {"params", {{"axis_id", 987654}, {"reference_id", star_}}}}), 422, "params.axis_id"));
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/jobs", {{"kind", "wvtf"}, {"params", {{"trial_id", 987654}, {"lti_bandwidth_hz", 300.0}}}}), 422, "params.trial_id"));
+  const Json kinds = body_json(d().get("/api/v1/jobs/kinds"));
+  EXPECT_GE(kinds["total"].get<int>(), 5);
+  // A long search, cancelled while it runs (or while queued).
+  const Json job = body_json(d().post_json("/api/v1/jobs", {{"kind", "q_bandwidth_search"},
+                                                             {"params", {{"axis_id", pkm_}, {"reference_id", star_}, {"start_hz", 10.0}, {"step_hz", 1.0}, {"iterations", 50}}}}));
+  const std::string path = "/api/v1/jobs/" + std::to_string(job["id"].get<int>());
+  ASSERT_EQ(d().post_json(path + "/cancel", Json::object())->status, 200);
+  const Json done = body_json(d().get(path + "?wait=60"));
+  EXPECT_EQ(done["status"], "cancelled");
+  EXPECT_TRUE(is_problem(d().post_json(path + "/cancel", Json::object()), 409));
+  EXPECT_TRUE(is_problem(d().get("/api/v1/jobs/987654"), 404));
+  EXPECT_TRUE(is_problem(d().get(path + "?wait=-1"), 400, "wait"));
+}
+
+}  // namespace
+}  // namespace fftune::testing

@@ -1,0 +1,382 @@
+// SqliteRepository: the job queue (create, claim, progress, finish, cancel, requeue, signals).
+#include "core/common/error.h"
+#include "tests/storage/storage_test_support.h"
+
+namespace fftune::storage::testing {
+namespace {
+
+class SqliteJobs : public SqliteFixture {
+ protected:
+  /// A job claimed by "w1" (the only queued one).
+  Id running_job() {
+    const Id id = repo_->create_job(make_job()).id;
+    const std::optional<JobRecord> claimed = repo_->claim_next_job("w1");
+    EXPECT_TRUE(claimed && claimed->id == id);
+    return id;
+  }
+  JobRecord job(Id id) {
+    std::optional<JobRecord> record = repo_->get_job(id);
+    if (!record) throw std::runtime_error("job " + std::to_string(id) + " is missing");
+    return *record;
+  }
+};
+
+TEST_F(SqliteJobs, CreateIsQueuedWithDefaults) {
+  const JobRecord created = repo_->create_job(make_job("bode"));
+  EXPECT_GT(created.id, 0);
+  EXPECT_EQ(created.kind, "bode");
+  EXPECT_EQ(created.status, "queued");
+  EXPECT_EQ(created.progress, 0.0);
+  EXPECT_EQ(created.result_json, "{}");
+  EXPECT_EQ(created.attempts, 0);
+  EXPECT_FALSE(created.cancel_requested);
+  EXPECT_FALSE(created.axis_id);
+  EXPECT_EQ(created.updated_at, created.stamp.created_at);
+}
+
+TEST_F(SqliteJobs, GetReturnsWhatWasCreatedAfterReopen) {
+  const Id axis = repo_->create_axis(make_axis("x")).id;
+  const JobRecord created = repo_->create_job(make_job("simulate", axis));
+  reopen();
+  const JobRecord stored = job(created.id);
+  EXPECT_EQ(stored.kind, "simulate");
+  EXPECT_EQ(stored.params_json, created.params_json);
+  EXPECT_EQ(stored.axis_id, axis);
+  EXPECT_EQ(stored.status, "queued");
+  EXPECT_EQ(stored.progress, 0.0);
+  EXPECT_EQ(stored.message, "");
+  EXPECT_EQ(stored.error, "");
+  EXPECT_EQ(stored.result_json, "{}");
+  EXPECT_EQ(stored.worker, "");
+  EXPECT_EQ(stored.attempts, 0);
+  EXPECT_EQ(stored.stamp.created_at, created.stamp.created_at);
+  EXPECT_EQ(stored.stamp.created_by, "local");
+  EXPECT_EQ(stored.started_at, "");
+  EXPECT_EQ(stored.finished_at, "");
+  EXPECT_EQ(stored.updated_at, created.updated_at);
+}
+
+TEST_F(SqliteJobs, MissingAxisIsAConflictNamingTheIdAndWritesNothing) {
+  EXPECT_STORAGE_ERROR(repo_->create_job(make_job("simulate", 31)), StorageError::Kind::kConflict, "axis 31");
+  RawDb raw(db_path());
+  EXPECT_EQ(raw.count("jobs"), 0);
+}
+
+TEST_F(SqliteJobs, GetMissingIsNullopt) { EXPECT_FALSE(repo_->get_job(12)); }
+
+TEST_F(SqliteJobs, ListsNewestFirstWithFilters) {
+  const Id axis = repo_->create_axis(make_axis("x")).id;
+  const Id a = repo_->create_job(make_job("simulate", axis)).id;
+  const Id b = repo_->create_job(make_job("bode")).id;
+  const Id c = repo_->create_job(make_job("simulate")).id;
+  repo_->request_job_cancel(b);
+  const Page<JobRecord> all = repo_->list_jobs({});
+  EXPECT_EQ(all.total, 3);
+  ASSERT_EQ(all.items.size(), 3u);
+  EXPECT_EQ(all.items[0].id, c);
+  EXPECT_EQ(all.items[2].id, a);
+  JobQuery query;
+  query.kind = "simulate";
+  EXPECT_EQ(repo_->list_jobs(query).total, 2);
+  query.axis_id = axis;
+  const Page<JobRecord> on_axis = repo_->list_jobs(query);
+  ASSERT_EQ(on_axis.items.size(), 1u);
+  EXPECT_EQ(on_axis.items[0].id, a);
+  JobQuery cancelled;
+  cancelled.status = "cancelled";
+  const Page<JobRecord> page = repo_->list_jobs(cancelled);
+  ASSERT_EQ(page.items.size(), 1u);
+  EXPECT_EQ(page.items[0].id, b);
+}
+
+TEST_F(SqliteJobs, ClaimHandsOutTheOldestQueuedJobFirst) {
+  std::vector<Id> ids;
+  for (int i = 0; i < 3; ++i) ids.push_back(repo_->create_job(make_job()).id);
+  for (const Id expected : ids) {
+    const std::optional<JobRecord> claimed = repo_->claim_next_job("w1");
+    ASSERT_TRUE(claimed);
+    EXPECT_EQ(claimed->id, expected);
+  }
+  EXPECT_FALSE(repo_->claim_next_job("w1"));
+}
+
+TEST_F(SqliteJobs, ClaimMarksTheJobRunningForTheWorker) {
+  const JobRecord created = repo_->create_job(make_job());
+  const std::optional<JobRecord> claimed = repo_->claim_next_job("fftuned-1234/worker-0");
+  ASSERT_TRUE(claimed);
+  EXPECT_EQ(claimed->status, "running");
+  EXPECT_EQ(claimed->worker, "fftuned-1234/worker-0");
+  EXPECT_EQ(claimed->attempts, 1);
+  EXPECT_FALSE(claimed->started_at.empty());
+  EXPECT_EQ(claimed->updated_at, claimed->started_at);
+  EXPECT_GT(claimed->started_at, created.stamp.created_at);
+  EXPECT_EQ(claimed->finished_at, "");
+  const JobRecord stored = job(created.id);
+  EXPECT_EQ(stored.status, "running");
+  EXPECT_EQ(stored.worker, claimed->worker);
+  EXPECT_EQ(stored.started_at, claimed->started_at);
+}
+
+TEST_F(SqliteJobs, ClaimOfAnEmptyQueueIsNulloptAndWritesNothing) {
+  repo_->create_job(make_job());
+  repo_->claim_next_job("w1");
+  EXPECT_FALSE(repo_->claim_next_job("w2"));
+  EXPECT_EQ(repo_->list_jobs({}).items[0].worker, "w1");
+}
+
+TEST_F(SqliteJobs, ClaimSkipsCancelledJobs) {
+  const Id cancelled = repo_->create_job(make_job()).id;
+  const Id next = repo_->create_job(make_job()).id;
+  ASSERT_EQ(repo_->request_job_cancel(cancelled), CancelOutcome::kCancelled);
+  const std::optional<JobRecord> claimed = repo_->claim_next_job("w1");
+  ASSERT_TRUE(claimed);
+  EXPECT_EQ(claimed->id, next);
+}
+
+TEST_F(SqliteJobs, ProgressIsStoredWithItsMessage) {
+  const Id id = running_job();
+  EXPECT_FALSE(repo_->update_job_progress(id, 0.25, "simulating 1/4"));
+  const JobRecord stored = job(id);
+  EXPECT_EQ(stored.progress, 0.25);
+  EXPECT_EQ(stored.message, "simulating 1/4");
+  EXPECT_GT(stored.updated_at, stored.started_at);
+}
+
+TEST_F(SqliteJobs, ProgressIsClampedToZeroThroughOne) {
+  const Id id = running_job();
+  repo_->update_job_progress(id, 1.7, "over");
+  EXPECT_EQ(job(id).progress, 1.0);
+  repo_->update_job_progress(id, -0.3, "under");
+  EXPECT_EQ(job(id).progress, 0.0);
+  repo_->update_job_progress(id, 0.5, "half");
+  repo_->update_job_progress(id, std::numeric_limits<double>::quiet_NaN(), "nan keeps");
+  EXPECT_EQ(job(id).progress, 0.5);
+  EXPECT_EQ(job(id).message, "nan keeps");
+}
+
+TEST_F(SqliteJobs, CancelFlagRoundTripsThroughProgress) {
+  const Id id = running_job();
+  EXPECT_FALSE(repo_->update_job_progress(id, 0.1, "a"));
+  EXPECT_EQ(repo_->request_job_cancel(id), CancelOutcome::kRequested);
+  EXPECT_TRUE(repo_->update_job_progress(id, 0.2, "b"));
+  const JobRecord stored = job(id);
+  EXPECT_TRUE(stored.cancel_requested);
+  EXPECT_EQ(stored.status, "running");
+  EXPECT_EQ(stored.progress, 0.2);
+}
+
+TEST_F(SqliteJobs, ProgressOfAJobThatIsNotRunningIsIgnoredAndSaysStop) {
+  const Id queued = repo_->create_job(make_job()).id;
+  const JobRecord before = job(queued);
+  EXPECT_TRUE(repo_->update_job_progress(queued, 0.5, "not mine"));
+  const JobRecord after = job(queued);
+  EXPECT_EQ(after.progress, 0.0);
+  EXPECT_EQ(after.message, "");
+  EXPECT_EQ(after.updated_at, before.updated_at);
+  EXPECT_TRUE(repo_->update_job_progress(4711, 0.5, "missing"));
+}
+
+TEST_F(SqliteJobs, ProgressOfAFinishedJobIsIgnored) {
+  const Id id = running_job();
+  repo_->finish_job(id, "failed", "", "boom", {});
+  EXPECT_TRUE(repo_->update_job_progress(id, 0.9, "late"));
+  EXPECT_EQ(job(id).message, "");
+}
+
+TEST_F(SqliteJobs, SucceededSetsProgressOneResultAndFinishedAt) {
+  const Id id = running_job();
+  repo_->update_job_progress(id, 0.4, "working");
+  repo_->finish_job(id, "succeeded", R"({"rms":[1e-7]})", "", {});
+  const JobRecord stored = job(id);
+  EXPECT_EQ(stored.status, "succeeded");
+  EXPECT_EQ(stored.progress, 1.0);
+  EXPECT_EQ(stored.result_json, R"({"rms":[1e-7]})");
+  EXPECT_EQ(stored.error, "");
+  EXPECT_FALSE(stored.finished_at.empty());
+  EXPECT_EQ(stored.updated_at, stored.finished_at);
+}
+
+TEST_F(SqliteJobs, FailedKeepsProgressAndStoresTheError) {
+  const Id id = running_job();
+  repo_->update_job_progress(id, 0.4, "working");
+  repo_->finish_job(id, "failed", "", "solver did not converge", {});
+  const JobRecord stored = job(id);
+  EXPECT_EQ(stored.status, "failed");
+  EXPECT_EQ(stored.progress, 0.4);
+  EXPECT_EQ(stored.error, "solver did not converge");
+  EXPECT_EQ(stored.result_json, "{}");
+  EXPECT_FALSE(stored.finished_at.empty());
+}
+
+TEST_F(SqliteJobs, FinishStoresSignalsInOrderBitExactAfterReopen) {
+  const Id id = running_job();
+  const std::vector<NamedSignal> signals = {{"magnitude", random_signal(300, 2, 61)},
+                                            {"e", random_signal(1000, 1, 62, 1e-3)},
+                                            {"a_phase", random_signal(0, 3, 63)}};
+  repo_->finish_job(id, "succeeded", "{}", "", signals);
+  reopen();
+  EXPECT_EQ(repo_->list_job_signal_names(id), (std::vector<std::string>{"magnitude", "e", "a_phase"}));
+  for (const NamedSignal& named : signals) {
+    const std::optional<Signal> signal = repo_->get_job_signal(id, named.name);
+    ASSERT_TRUE(signal) << named.name;
+    EXPECT_TRUE(bit_exact(named.signal, *signal)) << named.name;
+  }
+  EXPECT_FALSE(repo_->get_job_signal(id, "phase"));
+}
+
+TEST_F(SqliteJobs, JobWithoutSignalsHasNoNames) {
+  const Id id = repo_->create_job(make_job()).id;
+  EXPECT_TRUE(repo_->list_job_signal_names(id).empty());
+  EXPECT_FALSE(repo_->get_job_signal(id, "e"));
+  EXPECT_TRUE(repo_->list_job_signal_names(999).empty());
+}
+
+TEST_F(SqliteJobs, FinishRejectsANonTerminalStatusAndWritesNothing) {
+  const Id id = running_job();
+  const JobRecord before = job(id);
+  for (const char* status : {"running", "queued", "done", ""}) {
+    EXPECT_THROW(repo_->finish_job(id, status, "{}", "", {{"e", random_signal(4, 1, 1)}}), std::invalid_argument)
+        << status;
+  }
+  const JobRecord after = job(id);
+  EXPECT_EQ(after.status, "running");
+  EXPECT_EQ(after.updated_at, before.updated_at);
+  EXPECT_TRUE(repo_->list_job_signal_names(id).empty());
+}
+
+TEST_F(SqliteJobs, FinishOfAJobThatIsNotRunningIsAConflict) {
+  const Id queued = repo_->create_job(make_job()).id;
+  EXPECT_STORAGE_ERROR(repo_->finish_job(queued, "succeeded", "{}", "", {}), StorageError::Kind::kConflict,
+                       "is queued, not running");
+  EXPECT_EQ(job(queued).status, "queued");
+  EXPECT_STORAGE_ERROR(repo_->finish_job(606, "failed", "", "x", {}), StorageError::Kind::kConflict,
+                       "job 606 does not exist");
+}
+
+TEST_F(SqliteJobs, FinishWithTwoSignalsOfOneNameIsInvalidArgument) {
+  const Id id = running_job();
+  try {
+    repo_->finish_job(id, "succeeded", "{}", "", {{"e", random_signal(4, 1, 1)}, {"e", random_signal(4, 1, 2)}});
+    FAIL() << "no InvalidArgument";
+  } catch (const InvalidArgument& error) {
+    EXPECT_EQ(error.field(), "signals");
+  }
+  EXPECT_EQ(job(id).status, "running");
+}
+
+TEST_F(SqliteJobs, FailingSignalInsertLeavesTheJobRunning) {
+  const Id id = running_job();
+  {
+    RawDb raw(db_path());
+    raw.exec(
+        "CREATE TRIGGER refuse_phase BEFORE INSERT ON job_signals WHEN NEW.name = 'phase' "
+        "BEGIN SELECT RAISE(ABORT, 'refused by test'); END");
+  }
+  EXPECT_STORAGE_ERROR(repo_->finish_job(id, "succeeded", "{}", "",
+                                         {{"magnitude", random_signal(8, 1, 1)}, {"phase", random_signal(8, 1, 2)}}),
+                       StorageError::Kind::kConflict, "job " + std::to_string(id) + ", signal \"phase\"");
+  EXPECT_EQ(job(id).status, "running");
+  RawDb raw(db_path());
+  EXPECT_EQ(raw.count("job_signals"), 0);
+}
+
+TEST_F(SqliteJobs, CancelOfAQueuedJobCancelsIt) {
+  const Id id = repo_->create_job(make_job()).id;
+  EXPECT_EQ(repo_->request_job_cancel(id), CancelOutcome::kCancelled);
+  const JobRecord stored = job(id);
+  EXPECT_EQ(stored.status, "cancelled");
+  EXPECT_FALSE(stored.finished_at.empty());
+  EXPECT_EQ(stored.attempts, 0);
+  EXPECT_FALSE(repo_->claim_next_job("w1"));
+}
+
+TEST_F(SqliteJobs, CancelOfARunningJobSetsTheFlagOnly) {
+  const Id id = running_job();
+  EXPECT_EQ(repo_->request_job_cancel(id), CancelOutcome::kRequested);
+  const JobRecord stored = job(id);
+  EXPECT_EQ(stored.status, "running");
+  EXPECT_TRUE(stored.cancel_requested);
+  EXPECT_EQ(stored.finished_at, "");
+  EXPECT_EQ(repo_->request_job_cancel(id), CancelOutcome::kRequested);  // asking twice is fine
+  repo_->finish_job(id, "cancelled", "", "", {});
+  EXPECT_EQ(job(id).status, "cancelled");
+}
+
+TEST_F(SqliteJobs, CancelOfAFinishedJobIsAlreadyFinished) {
+  const Id succeeded = running_job();
+  repo_->finish_job(succeeded, "succeeded", "{}", "", {});
+  EXPECT_EQ(repo_->request_job_cancel(succeeded), CancelOutcome::kAlreadyFinished);
+  EXPECT_EQ(job(succeeded).status, "succeeded");
+  EXPECT_FALSE(job(succeeded).cancel_requested);
+  const Id cancelled = repo_->create_job(make_job()).id;
+  repo_->request_job_cancel(cancelled);
+  EXPECT_EQ(repo_->request_job_cancel(cancelled), CancelOutcome::kAlreadyFinished);
+}
+
+TEST_F(SqliteJobs, CancelOfAMissingJobIsNotFound) {
+  EXPECT_EQ(repo_->request_job_cancel(77), CancelOutcome::kNotFound);
+}
+
+TEST_F(SqliteJobs, RequeueBelowTheLimitQueuesTheJobAgain) {
+  const Id id = running_job();
+  repo_->update_job_progress(id, 0.6, "halfway");
+  reopen();  // the daemon restarts
+  EXPECT_EQ(repo_->requeue_interrupted_jobs(3), 1);
+  const JobRecord stored = job(id);
+  EXPECT_EQ(stored.status, "queued");
+  EXPECT_EQ(stored.worker, "");
+  EXPECT_EQ(stored.started_at, "");
+  EXPECT_EQ(stored.progress, 0.0);
+  EXPECT_EQ(stored.message, "re-queued after an interrupted run");
+  EXPECT_EQ(stored.attempts, 1);
+  const std::optional<JobRecord> again = repo_->claim_next_job("w2");
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->id, id);
+  EXPECT_EQ(again->attempts, 2);
+  EXPECT_EQ(again->worker, "w2");
+}
+
+TEST_F(SqliteJobs, RequeueAtTheLimitFailsTheJob) {
+  const Id id = running_job();
+  for (int attempt = 2; attempt <= 3; ++attempt) {
+    ASSERT_EQ(repo_->requeue_interrupted_jobs(3), 1);
+    ASSERT_TRUE(repo_->claim_next_job("w1"));
+  }
+  ASSERT_EQ(job(id).attempts, 3);
+  EXPECT_EQ(repo_->requeue_interrupted_jobs(3), 1);
+  const JobRecord stored = job(id);
+  EXPECT_EQ(stored.status, "failed");
+  EXPECT_EQ(stored.error, "interrupted (daemon restart) after 3 attempts");
+  EXPECT_FALSE(stored.finished_at.empty());
+  EXPECT_FALSE(repo_->claim_next_job("w1"));
+}
+
+TEST_F(SqliteJobs, RequeueTouchesOnlyRunningJobsAndCountsThem) {
+  const Id done = running_job();
+  repo_->finish_job(done, "succeeded", "{}", "", {});
+  const Id a = repo_->create_job(make_job()).id;
+  const Id b = repo_->create_job(make_job()).id;
+  const Id queued = repo_->create_job(make_job()).id;
+  ASSERT_EQ(repo_->claim_next_job("w1")->id, a);
+  ASSERT_EQ(repo_->claim_next_job("w2")->id, b);
+  const JobRecord queued_before = job(queued);
+  EXPECT_EQ(repo_->requeue_interrupted_jobs(1), 2);  // both at the limit: failed
+  EXPECT_EQ(job(a).status, "failed");
+  EXPECT_EQ(job(b).error, "interrupted (daemon restart) after 1 attempts");
+  EXPECT_EQ(job(done).status, "succeeded");
+  EXPECT_EQ(job(queued).updated_at, queued_before.updated_at);
+  EXPECT_EQ(repo_->requeue_interrupted_jobs(1), 0);
+}
+
+TEST_F(SqliteJobs, RequeueCancelsAnInterruptedJobWhoseCancelWasRequested) {
+  const Id id = running_job();
+  repo_->request_job_cancel(id);
+  EXPECT_EQ(repo_->requeue_interrupted_jobs(3), 1);
+  const JobRecord stored = job(id);
+  EXPECT_EQ(stored.status, "cancelled");
+  EXPECT_FALSE(stored.finished_at.empty());
+  EXPECT_FALSE(repo_->claim_next_job("w1"));
+}
+
+}  // namespace
+}  // namespace fftune::storage::testing
