@@ -141,6 +141,13 @@ cmd_demo() {
   echo "fftuned keeps running; ./fftune.sh stop stops it."
 }
 
+cmd_bench() {
+  ensure_packages
+  build build/release Release
+  "$ROOT/build/release/bench/noilc_memory"
+  "$ROOT/build/release/bench/noilc_bench" --benchmark_min_time=0.2
+}
+
 usage() {
   cat <<USAGE
 usage: ./fftune.sh COMMAND
@@ -148,6 +155,7 @@ usage: ./fftune.sh COMMAND
   stop    stop the fftuned started by demo
   test    install what is missing, build (Release and ASan/UBSan) and run every test suite
   build   install what is missing and build Release into build/release
+  bench   build Release and run the benchmarks (figures in docs/performance.md)
 USAGE
 }
 
@@ -156,6 +164,7 @@ case "${1:-}" in
   stop) cmd_stop ;;
   test) cmd_test ;;
   build) cmd_build ;;
+  bench) cmd_bench ;;
   -h|--help|help|"") usage ;;
   *) usage; exit 2 ;;
 esac

@@ -186,7 +186,7 @@ plot::Figure wvtf_figure(const std::vector<Signal>& maps, const std::vector<Dete
     h.y_range = {0.0, nyquist_hz};
     h.color_map = plot::ColorMap::magma;
     h.log_color = true;
-    if (top > 0) h.color_limits = plot::Limits{top * 1e-6, top};
+    if (top > 0) h.color_limits = plot::Limits{top * 1e-3, top};  // three decades: noise cross-terms stay dark
     h.color_label = "W(t, f) (signal²)";
     p.heat_map = h;
     plot::Marker lti;

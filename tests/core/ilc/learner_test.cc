@@ -7,6 +7,7 @@
 #include "core/stage/virtual_stage.h"
 #include "core/trajectory/fourth_order.h"
 #include "core/trajectory/star.h"
+#include "core/trajectory/triangle.h"
 #include "tests/core/test_util.h"
 
 namespace fftune {
@@ -147,6 +148,59 @@ TEST(Convergence, PredictedAsymptoticErrorEqualsTheConvergedSimulation) {
   const Eigen::Index N = e.rows();
   // Away from the trial's ends (the finite-trial effects the A4 analysis ignores).
   EXPECT_LT((e - predicted.samples()).middleRows(100, N - 200).cwiseAbs().maxCoeff(), 1e-6 * e.cwiseAbs().maxCoeff());
+}
+
+}  // namespace
+}  // namespace fftune
+
+namespace fftune {
+namespace {
+
+TEST(IlcLearner, SerialStructureLearnsThroughTheComplementarySensitivity) {
+  // Seed 002 Fig. 6b: feedforward added to the reference, P = T. feng-piezo's true plant differs
+  // from the model; a 150 Hz Q keeps the learning below the shifted anti-resonance.
+  AxisModel axis = feng_piezo();
+  axis.structure = FeedforwardStructure::kSerial;
+  axis.simulator.structure = FeedforwardStructure::kSerial;
+  const Reference r2 = [] {
+    return reference_from_samples(triangle_reference({0.1, 2e-6, 2, 0.01, 0.02}, 1e-4).position.samples(), 1e-4);
+  }();
+  IlcSettings s;
+  s.q = QFilter::gaussian(150.0, 100, 1e-4);
+  s.max_iterations = 8;
+  s.convergence_tolerance = 0.0;
+  IlcLearner learner(axis, r2, s);
+  EXPECT_EQ(learner.feedforward_channels(), 1);
+  VirtualStage stage(axis.simulator);
+  run_ilc(learner, stage, 8);
+  ASSERT_NE(learner.status(), IlcStatus::kDiverged) << learner.status_reason();
+  EXPECT_LT(learner.history().back().rms(0), 0.1 * learner.history().front().rms(0));
+}
+
+TEST(IlcLearner, Seed000WithZpetcInversionConvergesToo) {
+  const AxisModel axis = dai_double_mass();
+  IlcSettings s;
+  s.algorithm = IlcAlgorithm::kTcInversion;
+  s.tc_inverse = TcInverse::kZpetc;
+  s.max_iterations = 6;
+  s.convergence_tolerance = 0.0;
+  IlcLearner learner(axis, trajectory_one(), s);
+  VirtualStage stage(axis.simulator);
+  run_ilc(learner, stage, 6);
+  EXPECT_LT(learner.history().back().max_abs(0), 1e-3 * learner.history().front().max_abs(0));
+}
+
+TEST(IlcLearner, ANonInvertibleModelIsRefusedNamingThePlant) {
+  // A 2 × 2 plant whose outputs read one state: S G has a singular decoupling matrix.
+  const double T = 1e-3;
+  Eigen::Matrix2d C;
+  C << 1, 0, 1, 0;
+  const StateSpace plant = StateSpace::discrete(Eigen::Matrix2d::Identity() * 0.9, Eigen::Matrix2d::Identity(), C, Eigen::Matrix2d::Zero(), T);
+  const StateSpace feedback = StateSpace::gain(Eigen::Matrix2d::Identity() * 0.1, TimeBase::discrete(T));
+  AxisModel axis{"singular", "", T, plant, feedback, FeedforwardStructure::kParallel,
+                 VirtualStageConfig{plant, feedback, FeedforwardStructure::kParallel, Eigen::VectorXd::Zero(2), 1, std::nullopt}, "V", "m"};
+  const Reference r = reference_from_samples(Eigen::MatrixXd::Zero(50, 2), T);
+  EXPECT_TRUE(testing::throws_invalid([&] { IlcLearner l(axis, r, IlcSettings{}); }, "plant", "singular"));
 }
 
 }  // namespace
