@@ -63,10 +63,10 @@ cmd_test() {
   log "Release build and tests"
   build build/release Release
   ctest --test-dir build/release --output-on-failure -j "$JOBS"
-  log "AddressSanitizer + UndefinedBehaviorSanitizer build and tests"
-  build build/asan Debug -DFFTUNE_SANITIZE=ON -DFFTUNE_BUILD_BENCH=OFF
-  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --test-dir build/asan --output-on-failure -j "$JOBS"
+  # The numerics and the storage layer also run under the sanitizers (their builds are the
+  # costly part of CI; ./fftune.sh test-sanitizers runs every suite, the daemon's included).
+  log "AddressSanitizer + UndefinedBehaviorSanitizer: core and storage suites"
+  sanitizer_tests core_tests storage_tests -L "core|storage"
   log "all tests passed"
 }
 
@@ -111,6 +111,22 @@ cmd_stop() {
   rm -f "$PID_FILE" "$PORT_FILE"
 }
 
+# sanitizer_tests TARGET… [ctest args…]: Debug + ASan/UBSan build of the targets, then ctest.
+sanitizer_tests() {
+  local targets=() args=()
+  for a in "$@"; do case "$a" in -*) args+=("$a") ;; *) if [ ${#args[@]} -gt 0 ]; then args+=("$a"); else targets+=("$a"); fi ;; esac; done
+  cmake -S "$ROOT" -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DFFTUNE_SANITIZE=ON -DFFTUNE_BUILD_BENCH=OFF >/dev/null
+  if [ ${#targets[@]} -gt 0 ]; then cmake --build build/asan -j "$JOBS" --target "${targets[@]}"; else cmake --build build/asan -j "$JOBS"; fi
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir build/asan --output-on-failure -j "$JOBS" "${args[@]}"
+}
+
+cmd_test_sanitizers() {
+  ensure_packages
+  ensure_node_modules
+  sanitizer_tests
+}
+
 cmd_demo() {
   ensure_packages
   build build/release Release
@@ -153,7 +169,9 @@ usage() {
 usage: ./fftune.sh COMMAND
   demo    install what is missing, build, start fftuned on 127.0.0.1 and run the demo through its API
   stop    stop the fftuned started by demo
-  test    install what is missing, build (Release and ASan/UBSan) and run every test suite
+  test    install what is missing, build and run every test suite (Release), and the core and
+          storage suites again under ASan/UBSan
+  test-sanitizers   every suite under ASan/UBSan (slow)
   build   install what is missing and build Release into build/release
   bench   build Release and run the benchmarks (figures in docs/performance.md)
 USAGE
@@ -163,6 +181,7 @@ case "${1:-}" in
   demo) cmd_demo ;;
   stop) cmd_stop ;;
   test) cmd_test ;;
+  test-sanitizers) cmd_test_sanitizers ;;
   build) cmd_build ;;
   bench) cmd_bench ;;
   -h|--help|help|"") usage ;;

@@ -4,23 +4,12 @@
 
 #include "core/common/error.h"
 #include "core/lti/conversions.h"
+#include "core/lti/polynomial.h"
 
 namespace fftune {
 namespace {
 
 using Complex = std::complex<double>;
-
-Eigen::VectorXcd concat(std::initializer_list<Eigen::VectorXcd> parts) {
-  Eigen::Index n = 0;
-  for (const auto& p : parts) n += p.size();
-  Eigen::VectorXcd out(n);
-  Eigen::Index k = 0;
-  for (const auto& p : parts) {
-    out.segment(k, p.size()) = p;
-    k += p.size();
-  }
-  return out;
-}
 
 /// ∏(1 − z_i): B_u(1) for monic B_u (real for conjugate-closed roots).
 double value_at_one(const Eigen::VectorXcd& roots) {
@@ -41,7 +30,7 @@ double product_of_negated(const Eigen::VectorXcd& roots) {
 PreviewFilter make_preview(const Eigen::VectorXcd& num_roots, const Eigen::VectorXcd& den_roots, double gain,
                            double sample_time_s) {
   const Eigen::Index p = std::max<Eigen::Index>(0, num_roots.size() - den_roots.size());
-  const Eigen::VectorXcd den = concat({den_roots, Eigen::VectorXcd::Zero(p)});
+  const Eigen::VectorXcd den = concatenate_roots({den_roots, Eigen::VectorXcd::Zero(p)});
   return PreviewFilter(Zpk(num_roots, den, gain, TimeBase::discrete(sample_time_s)), static_cast<int>(p));
 }
 
@@ -84,8 +73,8 @@ PreviewFilter zpetc(const Zpk& plant, double radius) {
   const Eigen::Index nu = f.unstable_zeros.size();
   const double bu1 = value_at_one(f.unstable_zeros);
   const double gain = product_of_negated(f.unstable_zeros) / (f.gain * bu1 * bu1);
-  const Eigen::VectorXcd num = concat({f.poles, reciprocals(f.unstable_zeros)});
-  const Eigen::VectorXcd den = concat({f.stable_zeros, Eigen::VectorXcd::Zero(nu)});
+  const Eigen::VectorXcd num = concatenate_roots({f.poles, reciprocals(f.unstable_zeros)});
+  const Eigen::VectorXcd den = concatenate_roots({f.stable_zeros, Eigen::VectorXcd::Zero(nu)});
   return make_preview(num, den, gain, f.sample_time_s);
 }
 
@@ -94,7 +83,7 @@ PreviewFilter zmetc(const Zpk& plant, double radius) {
   require_invertible(f);
   // B_u*(z) = ∏(1 − z_u z) = ∏(−z_u) ∏(z − 1/z_u).
   const double gain = 1.0 / (f.gain * product_of_negated(f.unstable_zeros));
-  const Eigen::VectorXcd den = concat({f.stable_zeros, reciprocals(f.unstable_zeros)});
+  const Eigen::VectorXcd den = concatenate_roots({f.stable_zeros, reciprocals(f.unstable_zeros)});
   return make_preview(f.poles, den, gain, f.sample_time_s);
 }
 

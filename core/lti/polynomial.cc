@@ -85,6 +85,18 @@ Eigen::VectorXcd poly_roots(const Eigen::Ref<const Eigen::VectorXd>& c) {
   return out;
 }
 
+Eigen::VectorXcd concatenate_roots(std::initializer_list<Eigen::VectorXcd> parts) {
+  Eigen::Index n = 0;
+  for (const auto& p : parts) n += p.size();
+  Eigen::VectorXcd out(n);
+  Eigen::Index k = 0;
+  for (const auto& p : parts) {
+    out.segment(k, p.size()) = p;
+    k += p.size();
+  }
+  return out;
+}
+
 Eigen::VectorXd poly_reverse(const Eigen::Ref<const Eigen::VectorXd>& c) { return c.reverse(); }
 
 Eigen::VectorXcd sort_conjugate_pairs(const Eigen::Ref<const Eigen::VectorXcd>& roots, const char* field, double tol) {

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <complex>
+#include <initializer_list>
 
 namespace fftune {
 
@@ -33,6 +34,9 @@ Eigen::VectorXd poly_from_roots(const Eigen::Ref<const Eigen::VectorXcd>& roots)
 /// Exact trailing zero coefficients give exact roots at 0.
 /// @throws InvalidArgument("coefficients") if a coefficient is not finite.
 Eigen::VectorXcd poly_roots(const Eigen::Ref<const Eigen::VectorXd>& c);
+
+/// The root vectors one after the other (e.g. the zeros of several factors).
+Eigen::VectorXcd concatenate_roots(std::initializer_list<Eigen::VectorXcd> parts);
 
 /// Reverses the coefficient order: x^n p(1/x) (the "reciprocal" polynomial; its roots are 1/r_i).
 Eigen::VectorXd poly_reverse(const Eigen::Ref<const Eigen::VectorXd>& c);

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/lti/polynomial.h"
+
 namespace fftune::preset_design {
 
 using Complex = std::complex<double>;
@@ -25,17 +27,7 @@ Eigen::VectorXcd quadratic_roots(double a1, double a0) {
   return out;
 }
 
-Eigen::VectorXcd roots(std::initializer_list<Eigen::VectorXcd> parts) {
-  Eigen::Index n = 0;
-  for (const auto& p : parts) n += p.size();
-  Eigen::VectorXcd out(n);
-  Eigen::Index k = 0;
-  for (const auto& p : parts) {
-    out.segment(k, p.size()) = p;
-    k += p.size();
-  }
-  return out;
-}
+Eigen::VectorXcd roots(std::initializer_list<Eigen::VectorXcd> parts) { return concatenate_roots(parts); }
 
 Eigen::VectorXcd real_root(double r) { return Eigen::VectorXcd::Constant(1, Complex(r, 0.0)); }
 

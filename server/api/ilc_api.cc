@@ -29,10 +29,7 @@ void register_ilc_api(Router& router, App& app) {
     const std::int64_t ref_id = require_integer(body, "reference_id", "", 1, std::int64_t{1} << 62);
     const auto ref = app.repo.get_reference(ref_id, true);
     if (!ref) throw ApiError::unprocessable("reference " + std::to_string(ref_id) + " does not exist", "reference_id");
-    if (std::abs(ref->sample_time_s - axis.record.sample_time_s) > 1e-12 * axis.record.sample_time_s) {
-      throw ApiError::bad_request("the reference's sample time differs from the axis's", "reference_id");
-    }
-    if (ref->channels > axis.record.outputs) throw ApiError::bad_request("the reference has more channels than the axis outputs", "reference_id");
+    require_reference_fits(*ref, axis.record, "reference_id");
     const Json parameters = normalize_ilc_parameters(body, *axis.model, ref->length);
     // Build the learner once: the model must be invertible by the chosen algorithm.
     const Reference reference = reference_from_record(*ref);

@@ -111,6 +111,28 @@ Response index_page(App& app) {
                       std::to_string(a.inputs) + " × " + std::to_string(a.outputs), a.structure, crossover_text(view.loop),
                       a.stamp.created_at, "/reports/axes/" + std::to_string(a.id)});
   }
+  auto axis_name = [&](std::int64_t id) -> std::string {
+    auto it = axis_info.find(id);
+    return it == axis_info.end() ? "#" + std::to_string(id) : it->second.first;
+  };
+  storage::IlcSessionQuery sq;
+  sq.limit = 10;
+  const auto sessions = app.repo.list_ilc_sessions(sq);
+  v.sessions_total = std::to_string(sessions.total);
+  for (const auto& s : sessions.items) {
+    v.sessions.push_back({std::to_string(s.id), "/reports/ilc-sessions/" + std::to_string(s.id), s.algorithm + " (" + s.stage + ")",
+                          axis_name(s.axis_id), "/reports/axes/" + std::to_string(s.axis_id), s.status,
+                          std::to_string(s.iteration) + " iterations", s.stamp.created_at});
+  }
+  storage::JobQuery jq;
+  jq.limit = 10;
+  const auto jobs = app.repo.list_jobs(jq);
+  v.jobs_total = std::to_string(jobs.total);
+  for (const auto& j : jobs.items) {
+    v.jobs.push_back({std::to_string(j.id), "/reports/jobs/" + std::to_string(j.id), j.kind, j.axis_id ? axis_name(*j.axis_id) : "—",
+                      j.axis_id ? "/reports/axes/" + std::to_string(*j.axis_id) : "/reports", j.status,
+                      j.status == "running" ? fmt(100.0 * j.progress, "%.0f") + " %: " + j.message : j.message, j.stamp.created_at});
+  }
   storage::TrialQuery tq;
   tq.limit = kTrialsPerPage;
   const auto trials = app.repo.list_trials(tq);

@@ -82,16 +82,7 @@ void register_trials_api(Router& router, App& app) {
       throw ApiError::unprocessable("no controller with that id: candidate controllers are not stored yet", "controller_id");
     }
     const auto ref = load_reference(app, require_integer(body, "reference_id", "", 1, std::int64_t{1} << 62), "reference_id");
-    if (std::abs(ref->sample_time_s - axis.record.sample_time_s) > 1e-12 * axis.record.sample_time_s) {
-      throw ApiError::bad_request("reference sample time " + std::to_string(ref->sample_time_s) + " s differs from the axis's " +
-                                      std::to_string(axis.record.sample_time_s) + " s",
-                                  "reference_id");
-    }
-    if (ref->channels > axis.record.outputs) {
-      throw ApiError::bad_request("the reference has " + std::to_string(ref->channels) + " channels but the axis " +
-                                      std::to_string(axis.record.outputs) + " outputs",
-                                  "reference_id");
-    }
+    require_reference_fits(*ref, axis.record, "reference_id");
     VirtualStageConfig config = axis.model->simulator;
     Json applied = {{"stage", "sim"}};
     if (body.contains("noise_std")) {

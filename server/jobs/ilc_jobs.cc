@@ -28,10 +28,7 @@ AxisAndReference load_axis_and_reference(App& app, std::int64_t axis_id, std::in
   AxisView axis = app.axes.get(app.repo, axis_id, app.limits);
   const auto r = app.repo.get_reference(reference_id, true);
   if (!r) throw ApiError::unprocessable("reference " + std::to_string(reference_id) + " does not exist", "params.reference_id");
-  if (std::abs(r->sample_time_s - axis.record.sample_time_s) > 1e-12 * axis.record.sample_time_s) {
-    throw ApiError::bad_request("the reference's sample time differs from the axis's", "params.reference_id");
-  }
-  if (r->channels > axis.record.outputs) throw ApiError::bad_request("the reference has more channels than the axis outputs", "params.reference_id");
+  require_reference_fits(*r, axis.record, "params.reference_id");
   return {std::move(axis), *r, reference_from_record(*r)};
 }
 

@@ -108,6 +108,19 @@ storage::NewReference new_reference_from_json(const Json& body, const InputLimit
   return out;
 }
 
+void require_reference_fits(const storage::ReferenceRecord& r, const storage::AxisRecord& axis, const std::string& field) {
+  if (std::abs(r.sample_time_s - axis.sample_time_s) > 1e-12 * axis.sample_time_s) {
+    throw ApiError::bad_request("reference " + std::to_string(r.id) + " has sample time " + format_number(r.sample_time_s) +
+                                    " s, the axis " + format_number(axis.sample_time_s) + " s",
+                                field);
+  }
+  if (r.channels > axis.outputs) {
+    throw ApiError::bad_request("reference " + std::to_string(r.id) + " has " + std::to_string(r.channels) + " channels but the axis " +
+                                    std::to_string(axis.outputs) + " outputs",
+                                field);
+  }
+}
+
 Reference reference_from_record(const storage::ReferenceRecord& record) {
   auto find = [&](const char* name) -> const Signal& {
     for (const auto& s : record.signals) {

@@ -18,6 +18,10 @@ namespace fftune::server {
 /// "references longer than the configured maximum").
 storage::NewReference new_reference_from_json(const Json& body, const InputLimits& limits);
 
+/// @throws ApiError 400 naming `field` unless the reference has the axis's sample time and no more
+///         channels than the axis has outputs.
+void require_reference_fits(const storage::ReferenceRecord& reference, const storage::AxisRecord& axis, const std::string& field);
+
 /// The Reference value of a stored record (with signals).
 Reference reference_from_record(const storage::ReferenceRecord& record);
 

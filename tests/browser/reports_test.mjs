@@ -49,6 +49,13 @@ async function main() {
   await post(`/axes/${dai.id}/simulate`, { reference_id: t1.id });
   await post(`/axes/${dai.id}/simulate`, { reference_id: t1.id, noise_std: 1e-8, seed: 4 });
   await post(`/axes/${pkm.id}/simulate`, { reference_id: star.id });
+  const session = await post(`/axes/${dai.id}/ilc-sessions`, { reference_id: t1.id });
+  const run = await fetch(`${base}/api/v1/ilc-sessions/${session.id}/run`, { method: 'POST', body: JSON.stringify({ iterations: 3 }) }).then((r) => r.json());
+  const ltv = await fetch(`${base}/api/v1/jobs`, { method: 'POST', body: JSON.stringify({ kind: 'ltv_q_tuning', params: { axis_id: pkm.id, reference_id: star.id, lti_bandwidth_hz: 300 } }) }).then((r) => r.json());
+  for (const id of [run.job_id, ltv.id]) {
+    const j = await fetch(`${base}/api/v1/jobs/${id}?wait=60`).then((r) => r.json());
+    if (j.status !== 'succeeded') throw new Error(`job ${id}: ${j.status} ${j.error ?? ''}`);
+  }
 
   const browser = await chromium.launch({
     executablePath: chromiumPath,
@@ -59,6 +66,8 @@ async function main() {
     { name: 'index', path: '/reports', status: 200, text: 'Tuning history' },
     { name: 'axis-siso', path: `/reports/axes/${dai.id}`, status: 200, text: '176.08 Hz' },
     { name: 'axis-mimo', path: `/reports/axes/${pkm.id}`, status: 200, text: 'loop at a time' },
+    { name: 'ilc-session', path: `/reports/ilc-sessions/${session.id}`, status: 200, text: 'Convergence' },
+    { name: 'job-ltv-q-tuning', path: `/reports/jobs/${ltv.id}`, status: 200, text: 'Table II' },
     { name: 'not-found', path: '/reports/axes/987654', status: 404, text: 'There is no axis 987654' },
   ];
   for (const spec of pages) {

@@ -2,7 +2,6 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
-#include <regex>
 
 #include "tests/server/daemon_fixture.h"
 
@@ -97,10 +96,11 @@ TEST_F(PlotsAndReports, AxisPageLinksItsPlotsAndData) {
   ASSERT_EQ(r->status, 200);
   EXPECT_NE(r->body.find("176.08 Hz (PM 44.5°)"), std::string::npos);
   // Every image on the page is served as a PNG.
-  const std::regex img("<img src=\"([^\"]+)\"");
   int images = 0;
-  for (auto it = std::sregex_iterator(r->body.begin(), r->body.end(), img); it != std::sregex_iterator(); ++it) {
-    const std::string src = unescape((*it)[1]);
+  const std::string tag = "<img src=\"";
+  for (std::size_t at = r->body.find(tag); at != std::string::npos; at = r->body.find(tag, at + 1)) {
+    const std::size_t begin = at + tag.size();
+    const std::string src = unescape(r->body.substr(begin, r->body.find('"', begin) - begin));
     const auto png = d().get(src);
     ASSERT_TRUE(png) << src;
     EXPECT_EQ(png->status, 200) << src;

@@ -77,8 +77,24 @@ std::string render_index(const IndexView& v) {
                               {"created_at", a.created_at},
                               {"href", a.href}});
   }
-  const mstch::map context{{"version", v.version},   {"storage", v.storage},           {"axes", axes},
-                           {"axes_total", v.axes_total}, {"trials", trial_rows(v.trials)}, {"trials_total", v.trials_total},
+  auto activity = [](const std::vector<ActivityRow>& rows) {
+    mstch::array out;
+    for (const auto& r : rows) {
+      out.push_back(mstch::map{{"id", r.id}, {"href", r.href}, {"kind", r.kind}, {"axis", r.axis}, {"axis_href", r.axis_href},
+                               {"status", r.status}, {"detail", r.detail}, {"created_at", r.created_at}});
+    }
+    return out;
+  };
+  const mstch::map context{{"version", v.version},
+                           {"storage", v.storage},
+                           {"axes", axes},
+                           {"axes_total", v.axes_total},
+                           {"sessions", activity(v.sessions)},
+                           {"sessions_total", v.sessions_total},
+                           {"jobs", activity(v.jobs)},
+                           {"jobs_total", v.jobs_total},
+                           {"trials", trial_rows(v.trials)},
+                           {"trials_total", v.trials_total},
                            {"show_axis", true}};
   return page("Tuning history", mstch::render(templates::kIndex, context, partials()));
 }

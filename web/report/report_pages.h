@@ -25,11 +25,19 @@ struct KeyValue {
   std::string key, value;
 };
 
+struct ActivityRow {
+  std::string id, href, kind, axis, axis_href, status, detail, created_at;
+};
+
 struct IndexView {
   std::string version;
   std::string storage;
   std::vector<AxisRow> axes;
   std::string axes_total;
+  std::vector<ActivityRow> sessions;
+  std::string sessions_total;
+  std::vector<ActivityRow> jobs;
+  std::string jobs_total;
   std::vector<TrialRow> trials;
   std::string trials_total;
 };

@@ -75,6 +75,24 @@ const char* const kIndex = R"HTML(<h1>Tuning history</h1>
 {{^axes}}<tr><td colspan="7" class="muted">No axes yet. Create one with <code>POST /api/v1/axes</code>.</td></tr>{{/axes}}
 </tbody>
 </table>
+<h2>Recent ILC sessions ({{sessions_total}})</h2>
+<table>
+<thead><tr><th>session</th><th>axis</th><th>algorithm</th><th>status</th><th>progress</th><th>created</th></tr></thead>
+<tbody>
+{{#sessions}}<tr><td><a href="{{href}}">#{{id}}</a></td><td><a href="{{axis_href}}">{{axis}}</a></td><td>{{kind}}</td><td>{{status}}</td><td>{{detail}}</td><td>{{created_at}}</td></tr>
+{{/sessions}}
+{{^sessions}}<tr><td colspan="6" class="muted">No ILC sessions yet.</td></tr>{{/sessions}}
+</tbody>
+</table>
+<h2>Recent jobs ({{jobs_total}})</h2>
+<table>
+<thead><tr><th>job</th><th>kind</th><th>axis</th><th>status</th><th>message</th><th>created</th></tr></thead>
+<tbody>
+{{#jobs}}<tr><td><a href="{{href}}">#{{id}}</a></td><td>{{kind}}</td><td><a href="{{axis_href}}">{{axis}}</a></td><td>{{status}}</td><td>{{detail}}</td><td>{{created_at}}</td></tr>
+{{/jobs}}
+{{^jobs}}<tr><td colspan="6" class="muted">No jobs yet.</td></tr>{{/jobs}}
+</tbody>
+</table>
 <h2>Recent trials ({{trials_total}})</h2>
 {{> trials_table}}
 )HTML";
@@ -103,7 +121,7 @@ const char* const kAxis = R"HTML(<h1>{{title}}</h1>
 {{> trials_table}}
 <p class="pages">{{#pages}}<a href="{{href}}">{{text}}</a>{{/pages}}</p>
 <div class="trial-plots">
-{{#trials}}<figure><a href="{{plot_large_href}}"><img src="{{plot_href}}" width="800" height="400" loading="lazy" alt="tracking error of trial {{id}}"></a><figcaption>Trial #{{id}} ({{source}}, {{reference}}): RMS {{rms}}, max {{max}}. <a href="{{csv_href}}">signals (CSV)</a></figcaption></figure>
+{{#trials}}<figure><a href="{{plot_large_href}}"><img src="{{plot_href}}" width="800" height="400" alt="tracking error of trial {{id}}"></a><figcaption>Trial #{{id}} ({{source}}, {{reference}}): RMS {{rms}}, max {{max}}. <a href="{{csv_href}}">signals (CSV)</a></figcaption></figure>
 {{/trials}}
 </div>
 )HTML";
