@@ -1,0 +1,411 @@
+#include "core/ff/deltaf.h"
+
+#include <Eigen/QR>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+#include "core/common/checks.h"
+#include "core/lti/polynomial.h"
+#include "core/lti/transfer_function.h"
+#include "core/signal/filter.h"
+
+namespace fftune {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// A scaled (unit-norm) column closer than this to the span of the columns before it makes the
+// model over-parameterized.
+constexpr double kRankTolerance = 1e-10;
+constexpr int kMaxOrder = 60;
+
+struct Data {
+  Eigen::VectorXd t, x;
+  double sample_time_s;
+};
+
+Data prepare(const Signal& target, const Signal& input) {
+  FFTUNE_CHECK_ARG(target.channels() == 1, "target", "the ΔF search is SISO: give one channel, got " + std::to_string(target.channels()));
+  FFTUNE_CHECK_ARG(input.channels() == 1, "input", "the ΔF search is SISO: give one channel, got " + std::to_string(input.channels()));
+  FFTUNE_CHECK_ARG(target.length() == input.length(), "input",
+                   "length " + std::to_string(input.length()) + " differs from the target's " + std::to_string(target.length()));
+  require_sample_time(input, target.sample_time_s(), "input");
+  Data d{target.channel(0), input.channel(0), target.sample_time_s()};
+  FFTUNE_CHECK_ARG(d.t.cwiseAbs().maxCoeff() > 0.0, "target", "the target (ILC signal) is identically zero: nothing to fit");
+  FFTUNE_CHECK_ARG(d.x.cwiseAbs().maxCoeff() > 0.0, "input", "the input is identically zero: nothing can be fitted");
+  return d;
+}
+
+// t(i − k), zero for i − k < 0.
+Eigen::VectorXd target_lag(const Eigen::VectorXd& t, int k) {
+  const Eigen::Index N = t.size();
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(N);
+  if (k < N) c.tail(N - k) = t.head(N - k);
+  return c;
+}
+
+// x(i + s), zero outside [0, N).
+Eigen::VectorXd input_shift(const Eigen::VectorXd& x, int s) {
+  const Eigen::Index N = x.size();
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(N);
+  if (s >= 0) {
+    if (s < N) c.head(N - s) = x.tail(N - s);
+  } else if (-s < N) {
+    c.tail(N + s) = x.head(N + s);
+  }
+  return c;
+}
+
+double rms(const Eigen::VectorXd& v) { return std::sqrt(v.squaredNorm() / static_cast<double>(v.size())); }
+
+// From the regression coefficients θ = (−a_1 … −a_n, b_0 … b_m).
+DeltaFModel model_from(const Eigen::VectorXd& theta, int d, int m, int n, DeltaFInput kind, double T) {
+  DeltaFModel model;
+  model.d = d;
+  model.input = kind;
+  model.sample_time_s = T;
+  model.a.resize(n + 1);
+  model.a(0) = 1.0;
+  for (int k = 1; k <= n; ++k) model.a(k) = -theta(k - 1);
+  model.b = theta.segment(n, m + 1);
+  return model;
+}
+
+DeltaFModel reflect_unstable_poles(const DeltaFModel& model) {
+  DeltaFModel out = model;
+  out.stabilized = true;
+  Eigen::VectorXcd roots = poly_roots(model.a);
+  for (Eigen::Index i = 0; i < roots.size(); ++i) {
+    const double r = std::abs(roots(i));
+    if (r > 1.0 + 1e-12) roots(i) = 1.0 / std::conj(roots(i));
+    else if (r >= 1.0 - 1e-12) roots(i) *= 0.999 / r;
+  }
+  Eigen::VectorXd a = poly_from_roots(roots);
+  const double old_dc = model.a.sum();
+  const double new_dc = a.sum();
+  // Keep the static gain of 1/A; A is kept monic when A(1) = 0 (a pole at z = 1 moved inside).
+  if (std::abs(old_dc) > 1e-12 && std::abs(new_dc) > 1e-12) out.b *= new_dc / old_dc;
+  out.a = a;
+  return out;
+}
+
+// Stability, stabilization and output error of one fitted candidate.
+void score(DeltaFCandidate& c, const DeltaFModel& fitted, const Data& data, UnstableCandidates policy, DeltaFModel* kept) {
+  c.stable = schur_cohn_stable(fitted.a);
+  c.stabilized = false;
+  c.output_error_rms = kNaN;
+  if (c.rank_deficient) return;
+  DeltaFModel model = fitted;
+  if (!c.stable) {
+    if (policy == UnstableCandidates::kExclude) return;
+    model = reflect_unstable_poles(fitted);
+    c.stabilized = true;
+  }
+  const Signal x(data.x, data.sample_time_s);
+  const Eigen::VectorXd y = model.apply(x).channel(0);
+  c.output_error_rms = rms(data.t - y);
+  if (!std::isfinite(c.output_error_rms)) c.output_error_rms = kNaN;
+  if (kept) *kept = std::move(model);
+}
+
+// Ranking: smaller output error; ties (within 1e-12 relative) to fewer parameters, then smaller d.
+bool better(const DeltaFCandidate& a, const DeltaFCandidate& b) {
+  if (!b.ranked()) return a.ranked();
+  if (!a.ranked()) return false;
+  const double tol = 1e-12 * std::max(a.output_error_rms, b.output_error_rms);
+  if (std::abs(a.output_error_rms - b.output_error_rms) > tol) return a.output_error_rms < b.output_error_rms;
+  if (a.m + a.n != b.m + b.n) return a.m + a.n < b.m + b.n;
+  return a.d < b.d;
+}
+
+// Per-d summaries, counts and the rule; best_model is refitted for the winner.
+void summarize(DeltaFSearchResult& r, const DeltaFSearchSpec& spec, const Data& data, DeltaFInput kind,
+               const std::function<DeltaFModel(int, int, int)>& refit) {
+  r.target_rms = rms(data.t);
+  for (int d = spec.d_min; d <= spec.d_max; ++d) {
+    const DeltaFCandidate* best_out = nullptr;
+    const DeltaFCandidate* best_eq = nullptr;
+    for (const DeltaFCandidate& c : r.candidates) {
+      if (c.d != d || c.rank_deficient) continue;
+      if (c.ranked() && (!best_out || better(c, *best_out))) best_out = &c;
+      if (!best_eq || c.equation_error_rms < best_eq->equation_error_rms) best_eq = &c;
+    }
+    if (best_out) {
+      r.best_per_d.push_back(*best_out);
+    } else {
+      DeltaFCandidate none;
+      none.d = d;
+      none.equation_error_rms = kNaN;
+      none.output_error_rms = kNaN;
+      r.best_per_d.push_back(none);
+    }
+    if (best_eq) r.best_equation_error_per_d.push_back(*best_eq);
+  }
+  for (const DeltaFCandidate& c : r.candidates) {
+    if (c.rank_deficient) ++r.rank_deficient_count;
+    else if (c.stable) ++r.stable_count;
+    else ++r.unstable_count;
+    if (c.ranked() && (!r.found || better(c, r.best))) {
+      r.best = c;
+      r.found = true;
+    }
+  }
+  r.selection_rule = std::string("smallest RMS output error (the filter run on the input from zero state, against the target) among ") +
+                     (spec.unstable == UnstableCandidates::kExclude
+                          ? "candidates with a stable A(z); unstable candidates are excluded"
+                          : "stable candidates and unstable ones stabilized by reflecting their poles into the unit circle") +
+                     "; ties go to fewer parameters, then to smaller d. Rank-deficient (over-parameterized) fits are not ranked.";
+  if (r.found) {
+    DeltaFModel fitted = refit(r.best.d, r.best.m, r.best.n);
+    r.best_model = r.best.stabilized ? reflect_unstable_poles(fitted) : fitted;
+    r.best_model.input = kind;
+  }
+}
+
+}  // namespace
+
+std::string to_string(DeltaFInput input) { return input == DeltaFInput::kSnap ? "snap" : "acceleration"; }
+
+std::string to_string(UnstableCandidates policy) {
+  return policy == UnstableCandidates::kExclude ? "exclude" : "reflect_poles";
+}
+
+bool DeltaFCandidate::ranked() const { return !rank_deficient && std::isfinite(output_error_rms); }
+
+Signal DeltaFModel::apply(const Signal& x) const {
+  require_sample_time(x, sample_time_s, "signal");
+  // G(z) = B(z^{-1})/A(z^{-1}) in descending powers of z, both padded to max(m, n) + 1.
+  const Eigen::Index L = std::max(b.size(), a.size());
+  Eigen::VectorXd num = Eigen::VectorXd::Zero(L), den = Eigen::VectorXd::Zero(L);
+  num.head(b.size()) = b;
+  den.head(a.size()) = a;
+  if (num.cwiseAbs().maxCoeff() == 0.0) return Signal::zeros(x.length(), x.channels(), x.sample_time_s());
+  return shift_forward(filter_causal(TransferFunction::discrete(num, den, sample_time_s), x), d);
+}
+
+Eigen::VectorXcd DeltaFModel::frequency_response(const Eigen::Ref<const Eigen::VectorXd>& frequencies_hz) const {
+  Eigen::VectorXcd h(frequencies_hz.size());
+  for (Eigen::Index i = 0; i < frequencies_hz.size(); ++i) {
+    const std::complex<double> zinv = std::polar(1.0, -2.0 * M_PI * frequencies_hz(i) * sample_time_s);
+    std::complex<double> B = 0.0, A = 0.0, p = 1.0;
+    for (Eigen::Index k = 0; k < std::max(b.size(), a.size()); ++k, p *= zinv) {
+      if (k < b.size()) B += b(k) * p;
+      if (k < a.size()) A += a(k) * p;
+    }
+    h(i) = std::polar(1.0, 2.0 * M_PI * frequencies_hz(i) * sample_time_s * d) * B / A;
+  }
+  return h;
+}
+
+bool DeltaFModel::is_stable() const { return schur_cohn_stable(a); }
+
+bool schur_cohn_stable(const Eigen::Ref<const Eigen::VectorXd>& a) {
+  FFTUNE_CHECK_ARG(a.size() >= 1 && a(0) != 0.0, "a", "the polynomial must have a non-zero leading coefficient");
+  Eigen::VectorXd p = a / a(0);
+  for (Eigen::Index n = p.size() - 1; n >= 1; --n) {
+    const double k = p(n);  // reflection coefficient
+    if (!(std::abs(k) < 1.0)) return false;
+    Eigen::VectorXd q(n);
+    const double s = 1.0 - k * k;
+    for (Eigen::Index i = 0; i < n; ++i) q(i) = (p(i) - k * p(n - i)) / s;
+    p = q;
+  }
+  return true;
+}
+
+void validate(const DeltaFSearchSpec& spec, Eigen::Index samples) {
+  auto range = [](const char* field, int lo, int hi, int lo_bound) {
+    FFTUNE_CHECK_ARG(lo <= hi, field, std::string("empty range [") + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    FFTUNE_CHECK_ARG(lo >= lo_bound && hi <= kMaxOrder, field,
+                     std::string("range [") + std::to_string(lo) + ", " + std::to_string(hi) + "] must lie within [" +
+                         std::to_string(lo_bound) + ", " + std::to_string(kMaxOrder) + "]");
+  };
+  range("m", spec.m_min, spec.m_max, 0);
+  range("n", spec.n_min, spec.n_max, 0);
+  FFTUNE_CHECK_ARG(spec.d_min <= spec.d_max, "d",
+                   "empty range [" + std::to_string(spec.d_min) + ", " + std::to_string(spec.d_max) + "]");
+  const Eigen::Index dmax_abs = std::max(std::abs(spec.d_min), std::abs(spec.d_max));
+  FFTUNE_CHECK_ARG(4 * dmax_abs < samples, "d",
+                   "|d| up to " + std::to_string(dmax_abs) + " is too large for " + std::to_string(samples) + " samples (|d| < N/4)");
+  const Eigen::Index params = spec.n_max + spec.m_max + 1;
+  FFTUNE_CHECK_ARG(params < samples, "m",
+                   "the largest model has " + std::to_string(params) + " parameters (n_max + m_max + 1) but the data has only " +
+                       std::to_string(samples) + " samples");
+  const Eigen::Index columns = spec.n_max + (spec.d_max - spec.d_min + spec.m_max + 1) + 1;
+  FFTUNE_CHECK_ARG(columns <= samples, "d",
+                   "the search needs " + std::to_string(columns) + " distinct regressor columns but the data has only " +
+                       std::to_string(samples) + " samples");
+}
+
+DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, DeltaFInput input_kind, const DeltaFSearchSpec& spec) {
+  const Data data = prepare(target, input);
+  const Eigen::Index N = data.t.size();
+  validate(spec, N);
+  const int Na = spec.n_max, M = spec.m_max;
+  const int s_min = spec.d_min - M, s_max = spec.d_max;
+  const int n_shifts = s_max - s_min + 1;
+  const Eigen::Index K = Na + n_shifts + 1;
+  auto lag_col = [](int k) { return static_cast<Eigen::Index>(k - 1); };
+  auto shift_col = [&](int s) { return static_cast<Eigen::Index>(Na + (s - s_min)); };
+  const Eigen::Index target_col = K - 1;
+
+  // Every distinct column, scaled to unit norm (zero columns, e.g. shifts past the data, stay).
+  Eigen::MatrixXd C(N, K);
+  for (int k = 1; k <= Na; ++k) C.col(lag_col(k)) = target_lag(data.t, k);
+  for (int s = s_min; s <= s_max; ++s) C.col(shift_col(s)) = input_shift(data.x, s);
+  C.col(target_col) = data.t;
+  Eigen::VectorXd norms(K);
+  for (Eigen::Index j = 0; j < K; ++j) {
+    norms(j) = C.col(j).norm();
+    if (norms(j) > 0.0) C.col(j) /= norms(j);
+  }
+  // One Householder QR: for any subset S of columns, min ‖C_S θ − c_t‖ = min ‖R_S θ − r_t‖.
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(C);
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(K).triangularView<Eigen::Upper>();
+  C.resize(0, 0);
+  const Eigen::VectorXd rt = R.col(target_col);
+  const double t_norm = norms(target_col);
+
+  DeltaFSearchResult result;
+  for (int d = spec.d_min; d <= spec.d_max; ++d) {
+    for (int n = spec.n_min; n <= spec.n_max; ++n) {
+      // Columns in nesting order: target lags 1…n, then x(i+d), x(i+d−1), …, x(i+d−M).
+      const int q = n + M + 1;
+      Eigen::MatrixXd block(K, q);
+      Eigen::VectorXd col_norm(q);
+      for (int k = 1; k <= n; ++k) {
+        block.col(k - 1) = R.col(lag_col(k));
+        col_norm(k - 1) = norms(lag_col(k));
+      }
+      for (int k = 0; k <= M; ++k) {
+        block.col(n + k) = R.col(shift_col(d - k));
+        col_norm(n + k) = norms(shift_col(d - k));
+      }
+      Eigen::HouseholderQR<Eigen::MatrixXd> small(block);
+      const Eigen::MatrixXd R2 = small.matrixQR().topRows(q).triangularView<Eigen::Upper>();
+      const Eigen::VectorXd qt = small.householderQ().transpose() * rt;
+      // Suffix sums of qt² give every prefix's residual.
+      Eigen::VectorXd tail(K + 1);
+      tail(K) = 0.0;
+      for (Eigen::Index i = K - 1; i >= 0; --i) tail(i) = tail(i + 1) + qt(i) * qt(i);
+      // First column (in order) that is within tolerance of the span of those before it.
+      int first_deficient = q;
+      for (int j = 0; j < q; ++j) {
+        if (std::abs(R2(j, j)) < kRankTolerance || col_norm(j) == 0.0) {
+          first_deficient = j;
+          break;
+        }
+      }
+      for (int m = spec.m_min; m <= M; ++m) {
+        const int p = n + m + 1;
+        DeltaFCandidate c;
+        c.d = d;
+        c.m = m;
+        c.n = n;
+        c.rank_deficient = first_deficient < p;
+        c.equation_error_rms = c.rank_deficient ? kNaN : t_norm * std::sqrt(std::max(tail(p), 0.0) / static_cast<double>(N));
+        DeltaFModel fitted;
+        if (!c.rank_deficient) {
+          Eigen::VectorXd theta = R2.topLeftCorner(p, p).triangularView<Eigen::Upper>().solve(qt.head(p));
+          for (int j = 0; j < p; ++j) theta(j) *= t_norm / col_norm(j);
+          fitted = model_from(theta, d, m, n, input_kind, data.sample_time_s);
+        } else {
+          fitted.a = Eigen::VectorXd::Ones(1);
+          fitted.b = Eigen::VectorXd::Zero(1);
+          fitted.sample_time_s = data.sample_time_s;
+        }
+        score(c, fitted, data, spec.unstable, nullptr);
+        result.candidates.push_back(c);
+      }
+    }
+  }
+  summarize(result, spec, data, input_kind,
+            [&](int d, int m, int n) { return fit_deltaf(target, input, input_kind, d, m, n); });
+  return result;
+}
+
+namespace {
+
+// Independent solve of one structure; rank deficiency by the same criterion as the fast path.
+struct IndependentFit {
+  DeltaFModel model;
+  double equation_error_rms;
+  bool rank_deficient;
+};
+
+IndependentFit independent_fit(const Data& data, DeltaFInput kind, int d, int m, int n) {
+  const Eigen::Index N = data.t.size();
+  const int p = n + m + 1;
+  Eigen::MatrixXd A(N, p);
+  Eigen::VectorXd scale(p);
+  bool zero_column = false;
+  for (int k = 1; k <= n; ++k) A.col(k - 1) = target_lag(data.t, k);
+  for (int k = 0; k <= m; ++k) A.col(n + k) = input_shift(data.x, d - k);
+  for (int j = 0; j < p; ++j) {
+    const double nj = A.col(j).norm();
+    zero_column = zero_column || nj == 0.0;
+    scale(j) = nj > 0.0 ? 1.0 / nj : 1.0;
+    A.col(j) *= scale(j);
+  }
+  const double t_norm = data.t.norm();
+  const Eigen::VectorXd b = data.t / t_norm;
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(p).triangularView<Eigen::Upper>();
+  bool deficient = zero_column;
+  for (int j = 0; j < p && !deficient; ++j) deficient = std::abs(R(j, j)) < kRankTolerance;
+  IndependentFit out{};
+  out.rank_deficient = deficient;
+  if (deficient) {
+    out.model.a = Eigen::VectorXd::Ones(1);
+    out.model.b = Eigen::VectorXd::Zero(1);
+    out.model.sample_time_s = data.sample_time_s;
+    out.equation_error_rms = kNaN;
+    return out;
+  }
+  Eigen::VectorXd theta = qr.solve(b);
+  out.equation_error_rms = t_norm * rms(b - A * theta);
+  for (int j = 0; j < p; ++j) theta(j) *= t_norm * scale(j);
+  out.model = model_from(theta, d, m, n, kind, data.sample_time_s);
+  return out;
+}
+
+}  // namespace
+
+DeltaFModel fit_deltaf(const Signal& target, const Signal& input, DeltaFInput input_kind, int d, int m, int n) {
+  const Data data = prepare(target, input);
+  DeltaFSearchSpec spec{d, d, m, m, n, n, UnstableCandidates::kExclude};
+  validate(spec, data.t.size());
+  IndependentFit fit = independent_fit(data, input_kind, d, m, n);
+  FFTUNE_CHECK_ARG(!fit.rank_deficient, "m",
+                   "the regressor of (d, m, n) = (" + std::to_string(d) + ", " + std::to_string(m) + ", " + std::to_string(n) +
+                       ") is rank deficient: the model is over-parameterized for this data");
+  return fit.model;
+}
+
+DeltaFSearchResult search_deltaf_independent(const Signal& target, const Signal& input, DeltaFInput input_kind,
+                                             const DeltaFSearchSpec& spec) {
+  const Data data = prepare(target, input);
+  validate(spec, data.t.size());
+  DeltaFSearchResult result;
+  for (int d = spec.d_min; d <= spec.d_max; ++d) {
+    for (int n = spec.n_min; n <= spec.n_max; ++n) {
+      for (int m = spec.m_min; m <= spec.m_max; ++m) {
+        IndependentFit fit = independent_fit(data, input_kind, d, m, n);
+        DeltaFCandidate c;
+        c.d = d;
+        c.m = m;
+        c.n = n;
+        c.equation_error_rms = fit.equation_error_rms;
+        c.rank_deficient = fit.rank_deficient;
+        score(c, fit.model, data, spec.unstable, nullptr);
+        result.candidates.push_back(c);
+      }
+    }
+  }
+  summarize(result, spec, data, input_kind,
+            [&](int d, int m, int n) { return fit_deltaf(target, input, input_kind, d, m, n); });
+  return result;
+}
+
+}  // namespace fftune

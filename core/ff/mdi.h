@@ -1,0 +1,90 @@
+#pragma once
+/// @file
+/// Model-data integrated ILC, seed 003 Procedure 1 and Theorem 2.
+///
+/// Controller (eq. 16–20): from the nominal plant P = k B_s B_u / A (inversion/
+/// approximate_inverse.h factorize_zeros), the model-based part C_mb = A / (z^d B_s) with
+/// d = deg A − deg B_s − 1 (seed 003 eq. 33 prints z³ for the piezo plant), and the data-based
+/// FIR C_db = Σ_{j=1}^{n} θ_j z^{-j}, so that
+///   u_ff = C_db C_mb r = Σ_j θ_j z^{-(j−1)} G₀ r,   G₀ = z^{-1} C_mb = A / (z^{deg A − deg B_s} B_s),
+/// G₀ biproper and stable (B_s holds the zeros strictly inside the unit circle), so C_ff is
+/// causal and stable for every θ; the FIR compensates the uninverted B_u, the gain 1/k and the
+/// model error.
+///
+/// Update (Theorem 2, eq. 23–28) from the task just run (r_i, y_i, e_i, θ_i):
+///   w   = (C_fb + C_ff(θ_i))^{-1} y_i                 (eq. 22, by stable inversion, eq. 24)
+///   R_j = z^{-(j−1)} G₀ w       (N × n: the change of the predicted error per unit θ_j)
+///   U_j = z^{-(j−1)} G₀ r_i     (u_ff = U θ)
+///   Z_j = z^{-j} r_i            (the instruments of eq. 26)
+///   ê(θ) = e_i − R (θ − θ_i)                           (eq. 23)
+///   J(θ) = w_e ‖Z̃ᵀ ê(θ)‖² + w_u ‖U θ‖² + w_du ‖U (θ − θ_i)‖²      (eq. 25)
+/// with Z̃ = Z (ZᵀZ)^{-1/2}, i.e. ‖Z̃ᵀ ê‖ is the norm of ê projected on the instrument space. The
+/// paper writes WᵀW_e with W_e N × N, which does not conform; the orthonormalised instruments
+/// make the three terms commensurate (all in squared signal units, as in the NOILC cost of
+/// Theorem 1) and reduce to the basic IV estimate (Z̃ᵀR) Δθ = Z̃ᵀe when w_u = w_du = 0. Minimizer:
+///   H θ_{i+1} = w_e (Z̃ᵀR)ᵀ Z̃ᵀ (e_i + R θ_i) + w_du UᵀU θ_i,
+///   H = w_e (Z̃ᵀR)ᵀ(Z̃ᵀR) + (w_u + w_du) UᵀU.
+/// Everything is computed by filtering (O(N·order) per column) and n × n algebra; the lifted
+/// N × N form (mdi_update_lifted) is the test oracle.
+///
+/// Assumptions: SISO plant with at least one pole, parallel feedforward, r, y, e of one task at
+/// the plant's sample time, at rest before k = 0.
+#include <Eigen/Core>
+#include "core/lti/state_space.h"
+#include "core/lti/zpk.h"
+#include "core/signal/signal.h"
+
+namespace fftune {
+
+/// G₀ = A / (z^{deg A − deg B_s} B_s), monic over monic.
+struct MdiModelPart {
+  Zpk g0;
+  int paper_d = 0;                 ///< d of eq. 16 (deg A − deg B_s − 1)
+  Eigen::VectorXcd excluded_zeros; ///< B_u: zeros not inverted (|z| ≥ radius)
+  double plant_gain = 0.0;         ///< k of the nominal plant
+};
+/// @param radius zeros with |z| ≥ radius go to B_u (1: the non-minimum-phase zeros).
+/// @throws InvalidArgument("plant") unless SISO and discrete with a pole.
+MdiModelPart mdi_model_part(const StateSpace& nominal_plant, double radius = 1.0);
+
+struct MdiController {
+  MdiModelPart model;
+  Eigen::VectorXd theta;  ///< θ_1 … θ_n
+  /// u_ff = Σ_j θ_j z^{-(j−1)} G₀ r (one channel). @throws InvalidArgument("reference") on a
+  /// sample-time mismatch.
+  Signal feedforward(const Signal& reference) const;
+  /// C_ff as one causal LTI system (FIR after G₀).
+  StateSpace system() const;
+  /// C_ff(e^{j2πfT}).
+  Eigen::VectorXcd frequency_response(const Eigen::Ref<const Eigen::VectorXd>& frequencies_hz) const;
+};
+
+struct MdiSettings {
+  int taps = 4;          ///< n
+  double we = 1.0;       ///< > 0
+  double wu = 0.0;       ///< ≥ 0
+  double wdu = 0.0;      ///< ≥ 0
+};
+/// @throws InvalidArgument("taps" | "we" | "wu" | "wdu").
+void validate(const MdiSettings& settings);
+
+struct MdiUpdate {
+  Eigen::VectorXd theta_next;
+  double condition_number = 0.0;  ///< of H scaled to unit diagonal
+};
+
+/// @throws InvalidArgument("theta" | "r" | "y" | "e") on size/sample-time mismatch;
+///         ("reference") when H is singular (the reference does not excite the taps);
+///         as apply_loop_inverse().
+MdiUpdate mdi_update(const StateSpace& feedback, const MdiController& current, const Signal& r, const Signal& y, const Signal& e,
+                     const MdiSettings& settings);
+
+/// The same update with N × N lifted matrices (seed 003 eq. 1–2, 28): C_mb, the delays and
+/// C(θ_i)^{-1} as Toeplitz matrices of impulse responses computed from the transfer-function
+/// coefficients by power-series division, C^{-1} as the inverse of C's lifted matrix (so the
+/// oracle needs a minimum-phase C_fb + C_ff). O(N³); for N ≤ 3000.
+/// @throws InvalidArgument("r") for N > 3000; as mdi_update().
+MdiUpdate mdi_update_lifted(const StateSpace& feedback, const MdiController& current, const Signal& r, const Signal& y,
+                            const Signal& e, const MdiSettings& settings);
+
+}  // namespace fftune
