@@ -11,6 +11,7 @@ namespace fftune {
 
 std::string to_string(BasisTerm term) {
   switch (term) {
+    case BasisTerm::kPosition: return "position";
     case BasisTerm::kVelocity: return "velocity";
     case BasisTerm::kAcceleration: return "acceleration";
     case BasisTerm::kJerk: return "jerk";
@@ -25,6 +26,7 @@ std::string to_string(BasisAlignment alignment) {
 
 std::string coefficient_unit(BasisTerm term, const std::string& input_unit, const std::string& output_unit) {
   const int order = static_cast<int>(term);
+  if (order == 0) return input_unit + "/" + output_unit;
   const std::string seconds = order == 1 ? "s" : "s^" + std::to_string(order);
   return input_unit + " " + seconds + "/" + output_unit;
 }
@@ -63,7 +65,7 @@ Eigen::MatrixXd backward_difference_basis(const Eigen::Ref<const Eigen::VectorXd
   require_positive(sample_time_s, "sample_time_s");
   require_finite(w, "signal");
   const Eigen::Index N = w.size();
-  // Repeated backward differences D^k w, k = 1 … 4, with w[k < 0] = 0.
+  // Repeated backward differences D^k w, k = 0 … 4, with w[k < 0] = 0.
   std::vector<Eigen::VectorXd> diffs{w};
   for (int k = 1; k <= 4; ++k) {
     const Eigen::VectorXd& prev = diffs.back();

@@ -20,15 +20,18 @@
 
 namespace fftune {
 
-/// One basis function; its number is the derivative order.
-enum class BasisTerm { kVelocity = 1, kAcceleration = 2, kJerk = 3, kSnap = 4 };
+/// One basis function; its number is the derivative order. kPosition (order 0, the static-gain
+/// term) is not in seed 001's basis, whose motion stages have no stiffness (eq. 7: Ψ has zero
+/// static gain); a plant with a finite static gain — a piezo nanopositioner, seed 003 — needs it:
+/// there the 4-parameter polynomial basis C_3 of seed 003 is position … jerk.
+enum class BasisTerm { kPosition = 0, kVelocity = 1, kAcceleration = 2, kJerk = 3, kSnap = 4 };
 enum class BasisAlignment { kPlanned, kBackwardDifference };
 
-/// "velocity", "acceleration", "jerk", "snap" / "planned", "backward_difference".
+/// "position", "velocity", "acceleration", "jerk", "snap" / "planned", "backward_difference".
 std::string to_string(BasisTerm term);
 std::string to_string(BasisAlignment alignment);
 /// SI unit of a coefficient of that term for an axis with the given input and output units,
-/// e.g. "N s/m" for velocity on N → m (input · s^order / output).
+/// e.g. "N s/m" for velocity on N → m (input · s^order / output), "V/m" for position.
 std::string coefficient_unit(BasisTerm term, const std::string& input_unit, const std::string& output_unit);
 
 /// Which terms, in which order (the columns of the regressor), and the alignment.

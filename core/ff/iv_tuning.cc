@@ -1,5 +1,7 @@
 #include "core/ff/iv_tuning.h"
 
+#include <algorithm>
+
 #include "core/common/checks.h"
 #include "core/ff/loop_inverse.h"
 
@@ -34,12 +36,21 @@ IvUpdate iv_update(const StateSpace& feedback, const Eigen::Ref<const Eigen::Vec
   for (BasisTerm t : settings.terms) names.push_back(to_string(t));
 
   const StateSpace C_ff = basis_system(settings.terms, theta, T);
-  const Eigen::MatrixXd Phi = backward_difference_basis(apply_loop_inverse(feedback, C_ff, y).channel(0), settings.terms, T);
+  // Φ and Z are backward differences (causal) of the loop inverses, so their rows are exact
+  // where the inverse is (LoopInverse::valid_samples); the fits use those rows only.
+  const LoopInverse inverse_y = apply_loop_inverse(feedback, C_ff, y);
+  const Eigen::MatrixXd Phi = backward_difference_basis(inverse_y.signal.channel(0), settings.terms, T);
   const Eigen::VectorXd ej = e.channel(0);
+  const Eigen::Index p = theta.size();
+  const auto fit_rows = [&](Eigen::Index valid) {
+    FFTUNE_CHECK_ARG(valid > p, "r", "the task is too short for " + std::to_string(p) + " parameters");
+    return valid;
+  };
 
   IvUpdate out;
   if (settings.estimator == BasisEstimator::kLeastSquares) {
-    out.fit = least_squares(Phi, ej, names, "reference");
+    const Eigen::Index V = fit_rows(inverse_y.valid_samples);
+    out.fit = least_squares(Phi.topRows(V), ej.head(V), names, "reference");
     out.theta_delta = out.fit.coefficients;
     out.bootstrap_iterations = 1;
     out.bootstrap_converged = true;
@@ -49,8 +60,10 @@ IvUpdate iv_update(const StateSpace& feedback, const Eigen::Ref<const Eigen::Vec
     for (int i = 1; i <= settings.bootstrap_iterations; ++i) {
       const Eigen::VectorXd theta_i = theta + delta;
       const StateSpace C_ff_i = basis_system(settings.terms, theta_i, T);
-      const Eigen::MatrixXd Z = backward_difference_basis(apply_loop_inverse(feedback, C_ff_i, r).channel(0), settings.terms, T);
-      out.fit = instrumental_variable(Z, Phi, ej, names, "reference");
+      const LoopInverse inverse_r = apply_loop_inverse(feedback, C_ff_i, r);
+      const Eigen::MatrixXd Z = backward_difference_basis(inverse_r.signal.channel(0), settings.terms, T);
+      const Eigen::Index V = fit_rows(std::min(inverse_y.valid_samples, inverse_r.valid_samples));
+      out.fit = instrumental_variable(Z.topRows(V), Phi.topRows(V), ej.head(V), names, "reference");
       const double change = (out.fit.coefficients - delta).norm();
       delta = out.fit.coefficients;
       out.bootstrap_history.push_back(delta);

@@ -1,12 +1,14 @@
 #include "core/ff/loop_inverse.h"
 
+#include <algorithm>
+
 #include "core/common/error.h"
 #include "core/inversion/stable_inversion.h"
 #include "core/lti/interconnect.h"
 
 namespace fftune {
 
-Signal apply_loop_inverse(const StateSpace& feedback, const StateSpace& feedforward, const Signal& x) {
+LoopInverse apply_loop_inverse(const StateSpace& feedback, const StateSpace& feedforward, const Signal& x) {
   FFTUNE_CHECK_ARG(feedback.is_siso(), "feedback", "the loop inverse is SISO (seed 001, seed 003)");
   FFTUNE_CHECK_ARG(feedforward.is_siso(), "feedforward", "the loop inverse is SISO (seed 001, seed 003)");
   const StateSpace C = parallel(feedback, feedforward);
@@ -17,7 +19,8 @@ Signal apply_loop_inverse(const StateSpace& feedback, const StateSpace& feedforw
       throw InvalidArgument("feedforward", "C_fb + C_ff has no inverse: " + e.reason());
     }
   }();
-  return apply_stable_inverse(inverse, x);
+  const Eigen::Index r = inverse.preview_steps.size() > 0 ? inverse.preview_steps.maxCoeff() : 0;
+  return LoopInverse{apply_stable_inverse(inverse, x), std::max<Eigen::Index>(0, x.length() - r)};
 }
 
 }  // namespace fftune

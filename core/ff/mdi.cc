@@ -1,6 +1,8 @@
 #include "core/ff/mdi.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/SVD>
+#include <algorithm>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <cmath>
@@ -59,15 +61,15 @@ TaskData check_task(const MdiController& current, const Signal& r, const Signal&
 // The stacked least squares of J:  [√w_e P; √w_u U; √w_du U] θ ≈ [√w_e p; 0; √w_du U θ_i].
 MdiUpdate solve_cost(const Eigen::MatrixXd& P, const Eigen::VectorXd& p, const Eigen::MatrixXd& U, const Eigen::VectorXd& theta_i,
                      const MdiSettings& s) {
-  const Eigen::Index n = P.cols();
+  const Eigen::Index n = P.cols(), m = P.rows();
   const Eigen::Index N = U.rows();
-  Eigen::Index rows = n + (s.wu > 0 ? N : 0) + (s.wdu > 0 ? N : 0);
+  Eigen::Index rows = m + (s.wu > 0 ? N : 0) + (s.wdu > 0 ? N : 0);
   Eigen::MatrixXd A(rows, n);
   Eigen::VectorXd b(rows);
   Eigen::Index at = 0;
-  A.topRows(n) = std::sqrt(s.we) * P;
-  b.head(n) = std::sqrt(s.we) * p;
-  at = n;
+  A.topRows(m) = std::sqrt(s.we) * P;
+  b.head(m) = std::sqrt(s.we) * p;
+  at = m;
   if (s.wu > 0) {
     A.middleRows(at, N) = std::sqrt(s.wu) * U;
     b.segment(at, N).setZero();
@@ -158,8 +160,8 @@ MdiUpdate mdi_update(const StateSpace& feedback, const MdiController& current, c
   const Eigen::Index N = d.r.size();
   const int n = settings.taps;
   const StateSpace g0 = to_state_space(current.model.g0);
-  const Eigen::VectorXd w = apply_loop_inverse(feedback, now.system(), y).channel(0);
-  const Eigen::VectorXd gw = filter_causal(g0, Signal(w, d.T)).channel(0);
+  const LoopInverse inverse = apply_loop_inverse(feedback, now.system(), y);
+  const Eigen::VectorXd gw = filter_causal(g0, inverse.signal).channel(0);
   const Eigen::VectorXd gr = filter_causal(g0, r).channel(0);
   Eigen::MatrixXd R(N, n), U(N, n), Z(N, n);
   for (int j = 1; j <= n; ++j) {
@@ -167,11 +169,17 @@ MdiUpdate mdi_update(const StateSpace& feedback, const MdiController& current, c
     U.col(j - 1) = delayed(gr, j - 1);
     Z.col(j - 1) = delayed(d.r, j);
   }
+  // The predicted error uses the rows where w is exact (R is a causal filter of w).
+  const Eigen::Index V = inverse.valid_samples;
+  FFTUNE_CHECK_ARG(V > 2 * n, "r", "the task is too short for " + std::to_string(n) + " taps");
+  const auto Rv = R.topRows(V);
+  const Eigen::VectorXd target = d.e.head(V) + Rv * d.theta;
+  if (settings.estimator == BasisEstimator::kLeastSquares) return solve_cost(Rv, target, U, d.theta, settings);
   // Orthonormal basis of the instrument space: ‖Z̃ᵀ x‖ = ‖Q_zᵀ x‖.
-  Eigen::HouseholderQR<Eigen::MatrixXd> qz(Z);
-  const Eigen::MatrixXd Qz = qz.householderQ() * Eigen::MatrixXd::Identity(N, n);
-  const Eigen::MatrixXd P = Qz.transpose() * R;
-  const Eigen::VectorXd p = Qz.transpose() * (d.e + R * d.theta);
+  Eigen::HouseholderQR<Eigen::MatrixXd> qz(Z.topRows(V));
+  const Eigen::MatrixXd Qz = qz.householderQ() * Eigen::MatrixXd::Identity(V, n);
+  const Eigen::MatrixXd P = Qz.transpose() * Rv;
+  const Eigen::VectorXd p = Qz.transpose() * target;
   return solve_cost(P, p, U, d.theta, settings);
 }
 

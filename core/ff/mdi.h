@@ -30,6 +30,7 @@
 /// Assumptions: SISO plant with at least one pole, parallel feedforward, r, y, e of one task at
 /// the plant's sample time, at rest before k = 0.
 #include <Eigen/Core>
+#include "core/ff/iv_tuning.h"
 #include "core/lti/state_space.h"
 #include "core/lti/zpk.h"
 #include "core/signal/signal.h"
@@ -61,6 +62,11 @@ struct MdiController {
 
 struct MdiSettings {
   int taps = 4;          ///< n
+  /// kInstrumentalVariable: the paper's criterion ‖Z̃ᵀ ê‖² (eq. 25–26), unbiased under
+  /// measurement noise but blind to the part of ê outside the n-dimensional instrument space
+  /// (with n taps and w_u = w_du = 0 it solves Zᵀ ê = 0, not min ‖ê‖); kLeastSquares: ‖ê‖²
+  /// over the whole trial (biased by noise in w, seed 001 sec. 3.3), offered for comparison.
+  BasisEstimator estimator = BasisEstimator::kInstrumentalVariable;
   double we = 1.0;       ///< > 0
   double wu = 0.0;       ///< ≥ 0
   double wdu = 0.0;      ///< ≥ 0
