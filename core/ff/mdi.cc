@@ -208,11 +208,12 @@ MdiUpdate mdi_update_lifted(const StateSpace& feedback, const MdiController& cur
     U.col(j - 1) = Gmb * (shift(j - 1) * d.r);
     Z.col(j - 1) = shift(j) * d.r;
   }
-  // Z̃ = Z (ZᵀZ)^{-1/2} by the symmetric eigen-decomposition.
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Z.transpose() * Z);
-  const Eigen::MatrixXd inv_sqrt =
-      eig.eigenvectors() * eig.eigenvalues().cwiseSqrt().cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
-  const Eigen::MatrixXd Zt = Z * inv_sqrt;
+  // IV: P = Z̃ᵀR with Z̃ = Z (ZᵀZ)^{-1/2} by the symmetric eigen-decomposition; LS: P = R.
+  Eigen::MatrixXd Zt = Eigen::MatrixXd::Identity(N, N);
+  if (settings.estimator == BasisEstimator::kInstrumentalVariable) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Z.transpose() * Z);
+    Zt = Z * eig.eigenvectors() * eig.eigenvalues().cwiseSqrt().cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  }
   const Eigen::MatrixXd P = Zt.transpose() * R;
   const Eigen::MatrixXd UtU = U.transpose() * U;
   const Eigen::MatrixXd H = settings.we * P.transpose() * P + (settings.wu + settings.wdu) * UtU;

@@ -62,14 +62,14 @@ struct MdiController {
 
 struct MdiSettings {
   int taps = 4;          ///< n
+  double we = 1.0;       ///< > 0
+  double wu = 0.0;       ///< ≥ 0
+  double wdu = 0.0;      ///< ≥ 0
   /// kInstrumentalVariable: the paper's criterion ‖Z̃ᵀ ê‖² (eq. 25–26), unbiased under
   /// measurement noise but blind to the part of ê outside the n-dimensional instrument space
   /// (with n taps and w_u = w_du = 0 it solves Zᵀ ê = 0, not min ‖ê‖); kLeastSquares: ‖ê‖²
   /// over the whole trial (biased by noise in w, seed 001 sec. 3.3), offered for comparison.
   BasisEstimator estimator = BasisEstimator::kInstrumentalVariable;
-  double we = 1.0;       ///< > 0
-  double wu = 0.0;       ///< ≥ 0
-  double wdu = 0.0;      ///< ≥ 0
 };
 /// @throws InvalidArgument("taps" | "we" | "wu" | "wdu").
 void validate(const MdiSettings& settings);

@@ -1,0 +1,129 @@
+// Iterative feedforward tuning with instrumental variables (seed 001 Procedure 1).
+#include "core/ff/iv_tuning.h"
+
+#include <gtest/gtest.h>
+
+#include "core/ff/basis.h"
+#include "core/metrics/metrics.h"
+#include "tests/core/ff/ff_fixtures.h"
+#include "tests/core/test_util.h"
+
+namespace fftune {
+namespace {
+
+using testing::exact_basis_loop;
+using testing::stage_for;
+using testing::throws_invalid;
+
+const std::vector<BasisTerm> kSeed001Terms{BasisTerm::kVelocity, BasisTerm::kAcceleration, BasisTerm::kJerk, BasisTerm::kSnap};
+
+Signal basis_feedforward(const Reference& r, const Eigen::VectorXd& theta) {
+  return Signal(basis_regressor(r, {kSeed001Terms, BasisAlignment::kBackwardDifference}, 0) * theta, r.position.sample_time_s());
+}
+
+// Noise-free and exact in the basis: one update from θ = 0 lands on θ° = (c, m, 0, 0) and the
+// next task's error vanishes (up to rounding), with either estimator.
+TEST(IvTuningTest, NoiseFreeExactPlantConvergesInOneTask) {
+  const auto loop = exact_basis_loop();
+  VirtualStage stage = stage_for(loop, 0.0);
+  for (BasisEstimator estimator : {BasisEstimator::kInstrumentalVariable, BasisEstimator::kLeastSquares}) {
+    IvSettings settings;
+    settings.estimator = estimator;
+    const Eigen::VectorXd theta0 = Eigen::VectorXd::Zero(4);
+    const TrialSignals t0 = stage.run({loop.reference.position, basis_feedforward(loop.reference, theta0), std::nullopt});
+    const IvUpdate up = iv_update(loop.feedback, theta0, t0.r, t0.y, t0.e, settings);
+    EXPECT_NEAR(up.theta_next(0), loop.damping, 1e-6 * loop.damping) << to_string(estimator);
+    EXPECT_NEAR(up.theta_next(1), loop.mass, 1e-6 * loop.mass) << to_string(estimator);
+    EXPECT_NEAR(up.theta_next(2), 0.0, 1e-8);
+    EXPECT_NEAR(up.theta_next(3), 0.0, 1e-10);
+    const TrialSignals t1 = stage.run({loop.reference.position, basis_feedforward(loop.reference, up.theta_next), std::nullopt});
+    EXPECT_LT(error_metrics(t1.e).rms(0), 1e-7 * error_metrics(t0.e).rms(0));
+    // From a non-zero start the bootstrap still lands on θ°.
+    const Eigen::VectorXd theta2 = up.theta_next + Eigen::Vector4d(1.0, -0.5, 0.0, 0.0);
+    const TrialSignals t2 = stage.run({loop.reference.position, basis_feedforward(loop.reference, theta2), std::nullopt});
+    const IvUpdate again = iv_update(loop.feedback, theta2, t2.r, t2.y, t2.e, settings);
+    EXPECT_NEAR(again.theta_next(0), loop.damping, 1e-6 * loop.damping);
+    EXPECT_NEAR(again.theta_next(1), loop.mass, 1e-6 * loop.mass);
+  }
+}
+
+// Seed 001 sec. 3.3: with measurement noise the least-squares estimate regresses on a noisy Φ
+// and is biased; the instruments, built from r only, are not. Over 30 noise seeds the IV mean
+// lies within a few standard errors of θ°, the LS mean far from it (measured: IV 4.99/2.00,
+// LS 4.3/1.2 for θ° = 5/2 at σ = 10 µm on a 10 mm move).
+TEST(IvTuningTest, InstrumentsRemoveTheNoiseBiasOfLeastSquares) {
+  const auto loop = exact_basis_loop();
+  const int seeds = 30;
+  Eigen::MatrixXd iv(seeds, 4), ls(seeds, 4);
+  VirtualStage stage = stage_for(loop, 1e-5);
+  for (int s = 0; s < seeds; ++s) {
+    const Eigen::VectorXd theta0 = Eigen::VectorXd::Zero(4);
+    const TrialSignals t = stage.run({loop.reference.position, basis_feedforward(loop.reference, theta0), 100 + s});
+    IvSettings settings;
+    iv.row(s) = iv_update(loop.feedback, theta0, t.r, t.y, t.e, settings).theta_next.transpose();
+    settings.estimator = BasisEstimator::kLeastSquares;
+    ls.row(s) = iv_update(loop.feedback, theta0, t.r, t.y, t.e, settings).theta_next.transpose();
+  }
+  const Eigen::RowVectorXd iv_mean = iv.colwise().mean(), ls_mean = ls.colwise().mean();
+  const Eigen::RowVectorXd iv_sem =
+      ((iv.rowwise() - iv_mean).array().square().colwise().sum() / (seeds - 1)).sqrt() / std::sqrt(double(seeds));
+  for (int k = 0; k < 2; ++k) {
+    const double truth = k == 0 ? loop.damping : loop.mass;
+    EXPECT_LT(std::abs(iv_mean(k) - truth), 4 * iv_sem(k) + 0.01 * truth) << "IV parameter " << k;
+    EXPECT_GT(std::abs(ls_mean(k) - truth), 0.1 * truth) << "LS parameter " << k << " should be biased";
+  }
+}
+
+// The update predicts the next task's error exactly on an LTI loop without noise even when the
+// plant is not in the basis: e_{j+1} = e_j − Φ θ^Δ (seed 001 eq. 14), also on the first task,
+// where C_fb alone is strictly proper (the loop inverse's last samples are not used).
+TEST(IvTuningTest, PredictedErrorMatchesTheNextTaskOutsideTheBasis) {
+  auto loop = exact_basis_loop();
+  // A plant with an extra pole: its inverse is not in span Ψ.
+  Eigen::VectorXd num(1), den(2);
+  num << 0.3;
+  den << 1, -0.7;
+  loop.plant = series(to_state_space(TransferFunction::discrete(num, den, loop.T)), loop.plant);
+  // A strictly proper feedback: the lead followed by a one-sample computation delay.
+  Eigen::VectorXd dn(1), dd(2);
+  dn << 1;
+  dd << 1, 0;
+  loop.feedback = series(to_state_space(TransferFunction::discrete(dn, dd, loop.T)), loop.feedback);
+  VirtualStage stage = stage_for(loop, 0.0);
+  const Eigen::VectorXd theta0 = Eigen::VectorXd::Zero(4);
+  IvSettings settings;
+  settings.estimator = BasisEstimator::kLeastSquares;
+  const TrialSignals t0 = stage.run({loop.reference.position, basis_feedforward(loop.reference, theta0), std::nullopt});
+  const IvUpdate up = iv_update(loop.feedback, theta0, t0.r, t0.y, t0.e, settings);
+  const TrialSignals t1 = stage.run({loop.reference.position, basis_feedforward(loop.reference, up.theta_next), std::nullopt});
+  const Eigen::Index V = t1.e.length() - 1;  // the relative degree of C_fb is 1
+  // LeastSquaresFit::residual is the predicted e_{j+1} on the rows used.
+  ASSERT_EQ(up.fit.residual.size(), V);
+  EXPECT_LT((up.fit.residual - t1.e.channel(0).head(V)).norm(), 1e-6 * t1.e.channel(0).norm());
+  EXPECT_LT(error_metrics(t1.e).rms(0), 0.2 * error_metrics(t0.e).rms(0));
+}
+
+TEST(IvTuningTest, BadInputNamesTheField) {
+  const auto loop = exact_basis_loop();
+  VirtualStage stage = stage_for(loop, 0.0);
+  const TrialSignals t = stage.run({loop.reference.position, Signal::zeros(loop.reference.length(), 1, loop.T), std::nullopt});
+  IvSettings settings;
+  const Eigen::VectorXd theta = Eigen::VectorXd::Zero(4);
+  EXPECT_TRUE(throws_invalid([&] { iv_update(loop.feedback, Eigen::VectorXd::Zero(3), t.r, t.y, t.e, settings); }, "theta"));
+  const Signal shorter(t.y.samples().topRows(t.y.length() - 1), loop.T);
+  EXPECT_TRUE(throws_invalid([&] { iv_update(loop.feedback, theta, t.r, shorter, t.e, settings); }, "y"));
+  const Signal other_rate(t.e.samples(), 2 * loop.T);
+  EXPECT_TRUE(throws_invalid([&] { iv_update(loop.feedback, theta, t.r, t.y, other_rate, settings); }, "e"));
+  IvSettings bad = settings;
+  bad.bootstrap_iterations = 0;
+  EXPECT_TRUE(throws_invalid([&] { iv_update(loop.feedback, theta, t.r, t.y, t.e, bad); }, "bootstrap_iterations"));
+  bad = settings;
+  bad.terms = {BasisTerm::kAcceleration, BasisTerm::kAcceleration};
+  EXPECT_TRUE(throws_invalid([&] { iv_update(loop.feedback, Eigen::VectorXd::Zero(2), t.r, t.y, t.e, bad); }, "terms", "twice"));
+  // A reference at rest does not excite the basis: the error names the reference.
+  const Signal rest = Signal::zeros(t.r.length(), 1, loop.T);
+  EXPECT_TRUE(throws_invalid([&] { iv_update(loop.feedback, theta, rest, rest, rest, settings); }, "reference"));
+}
+
+}  // namespace
+}  // namespace fftune

@@ -1,0 +1,159 @@
+// Model-data integrated ILC (seed 003 Procedure 1, Theorem 2).
+#include "core/ff/mdi.h"
+
+#include <gtest/gtest.h>
+
+#include "core/inversion/approximate_inverse.h"
+#include "core/lti/zpk.h"
+#include "core/metrics/metrics.h"
+#include "core/presets/presets.h"
+#include "core/trajectory/triangle.h"
+#include "tests/core/ff/ff_fixtures.h"
+#include "tests/core/test_util.h"
+
+namespace fftune {
+namespace {
+
+using testing::same_roots;
+using testing::throws_invalid;
+
+// Seed 003 eq. 33: C_mb holds the poles and the stable zeros of eq. 32; the NMP pair
+// z² − 2.03z + 5.045 stays out. G₀ = z^{-1} C_mb.
+TEST(MdiTest, ModelPartOfThePiezoPlantKeepsPolesAndStableZeros) {
+  const AxisModel axis = make_preset("feng-piezo");
+  const MdiModelPart part = mdi_model_part(axis.plant);
+  const Zpk plant = siso_zpk(axis.plant);
+  EXPECT_TRUE(same_roots(part.g0.zeros(), plant.poles(), 1e-9));
+  ASSERT_EQ(part.excluded_zeros.size(), 2);
+  for (Eigen::Index i = 0; i < 2; ++i) EXPECT_NEAR(std::abs(part.excluded_zeros(i)), std::sqrt(5.045), 1e-9);
+  // 7 poles, 5 stable zeros: C_mb = A/(z² B_s) here (the paper prints z³, one sample more delay).
+  EXPECT_EQ(part.paper_d, static_cast<int>(plant.poles().size()) - 5 - 1);
+  EXPECT_EQ(part.g0.poles().size(), plant.poles().size());
+  // G₀ = z^{-1} C_mb is biproper and stable for every θ: poles = the stable zeros and the origin.
+  for (Eigen::Index i = 0; i < part.g0.poles().size(); ++i) EXPECT_LT(std::abs(part.g0.poles()(i)), 1.0);
+}
+
+// A biproper, minimum-phase loop small enough for the lifted oracle.
+struct SmallLoop {
+  double T;
+  StateSpace plant, feedback;
+  Reference reference;
+};
+
+SmallLoop small_loop() {
+  const double T = 1e-3;
+  // Plant with a NMP zero at z = −1.6 (left out of C_mb) and a lightly damped pair.
+  const TimeBase tb = TimeBase::discrete(T);
+  Eigen::VectorXcd zeros(2), poles(3);
+  zeros << -1.6, 0.5;
+  poles << std::polar(0.97, 0.2), std::polar(0.97, -0.2), 0.9;
+  const StateSpace plant = to_state_space(Zpk(zeros, poles, 0.02, tb));
+  // PI-like biproper feedback: C_fb = 0.05 (z − 0.9)/(z − 1) (closed loop stable).
+  Eigen::VectorXcd kz(1), kp(1);
+  kz << 0.9;
+  kp << 1.0;
+  // A triangle (as in seed 003): its corners excite the taps; on a smooth fourth-order move the
+  // delayed copies z^{-j} G₀ r of a 1 kHz loop are collinear to 1e-17 and the update refuses.
+  return SmallLoop{T, plant, to_state_space(Zpk(kz, kp, 0.05, tb)), triangle_reference({0.2, 1e-3, 2, 0.05, 0.2}, T)};
+}
+
+// Theorem 2 computed by filtering equals the lifted N × N form, for each weighting and for a
+// non-zero θ_i (so C = C_fb + C_ff differs from C_fb).
+TEST(MdiTest, FilteredUpdateEqualsLiftedOracle) {
+  const SmallLoop l = small_loop();
+  VirtualStage stage(VirtualStageConfig{l.plant, l.feedback, FeedforwardStructure::kParallel,
+                                        Eigen::VectorXd::Constant(1, 1e-6), 3, std::nullopt});
+  MdiController c{mdi_model_part(l.plant), Eigen::VectorXd::Zero(4)};
+  c.theta << 24.0, 10.0, -7.0, -8.0;  // near the first update from θ = 0
+  const TrialSignals t = stage.run({l.reference.position, c.feedforward(l.reference.position), std::nullopt});
+  for (const MdiSettings& s : {MdiSettings{4, 1.0, 0.0, 0.0}, MdiSettings{4, 1.0, 1e-3, 0.0}, MdiSettings{4, 1.0, 0.0, 1e-2},
+                               MdiSettings{4, 2.0, 1e-4, 1e-3}}) {
+    const MdiUpdate fast = mdi_update(l.feedback, c, t.r, t.y, t.e, s);
+    const MdiUpdate slow = mdi_update_lifted(l.feedback, c, t.r, t.y, t.e, s);
+    EXPECT_LT((fast.theta_next - slow.theta_next).norm(), 1e-9 * slow.theta_next.norm())
+        << "we " << s.we << " wu " << s.wu << " wdu " << s.wdu;
+  }
+  MdiSettings ls;
+  ls.estimator = BasisEstimator::kLeastSquares;
+  ls.wdu = 1e-3;
+  const MdiUpdate fast = mdi_update(l.feedback, c, t.r, t.y, t.e, ls);
+  const MdiUpdate slow = mdi_update_lifted(l.feedback, c, t.r, t.y, t.e, ls);
+  EXPECT_LT((fast.theta_next - slow.theta_next).norm(), 1e-9 * slow.theta_next.norm());
+}
+
+// The predicted error ê(θ) = e_i − R(θ − θ_i) of eq. 23 is what the next task measures on a
+// noise-free LTI loop; the IV update makes the next error orthogonal to the instruments
+// (Zᵀ e_{i+1} = 0, eq. 25–26 with w_u = w_du = 0) and the least-squares one minimizes it.
+TEST(MdiTest, UpdateMeetsItsCriterionOnTheNextTask) {
+  const AxisModel axis = make_preset("feng-piezo");
+  VirtualStageConfig cfg = axis.simulator;
+  cfg.noise_std = Eigen::VectorXd::Zero(1);
+  VirtualStage stage(cfg);
+  const Reference r = triangle_reference({0.1, 2e-6, 2, 0.01, 0.03}, axis.sample_time_s);
+  const Eigen::Index N = r.length();
+  MdiController c{mdi_model_part(axis.plant), Eigen::VectorXd::Zero(4)};
+  const TrialSignals t0 = stage.run({r.position, c.feedforward(r.position), std::nullopt});
+
+  MdiSettings iv;
+  MdiController next = c;
+  next.theta = mdi_update(axis.feedback, c, t0.r, t0.y, t0.e, iv).theta_next;
+  const TrialSignals t1 = stage.run({r.position, next.feedforward(r.position), std::nullopt});
+  Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(N, 4);
+  for (int j = 1; j <= 4; ++j) Z.col(j - 1).tail(N - j) = r.position.channel(0).head(N - j);
+  const Eigen::VectorXd corr = Z.transpose() * t1.e.channel(0);
+  const Eigen::VectorXd scale = Z.colwise().norm().transpose() * t1.e.channel(0).norm();
+  EXPECT_LT(corr.cwiseQuotient(scale).cwiseAbs().maxCoeff(), 1e-6);
+
+  MdiSettings ls;
+  ls.estimator = BasisEstimator::kLeastSquares;
+  MdiController best = c;
+  best.theta = mdi_update(axis.feedback, c, t0.r, t0.y, t0.e, ls).theta_next;
+  const double rms_best = error_metrics(stage.run({r.position, best.feedforward(r.position), std::nullopt}).e).rms(0);
+  // Perturbing any tap by 1 % of the largest worsens the measured error (a minimum of ‖ê‖).
+  for (int j = 0; j < 4; ++j)
+    for (double sign : {-1.0, 1.0}) {
+      MdiController p = best;
+      p.theta(j) += sign * 0.01 * best.theta.cwiseAbs().maxCoeff();
+      EXPECT_GT(error_metrics(stage.run({r.position, p.feedforward(r.position), std::nullopt}).e).rms(0), rms_best);
+    }
+  // Measured on this virtual piezo (1 nm noise off): feedback alone 237 nm rms, MDI-LS 3.9 nm.
+  EXPECT_LT(rms_best, 0.05 * error_metrics(t0.e).rms(0));
+}
+
+TEST(MdiTest, ControllerIsTheFirAfterTheModelPart) {
+  const SmallLoop l = small_loop();
+  MdiController c{mdi_model_part(l.plant), Eigen::VectorXd::Zero(3)};
+  c.theta << 2.0, -0.5, 0.25;
+  Eigen::VectorXd f(3);
+  f << 1.0, 50.0, 400.0;
+  const Eigen::VectorXcd h = c.frequency_response(f);
+  const Eigen::VectorXcd g0 = c.model.g0.frequency_response(f);
+  for (Eigen::Index i = 0; i < f.size(); ++i) {
+    const std::complex<double> zinv = std::polar(1.0, -2 * std::numbers::pi * f(i) * l.T);
+    const std::complex<double> fir = c.theta(0) + c.theta(1) * zinv + c.theta(2) * zinv * zinv;
+    EXPECT_LT(std::abs(h(i) - fir * g0(i)), 1e-9 * std::abs(h(i)));
+    EXPECT_LT(std::abs(c.system().evaluate(1.0 / zinv)(0, 0) - h(i)), 1e-8 * std::abs(h(i)));
+  }
+  const Signal u = c.feedforward(l.reference.position);
+  ASSERT_TRUE(loop_systems(l.plant, l.feedback).sensitivity.is_stable());
+  EXPECT_TRUE(throws_invalid([&] { c.feedforward(Signal(l.reference.position.samples(), 2 * l.T)); }, "reference"));
+  EXPECT_EQ(u.length(), l.reference.length());
+}
+
+TEST(MdiTest, BadInputNamesTheField) {
+  const SmallLoop l = small_loop();
+  MdiController c{mdi_model_part(l.plant), Eigen::VectorXd::Zero(4)};
+  const Signal r = l.reference.position;
+  for (auto [s, field] : {std::pair{MdiSettings{0, 1, 0, 0}, "taps"}, std::pair{MdiSettings{4, 0, 0, 0}, "we"},
+                          std::pair{MdiSettings{4, 1, -1, 0}, "wu"}, std::pair{MdiSettings{4, 1, 0, -1}, "wdu"}})
+    EXPECT_TRUE(throws_invalid([&] { mdi_update(l.feedback, c, r, r, r, s); }, field));
+  EXPECT_TRUE(throws_invalid([&] { mdi_update(l.feedback, c, r, r, r, MdiSettings{3, 1, 0, 0}); }, "theta"));
+  const Signal shorter(r.samples().topRows(r.length() - 1), l.T);
+  EXPECT_TRUE(throws_invalid([&] { mdi_update(l.feedback, c, r, shorter, r, MdiSettings{}); }, "y"));
+  const Signal rest = Signal::zeros(r.length(), 1, l.T);
+  EXPECT_TRUE(throws_invalid([&] { mdi_update(l.feedback, c, rest, rest, rest, MdiSettings{}); }, "reference"));
+  EXPECT_TRUE(throws_invalid([&] { mdi_model_part(to_state_space(Zpk(Eigen::VectorXcd(0), Eigen::VectorXcd(0), 1.0, TimeBase::discrete(l.T)))); }, "plant"));
+}
+
+}  // namespace
+}  // namespace fftune
