@@ -20,7 +20,7 @@ LoopInverse apply_loop_inverse(const StateSpace& feedback, const StateSpace& fee
     }
   }();
   const Eigen::Index r = inverse.preview_steps.size() > 0 ? inverse.preview_steps.maxCoeff() : 0;
-  return LoopInverse{apply_stable_inverse(inverse, x), std::max<Eigen::Index>(0, x.length() - r)};
+  return LoopInverse{apply_stable_inverse(inverse, x, SignalExtension::kHoldLast), std::max<Eigen::Index>(0, x.length() - r)};
 }
 
 }  // namespace fftune

@@ -17,14 +17,13 @@ namespace fftune {
 struct LoopInverse {
   Signal signal;
   /// w[k] is exact for k < valid_samples = N − r, r the relative degree of C_fb + C_ff: the
-  /// last r samples would need x beyond the trial (the inverse runs r samples ahead) and are
-  /// computed from its zero extension. With a strictly proper C_fb (C_ff = 0 on the first task)
-  /// and an x that does not end at zero — an integrating C_fb keeps its output away from zero —
-  /// those samples carry a spike that dominates any fit; estimators use the valid rows only.
+  /// last r samples need x beyond the trial (the inverse runs r samples ahead) and use the held
+  /// extension, exact only if the task really ended at rest. Estimators use the valid rows only.
   Eigen::Index valid_samples = 0;
 };
 
-/// w = (C_fb + C_ff)^{-1} x for a whole finite signal x (zero outside [0, N)).
+/// w = (C_fb + C_ff)^{-1} x for a whole finite signal x: zero before k = 0 and held at its last
+/// value after the end (x is a measured output or a reference, at rest when the task ends).
 /// @param feedback C_fb, SISO, discrete.
 /// @param feedforward C_ff, SISO, same sample time (a zero gain for none).
 /// @throws InvalidArgument("feedback" | "feedforward") for non-SISO or mismatched systems, or a

@@ -49,13 +49,24 @@ struct StableInverse {
 /// @throws as delayed_inverse(); NumericalFailure if the modal split fails.
 StableInverse stable_inverse(const StateSpace& plant);
 
+/// What a finite signal is taken to be beyond its last sample.
+enum class SignalExtension {
+  kZero,     ///< zero (an error or a feedforward signal)
+  kHoldLast  ///< its last value, held (a position or output that ends at rest, not at zero)
+};
+
 /// Applies the stable inverse to a whole signal θ (N samples, one channel per plant output):
 ///   θ̃ = shift_forward(θ, r),  ζ = causal(θ̃) + anticausal(θ̃)
-/// so that P ζ ≈ θ. Assumptions: θ is zero outside [0, N) (it is extended by zeros); the result
-/// is exact for that extension, so P applied causally to ζ (zero initial state) reproduces θ
-/// except near the start, where the anticausal part's response before k = 0 is cut off, and
-/// near the end, where θ̃ runs into the zero extension.
+/// so that P ζ ≈ θ. Assumptions: θ is zero before k = 0, and beyond k = N − 1 as `extension`
+/// says; the result is exact for that extension, so P applied causally to ζ (zero initial state)
+/// reproduces θ except near the start, where the anticausal part's response before k = 0 is
+/// cut off. With kHoldLast, θ = θ_end + δθ with δθ zero beyond the end: the anticausal part of
+/// the held constant is its steady state, G_ac(1) θ_end (|eig A_nt| < 1), so a trial that ends
+/// at rest at a non-zero value has no end transient; with kZero such a trial would see a step
+/// to zero after its end, whose anticausal response reaches back 1/(|λ| − 1) samples for a
+/// zero λ of P just outside the unit circle.
 /// @throws InvalidArgument("signal") on channel-count or sample-time mismatch.
-Signal apply_stable_inverse(const StableInverse& inverse, const Signal& theta);
+Signal apply_stable_inverse(const StableInverse& inverse, const Signal& theta,
+                            SignalExtension extension = SignalExtension::kZero);
 
 }  // namespace fftune
