@@ -10,6 +10,7 @@
 
 #include "server/api/api.h"
 #include "server/http/http_server.h"
+#include "server/jobs/ff_jobs.h"
 #include "server/jobs/ilc_jobs.h"
 #include "server/jobs/job_runner.h"
 #include "server/version.h"
@@ -40,6 +41,7 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   app.limits.max_samples = max_samples;
   server::JobRunner jobs(*repo, workers, "fftuned-" + std::to_string(getpid()));
   server::register_ilc_jobs(jobs, app);
+  server::register_ff_jobs(jobs, app);
   app.jobs = &jobs;
   server::Router router;
   server::register_all(router, app);

@@ -241,6 +241,77 @@ enum class CancelOutcome {
 };
 
 // ---------------------------------------------------------------------------------------------
+// Controllers (DESIGN.md "controller"): candidate feedforward controllers. The structure and
+// parameters (definition_json) are opaque text here; the server maps them to core values.
+
+struct NewController {
+  Id axis_id = 0;
+  std::string kind;               ///< "basis" | "basis+deltaf" | "iv_basis" | "mdi" | "zpetc" | "zmetc" | "nmpzitc" | "ilc_signal"
+  std::string name;
+  double sample_time_s = 0.0;
+  std::string definition_json;    ///< structure and parameters, as the server wrote them
+  std::string provenance_json;    ///< {"job_id","ilc_session_id","iteration","trial_ids":[…],"reference_id",…}
+  std::optional<Id> job_id;       ///< the job that produced it (kept when the job is deleted: SET NULL)
+  std::optional<double> fit_error;  ///< e.g. the residual RMS of the fit, in the target's unit
+  std::vector<NamedSignal> signals; ///< e.g. "u_ff" of an "ilc_signal" controller
+  std::string created_by;
+};
+
+struct ControllerRecord {
+  Id id = 0;
+  Id axis_id = 0;
+  std::string kind;
+  std::string name;
+  double sample_time_s = 0.0;
+  std::string definition_json;
+  std::string provenance_json;
+  std::optional<Id> job_id;
+  std::optional<double> fit_error;
+  /// The RMS error (channel 0) of the newest evaluation, and how many there are.
+  std::optional<double> evaluated_rms;
+  int evaluation_count = 0;
+  Stamp stamp;
+};
+
+/// One evaluation: the controller's feedforward applied on one reference (a trial).
+struct NewControllerEvaluation {
+  Id controller_id = 0;
+  Id reference_id = 0;
+  std::optional<Id> trial_id;   ///< the trial it ran as, if stored
+  std::optional<Id> job_id;
+  double rms = 0.0;             ///< channel 0, output unit
+  double max_abs = 0.0;
+  std::string metrics_json;     ///< the whole metrics object
+};
+
+struct ControllerEvaluationRecord {
+  Id id = 0;
+  Id controller_id = 0;
+  Id reference_id = 0;
+  std::optional<Id> trial_id;
+  std::optional<Id> job_id;
+  double rms = 0.0;
+  double max_abs = 0.0;
+  std::string metrics_json;
+  std::string created_at;
+};
+
+enum class ControllerOrder {
+  kNewest,         ///< id descending (default)
+  kFitError,       ///< fit_error ascending, controllers without one last, then id descending
+  kEvaluatedRms,   ///< evaluated_rms ascending, never-evaluated last, then id descending
+};
+
+struct ControllerQuery {
+  int limit = 50;
+  int offset = 0;
+  std::optional<Id> axis_id;
+  std::optional<std::string> kind;
+  std::optional<Id> job_id;
+  ControllerOrder order = ControllerOrder::kNewest;
+};
+
+// ---------------------------------------------------------------------------------------------
 
 /// One page of a list, newest first, and the total count of matching records.
 template <typename Record>

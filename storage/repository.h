@@ -61,7 +61,8 @@ class Repository {
   /// @return the updated record, or nullopt if there is no such axis.
   virtual std::optional<AxisRecord> update_axis(Id id, const AxisUpdate& update) = 0;
   /// Deletes the axis; with cascade, also its trials, ILC sessions (with their iterations and
-  /// signals) and jobs (with their signals); without, refuses while it has any (kHasDependents).
+  /// signals), jobs (with their signals) and controllers (with their signals and evaluations);
+  /// without, refuses while it has any (kHasDependents).
   virtual DeleteOutcome delete_axis(Id id, bool cascade) = 0;
 
   // References.
@@ -110,6 +111,20 @@ class Repository {
   /// The names of a job's result signals, in insertion order.
   virtual std::vector<std::string> list_job_signal_names(Id job_id) = 0;
   virtual std::optional<Signal> get_job_signal(Id job_id, const std::string& name) = 0;
+
+  // Controllers. create_controller throws StorageError(kConflict) if the axis (or the job, when
+  // given) is missing; fftune::InvalidArgument("signals") for two signals with one name.
+  // add_controller_evaluation throws StorageError(kConflict) if the controller, the reference,
+  // or the trial/job when given, is missing; it also updates the controller's evaluated_rms.
+  virtual ControllerRecord create_controller(const NewController& controller) = 0;
+  virtual std::optional<ControllerRecord> get_controller(Id id) = 0;
+  virtual Page<ControllerRecord> list_controllers(const ControllerQuery& query) = 0;
+  /// The names of a controller's signals, in insertion order.
+  virtual std::vector<std::string> list_controller_signal_names(Id controller_id) = 0;
+  virtual std::optional<Signal> get_controller_signal(Id controller_id, const std::string& name) = 0;
+  virtual ControllerEvaluationRecord add_controller_evaluation(const NewControllerEvaluation& evaluation) = 0;
+  /// Oldest first.
+  virtual std::vector<ControllerEvaluationRecord> list_controller_evaluations(Id controller_id) = 0;
 };
 
 /// Opens (creating if needed) the storage named by a URL and applies pending migrations:

@@ -1,6 +1,7 @@
 #include "core/ff/deltaf.h"
 
 #include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -31,6 +32,8 @@ Data prepare(const Signal& target, const Signal& input) {
   FFTUNE_CHECK_ARG(target.length() == input.length(), "input",
                    "length " + std::to_string(input.length()) + " differs from the target's " + std::to_string(target.length()));
   require_sample_time(input, target.sample_time_s(), "input");
+  // Checked before the maxima below, which are undefined on an empty vector.
+  FFTUNE_CHECK_ARG(target.length() > 0, "target", "the target (ILC signal) has no samples");
   Data d{target.channel(0), input.channel(0), target.sample_time_s()};
   FFTUNE_CHECK_ARG(d.t.cwiseAbs().maxCoeff() > 0.0, "target", "the target (ILC signal) is identically zero: nothing to fit");
   FFTUNE_CHECK_ARG(d.x.cwiseAbs().maxCoeff() > 0.0, "input", "the input is identically zero: nothing can be fitted");
@@ -109,11 +112,14 @@ void score(DeltaFCandidate& c, const DeltaFModel& fitted, const Data& data, Unst
   if (kept) *kept = std::move(model);
 }
 
-// Ranking: smaller output error; ties (within 1e-12 relative) to fewer parameters, then smaller d.
-bool better(const DeltaFCandidate& a, const DeltaFCandidate& b) {
+// Ranking: smaller output error; ties to fewer parameters, then smaller d. Two errors tie when
+// they differ by less than 1e-12 of the larger or of the target's RMS: errors at the rounding
+// level (an exactly representable target) carry no information, and ranking them would pick an
+// over-parameterized equivalent of the exact model.
+bool better(const DeltaFCandidate& a, const DeltaFCandidate& b, double target_rms) {
   if (!b.ranked()) return a.ranked();
   if (!a.ranked()) return false;
-  const double tol = 1e-12 * std::max(a.output_error_rms, b.output_error_rms);
+  const double tol = 1e-12 * std::max({a.output_error_rms, b.output_error_rms, target_rms});
   if (std::abs(a.output_error_rms - b.output_error_rms) > tol) return a.output_error_rms < b.output_error_rms;
   if (a.m + a.n != b.m + b.n) return a.m + a.n < b.m + b.n;
   return a.d < b.d;
@@ -128,7 +134,7 @@ void summarize(DeltaFSearchResult& r, const DeltaFSearchSpec& spec, const Data& 
     const DeltaFCandidate* best_eq = nullptr;
     for (const DeltaFCandidate& c : r.candidates) {
       if (c.d != d || c.rank_deficient) continue;
-      if (c.ranked() && (!best_out || better(c, *best_out))) best_out = &c;
+      if (c.ranked() && (!best_out || better(c, *best_out, r.target_rms))) best_out = &c;
       if (!best_eq || c.equation_error_rms < best_eq->equation_error_rms) best_eq = &c;
     }
     if (best_out) {
@@ -146,7 +152,7 @@ void summarize(DeltaFSearchResult& r, const DeltaFSearchSpec& spec, const Data& 
     if (c.rank_deficient) ++r.rank_deficient_count;
     else if (c.stable) ++r.stable_count;
     else ++r.unstable_count;
-    if (c.ranked() && (!r.found || better(c, r.best))) {
+    if (c.ranked() && (!r.found || better(c, r.best, r.target_rms))) {
       r.best = c;
       r.found = true;
     }
@@ -155,7 +161,7 @@ void summarize(DeltaFSearchResult& r, const DeltaFSearchSpec& spec, const Data& 
                      (spec.unstable == UnstableCandidates::kExclude
                           ? "candidates with a stable A(z); unstable candidates are excluded"
                           : "stable candidates and unstable ones stabilized by reflecting their poles into the unit circle") +
-                     "; ties go to fewer parameters, then to smaller d. Rank-deficient (over-parameterized) fits are not ranked.";
+                     "; ties (output errors within 1e-12 of the larger or of the target's RMS) go to fewer parameters, then to smaller d. Rank-deficient (over-parameterized) fits are not ranked.";
   if (r.found) {
     DeltaFModel fitted = refit(r.best.d, r.best.m, r.best.n);
     r.best_model = r.best.stabilized ? reflect_unstable_poles(fitted) : fitted;

@@ -3,6 +3,7 @@
 /// Registration of the API v1 endpoints (DESIGN.md "API v1"). Each function adds one resource's
 /// routes; handlers parse typed values through server/json and use only the Repository.
 
+#include "core/ff/controller.h"
 #include "server/app/app.h"
 #include "server/http/router.h"
 
@@ -15,8 +16,13 @@ void register_trials_api(Router& router, App& app);
 void register_plots_api(Router& router, App& app);
 void register_ilc_api(Router& router, App& app);
 void register_jobs_api(Router& router, App& app);
+void register_controllers_api(Router& router, App& app);
+void register_controller_plots(Router& router, App& app);
 void register_reports(Router& router, App& app);
 void register_ilc_reports(Router& router, App& app);
+
+/// A stored controller as its core value (with its signal for "ilc_signal").
+FeedforwardController load_controller(App& app, const storage::ControllerRecord& record);
 
 /// All of the above.
 void register_all(Router& router, App& app);

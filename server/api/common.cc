@@ -50,6 +50,8 @@ void register_all(Router& router, App& app) {
   register_plots_api(router, app);
   register_ilc_api(router, app);
   register_jobs_api(router, app);
+  register_controllers_api(router, app);
+  register_controller_plots(router, app);
   register_reports(router, app);
   register_ilc_reports(router, app);
 }

@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "server/api/api.h"
+#include "server/api/plot_support.h"
 #include "server/http/problem.h"
 #include "server/json/trial_json.h"
 #include "web/figures/bode_figure.h"
@@ -14,36 +15,12 @@
 namespace fftune::server {
 namespace {
 
-int size_param(const Request& req, const char* name, int fallback) {
-  const auto v = req.query_value(name);
-  if (!v) return fallback;
-  int x = 0;
-  const auto [end, ec] = std::from_chars(v->data(), v->data() + v->size(), x);
-  if (ec != std::errc() || end != v->data() + v->size() || x < plot::kMinFigureSizePx || x > plot::kMaxFigureSizePx) {
-    throw ApiError::bad_request(std::string(name) + " must be an integer between " + std::to_string(plot::kMinFigureSizePx) +
-                                    " and " + std::to_string(plot::kMaxFigureSizePx) + " pixels",
-                                name);
-  }
-  return x;
-}
-
-Response png(const plot::Figure& figure) {
-  const std::vector<unsigned char> bytes = plot::render_png(figure);
-  Response r = Response::png(std::string(bytes.begin(), bytes.end()));
-  r.headers["Cache-Control"] = "no-cache";
-  return r;
-}
-
 std::vector<std::string> channel_names(const AxisModel& model) {
   if (model.name.empty() || model.plant.outputs() == 1) return {};
   if (model.plant.outputs() == 3) return {"X", "Y", "Z"};
   std::vector<std::string> names;
   for (int i = 0; i < model.plant.outputs(); ++i) names.push_back("channel " + std::to_string(i));
   return names;
-}
-
-figures::FigureSize size_of(const Request& req, int w, int h) {
-  return {size_param(req, "width", w), size_param(req, "height", h)};
 }
 
 Signal output_of(const storage::TrialRecord& t) {
@@ -169,6 +146,7 @@ Response job_plot(App& app, const Request& req) {
                                          title + ": X–Y contour", size_of(req, 900, 1100)));
     }
   }
+  if (auto r = ff_job_plot(app, req, *job)) return *r;
   throw ApiError::not_found("job " + std::to_string(id) + " (" + job->kind + ") has no plot " + name);
 }
 

@@ -1,5 +1,7 @@
 #include "server/jobs/ilc_jobs.h"
 
+#include "server/jobs/job_support.h"
+
 #include <algorithm>
 
 #include "core/common/error.h"
@@ -14,32 +16,7 @@
 
 namespace fftune::server {
 
-Json per_axis(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-
 namespace {
-
-struct AxisAndReference {
-  AxisView axis;
-  storage::ReferenceRecord reference;
-  Reference ref;
-};
-
-AxisAndReference load_axis_and_reference(App& app, std::int64_t axis_id, std::int64_t reference_id) {
-  AxisView axis = app.axes.get(app.repo, axis_id, app.limits);
-  const auto r = app.repo.get_reference(reference_id, true);
-  if (!r) throw ApiError::unprocessable("reference " + std::to_string(reference_id) + " does not exist", "params.reference_id");
-  require_reference_fits(*r, axis.record, "params.reference_id");
-  return {std::move(axis), *r, reference_from_record(*r)};
-}
-
-/// axis_id + reference_id of a job's params, validated (existence included).
-std::pair<std::int64_t, std::int64_t> axis_reference_ids(App& app, const Json& p) {
-  const std::int64_t axis = require_integer(p, "axis_id", "params", 1, std::int64_t{1} << 62);
-  const std::int64_t ref = require_integer(p, "reference_id", "params", 1, std::int64_t{1} << 62);
-  if (!app.repo.get_axis(axis)) throw ApiError::unprocessable("axis " + std::to_string(axis) + " does not exist", "params.axis_id");
-  load_axis_and_reference(app, axis, ref);
-  return {axis, ref};
-}
 
 LearningSpec learning_spec(const Json& p, const std::string& path) {
   LearningSpec s;
@@ -76,22 +53,6 @@ SegmentDetection detection_rule(const Json& p, double lti_bandwidth_hz) {
   r.merge_gap_s = optional_number(p, "merge_gap_s", "params").value_or(r.merge_gap_s);
   r.frequency_fraction = optional_number(p, "frequency_fraction", "params").value_or(r.frequency_fraction);
   return r;
-}
-
-/// The stage a job learns on: the axis's virtual stage with a seed of its own.
-VirtualStage job_stage(const AxisModel& axis, std::int64_t job_id) {
-  VirtualStageConfig c = axis.simulator;
-  c.seed = axis.simulator.seed * 1000003ull + static_cast<std::uint64_t>(job_id) * 7919ull;
-  return VirtualStage(c);
-}
-
-template <typename F>
-auto core_call(F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const InvalidArgument& e) {
-    throw ApiError::bad_request(e.reason(), "params." + e.field());
-  }
 }
 
 /// Decimates a WVTF map to at most `max_columns` time columns (max |value| per block, sign kept).

@@ -11,7 +11,4 @@ namespace fftune::server {
 
 void register_ilc_jobs(JobRunner& runner, App& app);
 
-/// Per-axis values as a JSON array (always an array, one entry per axis).
-Json per_axis(const Eigen::VectorXd& v);
-
 }  // namespace fftune::server

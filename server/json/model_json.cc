@@ -22,25 +22,6 @@ auto at_path(const std::string& path, F&& f) -> decltype(f()) {
   }
 }
 
-Eigen::VectorXcd roots_from_json(const Json& value, const std::string& path, const InputLimits& limits) {
-  if (!value.is_array()) throw ApiError::bad_request("must be an array of [re, im] pairs", path);
-  if (static_cast<int>(value.size()) > limits.max_model_order) {
-    throw ApiError::bad_request("more than " + std::to_string(limits.max_model_order) + " roots", path);
-  }
-  Eigen::VectorXcd r(static_cast<Eigen::Index>(value.size()));
-  for (std::size_t i = 0; i < value.size(); ++i) {
-    const std::string p = path + "[" + std::to_string(i) + "]";
-    const Json& v = value[i];
-    if (v.is_number()) {
-      r(static_cast<Eigen::Index>(i)) = as_number(v, p);
-    } else if (v.is_array() && v.size() == 2) {
-      r(static_cast<Eigen::Index>(i)) = {as_number(v[0], p + "[0]"), as_number(v[1], p + "[1]")};
-    } else {
-      throw ApiError::bad_request("must be [re, im] or a real number", p);
-    }
-  }
-  return r;
-}
 
 StateSpace delay_samples(int k, int channels, double T) {
   // z^{-k} on each channel: a shift register of k states per channel.
@@ -162,6 +143,32 @@ StateSpace model_from_json(const Json& model, double sample_time_s, const std::s
   return at_path(path, [&] { return minimal_realization(sys); });
 }
 
+Eigen::VectorXcd roots_from_json(const Json& value, const std::string& path, const InputLimits& limits) {
+  if (!value.is_array()) throw ApiError::bad_request("must be an array of [re, im] pairs", path);
+  if (static_cast<int>(value.size()) > limits.max_model_order) {
+    throw ApiError::bad_request("more than " + std::to_string(limits.max_model_order) + " roots", path);
+  }
+  Eigen::VectorXcd r(static_cast<Eigen::Index>(value.size()));
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    const std::string p = path + "[" + std::to_string(i) + "]";
+    const Json& v = value[i];
+    if (v.is_number()) {
+      r(static_cast<Eigen::Index>(i)) = as_number(v, p);
+    } else if (v.is_array() && v.size() == 2) {
+      r(static_cast<Eigen::Index>(i)) = {as_number(v[0], p + "[0]"), as_number(v[1], p + "[1]")};
+    } else {
+      throw ApiError::bad_request("must be [re, im] or a real number", p);
+    }
+  }
+  return r;
+}
+
+Json roots_to_json(const Eigen::VectorXcd& r) {
+  Json a = Json::array();
+  for (Eigen::Index i = 0; i < r.size(); ++i) a.push_back({r(i).real(), r(i).imag()});
+  return a;
+}
+
 Json model_to_json(const StateSpace& sys) {
   const double T = sys.time_base().sample_time_s();
   auto matrix = [](const Eigen::MatrixXd& M) {
@@ -177,11 +184,7 @@ Json model_to_json(const StateSpace& sys) {
     return {{"type", "ss"}, {"sample_time", T}, {"A", matrix(sys.A())}, {"B", matrix(sys.B())}, {"C", matrix(sys.C())},
             {"D", matrix(sys.D())}};
   }
-  auto roots = [](const Eigen::VectorXcd& r) {
-    Json a = Json::array();
-    for (Eigen::Index i = 0; i < r.size(); ++i) a.push_back({r(i).real(), r(i).imag()});
-    return a;
-  };
+  const auto roots = roots_to_json;
   const Zpk zpk = to_zpk(sys);
   Json out = {{"type", "zpk"}, {"sample_time", T}, {"zeros", roots(zpk.zeros())}, {"poles", roots(zpk.poles())}, {"gain", zpk.gain()}};
   const TransferFunction tf = to_transfer_function(zpk);

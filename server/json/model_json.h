@@ -21,5 +21,9 @@ StateSpace model_from_json(const Json& model, double sample_time_s, const std::s
 /// A display form: SISO → {"type":"zpk", zeros, poles, gain} together with "tf" {num, den};
 /// MIMO → {"type":"ss", A, B, C, D}. Discrete, with "sample_time".
 Json model_to_json(const StateSpace& sys);
+/// Roots as [[re, im], …] (a real number is accepted for a real root).
+/// @throws ApiError 400 naming the path for a malformed entry or more than max_model_order.
+Eigen::VectorXcd roots_from_json(const Json& value, const std::string& path, const InputLimits& limits);
+Json roots_to_json(const Eigen::VectorXcd& roots);
 
 }  // namespace fftune::server

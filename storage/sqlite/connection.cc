@@ -85,6 +85,14 @@ void Statement::bind_optional_int64(int index, const std::optional<std::int64_t>
   }
 }
 
+void Statement::bind_optional_double(int index, const std::optional<double>& value) {
+  if (value) {
+    bind_double(index, *value);
+  } else {
+    bind_null(index);
+  }
+}
+
 void Statement::bind_value(int index, const BoundValue& value) {
   if (const auto* number = std::get_if<std::int64_t>(&value)) {
     bind_int64(index, *number);
@@ -125,6 +133,11 @@ std::string Statement::column_text(int column) const {
 std::optional<std::int64_t> Statement::column_optional_int64(int column) const {
   if (column_type(column) == SQLITE_NULL) return std::nullopt;
   return column_int64(column);
+}
+
+std::optional<double> Statement::column_optional_double(int column) const {
+  if (column_type(column) == SQLITE_NULL) return std::nullopt;
+  return column_double(column);
 }
 
 std::span<const unsigned char> Statement::column_blob(int column) const {

@@ -60,6 +60,8 @@ class Statement {
   void bind_blob(int index, std::span<const unsigned char> bytes);
   void bind_null(int index);
   void bind_optional_int64(int index, const std::optional<std::int64_t>& value);
+  /// nullopt binds NULL. (SQLite stores a NaN as NULL too: callers reject NaN before.)
+  void bind_optional_double(int index, const std::optional<double>& value);
   void bind_value(int index, const BoundValue& value);
 
   /// Steps once. @return true if a row is ready, false when the statement is done.
@@ -77,6 +79,8 @@ class Statement {
   std::string column_text(int column) const;
   /// nullopt for NULL.
   std::optional<std::int64_t> column_optional_int64(int column) const;
+  /// nullopt for NULL.
+  std::optional<double> column_optional_double(int column) const;
   /// The BLOB's bytes, valid until the next step or reset. Empty for NULL or a zero-length BLOB.
   std::span<const unsigned char> column_blob(int column) const;
 

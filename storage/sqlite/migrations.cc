@@ -161,9 +161,66 @@ CREATE TABLE job_signals (
 );
 )sql";
 
+// Migration 3: candidate feedforward controllers, their signals and their evaluations.
+// controllers.axis_id has no ON DELETE action, like the other axis_id columns: delete_axis removes
+// the axis's controllers first (their signals and evaluations go by ON DELETE CASCADE). The job
+// that produced a controller, and the trial and job of an evaluation, may belong to another axis
+// and be deleted with it: those links become NULL (ON DELETE SET NULL), the controller stays.
+// evaluated_rms and evaluation_count summarize the evaluations (the newest one's rms, and how many)
+// so that a list can be ordered by them; add_controller_evaluation keeps them in step.
+constexpr const char* kControllers = R"sql(
+CREATE TABLE controllers (
+  id               INTEGER PRIMARY KEY AUTOINCREMENT,
+  axis_id          INTEGER NOT NULL REFERENCES axes(id),
+  kind             TEXT    NOT NULL,
+  name             TEXT    NOT NULL,
+  sample_time_s    REAL    NOT NULL CHECK (sample_time_s > 0),
+  definition_json  TEXT    NOT NULL,
+  provenance_json  TEXT    NOT NULL,
+  job_id           INTEGER REFERENCES jobs(id) ON DELETE SET NULL,
+  fit_error        REAL    CHECK (fit_error IS NULL OR fit_error >= 0),
+  evaluated_rms    REAL    CHECK (evaluated_rms IS NULL OR evaluated_rms >= 0),
+  evaluation_count INTEGER NOT NULL DEFAULT 0 CHECK (evaluation_count >= 0),
+  created_at       TEXT    NOT NULL,
+  created_by       TEXT    NOT NULL,
+  CHECK ((evaluation_count = 0) = (evaluated_rms IS NULL))
+);
+CREATE INDEX controllers_by_axis ON controllers(axis_id);
+CREATE INDEX controllers_by_kind ON controllers(kind);
+CREATE INDEX controllers_by_job ON controllers(job_id);
+
+CREATE TABLE controller_signals (
+  id            INTEGER PRIMARY KEY,
+  controller_id INTEGER NOT NULL REFERENCES controllers(id) ON DELETE CASCADE,
+  name          TEXT    NOT NULL,
+  channels      INTEGER NOT NULL CHECK (channels >= 1),
+  length        INTEGER NOT NULL CHECK (length >= 0),
+  sample_time_s REAL    NOT NULL,
+  data          BLOB    NOT NULL,
+  UNIQUE (controller_id, name)
+);
+
+CREATE TABLE controller_evaluations (
+  id            INTEGER PRIMARY KEY AUTOINCREMENT,
+  controller_id INTEGER NOT NULL REFERENCES controllers(id) ON DELETE CASCADE,
+  reference_id  INTEGER NOT NULL REFERENCES references_(id),
+  trial_id      INTEGER REFERENCES trials(id) ON DELETE SET NULL,
+  job_id        INTEGER REFERENCES jobs(id) ON DELETE SET NULL,
+  rms           REAL    NOT NULL CHECK (rms >= 0),
+  max_abs       REAL    NOT NULL CHECK (max_abs >= 0),
+  metrics_json  TEXT    NOT NULL,
+  created_at    TEXT    NOT NULL
+);
+CREATE INDEX controller_evaluations_by_controller ON controller_evaluations(controller_id);
+CREATE INDEX controller_evaluations_by_reference ON controller_evaluations(reference_id);
+CREATE INDEX controller_evaluations_by_trial ON controller_evaluations(trial_id);
+CREATE INDEX controller_evaluations_by_job ON controller_evaluations(job_id);
+)sql";
+
 constexpr std::array kMigrations = {
     Migration{1, "axes, references, trials and their signals", kInitialSchema},
     Migration{2, "ILC sessions (iterations, learned signals) and the job queue (with result signals)", kIlcAndJobs},
+    Migration{3, "candidate feedforward controllers, their signals and evaluations", kControllers},
 };
 
 constexpr const char* kCreateMigrationTable =

@@ -24,15 +24,18 @@ const OwnerTable& table_of(SignalOwner owner) {
   static constexpr OwnerTable kReference{"reference_signals", "reference_id", "reference "};
   static constexpr OwnerTable kTrial{"trial_signals", "trial_id", "trial "};
   static constexpr OwnerTable kJob{"job_signals", "job_id", "job "};
+  static constexpr OwnerTable kController{"controller_signals", "controller_id", "controller "};
   switch (owner) {
     case SignalOwner::kReference:
       return kReference;
     case SignalOwner::kTrial:
       return kTrial;
     case SignalOwner::kJob:
+      return kJob;
+    case SignalOwner::kController:
       break;
   }
-  return kJob;
+  return kController;
 }
 
 std::string describe(SignalOwner owner, Id owner_id, const std::string& name) {

@@ -2,8 +2,8 @@
 /// @file
 /// Reading and writing the stored signals of a record: one row per signal with its owner, its key
 /// (a name, or an ILC iteration), channels, length, sample time and BLOB (see signal_blob.h).
-/// Tables: reference_signals, trial_signals and job_signals (keyed by name), ilc_signals (keyed by
-/// iteration). All share one row layout and one codec. Internal to the SQLite backend.
+/// Tables: reference_signals, trial_signals, job_signals and controller_signals (keyed by name),
+/// ilc_signals (keyed by iteration). All share one row layout and one codec. Internal to the SQLite backend.
 
 #include <optional>
 #include <string>
@@ -19,6 +19,7 @@ enum class SignalOwner {
   kReference,  ///< reference_signals.reference_id → references_.id
   kTrial,      ///< trial_signals.trial_id → trials.id
   kJob,        ///< job_signals.job_id → jobs.id
+  kController, ///< controller_signals.controller_id → controllers.id
 };
 
 /// Inserts the signals of owner_id in order (they are read back in the same order). Must run

@@ -67,10 +67,12 @@ class SqliteRepository final : public Repository {
   /// Sets updated_at = clock() when at least one field is set; an update with no field set
   /// returns the record unchanged and writes nothing.
   std::optional<AxisRecord> update_axis(Id id, const AxisUpdate& update) override;
-  /// Dependents are the axis's trials, ILC sessions and jobs (whatever their status). With
-  /// cascade, deletes in one transaction the sessions (their iterations and signals go by ON DELETE
-  /// CASCADE), then the jobs (their signals likewise), then the trials (and their signals), then
-  /// the axis. A worker still running a deleted job finds out at its next update_job_progress
+  /// Dependents are the axis's trials, ILC sessions, jobs (whatever their status) and controllers.
+  /// With cascade, deletes in one transaction the controllers (their signals and evaluations go by
+  /// ON DELETE CASCADE), then the sessions (their iterations and signals likewise), then the jobs
+  /// (their signals likewise), then the trials (and their signals), then the axis. Controllers and
+  /// evaluations of other axes that point at a deleted job or trial keep their row with job_id /
+  /// trial_id NULL. A worker still running a deleted job finds out at its next update_job_progress
   /// (true: stop) or finish_job (kConflict).
   DeleteOutcome delete_axis(Id id, bool cascade) override;
 
@@ -146,6 +148,30 @@ class SqliteRepository final : public Repository {
   int requeue_interrupted_jobs(int max_attempts) override;
   std::vector<std::string> list_job_signal_names(Id job_id) override;
   std::optional<Signal> get_job_signal(Id job_id, const std::string& name) override;
+
+  /// Stores the controller with evaluated_rms unset, evaluation_count 0, created_at = clock(),
+  /// and its signals (in order, bit-exact), in one transaction.
+  /// @throws fftune::InvalidArgument("sample_time_s") unless it is finite and > 0;
+  ///         ("fit_error") if it is set and NaN or negative; ("signals") if two signals share a name;
+  ///         StorageError(kConflict) naming the id if the axis, or the job when set, does not exist.
+  ///         Nothing is written then.
+  ControllerRecord create_controller(const NewController& controller) override;
+  std::optional<ControllerRecord> get_controller(Id id) override;
+  /// Filters axis_id, kind and job_id are exact matches; limit and offset as list_axes. Ordered by
+  /// query.order: id descending; or fit_error / evaluated_rms ascending with the controllers that
+  /// have none last, ties (and the ones without) by id descending.
+  Page<ControllerRecord> list_controllers(const ControllerQuery& query) override;
+  /// Empty for a missing controller.
+  std::vector<std::string> list_controller_signal_names(Id controller_id) override;
+  std::optional<Signal> get_controller_signal(Id controller_id, const std::string& name) override;
+  /// In one transaction: stores the evaluation (created_at = clock()) and sets the controller's
+  /// evaluated_rms = evaluation.rms and evaluation_count + 1.
+  /// @throws fftune::InvalidArgument("rms") / ("max_abs") if NaN or negative (+inf, a diverged run,
+  ///         is stored); StorageError(kConflict) naming the id if the controller, the reference, or
+  ///         the trial / job when set, does not exist. Nothing is written then.
+  ControllerEvaluationRecord add_controller_evaluation(const NewControllerEvaluation& evaluation) override;
+  /// Oldest first (by id); empty for a missing controller.
+  std::vector<ControllerEvaluationRecord> list_controller_evaluations(Id controller_id) override;
 
  private:
   /// Runs body(connection) in a write transaction on a borrowed connection; commits if it

@@ -65,12 +65,16 @@ class Filter {
   std::vector<BoundValue> values_;
 };
 
-/// Runs "SELECT count(*) FROM table<filter>" and "SELECT columns FROM table<filter> ORDER BY id
-/// DESC LIMIT ? OFFSET ?", decoding each row with read_row(Statement&). table and columns are
-/// constants of the caller.
+/// The default order of a list: newest first.
+inline constexpr const char* kNewestFirst = "id DESC";
+
+/// Runs "SELECT count(*) FROM table<filter>" and "SELECT columns FROM table<filter> ORDER BY
+/// order_by LIMIT ? OFFSET ?", decoding each row with read_row(Statement&). table, columns and
+/// order_by are constants of the caller; order_by should end in a unique key (id) so that pages
+/// do not overlap.
 template <typename Record, typename ReadRow>
 Page<Record> list_page(Connection& connection, const char* table, const char* columns, const Filter& filter, int limit,
-                       int offset, ReadRow read_row) {
+                       int offset, ReadRow read_row, const char* order_by = kNewestFirst) {
   Page<Record> page;
   {
     auto count = connection.prepare(std::string("SELECT count(*) FROM ") + table + filter.sql());
@@ -79,7 +83,7 @@ Page<Record> list_page(Connection& connection, const char* table, const char* co
     page.total = count->column_int64(0);
   }
   auto select = connection.prepare(std::string("SELECT ") + columns + " FROM " + table + filter.sql() +
-                                    " ORDER BY id DESC LIMIT ? OFFSET ?");
+                                    " ORDER BY " + order_by + " LIMIT ? OFFSET ?");
   const int bound = filter.bind(*select);
   select->bind_int64(bound + 1, clamp_limit(limit));
   select->bind_int64(bound + 2, clamp_offset(offset));

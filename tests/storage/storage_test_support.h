@@ -251,6 +251,38 @@ inline NewJob make_job(const std::string& kind = "simulate", std::optional<Id> a
   return job;
 }
 
+/// A "basis" controller on axis with a fit error, no job and no signals unless told otherwise.
+inline NewController make_controller(Id axis_id, const std::string& kind = "basis",
+                                     std::optional<double> fit_error = 2.5e-7,
+                                     std::optional<Id> job_id = std::nullopt) {
+  NewController controller;
+  controller.axis_id = axis_id;
+  controller.kind = kind;
+  controller.name = kind + " fit";
+  controller.sample_time_s = 2e-4;
+  controller.definition_json = R"({"basis":["acceleration","jerk","snap"],"theta":[1.2e-3,4.5e-7,-3e-11]})";
+  controller.provenance_json = R"({"trial_ids":[3,4],"reference_id":1})";
+  controller.job_id = job_id;
+  controller.fit_error = fit_error;
+  controller.created_by = "local";
+  return controller;
+}
+
+/// An evaluation of controller on reference with the given rms (max_abs = 3 rms).
+inline NewControllerEvaluation make_evaluation(Id controller_id, Id reference_id, double rms = 1e-6,
+                                               std::optional<Id> trial_id = std::nullopt,
+                                               std::optional<Id> job_id = std::nullopt) {
+  NewControllerEvaluation evaluation;
+  evaluation.controller_id = controller_id;
+  evaluation.reference_id = reference_id;
+  evaluation.trial_id = trial_id;
+  evaluation.job_id = job_id;
+  evaluation.rms = rms;
+  evaluation.max_abs = 3 * rms;
+  evaluation.metrics_json = R"({"rms":[)" + std::to_string(rms) + R"(],"max":[0]})";
+  return evaluation;
+}
+
 /// A fresh database file per test, opened with a fixed clock.
 class SqliteFixture : public ::testing::Test {
  protected:

@@ -103,7 +103,7 @@ TEST_F(SqliteMigrations, ForeignKeysOfTheIlcAndJobTablesAreDeclared) {
   EXPECT_EQ(fk("job_signals", "job_id"), "jobs CASCADE");
 }
 
-TEST_F(SqliteMigrations, VersionOneDatabaseWithRowsMigratesToVersionTwoKeepingThem) {
+TEST_F(SqliteMigrations, VersionOneDatabaseWithRowsMigratesToTheLatestVersionKeepingThem) {
   // A database as the previous release left it: migration 1 only, with an axis and a trial.
   sqlite::apply_migrations(*connect(), clock_.clock(), sqlite::sqlite_migrations().first(1));
   {
@@ -115,7 +115,7 @@ TEST_F(SqliteMigrations, VersionOneDatabaseWithRowsMigratesToVersionTwoKeepingTh
         "created_by) VALUES (1, 'lab', '{}', '{}', 2e-4, 0, 't1', 'local')");
   }
   sqlite::SqliteRepository repo(db_path().string(), sqlite::SqliteOptions{clock_.clock()});
-  EXPECT_EQ(repo.schema_version(), 2);
+  EXPECT_EQ(repo.schema_version(), sqlite::latest_sqlite_schema_version());
   const std::optional<AxisRecord> axis = repo.get_axis(1);
   ASSERT_TRUE(axis);
   EXPECT_EQ(axis->name, "old");
@@ -127,6 +127,102 @@ TEST_F(SqliteMigrations, VersionOneDatabaseWithRowsMigratesToVersionTwoKeepingTh
   EXPECT_EQ(repo.create_job(make_job("bode", axis->id)).status, "queued");
   EXPECT_EQ(repo.delete_axis(axis->id, false), DeleteOutcome::kHasDependents);
   EXPECT_EQ(repo.delete_axis(axis->id, true), DeleteOutcome::kDeleted);
+}
+
+TEST_F(SqliteMigrations, FreshDatabaseHasTheControllerTablesIndexesAndForeignKeys) {
+  sqlite::apply_migrations(*connect(), clock_.clock());
+  RawDb raw(db_path());
+  for (const char* table : {"controllers", "controller_signals", "controller_evaluations"}) {
+    const std::string query = std::string("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = '") +
+                              table + "'";
+    EXPECT_EQ(raw.text(query), "1") << table;
+  }
+  const auto indexed = [&raw](const std::string& table, const std::string& column) {
+    return raw.text("SELECT count(*) FROM pragma_index_list('" + table + "') AS l, pragma_index_info(l.name) AS i " +
+                    "WHERE i.name = '" + column + "' AND l.\"unique\" = 0");
+  };
+  for (const char* column : {"axis_id", "kind", "job_id"}) EXPECT_EQ(indexed("controllers", column), "1") << column;
+  for (const char* column : {"controller_id", "reference_id", "trial_id", "job_id"}) {
+    EXPECT_EQ(indexed("controller_evaluations", column), "1") << column;
+  }
+  EXPECT_EQ(raw.text("SELECT count(*) FROM pragma_index_list('controller_signals') WHERE \"unique\" = 1"), "1");
+  const auto fk = [&raw](const std::string& table, const std::string& column) {
+    return raw.text("SELECT \"table\" || ' ' || on_delete FROM pragma_foreign_key_list('" + table +
+                    "') WHERE \"from\" = '" + column + "'");
+  };
+  EXPECT_EQ(fk("controllers", "axis_id"), "axes NO ACTION");
+  EXPECT_EQ(fk("controllers", "job_id"), "jobs SET NULL");
+  EXPECT_EQ(fk("controller_signals", "controller_id"), "controllers CASCADE");
+  EXPECT_EQ(fk("controller_evaluations", "controller_id"), "controllers CASCADE");
+  EXPECT_EQ(fk("controller_evaluations", "reference_id"), "references_ NO ACTION");
+  EXPECT_EQ(fk("controller_evaluations", "trial_id"), "trials SET NULL");
+  EXPECT_EQ(fk("controller_evaluations", "job_id"), "jobs SET NULL");
+}
+
+TEST_F(SqliteMigrations, ControllerChecksRefuseInconsistentRows) {
+  sqlite::apply_migrations(*connect(), clock_.clock());
+  RawDb raw(db_path());
+  raw.exec(
+      "INSERT INTO axes (name, sample_time_s, inputs, outputs, structure, definition_json, created_at, created_by, "
+      "updated_at) VALUES ('x', 2e-4, 1, 1, 'parallel', '{}', 't0', 'local', 't0')");
+  const std::string insert =
+      "INSERT INTO controllers (axis_id, kind, name, sample_time_s, definition_json, provenance_json, fit_error, "
+      "evaluated_rms, evaluation_count, created_at, created_by) VALUES (1, 'basis', 'c', ";
+  raw.exec(insert + "2e-4, '{}', '{}', NULL, NULL, 0, 't', 'local')");  // the consistent row
+  for (const char* bad : {"0, '{}', '{}', NULL, NULL, 0, 't', 'local')",       // sample time 0
+                          "2e-4, '{}', '{}', -1, NULL, 0, 't', 'local')",      // negative fit error
+                          "2e-4, '{}', '{}', NULL, 1e-6, 0, 't', 'local')",    // evaluated, count 0
+                          "2e-4, '{}', '{}', NULL, NULL, 2, 't', 'local')",    // count without rms
+                          "2e-4, '{}', '{}', NULL, -1e-6, 1, 't', 'local')"})  // negative rms
+  {
+    EXPECT_THROW(raw.exec(insert + bad), std::runtime_error) << bad;
+  }
+  EXPECT_EQ(raw.count("controllers"), 1);
+}
+
+TEST_F(SqliteMigrations, VersionTwoDatabaseWithRowsMigratesToVersionThreeKeepingThem) {
+  // A database as the previous release left it: migrations 1 and 2, with an axis, a trial, a
+  // finished job with a result signal and an ILC session with its signal 0.
+  sqlite::apply_migrations(*connect(), clock_.clock(), sqlite::sqlite_migrations().first(2));
+  {
+    RawDb raw(db_path());
+    raw.exec(
+        "INSERT INTO axes (name, sample_time_s, inputs, outputs, structure, definition_json, created_at, created_by, "
+        "updated_at) VALUES ('old', 2e-4, 1, 1, 'parallel', '{}', 't0', 'local', 't0');"
+        "INSERT INTO references_ (name, kind, sample_time_s, params_json, length, channels, created_at, created_by) "
+        "VALUES ('p2p', 'samples', 2e-4, '{}', 0, 0, 't1', 'local');"
+        "INSERT INTO trials (axis_id, reference_id, source, applied_json, metrics_json, sample_time_s, length, "
+        "created_at, created_by) VALUES (1, 1, 'lab', '{}', '{}', 2e-4, 0, 't2', 'local');"
+        "INSERT INTO jobs (kind, params_json, axis_id, status, progress, result_json, created_at, created_by, "
+        "updated_at) VALUES ('fit_basis', '{}', 1, 'succeeded', 1, '{\"ok\":true}', 't3', 'local', 't3');"
+        "INSERT INTO job_signals (job_id, name, channels, length, sample_time_s, data) "
+        "VALUES (1, 'e', 1, 0, 2e-4, zeroblob(0));"
+        "INSERT INTO ilc_sessions (axis_id, reference_id, stage, algorithm, settings_json, status, created_at, "
+        "created_by, updated_at) VALUES (1, 1, 'sim', 'noilc', '{}', 'waiting_for_trial', 't4', 'local', 't4');"
+        "INSERT INTO ilc_signals (session_id, iteration, channels, length, sample_time_s, data) "
+        "VALUES (1, 0, 1, 0, 2e-4, zeroblob(0))");
+  }
+  sqlite::SqliteRepository repo(db_path().string(), sqlite::SqliteOptions{clock_.clock()});
+  EXPECT_EQ(repo.schema_version(), 3);
+  ASSERT_TRUE(repo.get_axis(1));
+  EXPECT_EQ(repo.get_axis(1)->name, "old");
+  EXPECT_EQ(repo.get_reference(1, false)->name, "p2p");
+  EXPECT_EQ(repo.list_trials({}).total, 1);
+  ASSERT_TRUE(repo.get_job(1));
+  EXPECT_EQ(repo.get_job(1)->result_json, R"({"ok":true})");
+  EXPECT_EQ(repo.list_job_signal_names(1), std::vector<std::string>{"e"});
+  EXPECT_EQ(repo.get_ilc_session(1)->algorithm, "noilc");
+  ASSERT_TRUE(repo.get_ilc_signal(1, 0));
+  // The new tables work with the old rows: a controller fitted by the old job, evaluated in the
+  // old trial on the old reference.
+  const Id controller = repo.create_controller(make_controller(1, "basis", 1e-7, Id{1})).id;
+  repo.add_controller_evaluation(make_evaluation(controller, 1, 2e-6, Id{1}, Id{1}));
+  EXPECT_EQ(repo.get_controller(controller)->evaluation_count, 1);
+  EXPECT_EQ(repo.delete_axis(1, false), DeleteOutcome::kHasDependents);
+  EXPECT_EQ(repo.delete_axis(1, true), DeleteOutcome::kDeleted);
+  RawDb raw(db_path());
+  EXPECT_EQ(raw.count("controllers"), 0);
+  EXPECT_EQ(raw.count("controller_evaluations"), 0);
 }
 
 TEST_F(SqliteMigrations, StrayDeleteOfATrialOfAnIlcIterationIsRefused) {

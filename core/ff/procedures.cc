@@ -1,0 +1,289 @@
+#include "core/ff/procedures.h"
+
+#include <algorithm>
+#include <set>
+
+#include "core/common/checks.h"
+#include "core/common/error.h"
+#include "core/ilc/noilc.h"
+#include "core/inversion/approximate_inverse.h"
+#include "core/lti/interconnect.h"
+#include "core/metrics/metrics.h"
+
+namespace fftune {
+
+namespace {
+
+void report(const ProgressFn& progress, double fraction, const std::string& message) {
+  if (progress && !progress(std::clamp(fraction, 0.0, 1.0), message)) throw Cancelled();
+}
+
+std::pair<double, double> rms_max(const Signal& e) {
+  const ErrorMetrics m = error_metrics(e);
+  return {m.rms(0), m.max_abs(0)};
+}
+
+void require_siso(const Stage& stage, const std::string& field) {
+  FFTUNE_CHECK_ARG(stage.inputs() == 1 && stage.outputs() == 1, field,
+                   "feedforward controllers are SISO; the stage has " + std::to_string(stage.inputs()) + " inputs and " +
+                       std::to_string(stage.outputs()) + " outputs");
+}
+
+}  // namespace
+
+TrialSignals run_controller(const FeedforwardController& controller, Stage& stage, const Reference& reference,
+                            std::optional<std::uint64_t> noise_seed) {
+  require_siso(stage, "reference");
+  return stage.run({reference.position, controller.feedforward(reference), noise_seed});
+}
+
+// ---------------------------------------------------------------------------------------------
+
+PipelineSpec::PipelineSpec() {
+  ilc.algorithm = IlcAlgorithm::kTcInversion;
+  ilc.max_iterations = 8;
+  ilc.convergence_tolerance = 1e-4;
+}
+
+PipelineResult run_pipeline(const AxisModel& axis, Stage& stage, const Reference& training, const std::vector<Reference>& others,
+                            const PipelineSpec& spec, const ProgressFn& progress) {
+  require_siso(stage, "axis");
+  validate(spec.basis, "basis");
+  FFTUNE_CHECK_ARG(spec.basis.alignment == BasisAlignment::kPlanned, "basis", "seed 000 fits the planned derivatives");
+  const double T = axis.sample_time_s;
+  require_sample_time(training.position, T, "reference");
+  for (const Reference& r : others) require_sample_time(r.position, T, "references");
+  validate(spec.search, training.length());
+  PipelineResult out;
+  const int n_ilc = spec.ilc.max_iterations;
+  const double total = 2.0 * n_ilc + 4.0 + static_cast<double>(others.size());
+  double done = 0.0;
+
+  // 1. Learn the ILC signal on the training reference (seed 000 sec. III).
+  IlcLearner learner(axis, training, spec.ilc);
+  run_ilc(learner, stage, n_ilc, [&](int i, int) {
+    report(progress, (done + i) / total, "ILC iteration " + std::to_string(i));
+    return true;
+  });
+  done += n_ilc;
+  out.ilc_history = learner.history();
+  out.ilc_signal = learner.learned();
+
+  // 2. Fit the basis (eq. 13–15).
+  std::vector<std::string> names;
+  for (BasisTerm t : spec.basis.terms) names.push_back(to_string(t));
+  out.basis_fit = least_squares(basis_regressor(training, spec.basis, 0), out.ilc_signal.channel(0), names, "reference");
+  out.basis = FeedforwardController::basis(spec.basis, out.basis_fit.coefficients, T);
+  report(progress, ++done / total, "basis fitted");
+
+  // 3. Learn the residual with the basis feedforward applied underneath (sec. V-B).
+  const Signal base = out.basis->feedforward(training);
+  IlcLearner residual(axis, training, spec.ilc, base);
+  run_ilc(residual, stage, n_ilc, [&](int i, int) {
+    report(progress, (done + i) / total, "residual ILC iteration " + std::to_string(i));
+    return true;
+  });
+  done += n_ilc;
+  out.residual_history = residual.history();
+  out.residual_signal = residual.learned();
+
+  // 4. ΔF search on the residual (sec. V-B, VII).
+  const Signal& input = training.derivative(spec.deltaf_input == DeltaFInput::kSnap ? 4 : 2);
+  out.search = search_deltaf(out.residual_signal, input, spec.deltaf_input, spec.search);
+  if (out.search.found) out.basis_deltaf = FeedforwardController::basis_deltaf(spec.basis, out.basis_fit.coefficients, out.search.best_model);
+  report(progress, ++done / total, "ΔF search done");
+
+  // 5. Evaluate on the training reference and the others.
+  auto evaluate = [&](const std::string& name, int index, const Signal& u_ff, const Reference& r) {
+    const TrialSignals t = stage.run({r.position, u_ff, std::nullopt});
+    const auto [rms, mx] = rms_max(t.e);
+    out.stages.push_back({name, index, rms, mx, t.e});
+  };
+  for (int index = 0; index <= static_cast<int>(others.size()); ++index) {
+    const Reference& r = index == 0 ? training : others[static_cast<std::size_t>(index - 1)];
+    evaluate("no_feedforward", index, Signal::zeros(r.length(), 1, T), r);
+    evaluate("basis", index, out.basis->feedforward(r), r);
+    if (index == 0) evaluate("basis+ilc", 0, residual.feedforward(), r);
+    if (out.basis_deltaf) evaluate("basis+deltaf", index, out.basis_deltaf->feedforward(r), r);
+    report(progress, ++done / total, "evaluated on reference " + std::to_string(index));
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+std::string to_string(TuningMethod method) {
+  switch (method) {
+    case TuningMethod::kIvBasis: return "iv";
+    case TuningMethod::kPolynomialBasis: return "basis";
+    case TuningMethod::kMdi: return "mdi";
+  }
+  return "?";
+}
+
+TuningMethod tuning_method_from_string(const std::string& name) {
+  if (name == "iv") return TuningMethod::kIvBasis;
+  if (name == "basis") return TuningMethod::kPolynomialBasis;
+  if (name == "mdi") return TuningMethod::kMdi;
+  throw InvalidArgument("method", "expected iv, basis or mdi, got '" + name + "'");
+}
+
+IterativeTuner::IterativeTuner(const AxisModel& axis, TuningSpec spec) : axis_(&axis), spec_(std::move(spec)) {
+  FFTUNE_CHECK_ARG(axis.plant.is_siso(), "axis", "iterative feedforward tuning is SISO (seeds 001, 003)");
+  FFTUNE_CHECK_ARG(axis.structure == FeedforwardStructure::kParallel, "axis",
+                   "IV and MDI tuning assume parallel feedforward (u = C_fb e + C_ff r)");
+  if (spec_.method == TuningMethod::kMdi) {
+    validate(spec_.mdi);
+    model_ = mdi_model_part(axis.plant);
+    theta_ = Eigen::VectorXd::Zero(spec_.mdi.taps);
+  } else {
+    validate(spec_.iv);
+    theta_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(spec_.iv.terms.size()));
+  }
+  FFTUNE_CHECK_ARG(spec_.u_limit > 0.0, "u_limit", "must be > 0");
+}
+
+FeedforwardController IterativeTuner::controller() const {
+  if (model_) return FeedforwardController::mdi(MdiController{*model_, theta_});
+  return FeedforwardController::iv_basis(spec_.iv.terms, theta_, axis_->sample_time_s);
+}
+
+void IterativeTuner::submit(const TrialSignals& trial, int reference_index) {
+  const auto [rms, mx] = rms_max(trial.e);
+  TuningIteration it{static_cast<int>(history_.size()), reference_index, rms, mx, theta_, 0.0};
+  if (model_) {
+    const MdiUpdate up = mdi_update(axis_->feedback, MdiController{*model_, theta_}, trial.r, trial.y, trial.e, spec_.mdi);
+    it.condition_number = up.condition_number;
+    theta_ = up.theta_next;
+  } else {
+    const IvUpdate up = iv_update(axis_->feedback, theta_, trial.r, trial.y, trial.e, spec_.iv);
+    it.condition_number = up.fit.condition_number;
+    theta_ = up.theta_next;
+  }
+  history_.push_back(std::move(it));
+}
+
+void IterativeTuner::restore(Eigen::VectorXd theta, std::vector<TuningIteration> history) {
+  FFTUNE_CHECK_ARG(theta.size() == theta_.size(), "theta",
+                   "expected " + std::to_string(theta_.size()) + " parameters, got " + std::to_string(theta.size()));
+  require_finite(theta, "theta");
+  theta_ = std::move(theta);
+  history_ = std::move(history);
+}
+
+void validate_schedule(const std::vector<ScheduleEntry>& schedule, double sample_time_s) {
+  FFTUNE_CHECK_ARG(!schedule.empty(), "schedule", "is empty");
+  for (const ScheduleEntry& s : schedule) {
+    FFTUNE_CHECK_ARG(s.reference != nullptr, "schedule", "an entry has no reference");
+    FFTUNE_CHECK_ARG(s.iterations >= 1 && s.iterations <= 1000, "schedule", "iterations must be 1…1000");
+    require_sample_time(s.reference->position, sample_time_s, "schedule");
+  }
+}
+
+namespace {
+
+int schedule_length(const std::vector<ScheduleEntry>& schedule) {
+  int n = 0;
+  for (const ScheduleEntry& s : schedule) n += s.iterations;
+  return n;
+}
+
+}  // namespace
+
+void run_tuning(IterativeTuner& tuner, Stage& stage, const std::vector<ScheduleEntry>& schedule, const ProgressFn& progress) {
+  validate_schedule(schedule, stage.sample_time_s());
+  require_siso(stage, "axis");
+  const int total = schedule_length(schedule);
+  int task = 0;
+  for (std::size_t s = 0; s < schedule.size(); ++s) {
+    for (int i = 0; i < schedule[s].iterations; ++i, ++task) {
+      const FeedforwardController c = tuner.controller();
+      const Signal u = c.feedforward(*schedule[s].reference);
+      if (u.samples().cwiseAbs().maxCoeff() > tuner.spec().u_limit) return;  // never hand out a runaway signal
+      const TrialSignals t = stage.run({schedule[s].reference->position, u, std::nullopt});
+      tuner.submit(t, static_cast<int>(s));
+      report(progress, static_cast<double>(task + 1) / total, "task " + std::to_string(task + 1));
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::vector<ScheduleEntry>& schedule,
+                              const CompareSpec& spec, const ProgressFn& progress) {
+  validate_schedule(schedule, axis.sample_time_s);
+  require_siso(stage, "axis");
+  FFTUNE_CHECK_ARG(!spec.methods.empty(), "methods", "no method given");
+  const std::set<std::string> known{"zpetc", "zmetc", "nmpzitc", "noilc", "basis", "iv", "mdi", "basis_ls", "mdi_ls"};
+  std::set<std::string> seen;
+  for (const std::string& m : spec.methods) {
+    FFTUNE_CHECK_ARG(known.count(m) == 1, "methods",
+                     "unknown method '" + m + "' (known: zpetc, zmetc, nmpzitc, noilc, basis, iv, mdi, basis_ls, mdi_ls)");
+    FFTUNE_CHECK_ARG(seen.insert(m).second, "methods", "method '" + m + "' appears twice");
+  }
+  const double T = axis.sample_time_s;
+  const Zpk plant = siso_zpk(axis.plant);
+  std::map<std::string, FeedforwardController> fixed;
+  std::map<std::string, IterativeTuner> tuners;
+  std::optional<Signal> noilc_u;
+  std::optional<StateSpace> process;
+  for (const std::string& m : spec.methods) {
+    if (m == "zpetc") fixed.emplace(m, FeedforwardController::model_inverse(m, zpetc(plant)));
+    if (m == "zmetc") fixed.emplace(m, FeedforwardController::model_inverse(m, zmetc(plant)));
+    if (m == "nmpzitc") fixed.emplace(m, FeedforwardController::model_inverse(m, nmpzitc(plant)));
+    if (m == "noilc") {
+      const Eigen::Index N = schedule.front().reference->length();
+      for (const ScheduleEntry& s : schedule)
+        FFTUNE_CHECK_ARG(s.reference->length() == N, "schedule",
+                         "noilc carries its learned signal from one reference to the next: all references need the same length");
+      noilc_u = Signal::zeros(N, 1, T);
+      process = loop_systems(axis.plant, axis.feedback).process_sensitivity;
+    }
+    if (m == "basis" || m == "iv" || m == "mdi" || m == "basis_ls" || m == "mdi_ls") {
+      TuningSpec ts;
+      ts.method = m.rfind("mdi", 0) == 0 ? TuningMethod::kMdi : (m == "iv" ? TuningMethod::kIvBasis : TuningMethod::kPolynomialBasis);
+      if (ts.method == TuningMethod::kPolynomialBasis)
+        ts.iv.terms = {BasisTerm::kPosition, BasisTerm::kVelocity, BasisTerm::kAcceleration, BasisTerm::kJerk};
+      if (m.size() > 3 && m.substr(m.size() - 3) == "_ls") {
+        ts.iv.estimator = BasisEstimator::kLeastSquares;
+        ts.mdi.estimator = BasisEstimator::kLeastSquares;
+      }
+      ts.mdi.taps = spec.mdi_taps;
+      tuners.emplace(m, IterativeTuner(axis, ts));
+    }
+  }
+  CompareResult out;
+  const int total = schedule_length(schedule);
+  int iteration = 0;
+  for (std::size_t s = 0; s < schedule.size(); ++s) {
+    const Reference& r = *schedule[s].reference;
+    for (int i = 0; i < schedule[s].iterations; ++i, ++iteration) {
+      CompareIteration row{iteration, static_cast<int>(s), {}, {}};
+      const std::uint64_t seed = 1000003ull * static_cast<std::uint64_t>(iteration + 1);  // same noise for every method
+      auto record = [&](const std::string& m, const TrialSignals& t) {
+        const auto [rms, mx] = rms_max(t.e);
+        row.rms[m] = rms;
+        row.max_abs[m] = mx;
+        if (iteration + 1 == total) out.last_errors.insert_or_assign(m, t.e);
+      };
+      for (const auto& [m, c] : fixed) record(m, run_controller(c, stage, r, seed));
+      if (noilc_u) {
+        const TrialSignals t = stage.run({r.position, *noilc_u, seed});
+        record("noilc", t);
+        noilc_u = noilc_update(*process, *noilc_u, t.e, spec.noilc);
+      }
+      for (auto& [m, tuner] : tuners) {
+        const TrialSignals t = run_controller(tuner.controller(), stage, r, seed);
+        record(m, t);
+        tuner.submit(t, static_cast<int>(s));
+      }
+      out.iterations.push_back(std::move(row));
+      report(progress, static_cast<double>(iteration + 1) / total, "iteration " + std::to_string(iteration + 1));
+    }
+  }
+  for (const auto& [m, c] : fixed) out.controllers.emplace(m, c);
+  for (const auto& [m, tuner] : tuners) out.controllers.emplace(m, tuner.controller());
+  return out;
+}
+
+}  // namespace fftune

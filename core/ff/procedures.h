@@ -1,0 +1,169 @@
+#pragma once
+/// @file
+/// The feedforward-tuning procedures, run against a stage (virtual, or a lab rig behind the
+/// Stage interface):
+///  - the whole procedure of seed 000 (run_pipeline): learn ILC → fit the acc/jerk/snap basis →
+///    learn the residual with that feedforward applied → ΔF search → evaluate;
+///  - iterative, task-by-task tuning (IterativeTuner): IV basis tuning (seed 001 Procedure 1),
+///    polynomial-basis tuning (the same with the position term, seed 003's C_3) and MDI-ILC
+///    (seed 003 Procedure 1), each turning the trial of task j into the controller of task j + 1
+///    for whatever reference task j + 1 runs;
+///  - the comparison of methods on one schedule of references (seed 003 Tables 1–2).
+/// SISO axes with parallel feedforward for the iterative methods (their derivations assume
+/// u = C_fb e + C_ff r); the pipeline works in the stage's feedforward channel either way.
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/ff/controller.h"
+#include "core/ff/deltaf.h"
+#include "core/ff/iv_tuning.h"
+#include "core/ff/least_squares.h"
+#include "core/ff/mdi.h"
+#include "core/ilc/learner.h"
+#include "core/ilc/procedures.h"
+#include "core/presets/presets.h"
+#include "core/stage/stage.h"
+
+namespace fftune {
+
+/// u_ff of the controller on the reference, run once on the stage.
+/// @throws as FeedforwardController::feedforward; InvalidArgument("reference") if the stage
+///         is not SISO.
+TrialSignals run_controller(const FeedforwardController& controller, Stage& stage, const Reference& reference,
+                            std::optional<std::uint64_t> noise_seed = std::nullopt);
+
+// ---------------------------------------------------------------------------------------------
+// Seed 000: the whole procedure.
+
+struct PipelineSpec {
+  IlcSettings ilc;           ///< defaults below: tc_inversion (seed 000 sec. III), 8 iterations
+  BasisSpec basis;           ///< acceleration, jerk, snap, planned
+  DeltaFInput deltaf_input = DeltaFInput::kSnap;
+  DeltaFSearchSpec search;   ///< d 0…15, m 0…20, n 0…20
+  PipelineSpec();
+};
+
+/// One row of the result: a stage of the procedure evaluated on one reference.
+struct PipelineStage {
+  std::string name;          ///< "no_feedforward" | "basis" | "basis+ilc" | "basis+deltaf"
+  int reference_index = 0;   ///< 0 = the training reference, 1… = the others in order
+  double rms = 0.0, max_abs = 0.0;
+  Signal error = Signal::zeros(0, 1, 1.0);
+};
+
+struct PipelineResult {
+  std::vector<IlcIteration> ilc_history;       ///< learning on the training reference
+  Signal ilc_signal = Signal::zeros(0, 1, 1.0);  ///< the converged ILC signal u_ILC
+  LeastSquaresFit basis_fit;                   ///< of u_ILC on the basis (eq. 13–15)
+  std::vector<IlcIteration> residual_history;  ///< learning with the basis applied
+  Signal residual_signal = Signal::zeros(0, 1, 1.0);  ///< the residual ILC signal (target of ΔF)
+  DeltaFSearchResult search;
+  std::optional<FeedforwardController> basis;         ///< always set by run_pipeline
+  std::optional<FeedforwardController> basis_deltaf;  ///< absent if no ΔF candidate is stable
+  std::vector<PipelineStage> stages;
+};
+
+/// @param others further references (same sample time) to evaluate the controllers on.
+/// @throws InvalidArgument for a bad spec or references; Cancelled through progress.
+PipelineResult run_pipeline(const AxisModel& axis, Stage& stage, const Reference& training, const std::vector<Reference>& others,
+                            const PipelineSpec& spec, const ProgressFn& progress);
+
+// ---------------------------------------------------------------------------------------------
+// Iterative tuning, task by task.
+
+enum class TuningMethod {
+  kIvBasis,          ///< seed 001: ψ_v … ψ_s (or the given terms), IV with bootstrap
+  kPolynomialBasis,  ///< seed 003's C_3: position … jerk FIR basis (a piezo has static gain)
+  kMdi,              ///< seed 003: C_db(θ) C_mb
+};
+std::string to_string(TuningMethod method);
+/// "iv" | "basis" | "mdi". @throws InvalidArgument("method").
+TuningMethod tuning_method_from_string(const std::string& name);
+
+struct TuningSpec {
+  TuningMethod method = TuningMethod::kIvBasis;
+  IvSettings iv;          ///< for the two basis methods (terms default per method)
+  MdiSettings mdi;
+  /// Optional cap on |u_ff| handed to the stage (input units): a task whose feedforward would
+  /// exceed it is not run and the tuning stops (diverged).
+  double u_limit = 1e300;
+};
+
+struct TuningIteration {
+  int iteration = 0;           ///< task index, 0 = first (θ = 0: feedback only)
+  int reference_index = 0;     ///< into the schedule's references
+  double rms = 0.0, max_abs = 0.0;
+  Eigen::VectorXd theta;       ///< the parameters the task ran with
+  double condition_number = 0.0;  ///< of the update computed from this task
+};
+
+/// The state of one tuning run: the current θ, and the update from each measured task.
+class IterativeTuner {
+ public:
+  /// @throws InvalidArgument("axis") unless SISO with parallel feedforward; as validate().
+  IterativeTuner(const AxisModel& axis, TuningSpec spec);
+  /// The controller of the current θ.
+  FeedforwardController controller() const;
+  /// Learns from the task just run with controller() on `reference` (reference_index is only
+  /// recorded). @throws as iv_update / mdi_update.
+  void submit(const TrialSignals& trial, int reference_index);
+  const std::vector<TuningIteration>& history() const noexcept { return history_; }
+  const Eigen::VectorXd& theta() const noexcept { return theta_; }
+  const TuningSpec& spec() const noexcept { return spec_; }
+  /// Restores a stored state (θ and history). @throws InvalidArgument("theta") on a size mismatch.
+  void restore(Eigen::VectorXd theta, std::vector<TuningIteration> history);
+
+ private:
+  const AxisModel* axis_;
+  TuningSpec spec_;
+  std::optional<MdiModelPart> model_;
+  Eigen::VectorXd theta_;
+  std::vector<TuningIteration> history_;
+};
+
+/// One reference of a schedule, run for `iterations` consecutive tasks.
+struct ScheduleEntry {
+  const Reference* reference;
+  int iterations;
+};
+/// @throws InvalidArgument("schedule") if empty or a reference's sample time differs.
+void validate_schedule(const std::vector<ScheduleEntry>& schedule, double sample_time_s);
+
+/// Runs the schedule task by task on the stage (the tuner's θ after the last update is the
+/// result: tuner.controller()). Stops early (without throwing) if u_limit would be exceeded.
+void run_tuning(IterativeTuner& tuner, Stage& stage, const std::vector<ScheduleEntry>& schedule, const ProgressFn& progress);
+
+// ---------------------------------------------------------------------------------------------
+// Comparison of methods (seed 003 Tables 1–2, Fig. 9/11).
+
+struct CompareSpec {
+  /// Among "zpetc", "zmetc", "nmpzitc" (fixed model inverses), "noilc" (seed 003 Theorem 1 on the
+  /// nominal process sensitivity, the learned signal carried across reference changes), "basis"
+  /// (polynomial basis, IV), "iv" (seed 001 basis, IV), "mdi" (IV), "basis_ls", "mdi_ls" (the
+  /// least-squares variants).
+  std::vector<std::string> methods;
+  NoilcWeights noilc;
+  int mdi_taps = 4;
+};
+
+struct CompareIteration {
+  int iteration = 0;
+  int reference_index = 0;
+  std::map<std::string, double> rms, max_abs;
+};
+
+struct CompareResult {
+  std::vector<CompareIteration> iterations;
+  std::map<std::string, Signal> last_errors;   ///< each method's error in the last iteration
+  std::map<std::string, FeedforwardController> controllers;  ///< final controllers (not noilc)
+};
+
+/// @throws InvalidArgument("methods") for an unknown or repeated method (named), ("schedule");
+///         ("schedule") for noilc with references of different lengths; Cancelled.
+CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::vector<ScheduleEntry>& schedule,
+                              const CompareSpec& spec, const ProgressFn& progress);
+
+}  // namespace fftune

@@ -1,0 +1,92 @@
+#include <sstream>
+
+#include "core/common/error.h"
+#include "server/api/api.h"
+#include "server/http/problem.h"
+#include "server/json/controller_json.h"
+#include "server/json/reference_json.h"
+
+namespace fftune::server {
+
+namespace {
+
+storage::ControllerRecord require_controller(App& app, std::int64_t id) {
+  const auto c = app.repo.get_controller(id);
+  if (!c) throw ApiError::not_found("controller " + std::to_string(id) + " does not exist");
+  return *c;
+}
+
+storage::ControllerOrder order_param(const Request& req) {
+  const auto s = req.query_value("sort");
+  if (!s || *s == "newest") return storage::ControllerOrder::kNewest;
+  if (*s == "fit_error") return storage::ControllerOrder::kFitError;
+  if (*s == "evaluated_rms" || *s == "evaluated_error") return storage::ControllerOrder::kEvaluatedRms;
+  throw ApiError::bad_request("expected newest, fit_error or evaluated_rms, got '" + *s + "'", "sort");
+}
+
+}  // namespace
+
+FeedforwardController load_controller(App& app, const storage::ControllerRecord& c) {
+  const auto u = c.kind == "ilc_signal" ? app.repo.get_controller_signal(c.id, "u_ff") : std::nullopt;
+  return controller_from_record(c, u);
+}
+
+void register_controllers_api(Router& router, App& app) {
+  router.get("/api/v1/controllers/{id}", "a candidate feedforward controller with its definition, provenance and evaluations",
+             [&app](const Request& req) {
+               const storage::ControllerRecord c = require_controller(app, req.path_id("id"));
+               Json j = controller_to_json(c);
+               Json evaluations = Json::array();
+               for (const auto& e : app.repo.list_controller_evaluations(c.id)) {
+                 evaluations.push_back({{"reference_id", e.reference_id}, {"trial_id", e.trial_id ? Json(*e.trial_id) : Json(nullptr)},
+                                        {"job_id", e.job_id ? Json(*e.job_id) : Json(nullptr)}, {"rms", e.rms}, {"max", e.max_abs},
+                                        {"created_at", e.created_at}});
+               }
+               j["evaluations"] = evaluations;
+               return Response::json(200, dump(j));
+             });
+
+  router.get("/api/v1/axes/{id}/controllers", "an axis's controllers (?sort=newest|fit_error|evaluated_rms, ?kind=)", [&app](const Request& req) {
+    const std::int64_t axis = req.path_id("id");
+    if (!app.repo.get_axis(axis)) throw ApiError::not_found("axis " + std::to_string(axis) + " does not exist");
+    const auto [limit, offset] = page_params(req);
+    storage::ControllerQuery q;
+    q.limit = limit;
+    q.offset = offset;
+    q.axis_id = axis;
+    q.kind = req.query_value("kind");
+    q.order = order_param(req);
+    const auto page = app.repo.list_controllers(q);
+    Json items = Json::array();
+    for (const auto& c : page.items) items.push_back(controller_to_json(c));
+    return Response::json(200, dump(page_json(items, page.total, limit, offset)));
+  });
+
+  router.post("/api/v1/controllers/{id}/feedforward",
+              "u_ff of the controller for a reference {\"reference_id\"} (JSON, or CSV by Accept: text/csv)", [&app](const Request& req) {
+                const storage::ControllerRecord c = require_controller(app, req.path_id("id"));
+                const Json body = parse_object(req.body);
+                const std::int64_t ref_id = require_integer(body, "reference_id", "", 1, std::int64_t{1} << 62);
+                const auto r = app.repo.get_reference(ref_id, true);
+                if (!r) throw ApiError::unprocessable("reference " + std::to_string(ref_id) + " does not exist", "reference_id");
+                const FeedforwardController controller = load_controller(app, c);
+                const Reference ref = reference_from_record(*r);
+                Signal u = Signal::zeros(0, 1, 1.0);
+                try {
+                  u = controller.feedforward(ref);
+                } catch (const InvalidArgument& e) {
+                  throw ApiError::bad_request(e.reason(), "reference_id");
+                }
+                if (req.accepts("text/csv")) {
+                  std::ostringstream csv;
+                  csv.precision(17);
+                  csv << "t,u_ff\n";
+                  for (Eigen::Index k = 0; k < u.length(); ++k) csv << static_cast<double>(k) * u.sample_time_s() << ',' << u.samples()(k, 0) << '\n';
+                  return Response::text(200, "text/csv", csv.str());
+                }
+                return Response::json(200, dump({{"controller_id", c.id}, {"reference_id", ref_id}, {"sample_time", u.sample_time_s()},
+                                                 {"length", u.length()}, {"u_ff", channels_to_json(u.samples())}}));
+              });
+}
+
+}  // namespace fftune::server

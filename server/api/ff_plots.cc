@@ -1,0 +1,189 @@
+#include <charconv>
+#include <cmath>
+
+#include "server/api/api.h"
+#include "server/api/plot_support.h"
+#include "server/http/problem.h"
+#include "server/json/controller_json.h"
+#include "web/figures/ff_figures.h"
+
+namespace fftune::server {
+
+int size_param(const Request& req, const char* name, int fallback) {
+  const auto v = req.query_value(name);
+  if (!v) return fallback;
+  int x = 0;
+  const auto [end, ec] = std::from_chars(v->data(), v->data() + v->size(), x);
+  if (ec != std::errc() || end != v->data() + v->size() || x < plot::kMinFigureSizePx || x > plot::kMaxFigureSizePx) {
+    throw ApiError::bad_request(std::string(name) + " must be an integer between " + std::to_string(plot::kMinFigureSizePx) + " and " +
+                                    std::to_string(plot::kMaxFigureSizePx) + " pixels",
+                                name);
+  }
+  return x;
+}
+
+figures::FigureSize size_of(const Request& req, int w, int h) { return {size_param(req, "width", w), size_param(req, "height", h)}; }
+
+Response png(const plot::Figure& figure) {
+  const std::vector<unsigned char> bytes = plot::render_png(figure);
+  Response r = Response::png(std::string(bytes.begin(), bytes.end()));
+  r.headers["Cache-Control"] = "no-cache";
+  return r;
+}
+
+namespace {
+
+/// Log-spaced frequencies from 0.1 Hz (or 1e-3 of Nyquist) to just below Nyquist.
+Eigen::VectorXd bode_grid(double T, int points) {
+  const double nyq = 0.5 / T;
+  const double lo = std::min(0.1, 1e-3 * nyq);
+  Eigen::VectorXd f(points);
+  for (int i = 0; i < points; ++i) f(i) = lo * std::pow(0.999 * nyq / lo, static_cast<double>(i) / (points - 1));
+  return f;
+}
+
+std::string stage_label(const std::string& name) {
+  if (name == "no_feedforward") return "no feedforward";
+  if (name == "basis") return "acc/jerk/snap";
+  if (name == "basis+ilc") return "acc/jerk/snap + ILC";
+  if (name == "basis+deltaf") return "acc/jerk/snap + ΔF";
+  return name;
+}
+
+std::vector<figures::ResponseCurve> controller_curves(App& app, const std::vector<std::int64_t>& ids, const Eigen::VectorXd& f) {
+  std::vector<figures::ResponseCurve> curves;
+  for (std::int64_t id : ids) {
+    const auto c = app.repo.get_controller(id);
+    if (!c || c->kind == "ilc_signal") continue;
+    const FeedforwardController ff = load_controller(app, *c);
+    curves.push_back({c->kind + " (controller " + std::to_string(id) + ")", c->kind == "iv_basis" ? "iv" : c->kind, ff.frequency_response(f)});
+  }
+  return curves;
+}
+
+}  // namespace
+
+std::optional<Response> ff_job_plot(App& app, const Request& req, const storage::JobRecord& job) {
+  static const std::vector<std::string> kinds{"pipeline", "ff_fit", "deltaf_search", "evaluate", "iv_tuning", "mdi_ilc", "compare"};
+  if (std::find(kinds.begin(), kinds.end(), job.kind) == kinds.end()) return std::nullopt;
+  const std::string name = req.path_params.at("name");
+  const Json result = Json::parse(job.result_json);
+  auto signal = [&](const std::string& n) {
+    auto sig = app.repo.get_job_signal(job.id, n);
+    if (!sig) throw ApiError::not_found("job " + std::to_string(job.id) + " has no signal " + n);
+    return *sig;
+  };
+  if (!job.axis_id) return std::nullopt;
+  const AxisView axis = app.axes.get(app.repo, *job.axis_id, app.limits);
+  const std::string in = axis.model->input_unit, out = axis.model->output_unit;
+  const std::string title = "Job " + std::to_string(job.id) + " (" + job.kind + ") on " + axis.record.name;
+
+  if (name == "basis_fit.png" && (job.kind == "pipeline" || job.kind == "ff_fit")) {
+    return png(figures::basis_fit_figure(signal("ilc_signal"), signal("basis_fit"), in, title + ": acc/jerk/snap fit to the ILC signal",
+                                         size_of(req, 1000, 650)));
+  }
+  if ((job.kind == "pipeline" || job.kind == "deltaf_search")) {
+    const Json& s = job.kind == "pipeline" ? result.at("deltaf") : result;
+    if (name == "deltaf_per_d.png") {
+      std::vector<figures::DeltaFPerD> rows;
+      for (std::size_t i = 0; i < s.at("per_d").size(); ++i) {
+        const Json& b = s["per_d"][i];
+        const Json& e = s["min_equation_error_per_d"][i];
+        rows.push_back({b.at("d"), b.at("m"), b.at("n"), b.at("fit_error").is_number() ? b["fit_error"].get<double>() : std::nan(""),
+                        e.at("equation_error")});
+      }
+      const int best = s.at("best").is_object() ? s["best"]["d"].get<int>() : -1;
+      return png(figures::deltaf_per_d_figure(rows, s.at("target_rms"), best, in, title + ": ΔF fit error against d (seed 000 Fig. 8a)",
+                                              size_of(req, 1000, 550)));
+    }
+    if (name == "deltaf_fit.png") {
+      const Signal target = job.kind == "pipeline" ? signal("residual_signal") : signal("target");
+      return png(figures::deltaf_fit_figure(target, signal("deltaf_output"), in, title + ": ΔF output against the residual ILC signal (Fig. 8b)",
+                                            size_of(req, 1000, 650)));
+    }
+  }
+  if (job.kind == "pipeline" && (name == "errors.png" || name == "spectrum.png")) {
+    const int index = static_cast<int>(std::strtol(req.query_value("reference").value_or("0").c_str(), nullptr, 10));
+    std::vector<figures::Curve> curves;
+    for (const auto& st : result.at("stages")) {
+      const auto ids = result.at("reference_ids");
+      if (ids.at(static_cast<std::size_t>(std::clamp<int>(index, 0, static_cast<int>(ids.size()) - 1))) != st.at("reference_id")) continue;
+      const std::string n = st.at("name");
+      if (auto e = app.repo.get_job_signal(job.id, "error_" + n + "_" + std::to_string(index))) curves.push_back({stage_label(n), n, *e});
+    }
+    if (curves.empty()) throw ApiError::not_found("no errors for reference index " + std::to_string(index));
+    if (name == "spectrum.png")
+      return png(figures::cumulative_spectrum_figure(curves, out, title + ": cumulative power spectrum of the error, reference " + std::to_string(index),
+                                                     size_of(req, 1000, 550)));
+    return png(figures::stage_errors_figure(curves, out, 210, title + ": tracking error per stage, reference " + std::to_string(index),
+                                            size_of(req, 1000, 260 * static_cast<int>(curves.size()))));
+  }
+  if (name == "bode.png" && result.contains("controller_ids")) {
+    std::vector<std::int64_t> ids;
+    if (result["controller_ids"].is_object())
+      for (const auto& [k, v] : result["controller_ids"].items()) ids.push_back(v.get<std::int64_t>());
+    const Eigen::VectorXd f = bode_grid(axis.record.sample_time_s, 600);
+    return png(figures::feedforward_bode_figure(axis.model->plant, f, controller_curves(app, ids, f), in, out,
+                                                title + ": feedforward controllers against the plant inverse", size_of(req, 1000, 800)));
+  }
+  if (name == "bode.png" && result.contains("controller_id")) {
+    const Eigen::VectorXd f = bode_grid(axis.record.sample_time_s, 600);
+    return png(figures::feedforward_bode_figure(axis.model->plant, f, controller_curves(app, {result["controller_id"].get<std::int64_t>()}, f), in,
+                                                out, title + ": tuned controller against the plant inverse", size_of(req, 1000, 800)));
+  }
+  if (name == "iterations.png" && (job.kind == "iv_tuning" || job.kind == "mdi_ilc" || job.kind == "compare")) {
+    std::vector<figures::MethodHistory> methods;
+    std::vector<int> changes;
+    const Json& rows = job.kind == "compare" ? result.at("iterations") : result.at("history");
+    for (std::size_t i = 1; i < rows.size(); ++i)
+      if (rows[i].at("reference_id") != rows[i - 1].at("reference_id")) changes.push_back(static_cast<int>(i));
+    if (job.kind == "compare") {
+      for (const auto& m : result.at("methods")) {
+        figures::MethodHistory h{m.get<std::string>(), {}, {}};
+        for (const auto& r : rows) {
+          h.rms.push_back(r.at("rms").at(h.method));
+          h.max_abs.push_back(r.at("max").at(h.method));
+        }
+        methods.push_back(std::move(h));
+      }
+    } else {
+      figures::MethodHistory h{job.kind == "mdi_ilc" ? "mdi" : "iv", {}, {}};
+      for (const auto& r : rows) {
+        h.rms.push_back(r.at("rms"));
+        h.max_abs.push_back(r.at("max"));
+      }
+      methods.push_back(std::move(h));
+    }
+    return png(figures::iterations_figure(methods, changes, out, title + ": RMS and max error per iteration", size_of(req, 1000, 700)));
+  }
+  if (name == "errors.png" && (job.kind == "compare" || job.kind == "evaluate" || job.kind == "iv_tuning" || job.kind == "mdi_ilc")) {
+    std::vector<figures::Curve> curves;
+    for (const std::string& n : app.repo.list_job_signal_names(job.id)) {
+      if (n.rfind("error_", 0) == 0) curves.push_back({n.substr(6), job.kind == "compare" ? n.substr(6) : "basis", signal(n)});
+      if (n == "final_error") curves.push_back({"final", job.kind == "mdi_ilc" ? "mdi" : "iv", signal(n)});
+    }
+    if (curves.empty()) throw ApiError::not_found("the job stored no errors");
+    if (req.query_value("spectrum"))
+      return png(figures::cumulative_spectrum_figure(curves, out, title + ": cumulative power spectrum of the last errors", size_of(req, 1000, 550)));
+    return png(figures::stage_errors_figure(curves, out, 210, title + ": tracking errors", size_of(req, 1000, std::min(4000, 240 * static_cast<int>(curves.size())))));
+  }
+  return std::nullopt;
+}
+
+void register_controller_plots(Router& router, App& app) {
+  router.get("/api/v1/controllers/{id}/plots/{name}", "a controller's plot: bode.png (against the plant inverse)", [&app](const Request& req) {
+    const std::int64_t id = req.path_id("id");
+    const std::string name = req.path_params.at("name");
+    const auto c = app.repo.get_controller(id);
+    if (!c) throw ApiError::not_found("controller " + std::to_string(id) + " does not exist");
+    if (name != "bode.png") throw ApiError::not_found("controller plots: bode.png");
+    if (c->kind == "ilc_signal") throw ApiError::not_found("an ILC signal has no frequency response");
+    const AxisView axis = app.axes.get(app.repo, c->axis_id, app.limits);
+    const Eigen::VectorXd f = bode_grid(axis.record.sample_time_s, 600);
+    return png(figures::feedforward_bode_figure(axis.model->plant, f, controller_curves(app, {id}, f), axis.model->input_unit,
+                                                axis.model->output_unit, "Controller " + std::to_string(id) + " (" + c->kind + ") on " + axis.record.name,
+                                                size_of(req, 1000, 800)));
+  });
+}
+
+}  // namespace fftune::server

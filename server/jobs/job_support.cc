@@ -1,0 +1,31 @@
+#include "server/jobs/job_support.h"
+
+#include "server/json/reference_json.h"
+
+namespace fftune::server {
+
+Json per_axis(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+AxisAndReference load_axis_and_reference(App& app, std::int64_t axis_id, std::int64_t reference_id, const std::string& field) {
+  AxisView axis = app.axes.get(app.repo, axis_id, app.limits);
+  const auto r = app.repo.get_reference(reference_id, true);
+  if (!r) throw ApiError::unprocessable("reference " + std::to_string(reference_id) + " does not exist", field);
+  require_reference_fits(*r, axis.record, field);
+  return {std::move(axis), *r, reference_from_record(*r)};
+}
+
+std::pair<std::int64_t, std::int64_t> axis_reference_ids(App& app, const Json& p) {
+  const std::int64_t axis = require_integer(p, "axis_id", "params", 1, std::int64_t{1} << 62);
+  const std::int64_t ref = require_integer(p, "reference_id", "params", 1, std::int64_t{1} << 62);
+  if (!app.repo.get_axis(axis)) throw ApiError::unprocessable("axis " + std::to_string(axis) + " does not exist", "params.axis_id");
+  load_axis_and_reference(app, axis, ref);
+  return {axis, ref};
+}
+
+VirtualStage job_stage(const AxisModel& axis, std::int64_t job_id) {
+  VirtualStageConfig c = axis.simulator;
+  c.seed = axis.simulator.seed * 1000003ull + static_cast<std::uint64_t>(job_id) * 7919ull;
+  return VirtualStage(c);
+}
+
+}  // namespace fftune::server

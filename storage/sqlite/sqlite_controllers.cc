@@ -1,0 +1,221 @@
+// SqliteRepository: candidate feedforward controllers, their signals and their evaluations.
+#include <cmath>
+#include <cstdio>
+
+#include "core/common/error.h"
+#include "storage/sqlite/signal_table.h"
+#include "storage/sqlite/sqlite_repository_internal.h"
+
+namespace fftune::storage::sqlite {
+
+namespace {
+
+constexpr const char* kControllerColumns =
+    "id, axis_id, kind, name, sample_time_s, definition_json, provenance_json, job_id, fit_error, evaluated_rms, "
+    "evaluation_count, created_at, created_by";
+
+constexpr const char* kEvaluationColumns =
+    "id, controller_id, reference_id, trial_id, job_id, rms, max_abs, metrics_json, created_at";
+
+ControllerRecord read_controller(const Statement& row) {
+  ControllerRecord controller;
+  controller.id = row.column_int64(0);
+  controller.axis_id = row.column_int64(1);
+  controller.kind = row.column_text(2);
+  controller.name = row.column_text(3);
+  controller.sample_time_s = row.column_double(4);
+  controller.definition_json = row.column_text(5);
+  controller.provenance_json = row.column_text(6);
+  controller.job_id = row.column_optional_int64(7);
+  controller.fit_error = row.column_optional_double(8);
+  controller.evaluated_rms = row.column_optional_double(9);
+  controller.evaluation_count = static_cast<int>(row.column_int64(10));
+  controller.stamp.created_at = row.column_text(11);
+  controller.stamp.created_by = row.column_text(12);
+  return controller;
+}
+
+ControllerEvaluationRecord read_evaluation(const Statement& row) {
+  ControllerEvaluationRecord evaluation;
+  evaluation.id = row.column_int64(0);
+  evaluation.controller_id = row.column_int64(1);
+  evaluation.reference_id = row.column_int64(2);
+  evaluation.trial_id = row.column_optional_int64(3);
+  evaluation.job_id = row.column_optional_int64(4);
+  evaluation.rms = row.column_double(5);
+  evaluation.max_abs = row.column_double(6);
+  evaluation.metrics_json = row.column_text(7);
+  evaluation.created_at = row.column_text(8);
+  return evaluation;
+}
+
+// ORDER BY clauses of list_controllers (constants). "x IS NULL" sorts the rows without a value
+// last; id DESC breaks ties so that pages never overlap.
+const char* order_clause(ControllerOrder order) {
+  switch (order) {
+    case ControllerOrder::kFitError:
+      return "fit_error IS NULL, fit_error, id DESC";
+    case ControllerOrder::kEvaluatedRms:
+      return "evaluated_rms IS NULL, evaluated_rms, id DESC";
+    case ControllerOrder::kNewest:
+      break;
+  }
+  return kNewestFirst;
+}
+
+std::string number(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", value);
+  return text;
+}
+
+// A metric that is a non-negative magnitude. NaN would be stored as NULL by SQLite (the value
+// would silently vanish), so it is refused here; +inf (a diverged run) is a value like any other.
+void require_magnitude(double value, const char* field) {
+  FFTUNE_CHECK_ARG(!std::isnan(value) && value >= 0.0, field,
+                   "must be a non-negative number, got " + number(value));
+}
+
+void require_valid_controller(const NewController& controller) {
+  FFTUNE_CHECK_ARG(std::isfinite(controller.sample_time_s) && controller.sample_time_s > 0.0, "sample_time_s",
+                   "must be finite and > 0, got " + number(controller.sample_time_s));
+  if (controller.fit_error) require_magnitude(*controller.fit_error, "fit_error");
+  require_unique_names(controller.signals);
+}
+
+// Throws StorageError(kConflict) "WHAT ID does not exist (WRITE not stored)" unless table has the row.
+void require_row(Connection& connection, const char* table, const char* what, Id id, const char* write) {
+  if (!row_exists(connection, table, id)) {
+    throw StorageError(StorageError::Kind::kConflict,
+                       std::string(what) + " " + std::to_string(id) + " does not exist (" + write + " not stored)");
+  }
+}
+
+}  // namespace
+
+ControllerRecord SqliteRepository::create_controller(const NewController& controller) {
+  require_valid_controller(controller);
+  ControllerRecord record;
+  record.axis_id = controller.axis_id;
+  record.kind = controller.kind;
+  record.name = controller.name;
+  record.sample_time_s = controller.sample_time_s;
+  record.definition_json = controller.definition_json;
+  record.provenance_json = controller.provenance_json;
+  record.job_id = controller.job_id;
+  record.fit_error = controller.fit_error;
+  record.id = write([this, &record, &controller](Connection& connection) {
+    // Checked here for a message that names the id; the foreign keys would refuse as well.
+    require_row(connection, "axes", "axis", controller.axis_id, "controller");
+    if (controller.job_id) require_row(connection, "jobs", "job", *controller.job_id, "controller");
+    record.stamp = Stamp{clock_(), controller.created_by};
+    {
+      auto insert = connection.prepare(
+          "INSERT INTO controllers (axis_id, kind, name, sample_time_s, definition_json, provenance_json, job_id, "
+          "fit_error, created_at, created_by) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      insert->bind_int64(1, record.axis_id);
+      insert->bind_text(2, record.kind);
+      insert->bind_text(3, record.name);
+      insert->bind_double(4, record.sample_time_s);
+      insert->bind_text(5, record.definition_json);
+      insert->bind_text(6, record.provenance_json);
+      insert->bind_optional_int64(7, record.job_id);
+      insert->bind_optional_double(8, record.fit_error);
+      insert->bind_text(9, record.stamp.created_at);
+      insert->bind_text(10, record.stamp.created_by);
+      insert->run();
+    }
+    const Id id = connection.last_insert_rowid();
+    insert_signals(connection, SignalOwner::kController, id, controller.signals);
+    return id;
+  });
+  return record;
+}
+
+std::optional<ControllerRecord> SqliteRepository::get_controller(Id id) {
+  return read([id](Connection& connection) -> std::optional<ControllerRecord> {
+    auto select = connection.prepare(std::string("SELECT ") + kControllerColumns + " FROM controllers WHERE id = ?");
+    select->bind_int64(1, id);
+    if (!select->step()) return std::nullopt;
+    return read_controller(*select);
+  });
+}
+
+Page<ControllerRecord> SqliteRepository::list_controllers(const ControllerQuery& query) {
+  Filter filter;
+  if (query.axis_id) filter.add("axis_id = ?", *query.axis_id);
+  if (query.kind) filter.add("kind = ?", *query.kind);
+  if (query.job_id) filter.add("job_id = ?", *query.job_id);
+  return read([&](Connection& connection) {
+    return list_page<ControllerRecord>(connection, "controllers", kControllerColumns, filter, query.limit,
+                                       query.offset, read_controller, order_clause(query.order));
+  });
+}
+
+std::vector<std::string> SqliteRepository::list_controller_signal_names(Id controller_id) {
+  return read([controller_id](Connection& connection) {
+    return load_signal_names(connection, SignalOwner::kController, controller_id);
+  });
+}
+
+std::optional<Signal> SqliteRepository::get_controller_signal(Id controller_id, const std::string& name) {
+  return read([controller_id, &name](Connection& connection) {
+    return load_signal(connection, SignalOwner::kController, controller_id, name);
+  });
+}
+
+ControllerEvaluationRecord SqliteRepository::add_controller_evaluation(const NewControllerEvaluation& evaluation) {
+  require_magnitude(evaluation.rms, "rms");
+  require_magnitude(evaluation.max_abs, "max_abs");
+  ControllerEvaluationRecord record;
+  record.controller_id = evaluation.controller_id;
+  record.reference_id = evaluation.reference_id;
+  record.trial_id = evaluation.trial_id;
+  record.job_id = evaluation.job_id;
+  record.rms = evaluation.rms;
+  record.max_abs = evaluation.max_abs;
+  record.metrics_json = evaluation.metrics_json;
+  record.id = write([this, &record](Connection& connection) {
+    require_row(connection, "controllers", "controller", record.controller_id, "evaluation");
+    require_row(connection, "references_", "reference", record.reference_id, "evaluation");
+    if (record.trial_id) require_row(connection, "trials", "trial", *record.trial_id, "evaluation");
+    if (record.job_id) require_row(connection, "jobs", "job", *record.job_id, "evaluation");
+    record.created_at = clock_();
+    {
+      auto insert = connection.prepare(
+          "INSERT INTO controller_evaluations (controller_id, reference_id, trial_id, job_id, rms, max_abs, "
+          "metrics_json, created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+      insert->bind_int64(1, record.controller_id);
+      insert->bind_int64(2, record.reference_id);
+      insert->bind_optional_int64(3, record.trial_id);
+      insert->bind_optional_int64(4, record.job_id);
+      insert->bind_double(5, record.rms);
+      insert->bind_double(6, record.max_abs);
+      insert->bind_text(7, record.metrics_json);
+      insert->bind_text(8, record.created_at);
+      insert->run();
+    }
+    const Id id = connection.last_insert_rowid();
+    // The newest evaluation is this one: its rms becomes the controller's.
+    auto update = connection.prepare(
+        "UPDATE controllers SET evaluated_rms = ?, evaluation_count = evaluation_count + 1 WHERE id = ?");
+    update->bind_double(1, record.rms);
+    update->bind_int64(2, record.controller_id);
+    update->run();
+    return id;
+  });
+  return record;
+}
+
+std::vector<ControllerEvaluationRecord> SqliteRepository::list_controller_evaluations(Id controller_id) {
+  return read([controller_id](Connection& connection) {
+    auto select = connection.prepare(std::string("SELECT ") + kEvaluationColumns +
+                                     " FROM controller_evaluations WHERE controller_id = ? ORDER BY id");
+    select->bind_int64(1, controller_id);
+    std::vector<ControllerEvaluationRecord> evaluations;
+    while (select->step()) evaluations.push_back(read_evaluation(*select));
+    return evaluations;
+  });
+}
+
+}  // namespace fftune::storage::sqlite
