@@ -143,16 +143,42 @@ cmd_demo() {
   # A second demo reuses the axis and reference of the first (the history accumulates trials).
   axis=$(curl -fsS "$api/axes?name=demo-dai-double-mass&limit=1" | jq -r '.items[0].id // empty')
   [ -n "$axis" ] || axis=$(post /axes '{"name":"demo-dai-double-mass","preset":"dai-double-mass"}' | jq -r .id)
-  ref=$(curl -fsS "$api/references?kind=fourth_order&limit=100" | jq -r '[.items[] | select(.name=="seed 000 trajectory one")][0].id // empty')
-  [ -n "$ref" ] || ref=$(post /references '{"name":"seed 000 trajectory one","sample_time":0.0002,"kind":"fourth_order",
-        "distance":0.06,"velocity":0.6,"acceleration":30,"jerk":2000,"snap":6e6,"dwell":0.05}' | jq -r .id)
+  ref=$(curl -fsS "$api/references?kind=fourth_order&limit=100" | jq -r '[.items[] | select(.name=="seed 000 trajectory one, 10 ms at rest first")][0].id // empty')
+  # The move starts after 10 ms at rest, as on a machine: the learned, non-causal feedforward
+  # starts before the move (ΔF previews d samples).
+  [ -n "$ref" ] || ref=$(post /references '{"name":"seed 000 trajectory one, 10 ms at rest first","sample_time":0.0002,"kind":"fourth_order",
+        "distance":0.06,"velocity":0.6,"acceleration":30,"jerk":2000,"snap":6e6,"lead_in":0.01,"dwell":0.05}' | jq -r .id)
   trial=$(post "/axes/$axis/simulate" "{\"reference_id\":$ref}")
   echo
   echo "axis $axis (dai-double-mass): $(curl -fsS "$api/axes/$axis" | jq -r '.loop.channels[0] | "crossover \(.crossover_hz*100|round/100) Hz, phase margin \(.phase_margin_deg*10|round/10) deg"')"
-  echo "reference $ref: seed 000 trajectory one (60 mm, 600 mm/s, 30 m/s^2, 2000 m/s^3, 6e6 m/s^4)"
+  echo "reference $ref: seed 000 trajectory one (60 mm, 600 mm/s, 30 m/s^2, 2000 m/s^3, 6e6 m/s^4, after 10 ms at rest)"
   echo "trial $(echo "$trial" | jq -r .id), no feedforward: rms error $(echo "$trial" | jq -r '.metrics.rms*1e6*1000|round/1000') um, max |e| $(echo "$trial" | jq -r '.metrics.max*1e6*1000|round/1000') um"
+  # Seed 000's whole procedure as one job: learn ILC on trajectory one, fit acc/jerk/snap, learn
+  # the residual with it applied, search ΔF over d 0..15, m 0..20, n 0..20, and evaluate every
+  # stage on trajectory one and on trajectory two (Table II).
+  local ref2 job
+  ref2=$(curl -fsS "$api/references?kind=fourth_order&limit=100" | jq -r '[.items[] | select(.name=="seed 000 trajectory two, 10 ms at rest first")][0].id // empty')
+  [ -n "$ref2" ] || ref2=$(post /references '{"name":"seed 000 trajectory two, 10 ms at rest first","sample_time":0.0002,"kind":"fourth_order",
+        "distance":0.06,"velocity":0.7,"acceleration":25,"jerk":2500,"snap":6e6,"lead_in":0.01,"dwell":0.05}' | jq -r .id)
+  job=$(post /jobs "{\"kind\":\"pipeline\",\"params\":{\"axis_id\":$axis,\"reference_id\":$ref,\"evaluate_reference_ids\":[$ref2]}}" | jq -r .id)
+  local result; result=$(curl -fsS "$api/jobs/$job?wait=60")
+  if [ "$(echo "$result" | jq -r .status)" != "succeeded" ]; then
+    echo "pipeline job $job: $(echo "$result" | jq -r '.status + ": " + (.error // "")')" >&2
+    return 1
+  fi
   echo
-  echo "report:  $base/reports/axes/$axis"
+  echo "pipeline job $job (seed 000: ILC -> acc/jerk/snap fit -> residual ILC -> dF search -> evaluation):"
+  echo "$result" | jq -r --argjson r1 "$ref" '.result.stages[] | [(if .reference_id == $r1 then "trajectory one" else "trajectory two" end), .name,
+      .rms, .max] | @tsv' |
+    awk -F'\t' 'function len(x) { return x >= 1e-6 ? sprintf("%.3g um", x * 1e6) : sprintf("%.3g nm", x * 1e9) }
+      BEGIN { printf "  %-15s %-15s %12s %12s\n", "reference", "stage", "rms error", "max |e|" }
+      { printf "  %-15s %-15s %12s %12s\n", $1, $2, len($3), len($4) }'
+  echo "$result" | jq -r '.result.coefficients | "  fitted: acceleration \(.acceleration) kg, jerk \(.jerk) kg s, snap \(.snap) kg s^2 (paper: 25, 0.01, 2.16e-6)"'
+  echo "$result" | jq -r '.result.deltaf | "  dF: d = \(.best.d), m = \(.best.m), n = \(.best.n) of \(.candidates_evaluated) candidates (\(.stable_count) stable), output error \(.best.fit_error) N rms"'
+  echo
+  echo "report:  $base/reports/jobs/$job"
+  echo "         $base/reports/controllers/$(echo "$result" | jq -r '.result.controller_ids["basis+deltaf"]')"
+  echo "         $base/reports/axes/$axis"
   echo "         $base/reports"
   echo "fftuned keeps running; ./fftune.sh stop stops it."
 }

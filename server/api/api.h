@@ -20,6 +20,7 @@ void register_controllers_api(Router& router, App& app);
 void register_controller_plots(Router& router, App& app);
 void register_reports(Router& router, App& app);
 void register_ilc_reports(Router& router, App& app);
+void register_ff_reports(Router& router, App& app);
 
 /// A stored controller as its core value (with its signal for "ilc_signal").
 FeedforwardController load_controller(App& app, const storage::ControllerRecord& record);

@@ -54,6 +54,7 @@ void register_all(Router& router, App& app) {
   register_controller_plots(router, app);
   register_reports(router, app);
   register_ilc_reports(router, app);
+  register_ff_reports(router, app);
 }
 
 }  // namespace fftune::server

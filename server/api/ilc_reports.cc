@@ -3,37 +3,13 @@
 #include <cstdio>
 
 #include "server/api/api.h"
+#include "server/api/report_support.h"
 #include "server/http/problem.h"
 #include "web/figures/display_units.h"
 #include "web/report/report_pages.h"
 
 namespace fftune::server {
 namespace {
-
-std::string fmt(double x, const char* f = "%.4g") {
-  char b[64];
-  std::snprintf(b, sizeof b, f, x);
-  return b;
-}
-
-std::string length_text(const Json& v, const std::string& unit) {
-  if (v.is_number()) return figures::format_with_unit(v.get<double>(), figures::display_unit(std::abs(v.get<double>()), unit));
-  std::string out;
-  for (const auto& x : v) out += (out.empty() ? "" : ", ") + length_text(x, unit);
-  return out;
-}
-
-double first_or_value(const Json& v, std::size_t i) { return v.is_number() ? v.get<double>() : v.at(i).get<double>(); }
-
-report::Figure figure(const std::string& base, const std::string& name, int w, int h, const std::string& caption) {
-  return {base + "/plots/" + name + ".png?width=" + std::to_string(w) + "&height=" + std::to_string(h),
-          base + "/plots/" + name + ".png?width=" + std::to_string(w * 8 / 5) + "&height=" + std::to_string(h * 8 / 5), "", caption, caption, w, h};
-}
-
-std::string axis_unit(App& app, std::optional<std::int64_t> axis_id) {
-  if (!axis_id || !app.repo.get_axis(*axis_id)) return "m";
-  return app.axes.get(app.repo, *axis_id, app.limits).model->output_unit;
-}
 
 Response session_page(App& app, const Request& req) {
   std::int64_t id = 0;
@@ -173,6 +149,7 @@ Response job_page(App& app, const Request& req) {
                            {"profiles tried", std::to_string(r.at("candidates").size())}},
                           {}, {figure(base, "profile", 1000, 450, "The tuned bandwidth profile against the LTI bandwidth.")}});
     v.sections.push_back({"Contour (seed 002 Fig. 17)", "", {}, {}, {figure(base, "contour", 900, 1100, "X–Y contour of feedback, ILC1 and ILC2.")}});
+  } else if (add_ff_job_sections(app, v, *job, r)) {
   } else if (r.contains("session_id")) {
     v.links.push_back({"ILC session " + std::to_string(r["session_id"].get<std::int64_t>()), "/reports/ilc-sessions/" + std::to_string(r["session_id"].get<std::int64_t>())});
     report::Table t{{"iteration", "RMS error", "max |e|"}, {}, {true, true, true}, ""};

@@ -1,0 +1,28 @@
+#pragma once
+/// @file
+/// What the HTML report builders share: number and length formatting with display units, figure
+/// references to the PNG endpoints, and the feedforward job sections (ff_reports.cc).
+#include <optional>
+#include <string>
+
+#include "server/app/app.h"
+#include "web/report/report_pages.h"
+
+namespace fftune::server {
+
+std::string fmt(double x, const char* format = "%.4g");
+/// A length (number or per-axis array) in a display unit of `unit` ("12.3 nm").
+std::string length_text(const Json& value, const std::string& unit);
+double first_or_value(const Json& value, std::size_t i);
+/// The figure `name` of the resource at `base` (e.g. "/api/v1/jobs/7"), with a 1.6× larger
+/// rendering as its link; `query` is appended to both ("&reference=1").
+report::Figure figure(const std::string& base, const std::string& name, int width, int height, const std::string& caption,
+                      const std::string& query = "");
+/// The output unit of the axis, "m" if there is none.
+std::string axis_unit(App& app, std::optional<std::int64_t> axis_id);
+
+/// Adds the sections of a succeeded feedforward job (pipeline, ff_fit, deltaf_search, evaluate,
+/// iv_tuning, mdi_ilc, compare). @return false for another kind.
+bool add_ff_job_sections(App& app, report::DocumentView& view, const storage::JobRecord& job, const Json& result);
+
+}  // namespace fftune::server
