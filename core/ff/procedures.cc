@@ -209,18 +209,22 @@ void run_tuning(IterativeTuner& tuner, Stage& stage, const std::vector<ScheduleE
 
 // ---------------------------------------------------------------------------------------------
 
-CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::vector<ScheduleEntry>& schedule,
-                              const CompareSpec& spec, const ProgressFn& progress) {
-  validate_schedule(schedule, axis.sample_time_s);
-  require_siso(stage, "axis");
-  FFTUNE_CHECK_ARG(!spec.methods.empty(), "methods", "no method given");
+void validate_methods(const std::vector<std::string>& methods) {
+  FFTUNE_CHECK_ARG(!methods.empty(), "methods", "no method given");
   const std::set<std::string> known{"zpetc", "zmetc", "nmpzitc", "noilc", "basis", "iv", "mdi", "basis_ls", "mdi_ls"};
   std::set<std::string> seen;
-  for (const std::string& m : spec.methods) {
+  for (const std::string& m : methods) {
     FFTUNE_CHECK_ARG(known.count(m) == 1, "methods",
                      "unknown method '" + m + "' (known: zpetc, zmetc, nmpzitc, noilc, basis, iv, mdi, basis_ls, mdi_ls)");
     FFTUNE_CHECK_ARG(seen.insert(m).second, "methods", "method '" + m + "' appears twice");
   }
+}
+
+CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::vector<ScheduleEntry>& schedule,
+                              const CompareSpec& spec, const ProgressFn& progress) {
+  validate_schedule(schedule, axis.sample_time_s);
+  require_siso(stage, "axis");
+  validate_methods(spec.methods);
   const double T = axis.sample_time_s;
   const Zpk plant = siso_zpk(axis.plant);
   std::map<std::string, FeedforwardController> fixed;

@@ -161,7 +161,11 @@ struct CompareResult {
   std::map<std::string, FeedforwardController> controllers;  ///< final controllers (not noilc)
 };
 
-/// @throws InvalidArgument("methods") for an unknown or repeated method (named), ("schedule");
+/// @throws InvalidArgument("methods") unless a non-empty list of known methods, each once (the
+///         offending one named).
+void validate_methods(const std::vector<std::string>& methods);
+
+/// @throws as validate_methods, InvalidArgument("schedule");
 ///         ("schedule") for noilc with references of different lengths; Cancelled.
 CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::vector<ScheduleEntry>& schedule,
                               const CompareSpec& spec, const ProgressFn& progress);

@@ -576,6 +576,7 @@ JobKind compare_kind(App& app) {
           throw ApiError::bad_request("must be a non-empty array of method names", "params.methods");
         for (std::size_t i = 0; i < p["methods"].size(); ++i)
           if (!p["methods"][i].is_string()) throw ApiError::bad_request("must be a method name", "params.methods[" + std::to_string(i) + "]");
+        core_call([&] { validate_methods(p["methods"].get<std::vector<std::string>>()); });
         return {n, axis};
       },
       [&app](JobContext& ctx) {
