@@ -188,6 +188,8 @@ cmd_bench() {
   build build/release Release
   "$ROOT/build/release/bench/noilc_memory"
   "$ROOT/build/release/bench/noilc_bench" --benchmark_min_time=0.2
+  "$ROOT/build/release/bench/deltaf_bench" --benchmark_min_time=0.2
+  "$ROOT/build/release/bench/mdi_bench" --benchmark_min_time=0.2
 }
 
 usage() {

@@ -6,3 +6,11 @@ fftune_set_warnings(noilc_bench)
 add_executable(noilc_memory noilc_memory.cc)
 target_link_libraries(noilc_memory PRIVATE fftune_core)
 fftune_set_warnings(noilc_memory)
+
+add_executable(deltaf_bench deltaf_bench.cc)
+target_link_libraries(deltaf_bench PRIVATE fftune_core benchmark::benchmark)
+fftune_set_warnings(deltaf_bench)
+
+add_executable(mdi_bench mdi_bench.cc)
+target_link_libraries(mdi_bench PRIVATE fftune_core benchmark::benchmark)
+fftune_set_warnings(mdi_bench)
