@@ -312,6 +312,64 @@ struct ControllerQuery {
 };
 
 // ---------------------------------------------------------------------------------------------
+// Tuning sessions: iterative feedforward tuning task by task (IV basis, polynomial basis, MDI;
+// seeds 001 and 003) on the virtual or the lab stage. Unlike an ILC session each task may run
+// another reference; the state is the parameter vector θ, stored with every task.
+
+struct NewTuningSession {
+  Id axis_id = 0;
+  std::string method;           ///< "iv" | "basis" | "mdi"
+  std::string stage;            ///< "sim" | "lab"
+  std::string settings_json;    ///< the normalized parameters
+  std::string theta_json;       ///< θ of the first task (a JSON array, zeros usually)
+  std::string status;           ///< initial status, normally "waiting_for_trial"
+  std::string created_by;
+};
+
+struct TuningSessionRecord {
+  Id id = 0;
+  Id axis_id = 0;
+  std::string method;
+  std::string stage;
+  std::string settings_json;
+  std::string theta_json;       ///< θ for the next task
+  std::string status;           ///< "waiting_for_trial" | "running" | "stopped" | "diverged"
+  std::string status_reason;
+  int iteration = 0;            ///< tasks learned from so far
+  Stamp stamp;
+  std::string updated_at;
+};
+
+/// One task learned from: the trial ran with theta_json on reference_id; the update gave the
+/// session's next θ.
+struct TuningTaskRecord {
+  int iteration = 0;
+  Id reference_id = 0;
+  Id trial_id = 0;
+  std::string theta_json;       ///< θ the task ran with
+  std::string metrics_json;     ///< {"rms","max","condition_number"} as the server writes them
+  std::string created_at;
+};
+
+/// Everything one tuning step writes, in one transaction.
+struct TuningStep {
+  int expected_iteration = 0;   ///< the session's iteration before this step (else kConflict)
+  NewTrial trial;               ///< stored; its reference_id is the task's reference (required)
+  std::string task_theta_json;  ///< θ the task ran with
+  std::string metrics_json;
+  std::string next_theta_json;  ///< the session's θ after the step
+  std::string status;           ///< the session's status after the step
+  std::string status_reason;
+};
+
+struct TuningSessionQuery {
+  int limit = 50;
+  int offset = 0;
+  std::optional<Id> axis_id;
+  std::optional<std::string> status;
+};
+
+// ---------------------------------------------------------------------------------------------
 
 /// One page of a list, newest first, and the total count of matching records.
 template <typename Record>

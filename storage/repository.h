@@ -61,8 +61,8 @@ class Repository {
   /// @return the updated record, or nullopt if there is no such axis.
   virtual std::optional<AxisRecord> update_axis(Id id, const AxisUpdate& update) = 0;
   /// Deletes the axis; with cascade, also its trials, ILC sessions (with their iterations and
-  /// signals), jobs (with their signals) and controllers (with their signals and evaluations);
-  /// without, refuses while it has any (kHasDependents).
+  /// signals), jobs (with their signals), controllers (with their signals and evaluations) and
+  /// tuning sessions (with their tasks); without, refuses while it has any (kHasDependents).
   virtual DeleteOutcome delete_axis(Id id, bool cascade) = 0;
 
   // References.
@@ -125,6 +125,22 @@ class Repository {
   virtual ControllerEvaluationRecord add_controller_evaluation(const NewControllerEvaluation& evaluation) = 0;
   /// Oldest first.
   virtual std::vector<ControllerEvaluationRecord> list_controller_evaluations(Id controller_id) = 0;
+
+  // Tuning sessions. create_tuning_session throws StorageError(kConflict) if the axis is missing.
+  // record_tuning_step writes the trial, the task row, the session's next θ, iteration + 1 and
+  // status atomically; it throws StorageError(kConflict) if the session's iteration is not
+  // step.expected_iteration (another step got there first), if the session or the trial's
+  // reference is missing — nothing is written then — and fftune::InvalidArgument("trial.axis_id")
+  // for a trial on another axis, ("trial.reference_id") for a trial without a reference.
+  virtual TuningSessionRecord create_tuning_session(const NewTuningSession& session) = 0;
+  virtual std::optional<TuningSessionRecord> get_tuning_session(Id id) = 0;
+  virtual Page<TuningSessionRecord> list_tuning_sessions(const TuningSessionQuery& query) = 0;
+  /// @return the stored trial's id.
+  virtual Id record_tuning_step(Id session_id, const TuningStep& step) = 0;
+  /// @return false if there is no such session.
+  virtual bool set_tuning_session_status(Id session_id, const std::string& status, const std::string& reason) = 0;
+  /// Tasks in ascending order of iteration.
+  virtual std::vector<TuningTaskRecord> list_tuning_tasks(Id session_id) = 0;
 };
 
 /// Opens (creating if needed) the storage named by a URL and applies pending migrations:

@@ -1,10 +1,13 @@
 #include "core/ff/procedures.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <set>
 
 #include "core/common/checks.h"
 #include "core/common/error.h"
+#include "core/common/format.h"
 #include "core/ilc/noilc.h"
 #include "core/inversion/approximate_inverse.h"
 #include "core/lti/interconnect.h"
@@ -190,32 +193,58 @@ int schedule_length(const std::vector<ScheduleEntry>& schedule) {
 
 }  // namespace
 
-void run_tuning(IterativeTuner& tuner, Stage& stage, const std::vector<ScheduleEntry>& schedule, const ProgressFn& progress) {
+double divergence_baseline(const std::vector<TuningIteration>& history) {
+  if (history.size() < 2) return std::numeric_limits<double>::infinity();
+  const TuningIteration& last = history.back();
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k + 1 < history.size(); ++k)
+    if (history[k].reference_index == last.reference_index) best = std::min(best, history[k].rms);
+  return std::isfinite(best) ? best : history.front().rms;
+}
+
+TuningOutcome run_tuning(IterativeTuner& tuner, Stage& stage, const std::vector<ScheduleEntry>& schedule, const ProgressFn& progress) {
   validate_schedule(schedule, stage.sample_time_s());
   require_siso(stage, "axis");
+  FFTUNE_CHECK_ARG(tuner.spec().divergence_growth > 1.0, "divergence_growth", "must be > 1");
   const int total = schedule_length(schedule);
   int task = 0;
   for (std::size_t s = 0; s < schedule.size(); ++s) {
     for (int i = 0; i < schedule[s].iterations; ++i, ++task) {
       const FeedforwardController c = tuner.controller();
       const Signal u = c.feedforward(*schedule[s].reference);
-      if (u.samples().cwiseAbs().maxCoeff() > tuner.spec().u_limit) return;  // never hand out a runaway signal
+      const double peak = u.samples().cwiseAbs().maxCoeff();
+      if (!(peak <= tuner.spec().u_limit))  // never hand out a runaway signal
+        return {false, false, "task " + std::to_string(task) + " would need |u_ff| = " + format_number(peak) + ", above u_limit " +
+                                  format_number(tuner.spec().u_limit)};
       const TrialSignals t = stage.run({schedule[s].reference->position, u, std::nullopt});
       tuner.submit(t, static_cast<int>(s));
+      const auto& h = tuner.history();
+      const double baseline = divergence_baseline(h);
+      if (!std::isfinite(h.back().rms) || h.back().rms > tuner.spec().divergence_growth * baseline) {
+        const std::string reason = "diverged: task " + std::to_string(task) + " ended with an RMS error of " + format_number(h.back().rms) +
+                                   ", " + format_number(h.back().rms / baseline) + " times the baseline of divergence_baseline()";
+        // Back to the θ of the best earlier task on this reference (or the first task's).
+        const TuningIteration* best = &h.front();
+        for (std::size_t k = 0; k + 1 < h.size(); ++k)
+          if (h[k].reference_index == h.back().reference_index && h[k].rms < best->rms) best = &h[k];
+        tuner.restore(best->theta, h);
+        return {false, true, reason};
+      }
       report(progress, static_cast<double>(task + 1) / total, "task " + std::to_string(task + 1));
     }
   }
+  return {};
 }
 
 // ---------------------------------------------------------------------------------------------
 
 void validate_methods(const std::vector<std::string>& methods) {
   FFTUNE_CHECK_ARG(!methods.empty(), "methods", "no method given");
-  const std::set<std::string> known{"zpetc", "zmetc", "nmpzitc", "noilc", "basis", "iv", "mdi", "basis_ls", "mdi_ls"};
+  const std::set<std::string> known{"zpetc", "zmetc", "nmpzitc", "noilc", "ilc", "basis", "iv", "mdi", "basis_ls", "mdi_ls"};
   std::set<std::string> seen;
   for (const std::string& m : methods) {
     FFTUNE_CHECK_ARG(known.count(m) == 1, "methods",
-                     "unknown method '" + m + "' (known: zpetc, zmetc, nmpzitc, noilc, basis, iv, mdi, basis_ls, mdi_ls)");
+                     "unknown method '" + m + "' (known: zpetc, zmetc, nmpzitc, noilc, ilc, basis, iv, mdi, basis_ls, mdi_ls)");
     FFTUNE_CHECK_ARG(seen.insert(m).second, "methods", "method '" + m + "' appears twice");
   }
 }
@@ -231,18 +260,28 @@ CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::ve
   std::map<std::string, IterativeTuner> tuners;
   std::optional<Signal> noilc_u;
   std::optional<StateSpace> process;
+  // "ilc": seed 000's model-inversion ILC (T_c^{-1} u_fb, NMPZITC), its learned signal carried
+  // across reference changes like NOILC's (a new learner on the new reference starts from it).
+  bool use_ilc = false;
+  std::optional<IlcLearner> ilc;
+  IlcSettings ilc_settings;
+  ilc_settings.algorithm = IlcAlgorithm::kTcInversion;
+  ilc_settings.convergence_tolerance = 0.0;  // keep learning: the comparison runs a fixed schedule
   for (const std::string& m : spec.methods) {
     if (m == "zpetc") fixed.emplace(m, FeedforwardController::model_inverse(m, zpetc(plant)));
     if (m == "zmetc") fixed.emplace(m, FeedforwardController::model_inverse(m, zmetc(plant)));
     if (m == "nmpzitc") fixed.emplace(m, FeedforwardController::model_inverse(m, nmpzitc(plant)));
-    if (m == "noilc") {
+    if (m == "noilc" || m == "ilc") {
       const Eigen::Index N = schedule.front().reference->length();
       for (const ScheduleEntry& s : schedule)
         FFTUNE_CHECK_ARG(s.reference->length() == N, "schedule",
-                         "noilc carries its learned signal from one reference to the next: all references need the same length");
-      noilc_u = Signal::zeros(N, 1, T);
+                         m + " carries its learned signal from one reference to the next: all references need the same length");
+    }
+    if (m == "noilc") {
+      noilc_u = Signal::zeros(schedule.front().reference->length(), 1, T);
       process = loop_systems(axis.plant, axis.feedback).process_sensitivity;
     }
+    if (m == "ilc") use_ilc = true;
     if (m == "basis" || m == "iv" || m == "mdi" || m == "basis_ls" || m == "mdi_ls") {
       TuningSpec ts;
       ts.method = m.rfind("mdi", 0) == 0 ? TuningMethod::kMdi : (m == "iv" ? TuningMethod::kIvBasis : TuningMethod::kPolynomialBasis);
@@ -275,6 +314,16 @@ CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::ve
         const TrialSignals t = stage.run({r.position, *noilc_u, seed});
         record("noilc", t);
         noilc_u = noilc_update(*process, *noilc_u, t.e, spec.noilc);
+      }
+      if (use_ilc) {
+        if (i == 0) {
+          ilc_settings.max_iterations = schedule[s].iterations + 1;
+          Signal base = ilc ? ilc->feedforward() : Signal::zeros(0, 1, T);
+          ilc.emplace(axis, r, ilc_settings, std::move(base));
+        }
+        const TrialSignals t = stage.run({r.position, ilc->feedforward(), seed});
+        record("ilc", t);
+        if (ilc->status() == IlcStatus::kWaitingForTrial) ilc->submit(t);
       }
       for (auto& [m, tuner] : tuners) {
         const TrialSignals t = run_controller(tuner.controller(), stage, r, seed);

@@ -90,6 +90,8 @@ struct TuningSpec {
   /// Optional cap on |u_ff| handed to the stage (input units): a task whose feedforward would
   /// exceed it is not run and the tuning stops (diverged).
   double u_limit = 1e300;
+  /// A task whose RMS error exceeds this many times divergence_baseline() stops the run (diverged).
+  double divergence_growth = 3.0;
 };
 
 struct TuningIteration {
@@ -132,16 +134,31 @@ struct ScheduleEntry {
 /// @throws InvalidArgument("schedule") if empty or a reference's sample time differs.
 void validate_schedule(const std::vector<ScheduleEntry>& schedule, double sample_time_s);
 
+/// The RMS error the last task of `history` is judged against for divergence: the best earlier
+/// task on the same reference_index, or — on a reference not run before, where a larger error is
+/// no sign of divergence — the first task (θ as started, feedback only). +inf for one task.
+double divergence_baseline(const std::vector<TuningIteration>& history);
+
+/// How a run ended: "completed", or why it stopped early.
+struct TuningOutcome {
+  bool completed = true;
+  bool diverged = false;     ///< the error grew past divergence_growth × the best
+  std::string reason;        ///< empty when completed
+};
+
 /// Runs the schedule task by task on the stage (the tuner's θ after the last update is the
-/// result: tuner.controller()). Stops early (without throwing) if u_limit would be exceeded.
-void run_tuning(IterativeTuner& tuner, Stage& stage, const std::vector<ScheduleEntry>& schedule, const ProgressFn& progress);
+/// result: tuner.controller()). Stops early (without throwing) if u_limit would be exceeded, or
+/// when a task's RMS error exceeds divergence_growth × divergence_baseline — then the tuner is
+/// restored to the θ the best task on that reference ran with (or the first task's).
+TuningOutcome run_tuning(IterativeTuner& tuner, Stage& stage, const std::vector<ScheduleEntry>& schedule, const ProgressFn& progress);
 
 // ---------------------------------------------------------------------------------------------
 // Comparison of methods (seed 003 Tables 1–2, Fig. 9/11).
 
 struct CompareSpec {
   /// Among "zpetc", "zmetc", "nmpzitc" (fixed model inverses), "noilc" (seed 003 Theorem 1 on the
-  /// nominal process sensitivity, the learned signal carried across reference changes), "basis"
+  /// nominal process sensitivity, the learned signal carried across reference changes), "ilc"
+  /// (seed 000's T_c^{-1} u_fb model-inversion ILC, carried the same way), "basis"
   /// (polynomial basis, IV), "iv" (seed 001 basis, IV), "mdi" (IV), "basis_ls", "mdi_ls" (the
   /// least-squares variants).
   std::vector<std::string> methods;

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <sstream>
 
 #include "core/common/error.h"
@@ -55,6 +56,11 @@ void register_controllers_api(Router& router, App& app) {
     q.offset = offset;
     q.axis_id = axis;
     q.kind = req.query_value("kind");
+    if (q.kind) {
+      static const std::vector<std::string> kinds{"basis", "iv_basis", "basis+deltaf", "mdi", "zpetc", "zmetc", "nmpzitc", "ilc_signal"};
+      if (std::find(kinds.begin(), kinds.end(), *q.kind) == kinds.end())
+        throw ApiError::bad_request("unknown kind '" + *q.kind + "'; known: basis, iv_basis, basis+deltaf, mdi, zpetc, zmetc, nmpzitc, ilc_signal", "kind");
+    }
     q.order = order_param(req);
     const auto page = app.repo.list_controllers(q);
     Json items = Json::array();

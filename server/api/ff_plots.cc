@@ -64,7 +64,7 @@ std::vector<figures::ResponseCurve> controller_curves(App& app, const std::vecto
 }  // namespace
 
 std::optional<Response> ff_job_plot(App& app, const Request& req, const storage::JobRecord& job) {
-  static const std::vector<std::string> kinds{"pipeline", "ff_fit", "deltaf_search", "evaluate", "iv_tuning", "mdi_ilc", "compare"};
+  static const std::vector<std::string> kinds{"pipeline", "ff_fit", "deltaf_search", "evaluate", "iv_tuning", "mdi_ilc", "compare", "tuning_run"};
   if (std::find(kinds.begin(), kinds.end(), job.kind) == kinds.end()) return std::nullopt;
   const std::string name = req.path_params.at("name");
   const Json result = Json::parse(job.result_json);
@@ -73,10 +73,11 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
     if (!sig) throw ApiError::not_found("job " + std::to_string(job.id) + " has no signal " + n);
     return *sig;
   };
-  if (!job.axis_id) return std::nullopt;
-  const AxisView axis = app.axes.get(app.repo, *job.axis_id, app.limits);
-  const std::string in = axis.model->input_unit, out = axis.model->output_unit;
-  const std::string title = "Job " + std::to_string(job.id) + " (" + job.kind + ") on " + axis.record.name;
+  // An explicit deltaf_search has no axis: its figures are in the target's (unnamed) unit.
+  std::optional<AxisView> axis_view;
+  if (job.axis_id) axis_view = app.axes.get(app.repo, *job.axis_id, app.limits);
+  const std::string in = axis_view ? axis_view->model->input_unit : "target unit", out = axis_view ? axis_view->model->output_unit : "m";
+  const std::string title = "Job " + std::to_string(job.id) + " (" + job.kind + ")" + (axis_view ? " on " + axis_view->record.name : "");
 
   if (name == "basis_fit.png" && (job.kind == "pipeline" || job.kind == "ff_fit")) {
     return png(figures::basis_fit_figure(signal("ilc_signal"), signal("basis_fit"), in, title + ": acc/jerk/snap fit to the ILC signal",
@@ -102,6 +103,8 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
                                             size_of(req, 1000, 650)));
     }
   }
+  if (!axis_view) return std::nullopt;
+  const AxisView& axis = *axis_view;
   if (job.kind == "pipeline" && (name == "errors.png" || name == "spectrum.png")) {
     const int index = static_cast<int>(std::strtol(req.query_value("reference").value_or("0").c_str(), nullptr, 10));
     std::vector<figures::Curve> curves;
@@ -131,7 +134,7 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
     return png(figures::feedforward_bode_figure(axis.model->plant, f, controller_curves(app, {result["controller_id"].get<std::int64_t>()}, f), in,
                                                 out, title + ": tuned controller against the plant inverse", size_of(req, 1000, 800)));
   }
-  if (name == "iterations.png" && (job.kind == "iv_tuning" || job.kind == "mdi_ilc" || job.kind == "compare")) {
+  if (name == "iterations.png" && (job.kind == "iv_tuning" || job.kind == "mdi_ilc" || job.kind == "compare" || job.kind == "tuning_run")) {
     std::vector<figures::MethodHistory> methods;
     std::vector<int> changes;
     const Json& rows = job.kind == "compare" ? result.at("iterations") : result.at("history");
@@ -147,7 +150,7 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
         methods.push_back(std::move(h));
       }
     } else {
-      figures::MethodHistory h{job.kind == "mdi_ilc" ? "mdi" : "iv", {}, {}};
+      figures::MethodHistory h{job.kind == "mdi_ilc" ? "mdi" : job.kind == "tuning_run" ? result.value("method", std::string("iv")) : "iv", {}, {}};
       for (const auto& r : rows) {
         h.rms.push_back(r.at("rms"));
         h.max_abs.push_back(r.at("max"));
@@ -171,6 +174,26 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
 }
 
 void register_controller_plots(Router& router, App& app) {
+  router.get("/api/v1/tuning-sessions/{id}/plots/{name}", "a tuning session's plot: iterations.png (RMS and max per task)", [&app](const Request& req) {
+    const std::int64_t id = req.path_id("id");
+    if (req.path_params.at("name") != "iterations.png") throw ApiError::not_found("tuning session plots: iterations.png");
+    const auto s = app.repo.get_tuning_session(id);
+    if (!s) throw ApiError::not_found("tuning session " + std::to_string(id) + " does not exist");
+    const auto tasks = app.repo.list_tuning_tasks(id);
+    if (tasks.empty()) throw ApiError::not_found("the session has no task yet");
+    figures::MethodHistory h{s->method, {}, {}};
+    std::vector<int> changes;
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+      const Json m = Json::parse(tasks[i].metrics_json);
+      h.rms.push_back(m.at("rms"));
+      h.max_abs.push_back(m.at("max"));
+      if (i > 0 && tasks[i].reference_id != tasks[i - 1].reference_id) changes.push_back(static_cast<int>(i));
+    }
+    const AxisView axis = app.axes.get(app.repo, s->axis_id, app.limits);
+    return png(figures::iterations_figure({h}, changes, axis.model->output_unit,
+                                          "Tuning session " + std::to_string(id) + " (" + s->method + ") on " + axis.record.name + ": error per task",
+                                          size_of(req, 1000, 700)));
+  });
   router.get("/api/v1/controllers/{id}/plots/{name}", "a controller's plot: bode.png (against the plant inverse)", [&app](const Request& req) {
     const std::int64_t id = req.path_id("id");
     const std::string name = req.path_params.at("name");

@@ -144,16 +144,20 @@ void tuning_sections(App& app, report::DocumentView& v, const storage::JobRecord
     t.rows.push_back({std::to_string(h.at("iteration").get<int>() + 1), reference_name(app, h.at("reference_id")), length_text(h.at("rms"), unit),
                       length_text(h.at("max"), unit), theta, fmt(h.at("condition_number").get<double>(), "%.3g")});
   }
-  const bool mdi = job.kind == "mdi_ilc";
-  v.sections.push_back({mdi ? "MDI-ILC per task (seed 003 Procedure 1)" : "IV tuning per task (seed 001 Procedure 1)",
-                        std::string("Status: ") + r.value("status", std::string("?")) + ". Final controller on the last reference: RMS " +
-                            length_text(r.at("final").at("rms"), unit) + ", max " + length_text(r.at("final").at("max"), unit) + ".",
-                        {},
-                        {t},
-                        {figure(base, "iterations", 1000, 700, "RMS and max error per task (dotted: the reference changes)."),
-                         figure(base, "errors", 1000, 300, "Error of the final controller on the last reference."),
-                         figure(base, "bode", 1000, 800, "The tuned controller r → u_ff against the nominal plant inverse.")}});
-  v.links.push_back({"controller " + std::to_string(r.at("controller_id").get<std::int64_t>()), controller_link(r.at("controller_id"))});
+  const bool mdi = job.kind == "mdi_ilc" || r.value("method", std::string()) == "mdi";
+  std::string text = std::string("Status: ") + r.value("status", std::string("?")) + ".";
+  if (r.contains("final"))
+    text += " Final controller on the last reference: RMS " + length_text(r["final"].at("rms"), unit) + ", max " + length_text(r["final"].at("max"), unit) + ".";
+  if (r.contains("outcome")) text += " Run: " + r["outcome"].get<std::string>() + ".";
+  report::Section sec{mdi ? "MDI-ILC per task (seed 003 Procedure 1)" : "IV tuning per task (seed 001 Procedure 1)", text, {}, {t},
+                      {figure(base, "iterations", 1000, 700, "RMS and max error per task (dotted: the reference changes).")}};
+  if (r.contains("controller_id")) {
+    sec.figures.push_back(figure(base, "errors", 1000, 300, "Error of the final controller on the last reference."));
+    sec.figures.push_back(figure(base, "bode", 1000, 800, "The tuned controller r → u_ff against the nominal plant inverse."));
+    v.links.push_back({"controller " + std::to_string(r.at("controller_id").get<std::int64_t>()), controller_link(r.at("controller_id"))});
+  }
+  if (r.contains("session_id")) v.links.push_back({"tuning session (JSON)", "/api/v1/tuning-sessions/" + std::to_string(r["session_id"].get<std::int64_t>())});
+  v.sections.push_back(sec);
 }
 
 void compare_sections(App& app, report::DocumentView& v, const Json& r, const std::string& base, const std::string& unit) {
@@ -206,7 +210,7 @@ bool add_ff_job_sections(App& app, report::DocumentView& v, const storage::JobRe
                         length_text(e.at("rms"), unit), length_text(e.at("max"), unit)});
     v.sections.push_back({"Evaluations", "", {}, {t}, {figure(base, "errors", 1000, 300 * static_cast<int>(r.at("evaluations").size()), "Tracking error per reference.")}});
     v.links.push_back({"controller " + std::to_string(r.at("controller_id").get<std::int64_t>()), controller_link(r.at("controller_id"))});
-  } else if (job.kind == "iv_tuning" || job.kind == "mdi_ilc") {
+  } else if (job.kind == "iv_tuning" || job.kind == "mdi_ilc" || job.kind == "tuning_run") {
     tuning_sections(app, v, job, r, base, unit);
   } else if (job.kind == "compare") {
     compare_sections(app, v, r, base, unit);
@@ -303,7 +307,53 @@ Response controller_page(App& app, const Request& req) {
 
 }  // namespace
 
+namespace {
+
+Response tuning_page(App& app, const Request& req) {
+  std::int64_t id = 0;
+  try {
+    id = req.path_id("id");
+  } catch (const ApiError&) {
+    return Response::html(404, report::render_message("Tuning session not found", "There is no tuning session '" + req.path_params.at("id") + "'."));
+  }
+  const auto s = app.repo.get_tuning_session(id);
+  if (!s) return Response::html(404, report::render_message("Tuning session not found", "There is no tuning session " + std::to_string(id) + "."));
+  const auto axis = app.repo.get_axis(s->axis_id);
+  const std::string unit = axis_unit(app, s->axis_id);
+  const Json p = Json::parse(s->settings_json);
+  report::DocumentView v;
+  v.title = "Tuning session " + std::to_string(id) + ": " + s->method;
+  v.subtitle = (axis ? axis->name : "?") + " · " + (s->stage == "sim" ? "virtual stage" : "lab stage");
+  v.refresh_seconds = s->status == "running" ? 2 : 0;
+  std::string theta;
+  for (const auto& x : Json::parse(s->theta_json)) theta += (theta.empty() ? "" : ", ") + fmt(x.get<double>(), "%.5g");
+  v.facts = {{"status", s->status + (s->status_reason.empty() ? "" : " — " + s->status_reason)},
+             {"tasks learned from", std::to_string(s->iteration) + " of at most " + std::to_string(p.value("max_tasks", 0))},
+             {"method", s->method + (s->method == "mdi" ? " (seed 003 Procedure 1)" : " (seed 001 Procedure 1)")},
+             {"estimator", p.value("estimator", std::string("?"))},
+             {"θ for the next task", theta},
+             {"u_limit", p["u_limit"].is_null() ? std::string("none") : fmt(p["u_limit"].get<double>())},
+             {"created", s->stamp.created_at + " by " + s->stamp.created_by}};
+  v.links = {{"session (JSON)", "/api/v1/tuning-sessions/" + std::to_string(id)}, {"axis " + std::to_string(s->axis_id), "/reports/axes/" + std::to_string(s->axis_id)}};
+  const auto tasks = app.repo.list_tuning_tasks(id);
+  report::Table t{{"task", "reference", "trial", "RMS error", "max |e|", "θ (this task)"}, {}, {true, false, false, true, true, false}, ""};
+  for (const auto& task : tasks) {
+    const Json m = Json::parse(task.metrics_json);
+    std::string th;
+    for (const auto& x : Json::parse(task.theta_json)) th += (th.empty() ? "" : ", ") + fmt(x.get<double>(), "%.4g");
+    t.rows.push_back({std::to_string(task.iteration + 1), reference_name(app, task.reference_id), "#" + std::to_string(task.trial_id),
+                      length_text(m.at("rms"), unit), length_text(m.at("max"), unit), th});
+  }
+  report::Section sec{"Tasks", tasks.empty() ? "No task has been learned from yet." : "", {}, {t}, {}};
+  if (!tasks.empty()) sec.figures.push_back(figure("/api/v1/tuning-sessions/" + std::to_string(id), "iterations", 1000, 700, "RMS and max error per task (dotted: the reference changes)."));
+  v.sections.push_back(sec);
+  return Response::html(200, report::render_document(v));
+}
+
+}  // namespace
+
 void register_ff_reports(Router& router, App& app) {
+  router.get("/reports/tuning-sessions/{id}", "a tuning session: θ, tasks, error per task (HTML)", [&app](const Request& req) { return tuning_page(app, req); });
   router.get("/reports/controllers/{id}", "a controller: structure, parameters with units, provenance, Bode, evaluations (HTML)",
              [&app](const Request& req) { return controller_page(app, req); });
 }

@@ -82,7 +82,14 @@ HttpServer::HttpServer(const Router& router, HttpConfig config) : impl_(std::mak
     if (!out.body.empty()) return;
     const std::string title = status_title(out.status);
     std::string detail = title;
-    if (out.status == 413) detail = "the request body exceeds the configured limit";
+    if (out.status == 413) {
+      // cpp-httplib caps form-encoded bodies (curl -d without a Content-Type) at 8 KiB whatever
+      // the configured limit; JSON and CSV bodies get the configured limit.
+      const std::string type = in.get_header_value("Content-Type");
+      detail = type.find("application/x-www-form-urlencoded") != std::string::npos
+                   ? "form-encoded bodies are limited to 8 KiB; send JSON with -H 'Content-Type: application/json' (or CSV as text/csv)"
+                   : "the request body exceeds the configured limit (--max-body-mb)";
+    }
     const Response p = problem(out.status, title, detail);
     out.set_content(p.body, p.content_type);
     spdlog::info("{} {} {} (rejected by the transport)", in.method, in.path, out.status);

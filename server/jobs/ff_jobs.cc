@@ -6,6 +6,7 @@
 
 #include "core/ff/procedures.h"
 #include "core/metrics/metrics.h"
+#include "server/app/tuning_service.h"
 #include "server/jobs/job_support.h"
 #include "server/json/controller_json.h"
 #include "server/json/ilc_json.h"
@@ -224,10 +225,15 @@ Json normalize_target(App& app, const Json& p) {
   const AxisAndReference ar = load_axis_and_reference(app, axis, ref);
   require_siso_parallel(ar.axis, false);
   if (!p.contains("target")) throw ApiError::bad_request("give ilc_session_id, or axis_id, reference_id and target", "params.target");
+  if (p.contains("input"))
+    throw ApiError::bad_request("explicit input arrays are not supported: the input is the planned snap or acceleration (input_kind) of "
+                                "reference_id",
+                                "params.input");
   const Eigen::MatrixXd t = as_channels(p["target"], "params.target", app.limits);
   if (t.cols() != 1) throw ApiError::bad_request("one channel expected", "params.target");
   if (t.rows() != ar.ref.length())
     throw ApiError::bad_request("has " + std::to_string(t.rows()) + " samples, the reference " + std::to_string(ar.ref.length()), "params.target");
+  if (t.cwiseAbs().maxCoeff() == 0.0) throw ApiError::bad_request("is identically zero: nothing to fit", "params.target");
   if (auto T = optional_number(p, "sample_time", "params"); T && std::abs(*T - ar.axis.record.sample_time_s) > 1e-12 * *T)
     throw ApiError::bad_request("differs from the axis's sample time " + std::to_string(ar.axis.record.sample_time_s) + " s", "params.sample_time");
   return n;
@@ -248,6 +254,33 @@ Target load_target(App& app, const Json& p) {
   Signal t(as_channels(p.at("target"), "params.target", app.limits), ar.axis.record.sample_time_s);
   const std::int64_t ref = p.at("reference_id");
   return {std::move(ar), std::move(t), {{"reference_id", ref}, {"target", "given in the job's parameters"}}};
+}
+
+
+// The explicit form of deltaf_search (DESIGN.md): target and input arrays with their sample time,
+// no axis — a search result without a stored controller.
+bool is_explicit_search(const Json& p) { return p.contains("input") && !p.contains("reference_id") && !p.contains("ilc_session_id"); }
+
+struct ExplicitSearch {
+  Signal target, input;
+};
+
+ExplicitSearch explicit_search(const Json& p, const InputLimits& limits) {
+  for (const char* key : {"axis_id", "base_controller_id"})
+    if (p.contains(key))
+      throw ApiError::bad_request("the explicit form (target and input arrays) has no axis; give reference_id instead of input to use an axis",
+                                  join_path("params", key));
+  const double T = require_positive_number(p, "sample_time", "params");
+  const Eigen::MatrixXd t = as_channels(require_field(p, "target", "params"), "params.target", limits);
+  const Eigen::MatrixXd x = as_channels(require_field(p, "input", "params"), "params.input", limits);
+  if (t.cols() != 1) throw ApiError::bad_request("one channel expected", "params.target");
+  if (x.cols() != 1) throw ApiError::bad_request("one channel expected", "params.input");
+  if (x.rows() != t.rows())
+    throw ApiError::bad_request("has " + std::to_string(x.rows()) + " samples, the target " + std::to_string(t.rows()), "params.input");
+  if (t.size() == 0 || t.cwiseAbs().maxCoeff() == 0.0) throw ApiError::bad_request("is empty or identically zero: nothing to fit", "params.target");
+  if (x.cwiseAbs().maxCoeff() == 0.0) throw ApiError::bad_request("is identically zero: nothing can be fitted", "params.input");
+  input_kind_from(p);
+  return {Signal(t, T), Signal(x, T)};
 }
 
 // ---- the kinds ---------------------------------------------------------------------------------
@@ -380,8 +413,14 @@ JobKind deltaf_kind(App& app) {
       "seed 000 sec. V-B, VII: exhaustive (d, m, n) search of ΔF(z) = z^d B/A fitted to a residual ILC signal; stable candidates ranked by output error",
       {{"ilc_session_id", "the session whose (residual) signal is the target"}, {"iteration", ""},
        {"base_controller_id", "a basis controller: the result is basis + ΔF"}, {"axis_id", "or explicit"}, {"reference_id", ""},
-       {"target", ""}, {"input_kind", "snap | acceleration"}, {"d", "[min, max]"}, {"m", ""}, {"n", ""}, {"unstable", "exclude | reflect"}},
+       {"target", ""}, {"input", "or explicit arrays: input (with target and sample_time, no axis)"}, {"sample_time", ""},
+       {"input_kind", "snap | acceleration"}, {"d", "[min, max]"}, {"m", ""}, {"n", ""}, {"unstable", "exclude | reflect"}},
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
+        if (is_explicit_search(p)) {
+          const ExplicitSearch e = explicit_search(p, app.limits);
+          core_call([&] { validate(search_spec_from(p), e.target.length()); });
+          return {p, std::nullopt};
+        }
         Json n = normalize_target(app, p);
         input_kind_from(p);
         const AxisAndReference ar = load_axis_and_reference(app, n.at("axis_id"), n.at("reference_id"));
@@ -397,6 +436,16 @@ JobKind deltaf_kind(App& app) {
       },
       [&app](JobContext& ctx) {
         const Json& p = ctx.params();
+        if (is_explicit_search(p)) {
+          const ExplicitSearch e = explicit_search(p, app.limits);
+          const DeltaFSearchResult r = core_call([&] { return search_deltaf(e.target, e.input, input_kind_from(p), search_spec_from(p)); });
+          JobOutput out;
+          out.signals.push_back({"target", e.target});
+          if (r.found) out.signals.push_back({"deltaf_output", r.best_model.apply(e.input)});
+          out.result = search_json(r);
+          out.result["plots"] = {"deltaf_per_d", "deltaf_fit"};
+          return out;
+        }
         const Target t = load_target(app, p);
         const DeltaFInput kind = input_kind_from(p);
         const DeltaFSearchResult r = core_call([&] {
@@ -539,7 +588,7 @@ JobKind tuning_kind(App& app, TuningMethod method) {
         spec.u_limit = optional_number(p, "u_limit", "params").value_or(1e300);
         VirtualStage stage = job_stage(*axis.model, ctx.job().id);
         IterativeTuner tuner = core_call([&] { return IterativeTuner(*axis.model, spec); });
-        core_call([&] { run_tuning(tuner, stage, s.entries(), progress_of(ctx)); });
+        const TuningOutcome outcome = core_call([&] { return run_tuning(tuner, stage, s.entries(), progress_of(ctx)); });
         const FeedforwardController c = tuner.controller();
         // The tuned controller, evaluated once more on the last reference of the schedule.
         const AxisAndReference& last = s.references.back();
@@ -549,11 +598,10 @@ JobKind tuning_kind(App& app, TuningMethod method) {
         const std::int64_t id = store_controller(app, ctx, c, axis, std::string(mdi ? "MDI-ILC" : "IV basis") + " (job " + std::to_string(ctx.job().id) + ")",
                                                  prov, std::nullopt);
         store_evaluation(app, ctx, id, last.reference.id, t.e, std::nullopt);
-        const bool stopped = static_cast<int>(tuner.history().size()) <
-                             [&] { int n = 0; for (int it : s.iterations) n += it; return n; }();
         Json result = {{"history", tuning_history_json(tuner.history(), s)}, {"theta", vec(tuner.theta())}, {"controller_id", id},
                        {"final", {{"reference_id", last.reference.id}, {"rms", m.rms(0)}, {"max", m.max_abs(0)}}},
-                       {"status", stopped ? "stopped: u_limit would be exceeded" : "completed"},
+                       {"status", outcome.completed ? std::string("completed") : outcome.diverged ? "diverged" : "stopped"},
+                       {"reason", outcome.reason},
                        {"plots", {"iterations", "errors", "bode"}}};
         return JobOutput{result, {{"final_error", t.e}}};
       }};
@@ -563,7 +611,7 @@ JobKind compare_kind(App& app) {
   return JobKind{
       "compare",
       "seed 003 Tables 1–2: several feedforward methods on one schedule of references, RMS and max error per iteration",
-      {{"axis_id", ""}, {"methods", "among zpetc, zmetc, nmpzitc, noilc, basis, iv, mdi, basis_ls, mdi_ls"},
+      {{"axis_id", ""}, {"methods", "among zpetc, zmetc, nmpzitc, noilc, ilc, basis, iv, mdi, basis_ls, mdi_ls"},
        {"schedule", "[{reference_id, iterations}]"}, {"we", "NOILC error weight (default 1)"}, {"wu", "NOILC input weight"},
        {"wdu", "NOILC input-change weight"}, {"taps", "MDI taps (default 4)"}},
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
@@ -576,7 +624,17 @@ JobKind compare_kind(App& app) {
           throw ApiError::bad_request("must be a non-empty array of method names", "params.methods");
         for (std::size_t i = 0; i < p["methods"].size(); ++i)
           if (!p["methods"][i].is_string()) throw ApiError::bad_request("must be a method name", "params.methods[" + std::to_string(i) + "]");
-        core_call([&] { validate_methods(p["methods"].get<std::vector<std::string>>()); });
+        const auto methods = p["methods"].get<std::vector<std::string>>();
+        core_call([&] { validate_methods(methods); });
+        const bool carries = std::find(methods.begin(), methods.end(), "noilc") != methods.end() ||
+                             std::find(methods.begin(), methods.end(), "ilc") != methods.end();
+        if (carries)
+          for (const auto& r : s.references)
+            if (r.ref.length() != s.references.front().ref.length())
+              throw ApiError::bad_request("noilc and ilc carry their learned signal from one reference to the next: every reference of the schedule "
+                                          "needs the same length (" + std::to_string(s.references.front().ref.length()) + " samples; reference " +
+                                              std::to_string(r.reference.id) + " has " + std::to_string(r.ref.length()) + ")",
+                                          "params.schedule");
         return {n, axis};
       },
       [&app](JobContext& ctx) {
@@ -608,9 +666,75 @@ JobKind compare_kind(App& app) {
       }};
 }
 
+JobKind tuning_run_kind(App& app) {
+  return JobKind{
+      "tuning_run",
+      "run a tuning session's tasks on the virtual stage (POST /tuning-sessions/{id}/run)",
+      {{"session_id", "the session (stage sim)"}, {"reference_id", "one reference …"}, {"iterations", "… for this many tasks (default 5)"},
+       {"schedule", "or [{reference_id, iterations}]"}},
+      [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
+        const std::int64_t id = require_integer(p, "session_id", "params", 1, kMaxId);
+        const auto s = app.repo.get_tuning_session(id);
+        if (!s) throw ApiError::unprocessable("tuning session " + std::to_string(id) + " does not exist", "params.session_id");
+        if (s->stage != "sim") throw ApiError::bad_request("only sessions on the virtual stage (stage sim) can be run", "params.session_id");
+        if (s->status != "waiting_for_trial") throw ApiError::conflict("tuning session " + std::to_string(id) + " is " + s->status);
+        Json n = {{"session_id", id}, {"schedule", normalize_schedule(p, 5)}, {"start_iteration", s->iteration}};
+        load_schedule(app, s->axis_id, n["schedule"]);
+        return {n, s->axis_id};
+      },
+      [&app](JobContext& ctx) {
+        const Json& p = ctx.params();
+        const std::int64_t id = p.at("session_id");
+        LoadedTuning s = load_tuning(app, id);
+        const LoadedSchedule schedule = load_schedule(app, s.record.axis_id, p.at("schedule"));
+        // A re-queued run (after a restart) skips the tasks already stored.
+        const int done = s.record.iteration - p.at("start_iteration").get<int>();
+        app.repo.set_tuning_session_status(id, "running", "tasks on the virtual stage (job " + std::to_string(ctx.job().id) + ")");
+        s.record.status = "running";
+        VirtualStage stage = job_stage(*s.axis.model, ctx.job().id);
+        int task = 0, total = 0;
+        for (int it : schedule.iterations) total += it;
+        std::string outcome = "completed";
+        try {
+          for (std::size_t e = 0; e < schedule.references.size() && s.record.status == "running"; ++e) {
+            const AxisAndReference& ar = schedule.references[e];
+            for (int i = 0; i < schedule.iterations[e] && s.record.status == "running"; ++i, ++task) {
+              if (task < done) continue;
+              Signal u = Signal::zeros(0, 1, 1.0);
+              try {
+                u = tuning_feedforward(app, s, ar.reference, "params.schedule");
+              } catch (const ApiError& err) {
+                if (err.status() != 409) throw;
+                outcome = err.what();
+                s.record.status = "diverged";
+                break;
+              }
+              const std::uint64_t seed = s.axis.model->simulator.seed * 1000003ull + static_cast<std::uint64_t>(id) * 10007ull +
+                                         static_cast<std::uint64_t>(s.record.iteration);
+              const TrialSignals t = stage.run({ar.ref.position, u, seed});
+              const TrialContext tc{ar.axis.record, *ar.axis.model, &ar.reference, app.limits};
+              learn_from_task(app, s, ar.reference, t, trial_from_simulation(t, tc, {{"stage", "sim"}, {"seed", seed}, {"job_id", ctx.job().id}}));
+              if (!ctx.progress(static_cast<double>(task + 1) / total, "task " + std::to_string(task + 1))) throw Cancelled();
+            }
+          }
+        } catch (const Cancelled&) {
+          if (!ctx.stopping()) app.repo.set_tuning_session_status(id, "waiting_for_trial", "");
+          throw;
+        }
+        if (s.record.status == "running") app.repo.set_tuning_session_status(id, "waiting_for_trial", "");
+        const auto rec = app.repo.get_tuning_session(id);
+        Json result = tuning_session_to_json(*rec, app.repo.list_tuning_tasks(id));
+        result["outcome"] = outcome;
+        result["session_id"] = id;
+        result["plots"] = {"iterations"};
+        return JobOutput{result, {}};
+      }};
+}
+
 }  // namespace
 
 void register_ff_jobs(JobRunner& runner, App& app) {
+  runner.add_kind(tuning_run_kind(app));
   runner.add_kind(pipeline_kind(app));
   runner.add_kind(ff_fit_kind(app));
   runner.add_kind(deltaf_kind(app));

@@ -104,7 +104,6 @@ FeedforwardController controller_from_record(const storage::ControllerRecord& re
 Json controller_plot_names(const storage::ControllerRecord& record) {
   Json plots = Json::array();
   if (record.kind != "ilc_signal") plots.push_back("bode");
-  if (record.evaluation_count > 0) plots.push_back("evaluations");
   return plots;
 }
 

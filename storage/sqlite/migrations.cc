@@ -217,10 +217,50 @@ CREATE INDEX controller_evaluations_by_trial ON controller_evaluations(trial_id)
 CREATE INDEX controller_evaluations_by_job ON controller_evaluations(job_id);
 )sql";
 
+// Migration 4: tuning sessions (task-by-task IV / polynomial-basis / MDI tuning) and their tasks.
+// Like the other axis_id columns, tuning_sessions.axis_id has no ON DELETE action; nor have the
+// tasks' trial_id and reference_id: delete_axis removes the axis's tuning sessions (their tasks go
+// by ON DELETE CASCADE) before its trials, and record_tuning_step only links trials of the
+// session's own axis. method and stage are closed sets (CHECK); status stays open text like the
+// ILC sessions'. Each task row keeps the θ it ran with; the session keeps the θ for the next task.
+constexpr const char* kTuningSessions = R"sql(
+CREATE TABLE tuning_sessions (
+  id            INTEGER PRIMARY KEY AUTOINCREMENT,
+  axis_id       INTEGER NOT NULL REFERENCES axes(id),
+  method        TEXT    NOT NULL CHECK (method IN ('iv', 'basis', 'mdi')),
+  stage         TEXT    NOT NULL CHECK (stage IN ('sim', 'lab')),
+  settings_json TEXT    NOT NULL,
+  theta_json    TEXT    NOT NULL,
+  status        TEXT    NOT NULL,
+  status_reason TEXT    NOT NULL DEFAULT '',
+  iteration     INTEGER NOT NULL DEFAULT 0 CHECK (iteration >= 0),
+  created_at    TEXT    NOT NULL,
+  created_by    TEXT    NOT NULL,
+  updated_at    TEXT    NOT NULL
+);
+CREATE INDEX tuning_sessions_by_axis ON tuning_sessions(axis_id);
+CREATE INDEX tuning_sessions_by_status ON tuning_sessions(status);
+
+CREATE TABLE tuning_tasks (
+  id           INTEGER PRIMARY KEY,
+  session_id   INTEGER NOT NULL REFERENCES tuning_sessions(id) ON DELETE CASCADE,
+  iteration    INTEGER NOT NULL CHECK (iteration >= 0),
+  reference_id INTEGER NOT NULL REFERENCES references_(id),
+  trial_id     INTEGER NOT NULL REFERENCES trials(id),
+  theta_json   TEXT    NOT NULL,
+  metrics_json TEXT    NOT NULL,
+  created_at   TEXT    NOT NULL,
+  UNIQUE (session_id, iteration)
+);
+CREATE INDEX tuning_tasks_by_reference ON tuning_tasks(reference_id);
+CREATE INDEX tuning_tasks_by_trial ON tuning_tasks(trial_id);
+)sql";
+
 constexpr std::array kMigrations = {
     Migration{1, "axes, references, trials and their signals", kInitialSchema},
     Migration{2, "ILC sessions (iterations, learned signals) and the job queue (with result signals)", kIlcAndJobs},
     Migration{3, "candidate feedforward controllers, their signals and evaluations", kControllers},
+    Migration{4, "tuning sessions and their tasks", kTuningSessions},
 };
 
 constexpr const char* kCreateMigrationTable =

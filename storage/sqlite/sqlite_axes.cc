@@ -37,14 +37,17 @@ constexpr const char* kDependents[] = {
     "SELECT 1 FROM ilc_sessions WHERE axis_id = ? LIMIT 1",
     "SELECT 1 FROM jobs WHERE axis_id = ? LIMIT 1",
     "SELECT 1 FROM controllers WHERE axis_id = ? LIMIT 1",
+    "SELECT 1 FROM tuning_sessions WHERE axis_id = ? LIMIT 1",
 };
 
-// delete_axis with cascade, in this order (foreign keys: ilc_iterations.trial_id → trials; the
-// controllers' job_id and their evaluations' trial_id and job_id would be SET NULL if their jobs
-// and trials went first, needless writes on rows about to go).
+// delete_axis with cascade, in this order (foreign keys without ON DELETE action:
+// ilc_iterations.trial_id and tuning_tasks.trial_id → trials, so both kinds of session go before the
+// trials; the controllers' job_id and their evaluations' trial_id and job_id would be SET NULL if
+// their jobs and trials went first, needless writes on rows about to go).
 constexpr const char* kCascadeDeletes[] = {
     "DELETE FROM controllers WHERE axis_id = ?",
     "DELETE FROM ilc_sessions WHERE axis_id = ?",
+    "DELETE FROM tuning_sessions WHERE axis_id = ?",
     "DELETE FROM jobs WHERE axis_id = ?",
     "DELETE FROM trials WHERE axis_id = ?",
     "DELETE FROM axes WHERE id = ?",
@@ -140,10 +143,11 @@ DeleteOutcome SqliteRepository::delete_axis(Id id, bool cascade) {
   return write([id, cascade](Connection& connection) {
     if (!row_exists(connection, "axes", id)) return DeleteOutcome::kNotFound;
     if (!cascade && has_dependents(connection, id)) return DeleteOutcome::kHasDependents;
-    // Controllers first (their signals and evaluations cascade). Sessions before trials: their
-    // iterations (ON DELETE CASCADE) reference the trials. Then the jobs (their signals cascade;
-    // other axes' controllers and evaluations that point at them get NULL), the trials (their
-    // signals cascade; evaluations that point at them get NULL) and the axis.
+    // Controllers first (their signals and evaluations cascade). ILC and tuning sessions before
+    // trials: their iterations and tasks (ON DELETE CASCADE) reference the trials. Then the jobs
+    // (their signals cascade; other axes' controllers and evaluations that point at them get
+    // NULL), the trials (their signals cascade; evaluations that point at them get NULL) and the
+    // axis.
     for (const char* sql : kCascadeDeletes) {
       auto remove = connection.prepare(sql);
       remove->bind_int64(1, id);

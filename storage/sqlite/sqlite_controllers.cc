@@ -83,14 +83,6 @@ void require_valid_controller(const NewController& controller) {
   require_unique_names(controller.signals);
 }
 
-// Throws StorageError(kConflict) "WHAT ID does not exist (WRITE not stored)" unless table has the row.
-void require_row(Connection& connection, const char* table, const char* what, Id id, const char* write) {
-  if (!row_exists(connection, table, id)) {
-    throw StorageError(StorageError::Kind::kConflict,
-                       std::string(what) + " " + std::to_string(id) + " does not exist (" + write + " not stored)");
-  }
-}
-
 }  // namespace
 
 ControllerRecord SqliteRepository::create_controller(const NewController& controller) {
@@ -105,7 +97,6 @@ ControllerRecord SqliteRepository::create_controller(const NewController& contro
   record.job_id = controller.job_id;
   record.fit_error = controller.fit_error;
   record.id = write([this, &record, &controller](Connection& connection) {
-    // Checked here for a message that names the id; the foreign keys would refuse as well.
     require_row(connection, "axes", "axis", controller.axis_id, "controller");
     if (controller.job_id) require_row(connection, "jobs", "job", *controller.job_id, "controller");
     record.stamp = Stamp{clock_(), controller.created_by};

@@ -1,5 +1,4 @@
 // SqliteRepository: ILC sessions, their iterations and learned signals.
-#include "core/common/error.h"
 #include "storage/sqlite/signal_table.h"
 #include "storage/sqlite/sqlite_repository_internal.h"
 
@@ -35,8 +34,6 @@ std::optional<IlcSessionRecord> find_session(Connection& connection, Id id) {
   return read_session(*select);
 }
 
-std::string session_name(Id id) { return "ILC session " + std::to_string(id); }
-
 }  // namespace
 
 IlcSessionRecord SqliteRepository::create_ilc_session(const NewIlcSession& session) {
@@ -48,15 +45,8 @@ IlcSessionRecord SqliteRepository::create_ilc_session(const NewIlcSession& sessi
   record.settings_json = session.settings_json;
   record.status = session.status;
   record.id = write([this, &record, &session](Connection& connection) {
-    // Checked here for a message that names the id; the foreign keys would refuse as well.
-    if (!row_exists(connection, "axes", session.axis_id)) {
-      throw StorageError(StorageError::Kind::kConflict,
-                         "axis " + std::to_string(session.axis_id) + " does not exist (ILC session not stored)");
-    }
-    if (!row_exists(connection, "references_", session.reference_id)) {
-      throw StorageError(StorageError::Kind::kConflict, "reference " + std::to_string(session.reference_id) +
-                                                            " does not exist (ILC session not stored)");
-    }
+    require_row(connection, "axes", "axis", session.axis_id, "ILC session");
+    require_row(connection, "references_", "reference", session.reference_id, "ILC session");
     record.stamp = Stamp{clock_(), session.created_by};
     record.updated_at = record.stamp.created_at;
     {
@@ -98,26 +88,9 @@ Page<IlcSessionRecord> SqliteRepository::list_ilc_sessions(const IlcSessionQuery
 Id SqliteRepository::record_ilc_step(Id session_id, const IlcStep& step) {
   require_valid_trial(step.trial);
   return write([this, session_id, &step](Connection& connection) {
-    int iteration = 0;
-    Id axis_id = 0;
-    {
-      auto select = connection.prepare("SELECT iteration, axis_id FROM ilc_sessions WHERE id = ?");
-      select->bind_int64(1, session_id);
-      if (!select->step()) {
-        throw StorageError(StorageError::Kind::kConflict, session_name(session_id) + " does not exist");
-      }
-      iteration = static_cast<int>(select->column_int64(0));
-      axis_id = select->column_int64(1);
-    }
-    if (iteration != step.expected_iteration) {  // another step got there first
-      throw StorageError(StorageError::Kind::kConflict, session_name(session_id) + " is at iteration " +
-                                                            std::to_string(iteration) + ", not " +
-                                                            std::to_string(step.expected_iteration));
-    }
-    // A session's trials are on its axis: delete_axis relies on it (ilc_iterations.trial_id).
-    FFTUNE_CHECK_ARG(step.trial.axis_id == axis_id, "trial.axis_id",
-                     "is " + std::to_string(step.trial.axis_id) + ", " + session_name(session_id) + " is on axis " +
-                         std::to_string(axis_id));
+    require_step_fits_session(connection, "ilc_sessions", "ILC session", session_id, step.expected_iteration,
+                              step.trial);
+    const int iteration = step.expected_iteration;
     const std::string now = clock_();
     const Id trial_id = insert_trial(connection, step.trial, now);
     {
@@ -146,14 +119,7 @@ Id SqliteRepository::record_ilc_step(Id session_id, const IlcStep& step) {
 
 bool SqliteRepository::set_ilc_session_status(Id session_id, const std::string& status, const std::string& reason) {
   return write([this, session_id, &status, &reason](Connection& connection) {
-    auto update =
-        connection.prepare("UPDATE ilc_sessions SET status = ?, status_reason = ?, updated_at = ? WHERE id = ?");
-    update->bind_text(1, status);
-    update->bind_text(2, reason);
-    update->bind_text(3, clock_());
-    update->bind_int64(4, session_id);
-    update->run();
-    return connection.changes() > 0;
+    return update_session_status(connection, "ilc_sessions", session_id, status, reason, clock_());
   });
 }
 

@@ -44,4 +44,32 @@ void require_unique_names(const std::vector<NamedSignal>& signals) {
   }
 }
 
+void require_step_fits_session(Connection& connection, const char* table, const char* what, Id session_id,
+                               int expected_iteration, const NewTrial& trial) {
+  const std::string name = std::string(what) + " " + std::to_string(session_id);
+  auto select = connection.prepare(std::string("SELECT iteration, axis_id FROM ") + table + " WHERE id = ?");
+  select->bind_int64(1, session_id);
+  if (!select->step()) throw StorageError(StorageError::Kind::kConflict, name + " does not exist");
+  const std::int64_t iteration = select->column_int64(0);
+  const Id axis_id = select->column_int64(1);
+  if (iteration != expected_iteration) {  // another step got there first
+    throw StorageError(StorageError::Kind::kConflict, name + " is at iteration " + std::to_string(iteration) +
+                                                          ", not " + std::to_string(expected_iteration));
+  }
+  FFTUNE_CHECK_ARG(trial.axis_id == axis_id, "trial.axis_id",
+                   "is " + std::to_string(trial.axis_id) + ", " + name + " is on axis " + std::to_string(axis_id));
+}
+
+bool update_session_status(Connection& connection, const char* table, Id session_id, const std::string& status,
+                           const std::string& reason, const std::string& updated_at) {
+  auto update = connection.prepare(std::string("UPDATE ") + table +
+                                   " SET status = ?, status_reason = ?, updated_at = ? WHERE id = ?");
+  update->bind_text(1, status);
+  update->bind_text(2, reason);
+  update->bind_text(3, updated_at);
+  update->bind_int64(4, session_id);
+  update->run();
+  return connection.changes() > 0;
+}
+
 }  // namespace fftune::storage::sqlite

@@ -67,10 +67,12 @@ class SqliteRepository final : public Repository {
   /// Sets updated_at = clock() when at least one field is set; an update with no field set
   /// returns the record unchanged and writes nothing.
   std::optional<AxisRecord> update_axis(Id id, const AxisUpdate& update) override;
-  /// Dependents are the axis's trials, ILC sessions, jobs (whatever their status) and controllers.
-  /// With cascade, deletes in one transaction the controllers (their signals and evaluations go by
-  /// ON DELETE CASCADE), then the sessions (their iterations and signals likewise), then the jobs
-  /// (their signals likewise), then the trials (and their signals), then the axis. Controllers and
+  /// Dependents are the axis's trials, ILC sessions, jobs (whatever their status), controllers and
+  /// tuning sessions. With cascade, deletes in one transaction the controllers (their signals and
+  /// evaluations go by ON DELETE CASCADE), then the ILC sessions (their iterations and signals
+  /// likewise), then the tuning sessions (their tasks likewise), then the jobs (their signals
+  /// likewise), then the trials (and their signals), then the axis: the sessions' iterations and
+  /// tasks reference the trials, so they must go first. Controllers and
   /// evaluations of other axes that point at a deleted job or trial keep their row with job_id /
   /// trial_id NULL. A worker still running a deleted job finds out at its next update_job_progress
   /// (true: stop) or finish_job (kConflict).
@@ -172,6 +174,33 @@ class SqliteRepository final : public Repository {
   ControllerEvaluationRecord add_controller_evaluation(const NewControllerEvaluation& evaluation) override;
   /// Oldest first (by id); empty for a missing controller.
   std::vector<ControllerEvaluationRecord> list_controller_evaluations(Id controller_id) override;
+
+  /// Stores the session at iteration 0 with status_reason "", stamped created_at = updated_at =
+  /// clock().
+  /// @throws fftune::InvalidArgument("method") unless it is "iv", "basis" or "mdi"; ("stage") unless
+  ///         it is "sim" or "lab"; StorageError(kConflict) naming the id if the axis does not exist.
+  ///         Nothing is written then.
+  TuningSessionRecord create_tuning_session(const NewTuningSession& session) override;
+  std::optional<TuningSessionRecord> get_tuning_session(Id id) override;
+  /// Filters axis_id and status are exact matches; limit and offset as list_axes.
+  Page<TuningSessionRecord> list_tuning_sessions(const TuningSessionQuery& query) override;
+  /// Before the transaction, the trial's own checks (as create_trial; "trial.reference_id" if it
+  /// has none). Then in one write transaction: checks the session (kConflict "tuning session N does
+  /// not exist"; kConflict "tuning session N is at iteration M, not K" unless its iteration is
+  /// step.expected_iteration; fftune::InvalidArgument("trial.axis_id") if the trial is not on the
+  /// session's axis), stores step.trial exactly as create_trial does (kConflict naming a missing
+  /// reference), the task row (expected_iteration, the trial's reference and id,
+  /// step.task_theta_json, step.metrics_json), and sets the session's theta_json =
+  /// step.next_theta_json, iteration = expected_iteration + 1, step.status, step.status_reason and
+  /// updated_at. One timestamp stamps the trial, the task and the session. Any failure writes
+  /// nothing.
+  /// @throws fftune::InvalidArgument as create_trial; ("trial.reference_id"); ("trial.axis_id");
+  ///         StorageError(kConflict) as above.
+  Id record_tuning_step(Id session_id, const TuningStep& step) override;
+  /// Sets status, status_reason and updated_at.
+  bool set_tuning_session_status(Id session_id, const std::string& status, const std::string& reason) override;
+  /// Empty for a missing session.
+  std::vector<TuningTaskRecord> list_tuning_tasks(Id session_id) override;
 
  private:
   /// Runs body(connection) in a write transaction on a borrowed connection; commits if it

@@ -98,8 +98,34 @@ inline bool row_exists(Connection& connection, const char* table, Id id) {
   return query->step();
 }
 
+/// Throws StorageError(kConflict) "WHAT ID does not exist (WRITE not stored)" unless table has a
+/// row with this id (table, what and write are constants of the caller, e.g. "axes", "axis",
+/// "trial"). Checked before an insert for a message that names the id; the foreign keys would
+/// refuse as well.
+inline void require_row(Connection& connection, const char* table, const char* what, Id id, const char* write) {
+  if (!row_exists(connection, table, id)) {
+    throw StorageError(StorageError::Kind::kConflict,
+                       std::string(what) + " " + std::to_string(id) + " does not exist (" + write + " not stored)");
+  }
+}
+
 /// @throws fftune::InvalidArgument("signals") if two signals share a name.
 void require_unique_names(const std::vector<NamedSignal>& signals);
+
+/// The checks of a learning step (record_ilc_step, record_tuning_step) inside its write
+/// transaction: the session — a row of table (ilc_sessions, tuning_sessions), called what in
+/// messages ("ILC session") — exists and is at expected_iteration, and trial is on the session's
+/// axis (delete_axis relies on that: the step rows reference their trials without an ON DELETE
+/// action, so an axis's trials are only ever held by sessions of the same axis).
+/// @throws StorageError(kConflict) "WHAT N does not exist", or "WHAT N is at iteration M, not K"
+///         (another step got there first); fftune::InvalidArgument("trial.axis_id").
+void require_step_fits_session(Connection& connection, const char* table, const char* what, Id session_id,
+                               int expected_iteration, const NewTrial& trial);
+
+/// Sets status, status_reason and updated_at of the session session_id in table (ilc_sessions,
+/// tuning_sessions), inside the caller's write transaction. @return false if there is no such row.
+bool update_session_status(Connection& connection, const char* table, Id session_id, const std::string& status,
+                           const std::string& reason, const std::string& updated_at);
 
 /// The checks of a new trial that need no database (sqlite_trials.cc).
 /// @throws fftune::InvalidArgument("signals.NAME") if a signal's length differs from trial.length;
@@ -107,7 +133,7 @@ void require_unique_names(const std::vector<NamedSignal>& signals);
 void require_valid_trial(const NewTrial& trial);
 
 /// Inserts a trial (its row and its signals) inside the caller's write transaction, stamped
-/// created_at; create_trial and record_ilc_step both store trials through this. Call
+/// created_at; create_trial, record_ilc_step and record_tuning_step store trials through this. Call
 /// require_valid_trial first.
 /// @return the new trial's id.
 /// @throws StorageError(kConflict) naming the id if the axis or the reference does not exist.

@@ -38,15 +38,8 @@ void require_valid_trial(const NewTrial& trial) {
 }
 
 Id insert_trial(Connection& connection, const NewTrial& trial, const std::string& created_at) {
-  // Checked here for a message that names the id; the foreign keys would refuse as well.
-  if (!row_exists(connection, "axes", trial.axis_id)) {
-    throw StorageError(StorageError::Kind::kConflict,
-                       "axis " + std::to_string(trial.axis_id) + " does not exist (trial not stored)");
-  }
-  if (trial.reference_id && !row_exists(connection, "references_", *trial.reference_id)) {
-    throw StorageError(StorageError::Kind::kConflict,
-                       "reference " + std::to_string(*trial.reference_id) + " does not exist (trial not stored)");
-  }
+  require_row(connection, "axes", "axis", trial.axis_id, "trial");
+  if (trial.reference_id) require_row(connection, "references_", "reference", *trial.reference_id, "trial");
   {
     auto insert = connection.prepare(
         "INSERT INTO trials (axis_id, reference_id, source, applied_json, metrics_json, sample_time_s, length, "

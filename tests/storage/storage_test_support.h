@@ -283,6 +283,45 @@ inline NewControllerEvaluation make_evaluation(Id controller_id, Id reference_id
   return evaluation;
 }
 
+/// A tuning session on axis, waiting for its first trial, with θ = 0 (three parameters).
+inline NewTuningSession make_tuning_session(Id axis_id, const std::string& method = "iv",
+                                            const std::string& stage = "sim") {
+  NewTuningSession session;
+  session.axis_id = axis_id;
+  session.method = method;
+  session.stage = stage;
+  session.settings_json = R"({"terms":["acceleration","jerk","snap"],"max_tasks":8,"divergence_growth":4})";
+  session.theta_json = "[0,0,0]";
+  session.status = "waiting_for_trial";
+  session.created_by = "local";
+  return session;
+}
+
+/// θ of task j as the steps of make_tuning_step write it: distinct per task, with digits a text
+/// round trip of a double would lose.
+inline std::string tuning_theta(int task) {
+  return "[" + std::to_string(task) + ".000000000000001e-3,1e-300,-" + std::to_string(task) + "]";
+}
+
+/// The tuning step from iteration `expected`: a trial on axis/reference (make_trial's, with signals
+/// seeded by the iteration), the task's θ (tuning_theta(expected)), metrics, the next θ
+/// (tuning_theta(expected + 1)) and status "running".
+inline TuningStep make_tuning_step(Id axis_id, std::optional<Id> reference_id, int expected,
+                                   Eigen::Index length = 32) {
+  TuningStep step;
+  step.expected_iteration = expected;
+  step.trial = make_trial(axis_id, reference_id, "sim", length);
+  step.trial.applied_json = R"({"tuning_iteration":)" + std::to_string(expected) + "}";
+  const auto seed = 60 + 2 * static_cast<std::uint64_t>(expected);  // each task's trial its own samples
+  step.trial.signals = {{"e", random_signal(length, 1, seed)}, {"u_ff", random_signal(length, 2, seed + 1)}};
+  step.task_theta_json = tuning_theta(expected);
+  step.metrics_json = R"({"rms":)" + std::to_string(expected + 1) + R"(e-6,"max":3e-6,"condition_number":12.5})";
+  step.next_theta_json = tuning_theta(expected + 1);
+  step.status = "running";
+  step.status_reason = "task " + std::to_string(expected) + " learned";
+  return step;
+}
+
 /// A fresh database file per test, opened with a fixed clock.
 class SqliteFixture : public ::testing::Test {
  protected:

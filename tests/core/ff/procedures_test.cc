@@ -68,7 +68,7 @@ TEST(CompareTest, Seed003OrderingsOnVaryingReferences) {
   const Reference r2 = triangle_reference({0.1, 2e-6, 2, 0.01, 0.03}, T);
   const Reference r3 = triangle_reference({0.1, 2e-6, 2, 0.02, 0.02}, T);  // r2 delayed by 0.01 s
   CompareSpec spec;
-  spec.methods = {"zpetc", "noilc", "basis_ls", "mdi_ls"};
+  spec.methods = {"zpetc", "noilc", "ilc", "basis_ls", "mdi_ls"};
   const CompareResult c = compare_methods(axis, stage, {{&r1, 5}, {&r2, 5}, {&r3, 5}}, spec, nullptr);
   ASSERT_EQ(c.iterations.size(), 15u);
   auto rms = [&](int it, const std::string& m) { return c.iterations[static_cast<std::size_t>(it)].rms.at(m); };
@@ -82,6 +82,10 @@ TEST(CompareTest, Seed003OrderingsOnVaryingReferences) {
     EXPECT_LT(rms(it, "mdi_ls"), rms(it, "zpetc")) << "iteration " << it;
     EXPECT_LT(rms(it, "mdi_ls"), rms(it, "basis_ls")) << "iteration " << it;
   }
+  // Seed 000's ILC, carried across references the same way, also learns the reference it is on
+  // and loses it when the reference changes.
+  EXPECT_LT(rms(4, "ilc"), 0.5 * rms(0, "ilc"));
+  EXPECT_GT(rms(10, "ilc"), 2.0 * rms(9, "ilc"));
   // …and than NOILC right after a change (on a fixed reference NOILC comes close, Table 1).
   for (int it : {5, 10}) EXPECT_LT(rms(it, "mdi_ls"), rms(it, "noilc")) << "iteration " << it;
   // The fixed inverse does not learn: its error depends on the reference only.
@@ -102,7 +106,7 @@ TEST(IterativeTunerTest, ConvergesOnTheExactPlantAndGuardsTheStage) {
                        "N", "m"};
   VirtualStage stage(axis.simulator);
   IterativeTuner tuner(axis, TuningSpec{});
-  run_tuning(tuner, stage, {{&loop.reference, 3}}, nullptr);
+  EXPECT_TRUE(run_tuning(tuner, stage, {{&loop.reference, 3}}, nullptr).completed);
   ASSERT_EQ(tuner.history().size(), 3u);
   EXPECT_NEAR(tuner.theta()(0), loop.damping, 1e-6 * loop.damping);
   EXPECT_NEAR(tuner.theta()(1), loop.mass, 1e-6 * loop.mass);
@@ -112,12 +116,28 @@ TEST(IterativeTunerTest, ConvergesOnTheExactPlantAndGuardsTheStage) {
   TuningSpec guarded;
   guarded.u_limit = 1e-3;
   IterativeTuner small(axis, guarded);
-  run_tuning(small, stage, {{&loop.reference, 3}}, nullptr);
+  const TuningOutcome stopped = run_tuning(small, stage, {{&loop.reference, 3}}, nullptr);
   EXPECT_EQ(small.history().size(), 1u);  // the feedback-only task ran; the tuned one would exceed
+  EXPECT_FALSE(stopped.completed);
+  EXPECT_FALSE(stopped.diverged);
+  EXPECT_NE(stopped.reason.find("u_limit"), std::string::npos);
   EXPECT_TRUE(throws_invalid([&] { small.restore(Eigen::VectorXd::Zero(2), {}); }, "theta"));
   const AxisModel mimo = bristow_pkm();
   EXPECT_TRUE(throws_invalid([&] { IterativeTuner bad(mimo, TuningSpec{}); }, "axis"));
   EXPECT_TRUE(throws_invalid([&] { run_tuning(tuner, stage, {}, nullptr); }, "schedule"));
+}
+
+// Seed 001's basis (zero static gain) on the piezo (static gain) makes the error grow: the run
+// stops as diverged and the tuner goes back to the best task's θ (θ = 0, feedback only).
+TEST(IterativeTunerTest, DivergenceStopsTheRunAndRestoresTheBestTheta) {
+  const AxisModel axis = feng_piezo();
+  VirtualStage stage(axis.simulator);
+  const Reference r = triangle_reference({0.1, 2e-6, 2, 0.01, 0.03}, axis.sample_time_s);
+  IterativeTuner tuner(axis, TuningSpec{});
+  const TuningOutcome o = run_tuning(tuner, stage, {{&r, 8}}, nullptr);
+  EXPECT_TRUE(o.diverged) << o.reason;
+  EXPECT_LT(tuner.history().size(), 8u);
+  EXPECT_EQ(tuner.theta(), Eigen::VectorXd::Zero(4));
 }
 
 // The planned basis is the FIR Σ θ_i ((z − 1)/T)^i on the position: feedforward() equals that FIR

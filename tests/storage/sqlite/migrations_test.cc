@@ -19,7 +19,7 @@ class SqliteMigrations : public ::testing::Test {
   FixedClock clock_;
 };
 
-TEST_F(SqliteMigrations, VersionsAreOneTwoThreeInOrder) {
+TEST_F(SqliteMigrations, VersionsAreConsecutiveFromOne) {
   const auto migrations = sqlite::sqlite_migrations();
   ASSERT_FALSE(migrations.empty());
   for (std::size_t i = 0; i < migrations.size(); ++i) EXPECT_EQ(migrations[i].version, static_cast<int>(i) + 1);
@@ -180,7 +180,7 @@ TEST_F(SqliteMigrations, ControllerChecksRefuseInconsistentRows) {
   EXPECT_EQ(raw.count("controllers"), 1);
 }
 
-TEST_F(SqliteMigrations, VersionTwoDatabaseWithRowsMigratesToVersionThreeKeepingThem) {
+TEST_F(SqliteMigrations, VersionTwoDatabaseWithRowsMigratesToTheLatestVersionKeepingThem) {
   // A database as the previous release left it: migrations 1 and 2, with an axis, a trial, a
   // finished job with a result signal and an ILC session with its signal 0.
   sqlite::apply_migrations(*connect(), clock_.clock(), sqlite::sqlite_migrations().first(2));
@@ -203,7 +203,7 @@ TEST_F(SqliteMigrations, VersionTwoDatabaseWithRowsMigratesToVersionThreeKeeping
         "VALUES (1, 0, 1, 0, 2e-4, zeroblob(0))");
   }
   sqlite::SqliteRepository repo(db_path().string(), sqlite::SqliteOptions{clock_.clock()});
-  EXPECT_EQ(repo.schema_version(), 3);
+  EXPECT_EQ(repo.schema_version(), sqlite::latest_sqlite_schema_version());
   ASSERT_TRUE(repo.get_axis(1));
   EXPECT_EQ(repo.get_axis(1)->name, "old");
   EXPECT_EQ(repo.get_reference(1, false)->name, "p2p");
@@ -223,6 +223,116 @@ TEST_F(SqliteMigrations, VersionTwoDatabaseWithRowsMigratesToVersionThreeKeeping
   RawDb raw(db_path());
   EXPECT_EQ(raw.count("controllers"), 0);
   EXPECT_EQ(raw.count("controller_evaluations"), 0);
+}
+
+TEST_F(SqliteMigrations, FreshDatabaseHasTheTuningTablesIndexesAndForeignKeys) {
+  sqlite::apply_migrations(*connect(), clock_.clock());
+  RawDb raw(db_path());
+  for (const char* table : {"tuning_sessions", "tuning_tasks"}) {
+    const std::string query = std::string("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = '") +
+                              table + "'";
+    EXPECT_EQ(raw.text(query), "1") << table;
+  }
+  const auto indexed = [&raw](const std::string& table, const std::string& column) {
+    return raw.text("SELECT count(*) FROM pragma_index_list('" + table + "') AS l, pragma_index_info(l.name) AS i " +
+                    "WHERE i.name = '" + column + "' AND l.\"unique\" = 0");
+  };
+  EXPECT_EQ(indexed("tuning_sessions", "axis_id"), "1");
+  EXPECT_EQ(indexed("tuning_sessions", "status"), "1");
+  EXPECT_EQ(indexed("tuning_tasks", "reference_id"), "1");
+  EXPECT_EQ(indexed("tuning_tasks", "trial_id"), "1");
+  // UNIQUE(session_id, iteration), which also serves the list by session.
+  EXPECT_EQ(raw.text("SELECT group_concat(i.name, ',') FROM pragma_index_list('tuning_tasks') AS l, "
+                     "pragma_index_info(l.name) AS i WHERE l.\"unique\" = 1"),
+            "session_id,iteration");
+  const auto fk = [&raw](const std::string& table, const std::string& column) {
+    return raw.text("SELECT \"table\" || ' ' || on_delete FROM pragma_foreign_key_list('" + table +
+                    "') WHERE \"from\" = '" + column + "'");
+  };
+  EXPECT_EQ(fk("tuning_sessions", "axis_id"), "axes NO ACTION");
+  EXPECT_EQ(fk("tuning_tasks", "session_id"), "tuning_sessions CASCADE");
+  EXPECT_EQ(fk("tuning_tasks", "reference_id"), "references_ NO ACTION");
+  EXPECT_EQ(fk("tuning_tasks", "trial_id"), "trials NO ACTION");
+}
+
+TEST_F(SqliteMigrations, TuningChecksRefuseInconsistentRows) {
+  sqlite::apply_migrations(*connect(), clock_.clock());
+  RawDb raw(db_path());
+  raw.exec(
+      "INSERT INTO axes (name, sample_time_s, inputs, outputs, structure, definition_json, created_at, created_by, "
+      "updated_at) VALUES ('x', 2e-4, 1, 1, 'parallel', '{}', 't0', 'local', 't0');"
+      "INSERT INTO references_ (name, kind, sample_time_s, params_json, length, channels, created_at, created_by) "
+      "VALUES ('p2p', 'samples', 2e-4, '{}', 0, 0, 't1', 'local');"
+      "INSERT INTO trials (axis_id, reference_id, source, applied_json, metrics_json, sample_time_s, length, "
+      "created_at, created_by) VALUES (1, 1, 'sim', '{}', '{}', 2e-4, 0, 't2', 'local')");
+  const std::string session =
+      "INSERT INTO tuning_sessions (axis_id, method, stage, settings_json, theta_json, status, iteration, created_at, "
+      "created_by, updated_at) VALUES (1, ";
+  raw.exec(session + "'iv', 'sim', '{}', '[]', 'waiting_for_trial', 0, 't', 'local', 't')");  // the consistent row
+  for (const char* bad : {"'ilc', 'sim', '{}', '[]', 'waiting_for_trial', 0, 't', 'local', 't')",   // method
+                          "'iv', 'virtual', '{}', '[]', 'waiting_for_trial', 0, 't', 'local', 't')", // stage
+                          "'iv', 'sim', '{}', '[]', 'waiting_for_trial', -1, 't', 'local', 't')"})   // iteration
+  {
+    EXPECT_THROW(raw.exec(session + bad), std::runtime_error) << bad;
+  }
+  EXPECT_EQ(raw.count("tuning_sessions"), 1);
+  const std::string task =
+      "INSERT INTO tuning_tasks (session_id, iteration, reference_id, trial_id, theta_json, metrics_json, created_at) "
+      "VALUES (1, ";
+  raw.exec(task + "0, 1, 1, '[]', '{}', 't')");
+  EXPECT_THROW(raw.exec(task + "0, 1, 1, '[]', '{}', 't')"), std::runtime_error);   // a second task 0
+  EXPECT_THROW(raw.exec(task + "-1, 1, 1, '[]', '{}', 't')"), std::runtime_error);  // negative iteration
+  EXPECT_EQ(raw.count("tuning_tasks"), 1);
+}
+
+TEST_F(SqliteMigrations, VersionThreeDatabaseWithRowsMigratesToVersionFourKeepingThem) {
+  // A database as the previous release left it: migrations 1 to 3, with an axis, a reference, a
+  // trial, an ILC session at iteration 1 (learned from the trial) and a controller evaluated in the
+  // trial.
+  sqlite::apply_migrations(*connect(), clock_.clock(), sqlite::sqlite_migrations().first(3));
+  {
+    RawDb raw(db_path());
+    raw.exec(
+        "INSERT INTO axes (name, sample_time_s, inputs, outputs, structure, definition_json, created_at, created_by, "
+        "updated_at) VALUES ('old', 2e-4, 1, 1, 'parallel', '{}', 't0', 'local', 't0');"
+        "INSERT INTO references_ (name, kind, sample_time_s, params_json, length, channels, created_at, created_by) "
+        "VALUES ('p2p', 'samples', 2e-4, '{}', 0, 0, 't1', 'local');"
+        "INSERT INTO trials (axis_id, reference_id, source, applied_json, metrics_json, sample_time_s, length, "
+        "created_at, created_by) VALUES (1, 1, 'lab', '{}', '{}', 2e-4, 0, 't2', 'local');"
+        "INSERT INTO ilc_sessions (axis_id, reference_id, stage, algorithm, settings_json, status, iteration, "
+        "created_at, created_by, updated_at) VALUES (1, 1, 'lab', 'noilc', '{}', 'running', 1, 't3', 'local', 't3');"
+        "INSERT INTO ilc_iterations (session_id, iteration, trial_id, metrics_json, created_at) "
+        "VALUES (1, 0, 1, '{}', 't3');"
+        "INSERT INTO controllers (axis_id, kind, name, sample_time_s, definition_json, provenance_json, "
+        "evaluated_rms, evaluation_count, created_at, created_by) "
+        "VALUES (1, 'basis', 'old fit', 2e-4, '{}', '{}', 2e-6, 1, 't4', 'local');"
+        "INSERT INTO controller_evaluations (controller_id, reference_id, trial_id, rms, max_abs, metrics_json, "
+        "created_at) VALUES (1, 1, 1, 2e-6, 6e-6, '{}', 't4')");
+  }
+  sqlite::SqliteRepository repo(db_path().string(), sqlite::SqliteOptions{clock_.clock()});
+  EXPECT_EQ(repo.schema_version(), 4);
+  ASSERT_TRUE(repo.get_axis(1));
+  EXPECT_EQ(repo.get_axis(1)->name, "old");
+  EXPECT_EQ(repo.get_reference(1, false)->name, "p2p");
+  EXPECT_EQ(repo.get_trial(1, false)->source, "lab");
+  EXPECT_EQ(repo.get_ilc_session(1)->iteration, 1);
+  EXPECT_EQ(repo.list_ilc_iterations(1).size(), 1u);
+  EXPECT_EQ(repo.get_controller(1)->name, "old fit");
+  EXPECT_EQ(repo.list_controller_evaluations(1).size(), 1u);
+  // The new tables work with the old rows: a tuning session on the old axis, a task on the old
+  // reference.
+  const Id session = repo.create_tuning_session(make_tuning_session(1, "basis", "lab")).id;
+  const Id trial = repo.record_tuning_step(session, make_tuning_step(1, Id{1}, 0));
+  EXPECT_GT(trial, 1);
+  EXPECT_EQ(repo.list_tuning_tasks(session).at(0).reference_id, 1);
+  EXPECT_EQ(repo.delete_axis(1, false), DeleteOutcome::kHasDependents);
+  EXPECT_EQ(repo.delete_axis(1, true), DeleteOutcome::kDeleted);
+  RawDb raw(db_path());
+  for (const char* table : {"axes", "trials", "ilc_sessions", "ilc_iterations", "controllers",
+                            "controller_evaluations", "tuning_sessions", "tuning_tasks"}) {
+    EXPECT_EQ(raw.count(table), 0) << table;
+  }
+  EXPECT_EQ(raw.count("references_"), 1);
 }
 
 TEST_F(SqliteMigrations, StrayDeleteOfATrialOfAnIlcIterationIsRefused) {
