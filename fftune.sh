@@ -61,12 +61,14 @@ cmd_test() {
   ensure_packages
   ensure_node_modules
   log "Release build and tests"
-  build build/release Release
+  # The benchmarks are not tests: ./fftune.sh bench builds and runs them.
+  build build/release Release -DFFTUNE_BUILD_BENCH=OFF
   ctest --test-dir build/release --output-on-failure -j "$JOBS"
-  # The numerics and the storage layer also run under the sanitizers (their builds are the
-  # costly part of CI; ./fftune.sh test-sanitizers runs every suite, the daemon's included).
-  log "AddressSanitizer + UndefinedBehaviorSanitizer: core and storage suites"
-  sanitizer_tests core_tests storage_tests -L "core|storage"
+  # The numerics also run under the sanitizers. Their build is the costly part of CI (11 min of
+  # the 2-core machine's ~27), so CI keeps to core; ./fftune.sh test-sanitizers runs every suite
+  # (storage and the daemon's included) and is run before a change to those lands.
+  log "AddressSanitizer + UndefinedBehaviorSanitizer: core suite"
+  sanitizer_tests core_tests -L core
   log "all tests passed"
 }
 
@@ -115,7 +117,10 @@ cmd_stop() {
 sanitizer_tests() {
   local targets=() args=()
   for a in "$@"; do case "$a" in -*) args+=("$a") ;; *) if [ ${#args[@]} -gt 0 ]; then args+=("$a"); else targets+=("$a"); fi ;; esac; done
-  cmake -S "$ROOT" -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DFFTUNE_SANITIZE=ON -DFFTUNE_BUILD_BENCH=OFF >/dev/null
+  # -g1 (line tables only): sanitizer reports keep file:line; full debug info of the Eigen-heavy
+  # code would double the compile time of this stage.
+  cmake -S "$ROOT" -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DFFTUNE_SANITIZE=ON \
+    -DFFTUNE_BUILD_BENCH=OFF >/dev/null
   if [ ${#targets[@]} -gt 0 ]; then cmake --build build/asan -j "$JOBS" --target "${targets[@]}"; else cmake --build build/asan -j "$JOBS"; fi
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build/asan --output-on-failure -j "$JOBS" "${args[@]}"
@@ -185,7 +190,7 @@ cmd_demo() {
 
 cmd_bench() {
   ensure_packages
-  build build/release Release
+  build build/release Release -DFFTUNE_BUILD_BENCH=ON
   "$ROOT/build/release/bench/noilc_memory"
   "$ROOT/build/release/bench/noilc_bench" --benchmark_min_time=0.2
   "$ROOT/build/release/bench/deltaf_bench" --benchmark_min_time=0.2
@@ -197,8 +202,8 @@ usage() {
 usage: ./fftune.sh COMMAND
   demo    install what is missing, build, start fftuned on 127.0.0.1 and run the demo through its API
   stop    stop the fftuned started by demo
-  test    install what is missing, build and run every test suite (Release), and the core and
-          storage suites again under ASan/UBSan
+  test    install what is missing, build and run every test suite (Release), and the core
+          suite again under ASan/UBSan
   test-sanitizers   every suite under ASan/UBSan (slow)
   build   install what is missing and build Release into build/release
   bench   build Release and run the benchmarks (figures in docs/performance.md)

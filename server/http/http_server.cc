@@ -82,6 +82,10 @@ HttpServer::HttpServer(const Router& router, HttpConfig config) : impl_(std::mak
     if (!out.body.empty()) return;
     const std::string title = status_title(out.status);
     std::string detail = title;
+    if (out.status == 400 && (in.method == "POST" || in.method == "PATCH") && !in.has_header("Content-Length") &&
+        !in.has_header("Transfer-Encoding")) {
+      detail = "a " + in.method + " needs a body with a Content-Length (send {} for none, e.g. curl -d '{}')";
+    }
     if (out.status == 413) {
       // cpp-httplib caps form-encoded bodies (curl -d without a Content-Type) at 8 KiB whatever
       // the configured limit; JSON and CSV bodies get the configured limit.

@@ -23,7 +23,7 @@ TEST(MethodColor, SameNameSameColourWhateverTheCase) {
 }
 
 TEST(MethodColor, MethodsComparedTogetherAreDistinct) {
-  expect_distinct({"zpetc", "zmetc", "nmpzitc", "noilc", "basis", "iv", "mdi", "ilc", "feedback", "reference"});
+  expect_distinct({"zpetc", "zmetc", "nmpzitc", "noilc", "basis", "basis_ls", "iv", "mdi", "mdi_ls", "ilc", "feedback", "reference"});
 }
 
 TEST(MethodColor, PipelineStagesAreDistinct) { expect_distinct({"no_feedforward", "basis", "basis+ilc", "basis+deltaf", "reference"}); }

@@ -23,12 +23,12 @@ constexpr Color kBlue = kTab10[0], kOrange = kTab10[1], kGreen = kTab10[2], kRed
 constexpr Color kBlack = rgb(0x000000);
 
 // One table for the whole project. Groups that share a figure are pairwise distinct:
-//  compare:   basis, ilc, zpetc, zmetc, nmpzitc, noilc, iv, mdi (+ feedback, reference)
+//  compare:   basis, basis_ls, ilc, zpetc, zmetc, nmpzitc, noilc, iv, mdi, mdi_ls (+ feedback, reference)
 //  pipeline:  no_feedforward, basis, basis+ilc, basis+deltaf
 //  loop:      plant, controller, loop, sensitivity, complementary (+ reference)
 //  ltv:       feedback, lti, ltv
 // ILC results are green throughout (ilc, basis+ilc), the uncompensated loop grey, references black.
-constexpr std::array<std::pair<std::string_view, Color>, 24> kMethods{{
+constexpr std::array<std::pair<std::string_view, Color>, 27> kMethods{{
     {"reference", kBlack},
     {"feedback", kGrey},
     {"no_feedforward", kGrey},
@@ -45,7 +45,11 @@ constexpr std::array<std::pair<std::string_view, Color>, 24> kMethods{{
     {"nmpzitc", kPurple},
     {"noilc", kBrown},
     {"iv", kPink},
+    {"iv_basis", kPink},
     {"mdi", kCyan},
+    // The least-squares variants of the compare job: darker shades of their IV methods.
+    {"basis_ls", rgb(0x0B3D73)},
+    {"mdi_ls", rgb(0x0A6E68)},
     {"lti", kBlue},
     {"ltv", kRed},
     {"plant", kBlue},
