@@ -20,6 +20,12 @@ std::string to_string(BasisTerm term) {
   return "?";
 }
 
+BasisTerm basis_term_from_string(const std::string& name, const std::string& field) {
+  for (BasisTerm t : {BasisTerm::kPosition, BasisTerm::kVelocity, BasisTerm::kAcceleration, BasisTerm::kJerk, BasisTerm::kSnap})
+    if (to_string(t) == name) return t;
+  throw InvalidArgument(field, "expected position, velocity, acceleration, jerk or snap, got '" + name + "'");
+}
+
 std::string to_string(BasisAlignment alignment) {
   return alignment == BasisAlignment::kPlanned ? "planned" : "backward_difference";
 }

@@ -29,6 +29,8 @@ enum class BasisAlignment { kPlanned, kBackwardDifference };
 
 /// "position", "velocity", "acceleration", "jerk", "snap" / "planned", "backward_difference".
 std::string to_string(BasisTerm term);
+/// The inverse of to_string(BasisTerm). @throws InvalidArgument(field) for another name.
+BasisTerm basis_term_from_string(const std::string& name, const std::string& field);
 std::string to_string(BasisAlignment alignment);
 /// SI unit of a coefficient of that term for an axis with the given input and output units,
 /// e.g. "N s/m" for velocity on N → m (input · s^order / output), "V/m" for position.

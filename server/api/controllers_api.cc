@@ -1,11 +1,11 @@
 #include <algorithm>
-#include <sstream>
 
 #include "core/common/error.h"
 #include "server/api/api.h"
 #include "server/http/problem.h"
 #include "server/json/controller_json.h"
 #include "server/json/reference_json.h"
+#include "server/json/trial_json.h"
 
 namespace fftune::server {
 
@@ -83,13 +83,7 @@ void register_controllers_api(Router& router, App& app) {
                 } catch (const InvalidArgument& e) {
                   throw ApiError::bad_request(e.reason(), "reference_id");
                 }
-                if (req.accepts("text/csv")) {
-                  std::ostringstream csv;
-                  csv.precision(17);
-                  csv << "t,u_ff\n";
-                  for (Eigen::Index k = 0; k < u.length(); ++k) csv << static_cast<double>(k) * u.sample_time_s() << ',' << u.samples()(k, 0) << '\n';
-                  return Response::text(200, "text/csv", csv.str());
-                }
+                if (req.accepts("text/csv")) return Response::text(200, "text/csv", feedforward_csv(u));
                 return Response::json(200, dump({{"controller_id", c.id}, {"reference_id", ref_id}, {"sample_time", u.sample_time_s()},
                                                  {"length", u.length()}, {"u_ff", channels_to_json(u.samples())}}));
               });

@@ -1,5 +1,3 @@
-#include <charconv>
-
 #include "core/common/error.h"
 #include "server/api/api.h"
 #include "server/app/ilc_service.h"
@@ -71,23 +69,7 @@ void register_ilc_api(Router& router, App& app) {
   router.get("/api/v1/ilc-sessions/{id}/feedforward", "the feedforward to apply in the next trial (JSON or CSV)", [&app](const Request& req) {
     const LoadedSession s = load_session(app, req.path_id("id"));
     const Signal u = s.learner->feedforward();
-    if (req.accepts("text/csv")) {
-      std::string csv = "t";
-      for (Eigen::Index c = 0; c < u.channels(); ++c) csv += u.channels() == 1 ? ",u_ff" : ",u_ff_" + std::to_string(c);
-      csv += "\n";
-      char buf[32];
-      for (Eigen::Index k = 0; k < u.length(); ++k) {
-        auto [p, ec] = std::to_chars(buf, buf + sizeof buf, static_cast<double>(k) * u.sample_time_s());
-        csv.append(buf, p);
-        for (Eigen::Index c = 0; c < u.channels(); ++c) {
-          csv += ',';
-          auto [q, ec2] = std::to_chars(buf, buf + sizeof buf, u.samples()(k, c));
-          csv.append(buf, q);
-        }
-        csv += '\n';
-      }
-      return Response::text(200, "text/csv", csv);
-    }
+    if (req.accepts("text/csv")) return Response::text(200, "text/csv", feedforward_csv(u));
     return Response::json(200, dump({{"session_id", s.record.id},
                                      {"iteration", s.record.iteration},
                                      {"status", s.record.status},

@@ -1,5 +1,4 @@
 // Tuning sessions: iterative feedforward tuning task by task (server/app/tuning_service.h).
-#include <sstream>
 
 #include "core/common/error.h"
 
@@ -77,13 +76,7 @@ void register_tuning_api(Router& router, App& app) {
     LoadedTuning s = load_tuning(app, req.path_id("id"));
     const storage::ReferenceRecord ref = require_reference(app, id_param(req, "reference_id"), "reference_id");
     const Signal u = tuning_feedforward(app, s, ref, "reference_id");
-    if (req.accepts("text/csv")) {
-      std::ostringstream csv;
-      csv.precision(17);
-      csv << "t,u_ff\n";
-      for (Eigen::Index k = 0; k < u.length(); ++k) csv << static_cast<double>(k) * u.sample_time_s() << ',' << u.samples()(k, 0) << '\n';
-      return Response::text(200, "text/csv", csv.str());
-    }
+    if (req.accepts("text/csv")) return Response::text(200, "text/csv", feedforward_csv(u));
     return Response::json(200, dump({{"session_id", s.record.id}, {"iteration", s.record.iteration}, {"reference_id", ref.id},
                                      {"sample_time", u.sample_time_s()}, {"length", u.length()}, {"u_ff", channels_to_json(u.samples())}}));
   });

@@ -2,37 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/common/error.h"
 #include "core/metrics/metrics.h"
 #include "server/http/problem.h"
+#include "server/json/controller_json.h"
 #include "server/json/reference_json.h"
 
 namespace fftune::server {
 
 namespace {
 
-Json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-
-Eigen::VectorXd vector_of(const std::string& json) {
-  const std::vector<double> v = Json::parse(json).get<std::vector<double>>();
-  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
-}
-
-std::vector<BasisTerm> terms_of(const Json& names, const std::string& path) {
-  std::vector<BasisTerm> terms;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    bool found = false;
-    for (BasisTerm b : {BasisTerm::kPosition, BasisTerm::kVelocity, BasisTerm::kAcceleration, BasisTerm::kJerk, BasisTerm::kSnap}) {
-      if (names[i].is_string() && names[i].get<std::string>() == to_string(b)) {
-        terms.push_back(b);
-        found = true;
-      }
-    }
-    if (!found) throw ApiError::bad_request("expected position, velocity, acceleration, jerk or snap", path + "[" + std::to_string(i) + "]");
-  }
-  return terms;
-}
+Eigen::VectorXd vector_of(const std::string& json) { return as_vector(Json::parse(json), "theta", std::numeric_limits<std::int64_t>::max()); }
 
 }  // namespace
 
@@ -70,9 +52,8 @@ Json normalize_tuning_parameters(const Json& body, const AxisView& axis) {
     const std::vector<std::string> fallback = p["method"] == "basis" ? std::vector<std::string>{"position", "velocity", "acceleration", "jerk"}
                                                                       : std::vector<std::string>{"velocity", "acceleration", "jerk", "snap"};
     const Json terms = body.contains("terms") ? body["terms"] : Json(fallback);
-    if (!terms.is_array() || terms.empty()) throw ApiError::bad_request("must be a non-empty array of term names", "terms");
     try {
-      validate(BasisSpec{terms_of(terms, "terms"), BasisAlignment::kBackwardDifference}, "terms");
+      validate(BasisSpec{basis_terms_from_json(terms, "terms"), BasisAlignment::kBackwardDifference}, "terms");
     } catch (const InvalidArgument& e) {
       throw ApiError::bad_request(e.reason(), "terms");
     }
@@ -101,7 +82,7 @@ TuningSpec tuning_spec_from_json(const Json& p) {
     s.mdi.wu = p.at("wu");
     s.mdi.wdu = p.at("wdu");
   } else {
-    s.iv.terms = terms_of(p.at("terms"), "terms");
+    s.iv.terms = basis_terms_from_json(p.at("terms"), "terms");
     s.iv.bootstrap_iterations = p.at("bootstrap_iterations");
   }
   if (p.at("u_limit").is_number()) s.u_limit = p["u_limit"];
@@ -175,10 +156,10 @@ std::int64_t learn_from_task(App& app, LoadedTuning& s, const storage::Reference
   storage::TuningStep step;
   step.expected_iteration = iteration;
   step.trial = std::move(trial);
-  step.task_theta_json = dump(vec(theta));
+  step.task_theta_json = dump(vector_to_json(theta));
   step.metrics_json = dump({{"rms", last.rms}, {"max", last.max_abs}, {"condition_number", last.condition_number}});
   // After a divergence the session keeps the θ the task ran with (the last one that was safe to run).
-  step.next_theta_json = dump(vec(status == "diverged" ? theta : s.tuner->theta()));
+  step.next_theta_json = dump(vector_to_json(status == "diverged" ? theta : s.tuner->theta()));
   step.status = status;
   step.status_reason = reason;
   std::int64_t trial_id = 0;

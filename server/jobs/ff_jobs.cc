@@ -18,26 +18,11 @@ namespace {
 
 constexpr std::int64_t kMaxId = std::int64_t{1} << 62;
 
-Json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-
 // ---- parameters -------------------------------------------------------------------------------
 
 std::vector<BasisTerm> terms_from(const Json& p, const std::string& key, std::vector<BasisTerm> fallback) {
   if (!p.contains(key)) return fallback;
-  const std::string path = join_path("params", key);
-  if (!p[key].is_array() || p[key].empty()) throw ApiError::bad_request("must be a non-empty array of term names", path);
-  std::vector<BasisTerm> terms;
-  for (std::size_t i = 0; i < p[key].size(); ++i) {
-    const Json& t = p[key][i];
-    bool found = false;
-    for (BasisTerm b : {BasisTerm::kPosition, BasisTerm::kVelocity, BasisTerm::kAcceleration, BasisTerm::kJerk, BasisTerm::kSnap}) {
-      if (t.is_string() && t.get<std::string>() == to_string(b)) {
-        terms.push_back(b);
-        found = true;
-      }
-    }
-    if (!found) throw ApiError::bad_request("expected position, velocity, acceleration, jerk or snap", path + "[" + std::to_string(i) + "]");
-  }
+  const std::vector<BasisTerm> terms = basis_terms_from_json(p[key], join_path("params", key));
   core_call([&] { validate(BasisSpec{terms, BasisAlignment::kPlanned}, key); });
   return terms;
 }
@@ -160,8 +145,8 @@ Json search_json(const DeltaFSearchResult& r) {
   Json best = nullptr;
   if (r.found) {
     best = candidate_json(r.best);
-    best["b"] = vec(r.best_model.b);
-    best["a"] = vec(r.best_model.a);
+    best["b"] = vector_to_json(r.best_model.b);
+    best["a"] = vector_to_json(r.best_model.a);
   }
   return {{"best", best}, {"per_d", per_d}, {"min_equation_error_per_d", per_d_eq},
           {"candidates_evaluated", r.candidates.size()}, {"stable_count", r.stable_count}, {"unstable_count", r.unstable_count},
@@ -529,7 +514,7 @@ Json tuning_history_json(const std::vector<TuningIteration>& h, const LoadedSche
   Json a = Json::array();
   for (const auto& it : h) {
     a.push_back({{"iteration", it.iteration}, {"reference_id", s.references[static_cast<std::size_t>(it.reference_index)].reference.id},
-                 {"rms", it.rms}, {"max", it.max_abs}, {"theta", vec(it.theta)}, {"condition_number", it.condition_number}});
+                 {"rms", it.rms}, {"max", it.max_abs}, {"theta", vector_to_json(it.theta)}, {"condition_number", it.condition_number}});
   }
   return a;
 }
@@ -598,7 +583,7 @@ JobKind tuning_kind(App& app, TuningMethod method) {
         const std::int64_t id = store_controller(app, ctx, c, axis, std::string(mdi ? "MDI-ILC" : "IV basis") + " (job " + std::to_string(ctx.job().id) + ")",
                                                  prov, std::nullopt);
         store_evaluation(app, ctx, id, last.reference.id, t.e, std::nullopt);
-        Json result = {{"history", tuning_history_json(tuner.history(), s)}, {"theta", vec(tuner.theta())}, {"controller_id", id},
+        Json result = {{"history", tuning_history_json(tuner.history(), s)}, {"theta", vector_to_json(tuner.theta())}, {"controller_id", id},
                        {"final", {{"reference_id", last.reference.id}, {"rms", m.rms(0)}, {"max", m.max_abs(0)}}},
                        {"status", outcome.completed ? std::string("completed") : outcome.diverged ? "diverged" : "stopped"},
                        {"reason", outcome.reason},

@@ -4,7 +4,7 @@
 
 namespace fftune::server {
 
-Json per_axis(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+Json per_axis(const Eigen::VectorXd& v) { return vector_to_json(v); }
 
 AxisAndReference load_axis_and_reference(App& app, std::int64_t axis_id, std::int64_t reference_id, const std::string& field) {
   AxisView axis = app.axes.get(app.repo, axis_id, app.limits);

@@ -1,5 +1,7 @@
 #include "server/json/controller_json.h"
 
+#include <limits>
+
 #include "core/common/error.h"
 #include "server/http/problem.h"
 #include "server/json/model_json.h"
@@ -8,12 +10,7 @@ namespace fftune::server {
 
 namespace {
 
-Json vector_json(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-
-Eigen::VectorXd vector_of(const Json& j) {
-  const std::vector<double> v = j.get<std::vector<double>>();
-  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
-}
+Eigen::VectorXd vector_of(const Json& j) { return as_vector(j, "definition", std::numeric_limits<std::int64_t>::max()); }
 
 Json zpk_json(const Zpk& z) { return {{"zeros", roots_to_json(z.zeros())}, {"poles", roots_to_json(z.poles())}, {"gain", z.gain()}}; }
 
@@ -25,12 +22,6 @@ Eigen::VectorXcd roots_of(const Json& j) {
 
 Zpk zpk_of(const Json& j, double T) { return Zpk(roots_of(j.at("zeros")), roots_of(j.at("poles")), j.at("gain").get<double>(), TimeBase::discrete(T)); }
 
-BasisTerm term_of(const std::string& name) {
-  for (BasisTerm t : {BasisTerm::kPosition, BasisTerm::kVelocity, BasisTerm::kAcceleration, BasisTerm::kJerk, BasisTerm::kSnap})
-    if (to_string(t) == name) return t;
-  throw std::invalid_argument("unknown basis term '" + name + "'");
-}
-
 }  // namespace
 
 Json controller_definition_to_json(const FeedforwardController& c, const AxisModel& axis) {
@@ -41,15 +32,15 @@ Json controller_definition_to_json(const FeedforwardController& c, const AxisMod
       terms.push_back(to_string(t));
       units.push_back(coefficient_unit(t, axis.input_unit, axis.output_unit));
     }
-    j["basis"] = {{"alignment", to_string(c.basis_spec().alignment)}, {"terms", terms}, {"coefficients", vector_json(c.coefficients())},
+    j["basis"] = {{"alignment", to_string(c.basis_spec().alignment)}, {"terms", terms}, {"coefficients", vector_to_json(c.coefficients())},
                   {"units", units}};
   }
   if (const auto& d = c.deltaf()) {
-    j["deltaf"] = {{"input", to_string(d->input)}, {"d", d->d}, {"m", d->m()}, {"n", d->n()}, {"b", vector_json(d->b)},
-                   {"a", vector_json(d->a)}, {"stabilized", d->stabilized}};
+    j["deltaf"] = {{"input", to_string(d->input)}, {"d", d->d}, {"m", d->m()}, {"n", d->n()}, {"b", vector_to_json(d->b)},
+                   {"a", vector_to_json(d->a)}, {"stabilized", d->stabilized}};
   }
   if (const auto& m = c.mdi_part()) {
-    j["mdi"] = {{"theta", vector_json(m->theta)}, {"taps", m->theta.size()}, {"g0", zpk_json(m->model.g0)}, {"paper_d", m->model.paper_d},
+    j["mdi"] = {{"theta", vector_to_json(m->theta)}, {"taps", m->theta.size()}, {"g0", zpk_json(m->model.g0)}, {"paper_d", m->model.paper_d},
                 {"excluded_zeros", roots_to_json(m->model.excluded_zeros)}, {"plant_gain", m->model.plant_gain}};
   }
   if (const auto& f = c.inverse()) {
@@ -79,8 +70,7 @@ FeedforwardController controller_from_record(const storage::ControllerRecord& re
     }
     const Json& b = j.at("basis");
     BasisSpec spec;
-    spec.terms.clear();
-    for (const auto& t : b.at("terms")) spec.terms.push_back(term_of(t.get<std::string>()));
+    spec.terms = basis_terms_from_json(b.at("terms"), "definition.basis.terms");
     spec.alignment = b.at("alignment") == "planned" ? BasisAlignment::kPlanned : BasisAlignment::kBackwardDifference;
     const Eigen::VectorXd theta = vector_of(b.at("coefficients"));
     if (kind == "basis+deltaf") {
@@ -99,6 +89,21 @@ FeedforwardController controller_from_record(const storage::ControllerRecord& re
     throw ApiError(500, "Internal Server Error",
                    "controller " + std::to_string(record.id) + " has a stored definition that does not decode: " + e.what());
   }
+}
+
+std::vector<BasisTerm> basis_terms_from_json(const Json& names, const std::string& path) {
+  if (!names.is_array() || names.empty()) throw ApiError::bad_request("must be a non-empty array of term names", path);
+  std::vector<BasisTerm> terms;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const std::string at = path + "[" + std::to_string(i) + "]";
+    if (!names[i].is_string()) throw ApiError::bad_request("expected position, velocity, acceleration, jerk or snap", at);
+    try {
+      terms.push_back(basis_term_from_string(names[i].get<std::string>(), at));
+    } catch (const InvalidArgument& e) {
+      throw ApiError::bad_request(e.reason(), at);
+    }
+  }
+  return terms;
 }
 
 Json controller_plot_names(const storage::ControllerRecord& record) {

@@ -34,6 +34,10 @@ storage::NewController new_controller(const FeedforwardController& controller, c
                                       const std::string& name, Json provenance, std::optional<double> fit_error,
                                       std::optional<std::int64_t> job_id, const std::string& created_by);
 
+/// Basis term names ["acceleration", …] → terms. @throws ApiError 400 naming path[i] for an
+/// unknown name, `path` for an empty or non-array value.
+std::vector<BasisTerm> basis_terms_from_json(const Json& names, const std::string& path);
+
 /// The plot names of a controller.
 Json controller_plot_names(const storage::ControllerRecord& record);
 

@@ -172,4 +172,6 @@ Json channels_to_json(const Eigen::Ref<const Eigen::MatrixXd>& samples) {
 
 std::string dump(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
 
+Json vector_to_json(const Eigen::Ref<const Eigen::VectorXd>& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
 }  // namespace fftune::server

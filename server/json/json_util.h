@@ -54,6 +54,8 @@ Eigen::MatrixXd as_channels(const Json& value, const std::string& path, const In
 
 /// The API's layout of an N × channels matrix: a flat array for one channel, else per channel.
 Json channels_to_json(const Eigen::Ref<const Eigen::MatrixXd>& samples);
+/// [x0, x1, …].
+Json vector_to_json(const Eigen::Ref<const Eigen::VectorXd>& v);
 
 /// Serializes with invalid UTF-8 replaced (never throws on user strings).
 std::string dump(const Json& j);

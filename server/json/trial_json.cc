@@ -299,4 +299,22 @@ std::string trial_signals_to_csv(const storage::TrialRecord& t) {
   return out;
 }
 
+std::string feedforward_csv(const Signal& u) {
+  std::string csv = "t";
+  for (Eigen::Index c = 0; c < u.channels(); ++c) csv += u.channels() == 1 ? ",u_ff" : ",u_ff_" + std::to_string(c);
+  csv += "\n";
+  char buf[32];
+  for (Eigen::Index k = 0; k < u.length(); ++k) {
+    auto [p, ec] = std::to_chars(buf, buf + sizeof buf, static_cast<double>(k) * u.sample_time_s());
+    csv.append(buf, p);
+    for (Eigen::Index c = 0; c < u.channels(); ++c) {
+      csv += ',';
+      auto [q, ec2] = std::to_chars(buf, buf + sizeof buf, u.samples()(k, c));
+      csv.append(buf, q);
+    }
+    csv += '\n';
+  }
+  return csv;
+}
+
 }  // namespace fftune::server

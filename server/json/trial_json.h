@@ -42,6 +42,10 @@ Json trial_signals_to_json(const storage::TrialRecord& trial);
 /// CSV with a header row: t, then each present signal's channels; values with 17 digits.
 std::string trial_signals_to_csv(const storage::TrialRecord& trial);
 
+/// A feedforward signal as CSV: "t,u_ff" (or u_ff_0, u_ff_1, … per channel), shortest round-trip
+/// numbers. The one CSV form of every u_ff the API hands out (ILC and tuning sessions, controllers).
+std::string feedforward_csv(const Signal& u);
+
 /// The trial's signal of that name, or nullptr.
 const Signal* find_signal(const storage::TrialRecord& trial, const std::string& name);
 
