@@ -22,8 +22,8 @@ inline constexpr double kLowPassHz = 110.0;
 inline constexpr double kLowPassDamping = 0.7;
 // Simulator ("true" plant): gain and resonance mismatch, sensor noise.
 inline constexpr double kTrueGainScale = 1.10;
-inline constexpr double kTrueResonanceHz = 208.0;
-inline constexpr double kTrueAntiResonanceHz = 157.0;
+inline constexpr double kTrueResonanceHz = 210.0;
+inline constexpr double kTrueAntiResonanceHz = 158.5;
 inline constexpr double kNoiseStdM = 1e-9;  ///< 1 nm rms measurement noise (18-bit ADC on 100 um)
 
 }  // namespace feng

@@ -5,6 +5,8 @@
 
 #include "core/ff/controller.h"
 #include "core/inversion/approximate_inverse.h"
+#include "core/lti/conversions.h"
+#include "core/presets/feng_parameters.h"
 #include "core/trajectory/fourth_order.h"
 #include "core/trajectory/reference.h"
 #include "core/trajectory/triangle.h"
@@ -54,12 +56,47 @@ TEST(PipelineTest, Seed000ProcedureOnTheDoubleMass) {
   for (const auto& s : r.stages) EXPECT_EQ(s.error.length(), s.reference_index == 0 ? one.length() : two.length());
 }
 
-// Seed 003 Table 2 on the virtual piezo (1 nm sensor noise, true plant +10 % gain and a 2 %
-// lower resonance): on references r1 → r2 → r3 (5 iterations each), NOILC learns the reference
-// it is on and its error jumps when the reference changes, while MDI carries over and beats
-// ZPETC and the polynomial basis. The least-squares variants are compared here: with the
-// paper's delayed-reference instruments the IV estimate solves Zᵀe = 0, not min ‖e‖, and leaves
-// corner errors of ~230 nm (docs/reproductions.md).
+// Seed 003 Table 1 on the virtual piezo (1 nm sensor noise; true plant +10 % gain, resonance and
+// anti-resonance 1 % below the model): eight iterations on the fixed reference r2, all methods
+// from θ = 0. NOILC ends best (paper 5.88 nm; here 1.6 nm), and MDI (both estimators) beats ZPETC,
+// which cannot learn. Measured at iteration 8: ZPETC 23.9, NOILC 1.60, basis LS 24.9, MDI IV 10.2,
+// MDI LS 2.81 nm rms.
+TEST(CompareTest, Seed003Table1NoilcIsBestOnAFixedReference) {
+  const AxisModel axis = feng_piezo();
+  VirtualStage stage(axis.simulator);
+  const Reference r2 = triangle_reference({0.1, 2e-6, 2, 0.01, 0.03}, axis.sample_time_s);
+  CompareSpec spec;
+  spec.methods = {"zpetc", "noilc", "basis_ls", "mdi", "mdi_ls"};
+  const CompareResult c = compare_methods(axis, stage, {{&r2, 8}}, spec, nullptr);
+  ASSERT_EQ(c.iterations.size(), 8u);
+  const auto& last = c.iterations.back().rms;
+  for (const auto& m : {"zpetc", "basis_ls", "mdi", "mdi_ls"}) EXPECT_LT(last.at("noilc"), last.at(m)) << m;
+  EXPECT_LT(last.at("noilc"), 3e-9);  // within 3× the 1 nm noise floor
+  // It converged: the last iterations are no worse than the third (no drift).
+  EXPECT_LT(last.at("noilc"), c.iterations[2].rms.at("noilc"));
+  for (const auto& m : {"mdi", "mdi_ls"}) EXPECT_LT(last.at(m), last.at("zpetc")) << m;
+}
+
+// The robustness limit behind that choice of true plant: with the resonance and anti-resonance 2 %
+// below the model (208 / 157 Hz against 212 / 160, damping 0.2 %), the phase of P/P̂ swings
+// through ±180° over bands the triangle's harmonics excite, and NOILC with W_u = W_du = 0 does not
+// converge — after reaching ~11 nm at iterations 2–3 it rises to ~48 nm by iteration 7 (measured).
+TEST(CompareTest, NoilcDriftsWhenTheResonanceIsTwoPercentOff) {
+  AxisModel axis = feng_piezo();
+  axis.simulator.plant = to_state_space(feng_plant_zpk(feng::kTrueGainScale, 208.0, 157.0));
+  VirtualStage stage(axis.simulator);
+  const Reference r2 = triangle_reference({0.1, 2e-6, 2, 0.01, 0.03}, axis.sample_time_s);
+  const CompareResult c = compare_methods(axis, stage, {{&r2, 8}}, CompareSpec{{"noilc"}, {}, 4}, nullptr);
+  double best = c.iterations[1].rms.at("noilc");
+  for (int i = 2; i < 4; ++i) best = std::min(best, c.iterations[static_cast<std::size_t>(i)].rms.at("noilc"));
+  EXPECT_GT(c.iterations.back().rms.at("noilc"), 3.0 * best);
+}
+
+// Seed 003 Table 2 on the same virtual piezo: on references r1 → r2 → r3 (5 iterations each),
+// NOILC learns the reference it is on and its error jumps when the reference changes, while MDI
+// carries over and beats ZPETC and the polynomial basis — with the paper's IV estimator and with
+// least squares. (With the delayed-reference instruments of eq. 26 the IV estimate solves
+// Zᵀe = 0, not min ‖e‖, and leaves corner errors of ~250 nm; docs/reproductions.md.)
 TEST(CompareTest, Seed003OrderingsOnVaryingReferences) {
   const AxisModel axis = feng_piezo();
   VirtualStage stage(axis.simulator);
@@ -68,25 +105,27 @@ TEST(CompareTest, Seed003OrderingsOnVaryingReferences) {
   const Reference r2 = triangle_reference({0.1, 2e-6, 2, 0.01, 0.03}, T);
   const Reference r3 = triangle_reference({0.1, 2e-6, 2, 0.02, 0.02}, T);  // r2 delayed by 0.01 s
   CompareSpec spec;
-  spec.methods = {"zpetc", "noilc", "ilc", "basis_ls", "mdi_ls"};
+  spec.methods = {"zpetc", "noilc", "ilc", "basis_ls", "mdi", "mdi_ls"};
   const CompareResult c = compare_methods(axis, stage, {{&r1, 5}, {&r2, 5}, {&r3, 5}}, spec, nullptr);
   ASSERT_EQ(c.iterations.size(), 15u);
   auto rms = [&](int it, const std::string& m) { return c.iterations[static_cast<std::size_t>(it)].rms.at(m); };
   // NOILC: good on the reference it learned, worse right after each change.
   EXPECT_LT(rms(2, "noilc"), rms(2, "zpetc"));
-  EXPECT_GT(rms(5, "noilc"), 2.0 * rms(4, "noilc"));
-  EXPECT_GT(rms(10, "noilc"), 3.0 * rms(9, "noilc"));
+  // (paper: 6.01 → 78.9 nm and 5.77 → 234 nm; measured here 2.1 → 59 and 1.6 → 161 nm)
+  EXPECT_GT(rms(5, "noilc"), 10.0 * rms(4, "noilc"));
+  EXPECT_GT(rms(10, "noilc"), 30.0 * rms(9, "noilc"));
   // MDI on varying references: better than ZPETC and than the polynomial basis at the end of each
   // block and right after each change.
-  for (int it : {4, 5, 9, 10, 14}) {
-    EXPECT_LT(rms(it, "mdi_ls"), rms(it, "zpetc")) << "iteration " << it;
-    EXPECT_LT(rms(it, "mdi_ls"), rms(it, "basis_ls")) << "iteration " << it;
-  }
+  for (int it : {4, 5, 9, 10, 14})
+    for (const char* mdi : {"mdi", "mdi_ls"}) {
+      EXPECT_LT(rms(it, mdi), rms(it, "zpetc")) << mdi << " iteration " << it;
+      EXPECT_LT(rms(it, mdi), rms(it, "basis_ls")) << mdi << " iteration " << it;
+    }
   // Seed 000's ILC, carried across references the same way, also learns the reference it is on
   // and loses it when the reference changes.
   EXPECT_LT(rms(4, "ilc"), 0.5 * rms(0, "ilc"));
   EXPECT_GT(rms(10, "ilc"), 2.0 * rms(9, "ilc"));
-  // …and than NOILC right after a change (on a fixed reference NOILC comes close, Table 1).
+  // …and than NOILC right after a change (on a fixed reference NOILC is the best, Table 1).
   for (int it : {5, 10}) EXPECT_LT(rms(it, "mdi_ls"), rms(it, "noilc")) << "iteration " << it;
   // The fixed inverse does not learn: its error depends on the reference only.
   EXPECT_NEAR(rms(6, "zpetc"), rms(8, "zpetc"), 0.02 * rms(6, "zpetc"));
