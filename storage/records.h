@@ -21,6 +21,14 @@ struct Stamp {
   std::string created_by;  ///< user name ("local" until tokens exist)
 };
 
+/// Filters on a record's stamp, for the lists (the lab's history). Bounds are ISO 8601 UTC
+/// strings in the stamps' own format, compared as text (which orders them in time).
+struct StampFilter {
+  std::optional<std::string> created_by;      ///< exact user name
+  std::optional<std::string> created_from;    ///< created_at ≥ this
+  std::optional<std::string> created_before;  ///< created_at < this
+};
+
 /// A named signal of a record (a trial's "e", a reference's "position"): N × channels float64,
 /// stored as a binary blob with its length and channel count, read back bit-exact.
 struct NamedSignal {
@@ -138,6 +146,7 @@ struct TrialQuery {
   std::optional<Id> axis_id;
   std::optional<Id> reference_id;
   std::optional<std::string> source;
+  StampFilter stamp;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -193,6 +202,8 @@ struct IlcSessionQuery {
   int offset = 0;
   std::optional<Id> axis_id;
   std::optional<std::string> status;
+  std::optional<std::string> algorithm;
+  StampFilter stamp;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -231,6 +242,7 @@ struct JobQuery {
   std::optional<std::string> kind;
   std::optional<std::string> status;
   std::optional<Id> axis_id;
+  StampFilter stamp;
 };
 
 enum class CancelOutcome {
@@ -309,6 +321,7 @@ struct ControllerQuery {
   std::optional<std::string> kind;
   std::optional<Id> job_id;
   ControllerOrder order = ControllerOrder::kNewest;
+  StampFilter stamp;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -367,6 +380,8 @@ struct TuningSessionQuery {
   int offset = 0;
   std::optional<Id> axis_id;
   std::optional<std::string> status;
+  std::optional<std::string> method;
+  StampFilter stamp;
 };
 
 // ---------------------------------------------------------------------------------------------

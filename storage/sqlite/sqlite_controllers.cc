@@ -137,6 +137,7 @@ Page<ControllerRecord> SqliteRepository::list_controllers(const ControllerQuery&
   if (query.axis_id) filter.add("axis_id = ?", *query.axis_id);
   if (query.kind) filter.add("kind = ?", *query.kind);
   if (query.job_id) filter.add("job_id = ?", *query.job_id);
+  add_stamp_filter(filter, query.stamp);
   return read([&](Connection& connection) {
     return list_page<ControllerRecord>(connection, "controllers", kControllerColumns, filter, query.limit,
                                        query.offset, read_controller, order_clause(query.order));

@@ -79,6 +79,8 @@ Page<IlcSessionRecord> SqliteRepository::list_ilc_sessions(const IlcSessionQuery
   Filter filter;
   if (query.axis_id) filter.add("axis_id = ?", *query.axis_id);
   if (query.status) filter.add("status = ?", *query.status);
+  if (query.algorithm) filter.add("algorithm = ?", *query.algorithm);
+  add_stamp_filter(filter, query.stamp);
   return read([&](Connection& connection) {
     return list_page<IlcSessionRecord>(connection, "ilc_sessions", kSessionColumns, filter, query.limit, query.offset,
                                        read_session);

@@ -102,6 +102,7 @@ Page<JobRecord> SqliteRepository::list_jobs(const JobQuery& query) {
   if (query.kind) filter.add("kind = ?", *query.kind);
   if (query.status) filter.add("status = ?", *query.status);
   if (query.axis_id) filter.add("axis_id = ?", *query.axis_id);
+  add_stamp_filter(filter, query.stamp);
   return read([&](Connection& connection) {
     return list_page<JobRecord>(connection, "jobs", kJobColumns, filter, query.limit, query.offset, read_job);
   });

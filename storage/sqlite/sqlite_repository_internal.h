@@ -65,6 +65,13 @@ class Filter {
   std::vector<BoundValue> values_;
 };
 
+/// Adds the stamp conditions (every list table has created_at and created_by).
+inline void add_stamp_filter(Filter& filter, const StampFilter& stamp) {
+  if (stamp.created_by) filter.add("created_by = ?", *stamp.created_by);
+  if (stamp.created_from) filter.add("created_at >= ?", *stamp.created_from);
+  if (stamp.created_before) filter.add("created_at < ?", *stamp.created_before);
+}
+
 /// The default order of a list: newest first.
 inline constexpr const char* kNewestFirst = "id DESC";
 

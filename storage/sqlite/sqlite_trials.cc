@@ -97,6 +97,7 @@ Page<TrialRecord> SqliteRepository::list_trials(const TrialQuery& query) {
   if (query.axis_id) filter.add("axis_id = ?", *query.axis_id);
   if (query.reference_id) filter.add("reference_id = ?", *query.reference_id);
   if (query.source) filter.add("source = ?", *query.source);
+  add_stamp_filter(filter, query.stamp);
   return read([&](Connection& connection) {
     return list_page<TrialRecord>(connection, "trials", kTrialColumns, filter, query.limit, query.offset, read_trial);
   });

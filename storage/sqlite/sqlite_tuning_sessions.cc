@@ -102,6 +102,8 @@ Page<TuningSessionRecord> SqliteRepository::list_tuning_sessions(const TuningSes
   Filter filter;
   if (query.axis_id) filter.add("axis_id = ?", *query.axis_id);
   if (query.status) filter.add("status = ?", *query.status);
+  if (query.method) filter.add("method = ?", *query.method);
+  add_stamp_filter(filter, query.stamp);
   return read([&](Connection& connection) {
     return list_page<TuningSessionRecord>(connection, "tuning_sessions", kSessionColumns, filter, query.limit,
                                           query.offset, read_session);
