@@ -33,6 +33,35 @@ report::Figure figure(const std::string& base, const std::string& name, int w, i
           h};
 }
 
+report::TrialRow trial_row(const storage::TrialRecord& t, const std::string& axis_name, const std::string& reference,
+                           const std::string& unit) {
+  const Json metrics = Json::parse(t.metrics_json);
+  const std::string base = "/api/v1/trials/" + std::to_string(t.id);
+  return {std::to_string(t.id),
+          axis_name,
+          "/reports/axes/" + std::to_string(t.axis_id),
+          reference,
+          t.source,
+          std::to_string(t.length),
+          length_text(metrics.value("rms", Json()), unit),
+          length_text(metrics.value("max", Json()), unit),
+          t.stamp.created_at,
+          base + "/plots/error.png?width=800&height=400",
+          base + "/plots/error.png?width=1600&height=800",
+          base + "/signals?format=csv",
+          base + "/signals"};
+}
+
+std::string ReferenceNames::operator()(const std::optional<std::int64_t>& id) {
+  if (!id) return "—";
+  auto it = names_.find(*id);
+  if (it == names_.end()) {
+    const auto r = repo_.get_reference(*id, false);
+    it = names_.emplace(*id, r ? r->name : "#" + std::to_string(*id)).first;
+  }
+  return it->second;
+}
+
 std::string axis_unit(App& app, std::optional<std::int64_t> axis_id) {
   if (!axis_id || !app.repo.get_axis(*axis_id)) return "m";
   return app.axes.get(app.repo, *axis_id, app.limits).model->output_unit;

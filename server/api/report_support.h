@@ -2,6 +2,7 @@
 /// @file
 /// What the HTML report builders share: number and length formatting with display units, figure
 /// references to the PNG endpoints, and the feedforward job sections (ff_reports.cc).
+#include <map>
 #include <optional>
 #include <string>
 
@@ -20,6 +21,21 @@ report::Figure figure(const std::string& base, const std::string& name, int widt
                       const std::string& query = "");
 /// The output unit of the axis, "m" if there is none.
 std::string axis_unit(App& app, std::optional<std::int64_t> axis_id);
+
+/// A trials-table row (metrics in the axis's output unit, links to the error plot and the data).
+report::TrialRow trial_row(const storage::TrialRecord& t, const std::string& axis_name, const std::string& reference,
+                           const std::string& unit);
+
+/// Reference names by id, each looked up once ("—" for none, "#id" for a deleted one).
+class ReferenceNames {
+ public:
+  explicit ReferenceNames(storage::Repository& repo) : repo_(repo) {}
+  std::string operator()(const std::optional<std::int64_t>& id);
+
+ private:
+  storage::Repository& repo_;
+  std::map<std::int64_t, std::string> names_;
+};
 
 /// Adds the sections of a succeeded feedforward job (pipeline, ff_fit, deltaf_search, evaluate,
 /// iv_tuning, mdi_ilc, compare). @return false for another kind.

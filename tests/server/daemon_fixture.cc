@@ -124,4 +124,15 @@ Json body_json(const httplib::Result& r) {
   return ::testing::AssertionSuccess();
 }
 
+std::string html_unescape(std::string s) {
+  const std::pair<const char*, const char*> entities[] = {{"&#x2F;", "/"}, {"&lt;", "<"}, {"&gt;", ">"}, {"&quot;", "\""},
+                                                          {"&#39;", "'"}, {"&amp;", "&"}};
+  for (const auto& [from, to] : entities) {
+    for (std::size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += std::string(to).size()) {
+      s.replace(pos, std::string(from).size(), to);
+    }
+  }
+  return s;
+}
+
 }  // namespace fftune::testing

@@ -44,6 +44,9 @@ class Daemon {
   bool own_dir_ = true;
 };
 
+/// The entities mstch writes (&amp; &lt; &gt; &quot; &#39; &#x2F;) decoded.
+std::string html_unescape(std::string s);
+
 /// Parses a response body as JSON (fails the test on error).
 Json body_json(const httplib::Result& r);
 

@@ -27,18 +27,6 @@ class PlotsAndReports : public ::testing::Test {
   static int axis_, pkm_, trial_, pkm_trial_;
   const Daemon& d() const { return *daemon_; }
 
-  /// The entities mstch writes (&amp; &lt; &gt; &quot; &#39; &#x2F;) decoded.
-  static std::string unescape(std::string s) {
-    const std::pair<const char*, const char*> entities[] = {{"&#x2F;", "/"}, {"&lt;", "<"}, {"&gt;", ">"}, {"&quot;", "\""},
-                                                            {"&#39;", "'"}, {"&amp;", "&"}};
-    for (const auto& [from, to] : entities) {
-      for (std::size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += std::string(to).size()) {
-        s.replace(pos, std::string(from).size(), to);
-      }
-    }
-    return s;
-  }
-
   static ::testing::AssertionResult is_png(const httplib::Result& r, int width, int height) {
     if (!r || r->status != 200) return ::testing::AssertionFailure() << "status " << (r ? r->status : 0) << " " << (r ? r->body : "");
     if (r->get_header_value("Content-Type") != "image/png") return ::testing::AssertionFailure() << "not image/png";
@@ -86,7 +74,7 @@ TEST_F(PlotsAndReports, IndexListsAxesAndTrialsAndEscapesNames) {
   const auto r = d().get("/reports");
   ASSERT_EQ(r->status, 200);
   EXPECT_EQ(r->get_header_value("Content-Type"), "text/html; charset=utf-8");
-  EXPECT_NE(unescape(r->body).find("/reports/axes/" + std::to_string(axis_)), std::string::npos);
+  EXPECT_NE(html_unescape(r->body).find("/reports/axes/" + std::to_string(axis_)), std::string::npos);
   EXPECT_EQ(r->body.find("<script>alert(1)</script>"), std::string::npos) << "user text must be escaped";
   EXPECT_NE(r->body.find("&lt;script&gt;alert(1)&lt;"), std::string::npos);
 }
@@ -100,7 +88,7 @@ TEST_F(PlotsAndReports, AxisPageLinksItsPlotsAndData) {
   const std::string tag = "<img src=\"";
   for (std::size_t at = r->body.find(tag); at != std::string::npos; at = r->body.find(tag, at + 1)) {
     const std::size_t begin = at + tag.size();
-    const std::string src = unescape(r->body.substr(begin, r->body.find('"', begin) - begin));
+    const std::string src = html_unescape(r->body.substr(begin, r->body.find('"', begin) - begin));
     const auto png = d().get(src);
     ASSERT_TRUE(png) << src;
     EXPECT_EQ(png->status, 200) << src;

@@ -64,6 +64,14 @@ const std::map<std::string, std::string>& partials() {
 
 }  // namespace
 
+namespace {
+mstch::array links(const std::vector<Link>& ls) {
+  mstch::array out;
+  for (const auto& l : ls) out.push_back(mstch::map{{"text", l.text}, {"href", l.href}});
+  return out;
+}
+}  // namespace
+
 std::string render_index(const IndexView& v) {
   mstch::array axes;
   for (const auto& a : v.axes) {
@@ -77,25 +85,41 @@ std::string render_index(const IndexView& v) {
                               {"created_at", a.created_at},
                               {"href", a.href}});
   }
-  auto activity = [](const std::vector<ActivityRow>& rows) {
-    mstch::array out;
-    for (const auto& r : rows) {
-      out.push_back(mstch::map{{"id", r.id}, {"href", r.href}, {"kind", r.kind}, {"axis", r.axis}, {"axis_href", r.axis_href},
-                               {"status", r.status}, {"detail", r.detail}, {"created_at", r.created_at}});
+  mstch::array sections;
+  for (const ActivitySection& s : v.sections) {
+    mstch::array rows;
+    for (const auto& r : s.rows) {
+      rows.push_back(mstch::map{{"id", r.id}, {"href", r.href}, {"kind", r.kind}, {"axis", r.axis}, {"axis_href", r.axis_href},
+                                {"status", r.status}, {"detail", r.detail}, {"user", r.user}, {"created_at", r.created_at}});
     }
-    return out;
-  };
-  const mstch::map context{{"version", v.version},
-                           {"storage", v.storage},
-                           {"axes", axes},
-                           {"axes_total", v.axes_total},
-                           {"sessions", activity(v.sessions)},
-                           {"sessions_total", v.sessions_total},
-                           {"jobs", activity(v.jobs)},
-                           {"jobs_total", v.jobs_total},
-                           {"trials", trial_rows(v.trials)},
-                           {"trials_total", v.trials_total},
-                           {"show_axis", true}};
+    mstch::map m{{"anchor", s.anchor}, {"heading", s.heading}, {"total", s.total}, {"kind_header", s.kind_header},
+                 {"rows", rows}, {"pages", links(s.pages)}, {"empty_text", s.empty_text}};
+    if (!s.note.empty()) m.emplace("note", s.note);
+    if (!s.more_href.empty()) m.emplace("more_href", s.more_href);
+    sections.push_back(m);
+  }
+  mstch::array axis_options;
+  for (const Option& o : v.filter.axes) axis_options.push_back(mstch::map{{"value", o.value}, {"text", o.text}, {"selected", o.selected}});
+  const HistoryFilter& f = v.filter;
+  mstch::map context{{"version", v.version},
+                     {"storage", v.storage},
+                     {"subtitle", v.subtitle},
+                     {"filter", mstch::map{{"axis", f.axis}, {"user", f.user}, {"kind", f.kind}, {"status", f.status},
+                                           {"from", f.from}, {"to", f.to}, {"axes", axis_options}}},
+                     {"filter_active", f.active},
+                     {"show_axes", v.show_axes},
+                     {"axes", axes},
+                     {"axes_total", v.axes_total},
+                     {"sections", sections},
+                     {"show_trials", v.show_trials},
+                     {"trials", trial_rows(v.trials)},
+                     {"trials_total", v.trials_total},
+                     {"trial_pages", links(v.trial_pages)},
+                     {"show_axis", true}};
+  if (!f.message.empty()) context.emplace("filter_message", f.message);
+  if (!v.trials_note.empty()) context.emplace("trials_note", v.trials_note);
+  if (!v.section.empty()) context.emplace("section", v.section);
+  if (!v.trials_more_href.empty()) context.emplace("trials_more_href", v.trials_more_href);
   return page("Tuning history", mstch::render(templates::kIndex, context, partials()));
 }
 

@@ -26,20 +26,49 @@ struct KeyValue {
 };
 
 struct ActivityRow {
-  std::string id, href, kind, axis, axis_href, status, detail, created_at;
+  std::string id, href, kind, axis, axis_href, status, detail, user, created_at;
+};
+
+struct Option {
+  std::string value, text;
+  bool selected = false;
+};
+
+/// The history filter form, echoed as the user gave it (every value is escaped on output).
+struct HistoryFilter {
+  std::string axis, user, kind, status, from, to;
+  std::vector<Option> axes;    ///< the axis choices ("" = all)
+  std::string message;         ///< what is wrong with the filter, if anything
+  bool active = false;         ///< some filter is set
+};
+
+/// One list of the history (ILC sessions, tuning sessions, jobs, controllers).
+struct ActivitySection {
+  std::string anchor, heading, total;
+  std::string kind_header = "kind";  ///< what the kind column holds ("algorithm", "method", …)
+  std::string note;                  ///< why the list is not shown (a filter it has no field for)
+  std::vector<ActivityRow> rows;
+  std::string more_href;             ///< the whole list, paginated, when more than shown
+  std::vector<Link> pages;
+  std::string empty_text;
 };
 
 struct IndexView {
   std::string version;
   std::string storage;
+  std::string subtitle;              ///< what is shown: "newest first", "jobs, page 2 of 4", …
+  std::string section;               ///< one list only (paginated), or "" for the overview
+  HistoryFilter filter;
+  bool show_axes = true;
   std::vector<AxisRow> axes;
   std::string axes_total;
-  std::vector<ActivityRow> sessions;
-  std::string sessions_total;
-  std::vector<ActivityRow> jobs;
-  std::string jobs_total;
+  std::vector<ActivitySection> sections;
+  bool show_trials = true;
+  std::string trials_note;
   std::vector<TrialRow> trials;
   std::string trials_total;
+  std::string trials_more_href;
+  std::vector<Link> trial_pages;
 };
 
 struct AxisView {

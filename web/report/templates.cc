@@ -36,6 +36,9 @@ const char* const kLayout = R"HTML(<!DOCTYPE html>
   a { color: var(--accent); }
   .trial-plots { display: grid; grid-template-columns: repeat(auto-fill, minmax(480px, 1fr)); gap: 1rem; }
   .pages a, .pages span { margin-right: 0.6rem; }
+  form.filters { display: flex; flex-wrap: wrap; gap: 0.4rem 1rem; align-items: baseline; margin: 0.6rem 0; padding: 0.5rem 0.7rem; background: #f3f5f8; border: 1px solid var(--line); }
+  form.filters label { color: var(--muted); font-size: 0.9rem; }
+  p.message { background: #fff4e5; border: 1px solid #e8a33d; padding: 0.5rem 0.7rem; }
   code, .mono { font-family: "DejaVu Sans Mono", monospace; font-size: 0.85rem; word-break: break-all; }
   @media print {
     header, .pages, .noprint { display: none; }
@@ -65,8 +68,22 @@ const char* const kTrialsTable = R"HTML(<table>
 </table>)HTML";
 
 const char* const kIndex = R"HTML(<h1>Tuning history</h1>
-<p class="muted">fftune {{version}} · storage {{storage}}</p>
-<h2>Axes ({{axes_total}})</h2>
+<p class="muted">fftune {{version}} · storage {{storage}} · {{subtitle}}</p>
+<form class="filters noprint" method="get" action="/reports">
+{{#filter}}
+<label>axis <select name="axis">{{#axes}}<option value="{{value}}"{{#selected}} selected{{/selected}}>{{text}}</option>{{/axes}}</select></label>
+<label>user <input name="user" value="{{user}}" size="10"></label>
+<label>kind <input name="kind" value="{{kind}}" size="12" placeholder="pipeline, noilc, mdi…"></label>
+<label>status <input name="status" value="{{status}}" size="10" placeholder="succeeded…"></label>
+<label>from <input type="date" name="from" value="{{from}}"></label>
+<label>to <input type="date" name="to" value="{{to}}"></label>
+{{/filter}}
+{{#section}}<input type="hidden" name="section" value="{{section}}">{{/section}}
+<button type="submit">Filter</button>{{#filter_active}} <a href="/reports">clear</a>{{/filter_active}}
+</form>
+{{#filter_message}}<p class="message" role="alert">{{filter_message}}</p>{{/filter_message}}
+{{#show_axes}}
+<h2 id="axes">Axes ({{axes_total}})</h2>
 <table>
 <thead><tr><th>axis</th><th>preset</th><th class="num">sample time</th><th>inputs × outputs</th><th>structure</th><th class="num">crossover</th><th>created</th></tr></thead>
 <tbody>
@@ -75,26 +92,29 @@ const char* const kIndex = R"HTML(<h1>Tuning history</h1>
 {{^axes}}<tr><td colspan="7" class="muted">No axes yet. Create one with <code>POST /api/v1/axes</code>.</td></tr>{{/axes}}
 </tbody>
 </table>
-<h2>Recent ILC sessions ({{sessions_total}})</h2>
-<table>
-<thead><tr><th>session</th><th>axis</th><th>algorithm</th><th>status</th><th>progress</th><th>created</th></tr></thead>
+{{/show_axes}}
+{{#sections}}
+<h2 id="{{anchor}}">{{heading}} ({{total}})</h2>
+{{#note}}<p class="muted">{{note}}</p>{{/note}}
+{{^note}}<table class="activity" data-section="{{anchor}}">
+<thead><tr><th>id</th><th>axis</th><th>{{kind_header}}</th><th>status</th><th>detail</th><th>user</th><th>created</th></tr></thead>
 <tbody>
-{{#sessions}}<tr><td><a href="{{href}}">#{{id}}</a></td><td><a href="{{axis_href}}">{{axis}}</a></td><td>{{kind}}</td><td>{{status}}</td><td>{{detail}}</td><td>{{created_at}}</td></tr>
-{{/sessions}}
-{{^sessions}}<tr><td colspan="6" class="muted">No ILC sessions yet.</td></tr>{{/sessions}}
+{{#rows}}<tr><td><a href="{{href}}">#{{id}}</a></td><td><a href="{{axis_href}}">{{axis}}</a></td><td>{{kind}}</td><td>{{status}}</td><td>{{detail}}</td><td>{{user}}</td><td>{{created_at}}</td></tr>
+{{/rows}}
+{{^rows}}<tr><td colspan="7" class="muted">{{empty_text}}</td></tr>{{/rows}}
 </tbody>
 </table>
-<h2>Recent jobs ({{jobs_total}})</h2>
-<table>
-<thead><tr><th>job</th><th>kind</th><th>axis</th><th>status</th><th>message</th><th>created</th></tr></thead>
-<tbody>
-{{#jobs}}<tr><td><a href="{{href}}">#{{id}}</a></td><td>{{kind}}</td><td><a href="{{axis_href}}">{{axis}}</a></td><td>{{status}}</td><td>{{detail}}</td><td>{{created_at}}</td></tr>
-{{/jobs}}
-{{^jobs}}<tr><td colspan="6" class="muted">No jobs yet.</td></tr>{{/jobs}}
-</tbody>
-</table>
-<h2>Recent trials ({{trials_total}})</h2>
-{{> trials_table}}
+{{#more_href}}<p class="noprint"><a href="{{more_href}}">all {{total}} →</a></p>{{/more_href}}
+<p class="pages">{{#pages}}<a href="{{href}}">{{text}}</a>{{/pages}}</p>
+{{/note}}
+{{/sections}}
+{{#show_trials}}
+<h2 id="trials">Trials ({{trials_total}})</h2>
+{{#trials_note}}<p class="muted">{{trials_note}}</p>{{/trials_note}}
+{{^trials_note}}{{> trials_table}}
+{{#trials_more_href}}<p class="noprint"><a href="{{trials_more_href}}">all {{trials_total}} →</a></p>{{/trials_more_href}}
+<p class="pages">{{#trial_pages}}<a href="{{href}}">{{text}}</a>{{/trial_pages}}</p>{{/trials_note}}
+{{/show_trials}}
 )HTML";
 
 const char* const kAxis = R"HTML(<h1>{{title}}</h1>
