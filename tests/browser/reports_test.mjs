@@ -52,10 +52,20 @@ async function main() {
   const session = await post(`/axes/${dai.id}/ilc-sessions`, { reference_id: t1.id });
   const run = await fetch(`${base}/api/v1/ilc-sessions/${session.id}/run`, { method: 'POST', body: JSON.stringify({ iterations: 3 }) }).then((r) => r.json());
   const ltv = await fetch(`${base}/api/v1/jobs`, { method: 'POST', body: JSON.stringify({ kind: 'ltv_q_tuning', params: { axis_id: pkm.id, reference_id: star.id, lti_bandwidth_hz: 300 } }) }).then((r) => r.json());
-  for (const id of [run.job_id, ltv.id]) {
-    const j = await fetch(`${base}/api/v1/jobs/${id}?wait=60`).then((r) => r.json());
+  const job = (kind, params) => fetch(`${base}/api/v1/jobs`, { method: 'POST', body: JSON.stringify({ kind, params }) }).then((r) => r.json());
+  // Seed 000's pipeline on the double mass (reduced ΔF ranges) and seed 003's comparison on the piezo.
+  const pipeline = await job('pipeline', { axis_id: dai.id, reference_id: t1.id, ilc_iterations: 4, d: [0, 8], m: [0, 12], n: [0, 3] });
+  const piezo = await post('/axes', { name: 'piezo', preset: 'feng-piezo' });
+  const tri = await post('/references', { name: 'triangle', sample_time: 1e-4, kind: 'triangle', period: 0.1, amplitude: 2e-6, periods: 2, delay: 0.01, dwell: 0.03 });
+  const compare = await job('compare', { axis_id: piezo.id, methods: ['zpetc', 'noilc', 'basis_ls', 'mdi'], schedule: [{ reference_id: tri.id, iterations: 4 }] });
+  const results = {};
+  for (const id of [run.job_id, ltv.id, pipeline.id, compare.id]) {
+    let j = await fetch(`${base}/api/v1/jobs/${id}?wait=60`).then((r) => r.json());
+    if (j.status === 'queued' || j.status === 'running') j = await fetch(`${base}/api/v1/jobs/${id}?wait=60`).then((r) => r.json());
     if (j.status !== 'succeeded') throw new Error(`job ${id}: ${j.status} ${j.error ?? ''}`);
+    results[id] = j.result;
   }
+  const controllerId = Object.values(results[pipeline.id].controller_ids).at(-1);  // basis + ΔF
 
   const browser = await chromium.launch({
     executablePath: chromiumPath,
@@ -68,13 +78,18 @@ async function main() {
     { name: 'axis-mimo', path: `/reports/axes/${pkm.id}`, status: 200, text: 'loop at a time' },
     { name: 'ilc-session', path: `/reports/ilc-sessions/${session.id}`, status: 200, text: 'Convergence' },
     { name: 'job-ltv-q-tuning', path: `/reports/jobs/${ltv.id}`, status: 200, text: 'Table II' },
+    { name: 'job-pipeline', path: `/reports/jobs/${pipeline.id}`, status: 200, text: 'ΔF' },
+    { name: 'job-compare', path: `/reports/jobs/${compare.id}`, status: 200, text: 'noilc' },
+    { name: 'controller', path: `/reports/controllers/${controllerId}`, status: 200, text: 'Provenance' },
+    { name: 'history-filtered', path: `/reports?kind=pipeline&axis=${dai.id}`, status: 200, text: 'filtered by' },
+    { name: 'history-bad-filter', path: '/reports?from=2026-02-30', status: 400, text: "The 'from' date must be a calendar day" },
     { name: 'not-found', path: '/reports/axes/987654', status: 404, text: 'There is no axis 987654' },
   ];
   for (const spec of pages) {
     const context = await browser.newContext({ viewport: { width: 1280, height: 900 } });
     const page = await context.newPage();
     const consoleErrors = [];
-    page.on('console', (m) => { if (m.type() === 'error' && !(spec.status !== 200 && m.text().includes('404'))) consoleErrors.push(m.text()); });
+    page.on('console', (m) => { if (m.type() === 'error' && !(spec.status !== 200 && m.text().includes(`status of ${spec.status}`))) consoleErrors.push(m.text()); });
     page.on('pageerror', (e) => consoleErrors.push(String(e)));
     const response = await page.goto(base + spec.path, { waitUntil: 'networkidle' });
     if (response.status() !== spec.status) fail(`${spec.name}: status ${response.status()} != ${spec.status}`);
@@ -96,6 +111,51 @@ async function main() {
     await page.emulateMedia({ media: 'print' });
     await page.screenshot({ path: join(artifacts, `report-${spec.name}-print.png`), fullPage: true });
     console.log(`ok ${spec.name}: ${images.length} images, ${new Set(links).size} links`);
+    await context.close();
+  }
+
+  // The history's filter form changes the listed rows (no JavaScript: a GET form).
+  {
+    const context = await browser.newContext({ viewport: { width: 1280, height: 900 } });
+    const page = await context.newPage();
+    await page.goto(base + '/reports', { waitUntil: 'networkidle' });
+    const jobRows = () => page.$$eval('table[data-section="jobs"] tbody tr', (rows) => rows.filter((r) => r.querySelector('a')).length);
+    const before = await jobRows();
+    await page.fill('input[name="kind"]', 'compare');
+    await Promise.all([page.waitForNavigation(), page.click('form.filters button[type="submit"]')]);
+    const after = await jobRows();
+    if (!page.url().includes('kind=compare')) fail(`filter form: URL ${page.url()} lacks kind=compare`);
+    if (!(before >= 4 && after === 1)) fail(`filter form: jobs listed ${before} → ${after}, expected ≥ 4 → 1`);
+    const kinds = await page.$$eval('table[data-section="jobs"] tbody tr td:nth-child(3)', (tds) => tds.map((t) => t.textContent));
+    if (kinds.some((k) => k !== 'compare')) fail(`filter form: kinds listed ${kinds}`);
+    console.log(`ok history filter: jobs ${before} → ${after}`);
+    await context.close();
+  }
+
+  // A job's page refreshes while the job waits or runs, and shows the finished state by itself.
+  {
+    // A 10 s triangle (100 000 samples): each of these comparisons takes ~2 s (NOILC and MDI over
+    // 8 iterations), and with one worker the second waits for the first.
+    const long = await post('/references', { name: 'long triangle', sample_time: 1e-4, kind: 'triangle', period: 0.1, amplitude: 2e-6, periods: 100, delay: 0.01, dwell: 0.03 });
+    const slow = { axis_id: piezo.id, methods: ['noilc', 'mdi_ls'], schedule: [{ reference_id: long.id, iterations: 8 }] };
+    const busy = [(await job('compare', slow)).id];
+    const queued = await job('compare', slow);
+    const context = await browser.newContext({ viewport: { width: 1280, height: 900 } });
+    const page = await context.newPage();
+    await page.goto(`${base}/reports/jobs/${queued.id}`, { waitUntil: 'load' });
+    const first = await page.textContent('body');
+    const refreshes = (await page.$('meta[http-equiv="refresh"]')) !== null;
+    if (!/queued|running/.test(first) || !refreshes) fail(`running job page: not shown as waiting/refreshing (refresh ${refreshes}: ${first.replace(/\s+/g, " ").slice(0, 300)})`);
+    let finished = false;
+    for (let i = 0; i < 240 && !finished; i++) {
+      await new Promise((r) => setTimeout(r, 500));
+      try {
+        finished = (await page.textContent('body')).includes('succeeded') && (await page.$('meta[http-equiv="refresh"]')) === null;
+      } catch { /* the page is reloading itself */ }
+    }
+    if (!finished) fail('running job page: did not update to the finished state within 120 s');
+    await page.screenshot({ path: join(artifacts, 'report-job-finished.png'), fullPage: true });
+    console.log(`ok running job page: jobs ${busy} ahead, ${queued.id} waited and finished`);
     await context.close();
   }
   await browser.close();

@@ -37,6 +37,18 @@ TEST(LinearTicks, ZeroToPointThreeGivesTenthsWhenFewerTicksFit) {
   EXPECT_EQ(labels(t), (std::vector<std::string>{"0.0", "0.1", "0.2", "0.3"}));
 }
 
+// Iteration axes: whole steps only. Four iterations with room for nine ticks would get 0.5 steps
+// under the plain rule ("1.0, 1.5, …"); the integer rule labels 1, 2, 3, 4, and wide spans still
+// get 1-2-5 steps.
+TEST(LinearTicks, IntegerRuleNeverStepsBelowOne) {
+  EXPECT_EQ(linear_ticks(1.0, 4.0, 9).step, 0.5);
+  const TickSet t = linear_ticks(1.0, 4.0, 9, TickRule::integer);
+  EXPECT_EQ(labels(t), (std::vector<std::string>{"1", "2", "3", "4"}));
+  EXPECT_EQ(linear_ticks(1.0, 2.0, 9, TickRule::integer).step, 1.0);
+  EXPECT_EQ(linear_ticks(1.0, 60.0, 8, TickRule::integer).step, 10.0);
+  EXPECT_EQ(linear_ticks(0.0, 400.0, 6, TickRule::integer).step, 100.0);
+}
+
 TEST(LinearTicks, LabelsCarryNoFloatingPointNoise) {
   const TickSet t = linear_ticks(0.0, 0.7, 8);
   EXPECT_EQ(labels(t), (std::vector<std::string>{"0.0", "0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7"}));

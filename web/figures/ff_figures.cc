@@ -155,6 +155,7 @@ plot::Figure iterations_figure(const std::vector<MethodHistory>& methods, const 
     p.y_scale = plot::Scale::log10;
     p.y_label = std::string(which == 0 ? "RMS error" : "max |e|") + " (" + du.unit + ")";
     if (which == 1) p.x_label = "iteration";
+    p.x_ticks = plot::TickRule::integer;
     for (const auto& m : methods) {
       const std::vector<double>& v = which == 0 ? m.rms : m.max_abs;
       const Eigen::Index n = static_cast<Eigen::Index>(v.size());

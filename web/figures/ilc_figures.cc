@@ -38,6 +38,7 @@ plot::Figure convergence_figure(const std::vector<IlcIteration>& history, const 
   plot::Figure f = base(title, size);
   plot::Panel p;
   p.x_label = "iteration";
+  p.x_ticks = plot::TickRule::integer;
   p.y_scale = plot::Scale::log10;
   double peak = 0.0;
   for (const auto& h : history) peak = std::max(peak, h.max_abs.maxCoeff());
@@ -147,6 +148,7 @@ plot::Figure bandwidth_search_figure(const std::vector<SearchStepView>& steps, d
   plot::Figure f = base(title, size);
   plot::Panel p;
   p.x_label = "iteration";
+  p.x_ticks = plot::TickRule::integer;
   p.y_scale = plot::Scale::log10;
   double peak = 0.0;
   for (const auto& s : steps) {

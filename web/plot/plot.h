@@ -55,9 +55,10 @@ enum class LineStyle { solid, dashed, dotted };
 ///  - plain: 1-2-5 × 10ⁿ steps ("nice numbers"), about 4…8 ticks;
 ///  - degrees: multiples of 45° (45, 90, 180, …) when the span is ≥ 90°, else 1-2-5/15/30;
 ///  - decibels: 10, 20, 40, 100 dB steps when the span is ≥ 30 dB, else 1-2-5;
+///  - integer: 1-2-5 × 10ⁿ steps of at least 1 (counts: iterations, tasks);
 ///  - automatic: degrees if the label's unit is "(°)" or "(deg)", decibels if it is "(dB)", else plain.
 /// Log axes ignore the rule (decades).
-enum class TickRule { automatic, plain, degrees, decibels };
+enum class TickRule { automatic, plain, degrees, decibels, integer };
 
 /// Where a panel's legend goes. automatic chooses the inside position that covers the fewest data
 /// pixels (preference on ties: upper right, upper left, lower left, lower right, upper centre, lower

@@ -47,6 +47,10 @@ std::vector<double> candidate_steps(double span, TickRule rule) {
   const int e0 = static_cast<int>(std::floor(std::log10(span))) - 3;
   for (int e = e0; e <= e0 + 5; ++e)
     for (double m : {1.0, 2.0, 5.0}) steps.push_back(m * pow10(e));
+  if (rule == TickRule::integer) {  // counts (iterations, tasks): no fractional steps
+    std::erase_if(steps, [](double s) { return s < 1.0 - 1e-12; });
+    if (steps.empty() || steps.front() > 1.0 + 1e-12) steps.insert(steps.begin(), 1.0);
+  }
   if (rule == TickRule::degrees) {  // small phase spans: 15° and 30° read better than 20° and 50°
     std::erase_if(steps, [](double s) { return s >= 10.0; });
     for (double s : {10.0, 15.0, 30.0, 45.0, 90.0}) steps.push_back(s);
