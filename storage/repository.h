@@ -125,6 +125,9 @@ class Repository {
   virtual ControllerEvaluationRecord add_controller_evaluation(const NewControllerEvaluation& evaluation) = 0;
   /// Oldest first.
   virtual std::vector<ControllerEvaluationRecord> list_controller_evaluations(Id controller_id) = 0;
+  /// The evaluations of every controller of an axis, oldest first: the newest `limit` (1 … 10000)
+  /// of them. An unknown axis has none.
+  virtual std::vector<ControllerEvaluationRecord> list_axis_evaluations(Id axis_id, int limit) = 0;
 
   // Tuning sessions. create_tuning_session throws StorageError(kConflict) if the axis is missing.
   // record_tuning_step writes the trial, the task row, the session's next θ, iteration + 1 and

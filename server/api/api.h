@@ -20,6 +20,7 @@ void register_controllers_api(Router& router, App& app);
 void register_controller_plots(Router& router, App& app);
 void register_tuning_api(Router& router, App& app);
 void register_history_report(Router& router, App& app);
+void register_evaluations_api(Router& router, App& app);
 void register_reports(Router& router, App& app);
 void register_ilc_reports(Router& router, App& app);
 void register_ff_reports(Router& router, App& app);

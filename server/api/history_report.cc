@@ -206,6 +206,103 @@ report::HistoryFilter form_as_given(const Request& req) {
   return form;
 }
 
+/// The lists other than trials (ILC sessions, tuning sessions, jobs, controllers) under the
+/// filter: all of them in the overview, else the one section; `limit` rows from `offset`.
+std::vector<report::ActivitySection> activity_sections(App& app, const Filters& f, int limit, int offset, AxisNames& axes) {
+  std::vector<report::ActivitySection> out;
+  auto shown = [&](const std::string& id) { return f.section.empty() || f.section == id; };
+  auto axis_href = [](std::int64_t id) { return "/reports/axes/" + std::to_string(id); };
+  auto not_applicable = [&](report::ActivitySection& s, const char* field, const std::optional<std::string>& value) {
+    if (value && s.note.empty()) {
+      s.note = s.heading + " have no " + field + "; not listed while filtering by " + field + ".";
+      s.total = "—";
+    }
+  };
+  auto section = [&](const std::string& id, const std::string& kind_header) {
+    report::ActivitySection s;
+    s.anchor = id;
+    for (const auto& [sid, heading] : section_names())
+      if (sid == id) s.heading = heading;
+    s.kind_header = kind_header;
+    s.empty_text = f.any() ? "None match the filter." : "None yet.";
+    return s;
+  };
+
+  if (shown("ilc-sessions")) {
+    report::ActivitySection s = section("ilc-sessions", "algorithm (stage)");
+    storage::IlcSessionQuery q;
+    q.axis_id = f.axis;
+    q.status = f.status;
+    q.algorithm = f.kind;
+    q.stamp = f.stamp;
+    q.limit = limit;
+    q.offset = offset;
+    fill_section(s, f, app.repo.list_ilc_sessions(q), limit, [&](const storage::IlcSessionRecord& r) {
+      return report::ActivityRow{std::to_string(r.id), "/reports/ilc-sessions/" + std::to_string(r.id), r.algorithm + " (" + r.stage + ")",
+                                 axes(r.axis_id).first, axis_href(r.axis_id), r.status, std::to_string(r.iteration) + " iterations",
+                                 r.stamp.created_by, r.stamp.created_at};
+    });
+    out.push_back(std::move(s));
+  }
+  if (shown("tuning-sessions")) {
+    report::ActivitySection s = section("tuning-sessions", "method (stage)");
+    storage::TuningSessionQuery q;
+    q.axis_id = f.axis;
+    q.status = f.status;
+    q.method = f.kind;
+    q.stamp = f.stamp;
+    q.limit = limit;
+    q.offset = offset;
+    fill_section(s, f, app.repo.list_tuning_sessions(q), limit, [&](const storage::TuningSessionRecord& r) {
+      return report::ActivityRow{std::to_string(r.id), "/reports/tuning-sessions/" + std::to_string(r.id), r.method + " (" + r.stage + ")",
+                                 axes(r.axis_id).first, axis_href(r.axis_id), r.status, std::to_string(r.iteration) + " tasks",
+                                 r.stamp.created_by, r.stamp.created_at};
+    });
+    out.push_back(std::move(s));
+  }
+  if (shown("jobs")) {
+    report::ActivitySection s = section("jobs", "kind");
+    storage::JobQuery q;
+    q.axis_id = f.axis;
+    q.status = f.status;
+    q.kind = f.kind;
+    q.stamp = f.stamp;
+    q.limit = limit;
+    q.offset = offset;
+    fill_section(s, f, app.repo.list_jobs(q), limit, [&](const storage::JobRecord& j) {
+      return report::ActivityRow{std::to_string(j.id), "/reports/jobs/" + std::to_string(j.id), j.kind,
+                                 j.axis_id ? axes(*j.axis_id).first : "—", j.axis_id ? axis_href(*j.axis_id) : "/reports", j.status,
+                                 j.status == "running" ? fmt(100.0 * j.progress, "%.0f") + " %: " + j.message : j.message,
+                                 j.stamp.created_by, j.stamp.created_at};
+    });
+    out.push_back(std::move(s));
+  }
+  if (shown("controllers")) {
+    report::ActivitySection s = section("controllers", "kind");
+    not_applicable(s, "status", f.status);
+    if (s.note.empty()) {
+      storage::ControllerQuery q;
+      q.axis_id = f.axis;
+      q.kind = f.kind;
+      q.stamp = f.stamp;
+      q.limit = limit;
+      q.offset = offset;
+      fill_section(s, f, app.repo.list_controllers(q), limit, [&](const storage::ControllerRecord& c) {
+        const std::string& unit = axes(c.axis_id).second;
+        std::string detail = c.name;
+        if (c.evaluated_rms) {
+          detail += (detail.empty() ? "" : " · ") + std::string("evaluated RMS ") + length_text(Json(*c.evaluated_rms), unit) + " (" +
+                    std::to_string(c.evaluation_count) + (c.evaluation_count == 1 ? " evaluation)" : " evaluations)");
+        }
+        return report::ActivityRow{std::to_string(c.id), "/reports/controllers/" + std::to_string(c.id), c.kind, axes(c.axis_id).first,
+                                   axis_href(c.axis_id), "—", detail, c.stamp.created_by, c.stamp.created_at};
+      });
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 Response history_page(App& app, const Request& req) {
   report::IndexView v;
   v.version = app.version;
@@ -251,95 +348,7 @@ Response history_page(App& app, const Request& req) {
     }
     v.axes_total = std::to_string(f.axis ? static_cast<std::int64_t>(v.axes.size()) : all.total);
   }
-  auto axis_href = [](std::int64_t id) { return "/reports/axes/" + std::to_string(id); };
-  auto not_applicable = [&](report::ActivitySection& s, const char* field, const std::optional<std::string>& value) {
-    if (value && s.note.empty()) {
-      s.note = s.heading + " have no " + field + "; not listed while filtering by " + field + ".";
-      s.total = "—";
-    }
-  };
-  auto section = [&](const std::string& id, const std::string& kind_header) {
-    report::ActivitySection s;
-    s.anchor = id;
-    for (const auto& [sid, heading] : section_names())
-      if (sid == id) s.heading = heading;
-    s.kind_header = kind_header;
-    s.empty_text = f.any() ? "None match the filter." : "None yet.";
-    return s;
-  };
-
-  if (shown("ilc-sessions")) {
-    report::ActivitySection s = section("ilc-sessions", "algorithm (stage)");
-    storage::IlcSessionQuery q;
-    q.axis_id = f.axis;
-    q.status = f.status;
-    q.algorithm = f.kind;
-    q.stamp = f.stamp;
-    q.limit = limit;
-    q.offset = offset;
-    fill_section(s, f, app.repo.list_ilc_sessions(q), limit, [&](const storage::IlcSessionRecord& r) {
-      return report::ActivityRow{std::to_string(r.id), "/reports/ilc-sessions/" + std::to_string(r.id), r.algorithm + " (" + r.stage + ")",
-                                 axes(r.axis_id).first, axis_href(r.axis_id), r.status, std::to_string(r.iteration) + " iterations",
-                                 r.stamp.created_by, r.stamp.created_at};
-    });
-    v.sections.push_back(std::move(s));
-  }
-  if (shown("tuning-sessions")) {
-    report::ActivitySection s = section("tuning-sessions", "method (stage)");
-    storage::TuningSessionQuery q;
-    q.axis_id = f.axis;
-    q.status = f.status;
-    q.method = f.kind;
-    q.stamp = f.stamp;
-    q.limit = limit;
-    q.offset = offset;
-    fill_section(s, f, app.repo.list_tuning_sessions(q), limit, [&](const storage::TuningSessionRecord& r) {
-      return report::ActivityRow{std::to_string(r.id), "/reports/tuning-sessions/" + std::to_string(r.id), r.method + " (" + r.stage + ")",
-                                 axes(r.axis_id).first, axis_href(r.axis_id), r.status, std::to_string(r.iteration) + " tasks",
-                                 r.stamp.created_by, r.stamp.created_at};
-    });
-    v.sections.push_back(std::move(s));
-  }
-  if (shown("jobs")) {
-    report::ActivitySection s = section("jobs", "kind");
-    storage::JobQuery q;
-    q.axis_id = f.axis;
-    q.status = f.status;
-    q.kind = f.kind;
-    q.stamp = f.stamp;
-    q.limit = limit;
-    q.offset = offset;
-    fill_section(s, f, app.repo.list_jobs(q), limit, [&](const storage::JobRecord& j) {
-      return report::ActivityRow{std::to_string(j.id), "/reports/jobs/" + std::to_string(j.id), j.kind,
-                                 j.axis_id ? axes(*j.axis_id).first : "—", j.axis_id ? axis_href(*j.axis_id) : "/reports", j.status,
-                                 j.status == "running" ? fmt(100.0 * j.progress, "%.0f") + " %: " + j.message : j.message,
-                                 j.stamp.created_by, j.stamp.created_at};
-    });
-    v.sections.push_back(std::move(s));
-  }
-  if (shown("controllers")) {
-    report::ActivitySection s = section("controllers", "kind");
-    not_applicable(s, "status", f.status);
-    if (s.note.empty()) {
-      storage::ControllerQuery q;
-      q.axis_id = f.axis;
-      q.kind = f.kind;
-      q.stamp = f.stamp;
-      q.limit = limit;
-      q.offset = offset;
-      fill_section(s, f, app.repo.list_controllers(q), limit, [&](const storage::ControllerRecord& c) {
-        const std::string& unit = axes(c.axis_id).second;
-        std::string detail = c.name;
-        if (c.evaluated_rms) {
-          detail += (detail.empty() ? "" : " · ") + std::string("evaluated RMS ") + length_text(Json(*c.evaluated_rms), unit) + " (" +
-                    std::to_string(c.evaluation_count) + (c.evaluation_count == 1 ? " evaluation)" : " evaluations)");
-        }
-        return report::ActivityRow{std::to_string(c.id), "/reports/controllers/" + std::to_string(c.id), c.kind, axes(c.axis_id).first,
-                                   axis_href(c.axis_id), "—", detail, c.stamp.created_by, c.stamp.created_at};
-      });
-    }
-    v.sections.push_back(std::move(s));
-  }
+  v.sections = activity_sections(app, f, limit, offset, axes);
   v.show_trials = shown("trials");
   if (v.show_trials) {
     if (f.kind) v.trials_note = "Trials have no kind; not listed while filtering by kind.";
@@ -366,6 +375,15 @@ Response history_page(App& app, const Request& req) {
 }
 
 }  // namespace
+
+std::vector<report::ActivitySection> axis_activity(App& app, std::int64_t axis_id, int limit) {
+  Filters f;
+  f.axis = axis_id;
+  AxisNames axes(app);
+  std::vector<report::ActivitySection> sections = activity_sections(app, f, limit, 0, axes);
+  for (auto& s : sections) s.empty_text = "None on this axis yet.";
+  return sections;
+}
 
 void register_history_report(Router& router, App& app) {
   router.get("/reports", "the lab's tuning history, filterable by axis, user, kind, status, from, to (HTML; ?section= one list, ?page=)",

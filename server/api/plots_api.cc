@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "server/api/api.h"
+#include "server/api/evaluations.h"
 #include "server/api/plot_support.h"
 #include "server/http/problem.h"
 #include "server/json/trial_json.h"
@@ -183,11 +184,12 @@ void register_plots_api(Router& router, App& app) {
     return png(figures::error_figure(*e, o));
   });
 
-  router.get("/api/v1/axes/{id}/plots/{name}", "an axis's plot: bode.png (?width=&height=)", [&app](const Request& req) {
+  router.get("/api/v1/axes/{id}/plots/{name}", "an axis's plot: bode.png, evaluations.png (?width=&height=)", [&app](const Request& req) {
     const std::int64_t id = req.path_id("id");
     const std::string name = req.path_params.at("name");
-    if (name != "bode.png") throw ApiError::not_found("axis plots: bode.png");
+    if (name != "bode.png" && name != "evaluations.png") throw ApiError::not_found("axis plots: bode.png, evaluations.png");
     const AxisView axis = app.axes.get(app.repo, id, app.limits);
+    if (name == "evaluations.png") return evaluations_plot(app, req, axis);
     std::vector<double> crossovers;
     for (const auto& ch : axis.loop["channels"]) {
       if (ch["crossover_hz"].is_number()) crossovers.push_back(ch["crossover_hz"].get<double>());

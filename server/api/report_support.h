@@ -37,6 +37,10 @@ class ReferenceNames {
   std::map<std::int64_t, std::string> names_;
 };
 
+/// An axis's ILC sessions, tuning sessions, jobs and controllers, newest first, `limit` rows each,
+/// each list linking to the whole of it in the history (/reports?axis=…&section=…).
+std::vector<report::ActivitySection> axis_activity(App& app, std::int64_t axis_id, int limit);
+
 /// Adds the sections of a succeeded feedforward job (pipeline, ff_fit, deltaf_search, evaluate,
 /// iv_tuning, mdi_ilc, compare). @return false for another kind.
 bool add_ff_job_sections(App& app, report::DocumentView& view, const storage::JobRecord& job, const Json& result);

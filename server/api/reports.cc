@@ -117,6 +117,14 @@ Response axis_page(App& app, const Request& req) {
       v.pages.push_back({p == page ? "[" + std::to_string(p) + "]" : std::to_string(p), "/reports/axes/" + v.id + "?page=" + std::to_string(p)});
     }
   }
+  v.activity = axis_activity(app, id, 10);
+  if (!app.repo.list_axis_evaluations(id, 1).empty()) {
+    report::Figure f = figure(base, "evaluations", 1000, 450,
+                              "Every evaluation of this axis's controllers in the order they ran (dots, by method) and the best "
+                              "RMS error so far (line).");
+    f.data_href = base + "/evaluations?format=csv";
+    v.evaluations = f;
+  }
   return Response::html(200, report::render_axis(v));
 }
 
@@ -128,7 +136,7 @@ void register_reports(Router& router, App& app) {
     r.headers["Location"] = "/reports";
     return r;
   });
-  router.get("/reports/axes/{id}", "an axis: models, Bode plot, trials (HTML)", [&app](const Request& req) { return axis_page(app, req); });
+  router.get("/reports/axes/{id}", "an axis: models, Bode plot, evaluated error over time, sessions, jobs, controllers, trials (HTML)", [&app](const Request& req) { return axis_page(app, req); });
 }
 
 }  // namespace fftune::server

@@ -210,4 +210,18 @@ std::vector<ControllerEvaluationRecord> SqliteRepository::list_controller_evalua
   });
 }
 
+std::vector<ControllerEvaluationRecord> SqliteRepository::list_axis_evaluations(Id axis_id, int limit) {
+  FFTUNE_CHECK_ARG(limit >= 1 && limit <= 10000, "limit", "must be 1 … 10000, got " + std::to_string(limit));
+  return read([axis_id, limit](Connection& connection) {
+    auto select = connection.prepare(std::string("SELECT ") + kEvaluationColumns +
+                                     " FROM (SELECT e.* FROM controller_evaluations e JOIN controllers c ON c.id = e.controller_id"
+                                     " WHERE c.axis_id = ? ORDER BY e.id DESC LIMIT ?) ORDER BY id");
+    select->bind_int64(1, axis_id);
+    select->bind_int64(2, limit);
+    std::vector<ControllerEvaluationRecord> evaluations;
+    while (select->step()) evaluations.push_back(read_evaluation(*select));
+    return evaluations;
+  });
+}
+
 }  // namespace fftune::storage::sqlite

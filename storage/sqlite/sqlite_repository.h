@@ -174,6 +174,7 @@ class SqliteRepository final : public Repository {
   ControllerEvaluationRecord add_controller_evaluation(const NewControllerEvaluation& evaluation) override;
   /// Oldest first (by id); empty for a missing controller.
   std::vector<ControllerEvaluationRecord> list_controller_evaluations(Id controller_id) override;
+  std::vector<ControllerEvaluationRecord> list_axis_evaluations(Id axis_id, int limit) override;
 
   /// Stores the session at iteration 0 with status_reason "", stamped created_at = updated_at =
   /// clock().

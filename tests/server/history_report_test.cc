@@ -39,6 +39,14 @@ class History : public ::testing::Test {
     const int job = body_json(daemon_->post_json("/api/v1/jobs", {{"kind", "compare"}, {"params", {{"axis_id", piezo_}, {"methods", {"zpetc", "mdi_ls"}}, {"schedule", {{{"reference_id", tri}, {"iterations", 2}}}}}}}))["id"];
     const Json done = body_json(daemon_->get("/api/v1/jobs/" + std::to_string(job) + "?wait=60"));
     ASSERT_EQ(done["status"], "succeeded") << done.dump();
+    // Evaluate both controllers on the triangle: MDI first, then ZPETC.
+    for (const std::string method : {"mdi_ls", "zpetc"}) {
+      const int controller = done["result"]["controller_ids"][method];
+      const int e = body_json(daemon_->post_json("/api/v1/jobs", {{"kind", "evaluate"}, {"params", {{"controller_id", controller}, {"reference_ids", {tri}}}}}))["id"];
+      const Json r = body_json(daemon_->get("/api/v1/jobs/" + std::to_string(e) + "?wait=60"));
+      ASSERT_EQ(r["status"], "succeeded") << r.dump();
+      evaluated_rms_.push_back(r["result"]["evaluations"][0]["rms"]);
+    }
   }
   static void TearDownTestSuite() {
     delete daemon_;
@@ -46,6 +54,7 @@ class History : public ::testing::Test {
   }
   static Daemon* daemon_;
   static int dai_, piezo_;
+  static std::vector<double> evaluated_rms_;  ///< MDI's, then ZPETC's
   const Daemon& d() const { return *daemon_; }
   /// The page, entities decoded (expecting `status`), and its number of trial rows (each links its
   /// large error plot).
@@ -61,13 +70,14 @@ class History : public ::testing::Test {
 };
 Daemon* History::daemon_ = nullptr;
 int History::dai_ = 0, History::piezo_ = 0;
+std::vector<double> History::evaluated_rms_;
 
 TEST_F(History, OverviewShowsEveryListNewestFirstWithLinksToTheRest) {
   const auto [body, trials] = page("");
-  EXPECT_EQ(trials, 10u);  // the overview shows 10 of 28
-  EXPECT_NE(body.find("Trials (28)"), std::string::npos);
+  EXPECT_EQ(trials, 10u);  // the overview shows 10 of 30 (27 + 1 simulated, 2 evaluations)
+  EXPECT_NE(body.find("Trials (30)"), std::string::npos);
   EXPECT_NE(body.find("section=trials#trials"), std::string::npos);  // "all 28 →"
-  EXPECT_NE(body.find("Jobs (1)"), std::string::npos);
+  EXPECT_NE(body.find("Jobs (3)"), std::string::npos);  // compare and two evaluations
   EXPECT_NE(body.find("Controllers (2)"), std::string::npos);
   EXPECT_NE(body.find("/reports/jobs/"), std::string::npos);
   EXPECT_NE(body.find("/reports/controllers/"), std::string::npos);
@@ -79,8 +89,8 @@ TEST_F(History, OverviewShowsEveryListNewestFirstWithLinksToTheRest) {
 TEST_F(History, AxisKindAndStatusFiltersChangeTheListedRows) {
   const std::string piezo = "?axis=" + std::to_string(piezo_);
   const auto [on_piezo, piezo_trials] = page(piezo);
-  EXPECT_EQ(piezo_trials, 1u);
-  EXPECT_NE(on_piezo.find("Trials (1)"), std::string::npos);
+  EXPECT_EQ(piezo_trials, 3u);  // the simulation and the two evaluations
+  EXPECT_NE(on_piezo.find("Trials (3)"), std::string::npos);
   EXPECT_NE(on_piezo.find("Axes (1)"), std::string::npos);
   EXPECT_NE(on_piezo.find("<option value=\"" + std::to_string(piezo_) + "\" selected>"), std::string::npos);
   const auto [on_dai, dai_trials] = page("?axis=" + std::to_string(dai_));
@@ -90,6 +100,7 @@ TEST_F(History, AxisKindAndStatusFiltersChangeTheListedRows) {
   // kind: the compare job and the controllers of that kind; trials have no kind.
   const auto [compare, compare_trials] = page("?kind=compare");
   EXPECT_NE(compare.find("Jobs (1)"), std::string::npos);
+  EXPECT_NE(page("?kind=evaluate").first.find("Jobs (2)"), std::string::npos);
   EXPECT_NE(compare.find("Controllers (0)"), std::string::npos);
   EXPECT_EQ(compare_trials, 0u);
   EXPECT_NE(compare.find("Trials have no kind"), std::string::npos);
@@ -98,7 +109,7 @@ TEST_F(History, AxisKindAndStatusFiltersChangeTheListedRows) {
   EXPECT_NE(mdi.find("Jobs (0)"), std::string::npos);
   // status: jobs and sessions have one; controllers and trials do not.
   const auto [succeeded, s_trials] = page("?status=succeeded");
-  EXPECT_NE(succeeded.find("Jobs (1)"), std::string::npos);
+  EXPECT_NE(succeeded.find("Jobs (3)"), std::string::npos);
   EXPECT_NE(succeeded.find("Controllers have no status"), std::string::npos);
   EXPECT_EQ(s_trials, 0u);
   EXPECT_NE(page("?status=failed").first.find("Jobs (0)"), std::string::npos);
@@ -116,7 +127,7 @@ TEST_F(History, UserAndDateRangeFilters) {
   // The range includes whole UTC days: yesterday … tomorrow holds everything, before yesterday nothing.
   const auto [around, around_trials] = page("?from=" + utc_day(-1) + "&to=" + utc_day(1));
   EXPECT_EQ(around_trials, 10u);
-  EXPECT_NE(around.find("Trials (28)"), std::string::npos);
+  EXPECT_NE(around.find("Trials (30)"), std::string::npos);
   const auto [before, before_trials] = page("?to=" + utc_day(-2));
   EXPECT_EQ(before_trials, 0u);
   EXPECT_NE(before.find("Jobs (0)"), std::string::npos);
@@ -136,8 +147,44 @@ TEST_F(History, OneListIsPaginatedAndKeepsTheFilter) {
   EXPECT_EQ(page(dai + "&page=3").second, 0u);
   const auto [jobs, jobs_trials] = page("?section=jobs");
   EXPECT_EQ(jobs_trials, 0u);
-  EXPECT_NE(jobs.find("Jobs (1)"), std::string::npos);
+  EXPECT_NE(jobs.find("Jobs (3)"), std::string::npos);
   EXPECT_EQ(jobs.find("Axes ("), std::string::npos);
+}
+
+// The axis timeline: the evaluations in the order they ran, the best RMS so far (the oracle: the
+// evaluate jobs' own results), as JSON, CSV and a plot; the axis page shows it and its lists.
+TEST_F(History, AxisEvaluationsOverTimeWithTheBestSoFar) {
+  ASSERT_EQ(evaluated_rms_.size(), 2u);
+  const std::string base = "/api/v1/axes/" + std::to_string(piezo_);
+  const Json list = body_json(d().get(base + "/evaluations"));
+  ASSERT_EQ(list["items"].size(), 2u);
+  EXPECT_EQ(list["items"][0]["kind"], "mdi");
+  EXPECT_EQ(list["items"][1]["kind"], "zpetc");
+  EXPECT_DOUBLE_EQ(list["items"][0]["rms"].get<double>(), evaluated_rms_[0]);
+  EXPECT_DOUBLE_EQ(list["items"][1]["rms"].get<double>(), evaluated_rms_[1]);
+  EXPECT_DOUBLE_EQ(list["items"][1]["best_rms_so_far"].get<double>(), std::min(evaluated_rms_[0], evaluated_rms_[1]));
+  EXPECT_LT(evaluated_rms_[0], evaluated_rms_[1]);  // MDI (learned) beats ZPETC on the piezo
+  const auto csv = d().get(base + "/evaluations?format=csv");
+  ASSERT_EQ(csv->status, 200);
+  EXPECT_EQ(csv->body.rfind("evaluation_id,created_at,controller_id,kind,reference_id,trial_id,job_id,rms,max_abs,best_rms_so_far\n", 0), 0u);
+  EXPECT_EQ(count(csv->body, "\n"), 3u);
+  EXPECT_EQ(body_json(d().get(base + "/evaluations?limit=1"))["items"].size(), 1u);
+  EXPECT_TRUE(is_problem(d().get(base + "/evaluations?limit=0"), 400, "limit"));
+  EXPECT_TRUE(is_problem(d().get("/api/v1/axes/424242/evaluations"), 404));
+  const auto png = d().get(base + "/plots/evaluations.png?width=800&height=400");
+  ASSERT_EQ(png->status, 200);
+  EXPECT_EQ(png->get_header_value("Content-Type"), "image/png");
+  EXPECT_TRUE(is_problem(d().get("/api/v1/axes/" + std::to_string(dai_) + "/plots/evaluations.png"), 404));  // none there
+  // The axis page: the figure with its data link, and the axis's lists.
+  const std::string piezo_page = html_unescape(d().get("/reports/axes/" + std::to_string(piezo_))->body);
+  EXPECT_NE(piezo_page.find(base + "/plots/evaluations.png?width=1000&height=450"), std::string::npos);
+  EXPECT_NE(piezo_page.find(base + "/evaluations?format=csv"), std::string::npos);
+  EXPECT_NE(piezo_page.find("Jobs (3)"), std::string::npos);
+  EXPECT_NE(piezo_page.find("Controllers (2)"), std::string::npos);
+  EXPECT_NE(piezo_page.find("None on this axis yet."), std::string::npos);  // no sessions
+  const std::string dai_page = html_unescape(d().get("/reports/axes/" + std::to_string(dai_))->body);
+  EXPECT_EQ(dai_page.find("Evaluated error over time"), std::string::npos);
+  EXPECT_NE(dai_page.find("Jobs (0)"), std::string::npos);
 }
 
 TEST_F(History, MalformedFiltersGetThePageWithAMessage) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "core/metrics/metrics.h"
 #include "web/figures/bode_figure.h"
@@ -169,6 +170,50 @@ plot::Figure iterations_figure(const std::vector<MethodHistory>& methods, const 
     p.legend = plot::LegendPlacement::automatic;
     f.panels.push_back(std::move(p));
   }
+  return f;
+}
+
+plot::Figure evaluation_timeline_figure(const std::vector<EvaluationPoint>& points, const std::string& output_unit, const std::string& title,
+                                        FigureSize size) {
+  plot::Figure f = base(title, size);
+  plot::Panel p;
+  p.x_label = "evaluation (in the order they ran)";
+  p.x_ticks = plot::TickRule::integer;
+  p.y_scale = plot::Scale::log10;
+  double peak = 0.0;
+  for (const auto& e : points)
+    if (std::isfinite(e.rms)) peak = std::max(peak, e.rms);
+  const DisplayUnit du = display_unit(peak, output_unit);
+  p.y_label = "RMS error (" + du.unit + ")";
+  const Eigen::Index n = static_cast<Eigen::Index>(points.size());
+  const Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(n, 1.0, static_cast<double>(n));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // The best so far, drawn as steps: (k, best_{k-1}) → (k, best_k).
+  Eigen::VectorXd sx(2 * n), sy(2 * n);
+  double best = std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double v = points[static_cast<std::size_t>(k)].rms;
+    sx(2 * k) = sx(2 * k + 1) = x(k);
+    sy(2 * k) = std::isfinite(best) ? best * du.scale : nan;
+    if (std::isfinite(v)) best = std::min(best, v);
+    sy(2 * k + 1) = std::isfinite(best) ? best * du.scale : nan;
+  }
+  p.series.push_back({"best so far", sx, sy, plot::rgb(0x404040), plot::LineStyle::solid, 1.6, false});
+  std::vector<std::string> methods;
+  for (const auto& e : points)
+    if (std::find(methods.begin(), methods.end(), e.method) == methods.end()) methods.push_back(e.method);
+  for (const auto& m : methods) {
+    // One dot per evaluation: a gap after every sample, so no line joins the dots.
+    Eigen::VectorXd dx(2 * n), dy = Eigen::VectorXd::Constant(2 * n, nan);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const auto& e = points[static_cast<std::size_t>(k)];
+      dx(2 * k) = dx(2 * k + 1) = x(k);
+      if (e.method == m && std::isfinite(e.rms)) dy(2 * k) = e.rms * du.scale;
+    }
+    p.series.push_back({m, dx, dy, plot::method_color(m), plot::LineStyle::solid, 1.5, true});
+  }
+  p.legend = plot::LegendPlacement::automatic;
+  f.panels.push_back(std::move(p));
   return f;
 }
 

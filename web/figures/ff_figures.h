@@ -9,6 +9,7 @@
 ///    deviation band (Fig. 9/16, eq. 17–18);
 ///  - cumulative power spectra of errors (seed 001 Fig. 7, seed 003 Fig. 15b);
 ///  - RMS and max |e| per iteration for several methods (seed 003 Fig. 9/11);
+///  - an axis's evaluated error over time, best so far;
 ///  - Bode of the nominal plant inverse against feedforward controllers r → u_ff (seed 000 Fig.
 ///    10, seed 003 Fig. 5/13).
 #include <string>
@@ -53,6 +54,16 @@ struct MethodHistory {
 };
 plot::Figure iterations_figure(const std::vector<MethodHistory>& methods, const std::vector<int>& reference_changes,
                                const std::string& output_unit, const std::string& title, FigureSize size);
+
+/// An axis's controller evaluations in the order they ran: each evaluation a dot in its method's
+/// colour, and the best RMS so far as a step line — does tuning keep improving this machine?
+/// A non-finite RMS (a diverged run) is left out of both.
+struct EvaluationPoint {
+  std::string method;
+  double rms;
+};
+plot::Figure evaluation_timeline_figure(const std::vector<EvaluationPoint>& points, const std::string& output_unit, const std::string& title,
+                                        FigureSize size);
 
 /// A frequency response to draw against the plant inverse.
 struct ResponseCurve {

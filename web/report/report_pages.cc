@@ -58,7 +58,8 @@ mstch::array table_json(const std::vector<Table>& tables) {
 }
 
 const std::map<std::string, std::string>& partials() {
-  static const std::map<std::string, std::string> p{{"trials_table", templates::kTrialsTable}};
+  static const std::map<std::string, std::string> p{{"trials_table", templates::kTrialsTable},
+                                                    {"activity_sections", templates::kActivitySections}};
   return p;
 }
 
@@ -69,6 +70,23 @@ mstch::array links(const std::vector<Link>& ls) {
   mstch::array out;
   for (const auto& l : ls) out.push_back(mstch::map{{"text", l.text}, {"href", l.href}});
   return out;
+}
+
+mstch::array activity_sections(const std::vector<ActivitySection>& list) {
+  mstch::array sections;
+  for (const ActivitySection& s : list) {
+    mstch::array rows;
+    for (const auto& r : s.rows) {
+      rows.push_back(mstch::map{{"id", r.id}, {"href", r.href}, {"kind", r.kind}, {"axis", r.axis}, {"axis_href", r.axis_href},
+                                {"status", r.status}, {"detail", r.detail}, {"user", r.user}, {"created_at", r.created_at}});
+    }
+    mstch::map m{{"anchor", s.anchor}, {"heading", s.heading}, {"total", s.total}, {"kind_header", s.kind_header},
+                 {"rows", rows}, {"pages", links(s.pages)}, {"empty_text", s.empty_text}};
+    if (!s.note.empty()) m.emplace("note", s.note);
+    if (!s.more_href.empty()) m.emplace("more_href", s.more_href);
+    sections.push_back(m);
+  }
+  return sections;
 }
 }  // namespace
 
@@ -85,19 +103,7 @@ std::string render_index(const IndexView& v) {
                               {"created_at", a.created_at},
                               {"href", a.href}});
   }
-  mstch::array sections;
-  for (const ActivitySection& s : v.sections) {
-    mstch::array rows;
-    for (const auto& r : s.rows) {
-      rows.push_back(mstch::map{{"id", r.id}, {"href", r.href}, {"kind", r.kind}, {"axis", r.axis}, {"axis_href", r.axis_href},
-                                {"status", r.status}, {"detail", r.detail}, {"user", r.user}, {"created_at", r.created_at}});
-    }
-    mstch::map m{{"anchor", s.anchor}, {"heading", s.heading}, {"total", s.total}, {"kind_header", s.kind_header},
-                 {"rows", rows}, {"pages", links(s.pages)}, {"empty_text", s.empty_text}};
-    if (!s.note.empty()) m.emplace("note", s.note);
-    if (!s.more_href.empty()) m.emplace("more_href", s.more_href);
-    sections.push_back(m);
-  }
+  const mstch::array sections = activity_sections(v.sections);
   mstch::array axis_options;
   for (const Option& o : v.filter.axes) axis_options.push_back(mstch::map{{"value", o.value}, {"text", o.text}, {"selected", o.selected}});
   const HistoryFilter& f = v.filter;
@@ -126,7 +132,7 @@ std::string render_index(const IndexView& v) {
 std::string render_axis(const AxisView& v) {
   mstch::array pages;
   for (const auto& l : v.pages) pages.push_back(mstch::map{{"text", l.text}, {"href", l.href}});
-  const mstch::map context{{"id", v.id},
+  mstch::map context{{"id", v.id},
                            {"name", v.name},
                            {"title", v.title},
                            {"facts", pairs(v.facts)},
@@ -138,7 +144,13 @@ std::string render_axis(const AxisView& v) {
                            {"trials", trial_rows(v.trials)},
                            {"trials_total", v.trials_total},
                            {"pages", pages},
+                           {"sections", activity_sections(v.activity)},
                            {"show_axis", false}};
+  if (v.evaluations) {
+    const Figure& f = *v.evaluations;
+    context.emplace("evaluations", mstch::map{{"src", f.src}, {"large_href", f.large_href}, {"data_href", f.data_href}, {"caption", f.caption},
+                                              {"alt", f.alt}, {"width", std::to_string(f.width)}, {"height", std::to_string(f.height)}});
+  }
   return page(v.title, mstch::render(templates::kAxis, context, partials()));
 }
 

@@ -3,6 +3,7 @@
 /// HTML report pages (mustache templates via mstch; every {{value}} is HTML-escaped). The server
 /// gathers the data into these views; the pages need no JavaScript and print cleanly.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -71,18 +72,6 @@ struct IndexView {
   std::vector<Link> trial_pages;
 };
 
-struct AxisView {
-  std::string id, name, title;
-  std::vector<KeyValue> facts;     ///< sample time, structure, units, preset, I/O, simulator
-  std::string description;
-  std::vector<KeyValue> models;    ///< "plant zeros" → "…", "plant poles" → "…", …
-  std::vector<KeyValue> loop;      ///< crossover, margins, peak sensitivity
-  std::string bode_href, bode_large_href;
-  std::vector<TrialRow> trials;
-  std::string trials_total;
-  std::vector<Link> pages;         ///< pagination of the trials table
-};
-
 /// A generic report document: facts, then sections with a table and/or figures. Used for ILC
 /// sessions and jobs (one layout per job kind is assembled by the server from these parts).
 struct Table {
@@ -95,6 +84,20 @@ struct Table {
 struct Figure {
   std::string src, large_href, data_href, caption, alt;
   int width = 1000, height = 600;
+};
+
+struct AxisView {
+  std::string id, name, title;
+  std::vector<KeyValue> facts;     ///< sample time, structure, units, preset, I/O, simulator
+  std::string description;
+  std::vector<KeyValue> models;    ///< "plant zeros" → "…", "plant poles" → "…", …
+  std::vector<KeyValue> loop;      ///< crossover, margins, peak sensitivity
+  std::string bode_href, bode_large_href;
+  std::vector<TrialRow> trials;
+  std::string trials_total;
+  std::vector<Link> pages;         ///< pagination of the trials table
+  std::vector<ActivitySection> activity;  ///< its sessions, jobs and controllers
+  std::optional<Figure> evaluations;      ///< evaluated error over time, if any evaluation exists
 };
 
 struct Section {

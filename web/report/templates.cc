@@ -67,6 +67,23 @@ const char* const kTrialsTable = R"HTML(<table>
 </tbody>
 </table>)HTML";
 
+const char* const kActivitySections = R"HTML({{#sections}}
+<h2 id="{{anchor}}">{{heading}} ({{total}})</h2>
+{{#note}}<p class="muted">{{note}}</p>{{/note}}
+{{^note}}<table class="activity" data-section="{{anchor}}">
+<thead><tr><th>id</th><th>axis</th><th>{{kind_header}}</th><th>status</th><th>detail</th><th>user</th><th>created</th></tr></thead>
+<tbody>
+{{#rows}}<tr><td><a href="{{href}}">#{{id}}</a></td><td><a href="{{axis_href}}">{{axis}}</a></td><td>{{kind}}</td><td>{{status}}</td><td>{{detail}}</td><td>{{user}}</td><td>{{created_at}}</td></tr>
+{{/rows}}
+{{^rows}}<tr><td colspan="7" class="muted">{{empty_text}}</td></tr>{{/rows}}
+</tbody>
+</table>
+{{#more_href}}<p class="noprint"><a href="{{more_href}}">all {{total}} →</a></p>{{/more_href}}
+<p class="pages">{{#pages}}<a href="{{href}}">{{text}}</a>{{/pages}}</p>
+{{/note}}
+{{/sections}}
+)HTML";
+
 const char* const kIndex = R"HTML(<h1>Tuning history</h1>
 <p class="muted">fftune {{version}} · storage {{storage}} · {{subtitle}}</p>
 <form class="filters noprint" method="get" action="/reports">
@@ -93,21 +110,7 @@ const char* const kIndex = R"HTML(<h1>Tuning history</h1>
 </tbody>
 </table>
 {{/show_axes}}
-{{#sections}}
-<h2 id="{{anchor}}">{{heading}} ({{total}})</h2>
-{{#note}}<p class="muted">{{note}}</p>{{/note}}
-{{^note}}<table class="activity" data-section="{{anchor}}">
-<thead><tr><th>id</th><th>axis</th><th>{{kind_header}}</th><th>status</th><th>detail</th><th>user</th><th>created</th></tr></thead>
-<tbody>
-{{#rows}}<tr><td><a href="{{href}}">#{{id}}</a></td><td><a href="{{axis_href}}">{{axis}}</a></td><td>{{kind}}</td><td>{{status}}</td><td>{{detail}}</td><td>{{user}}</td><td>{{created_at}}</td></tr>
-{{/rows}}
-{{^rows}}<tr><td colspan="7" class="muted">{{empty_text}}</td></tr>{{/rows}}
-</tbody>
-</table>
-{{#more_href}}<p class="noprint"><a href="{{more_href}}">all {{total}} →</a></p>{{/more_href}}
-<p class="pages">{{#pages}}<a href="{{href}}">{{text}}</a>{{/pages}}</p>
-{{/note}}
-{{/sections}}
+{{> activity_sections}}
 {{#show_trials}}
 <h2 id="trials">Trials ({{trials_total}})</h2>
 {{#trials_note}}<p class="muted">{{trials_note}}</p>{{/trials_note}}
@@ -137,7 +140,12 @@ const char* const kAxis = R"HTML(<h1>{{title}}</h1>
 {{#models}}<dt>{{key}}</dt><dd class="mono">{{value}}</dd>
 {{/models}}
 </dl>
-<h2>Trials ({{trials_total}})</h2>
+{{#evaluations}}<h2 id="evaluations">Evaluated error over time</h2>
+<figure><a href="{{large_href}}"><img src="{{src}}" width="{{width}}" height="{{height}}" alt="{{alt}}"></a>
+<figcaption>{{caption}} <a href="{{large_href}}">Larger rendering</a> · <a href="{{data_href}}">data (CSV)</a>.</figcaption></figure>
+{{/evaluations}}
+{{> activity_sections}}
+<h2 id="trials">Trials ({{trials_total}})</h2>
 {{> trials_table}}
 <p class="pages">{{#pages}}<a href="{{href}}">{{text}}</a>{{/pages}}</p>
 <div class="trial-plots">

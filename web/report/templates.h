@@ -6,5 +6,6 @@ extern const char* const kIndex;
 extern const char* const kAxis;
 extern const char* const kMessage;
 extern const char* const kTrialsTable;
+extern const char* const kActivitySections;
 extern const char* const kDocument;
 }  // namespace fftune::report::templates

@@ -376,6 +376,32 @@ TEST_F(SqliteControllers, EvaluationsBelongToTheirController) {
   EXPECT_EQ(*controller(b).evaluated_rms, 2e-6);
 }
 
+// The axis timeline: every controller's evaluations on that axis, oldest first, the newest
+// `limit` of them; other axes' evaluations are not in it.
+TEST_F(SqliteControllers, AxisEvaluationsAreTheAxisControllersOldestFirstLimitedToTheNewest) {
+  const Id other_axis = repo_->create_axis(make_axis("other")).id;
+  const Id a = repo_->create_controller(make_controller(axis_)).id;
+  const Id b = repo_->create_controller(make_controller(axis_)).id;
+  const Id elsewhere = repo_->create_controller(make_controller(other_axis)).id;
+  std::vector<Id> on_axis;
+  for (int i = 0; i < 5; ++i) {
+    on_axis.push_back(repo_->add_controller_evaluation(make_evaluation(i % 2 ? b : a, reference_, 1e-6 * (i + 1))).id);
+    repo_->add_controller_evaluation(make_evaluation(elsewhere, reference_, 9e-6));
+  }
+  const auto all = repo_->list_axis_evaluations(axis_, 100);
+  ASSERT_EQ(all.size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(all[i].id, on_axis[i]);
+    EXPECT_EQ(all[i].rms, 1e-6 * static_cast<double>(i + 1));
+  }
+  const auto newest = repo_->list_axis_evaluations(axis_, 2);
+  ASSERT_EQ(newest.size(), 2u);
+  EXPECT_EQ(newest[0].id, on_axis[3]);
+  EXPECT_EQ(newest[1].id, on_axis[4]);
+  EXPECT_TRUE(repo_->list_axis_evaluations(424242, 10).empty());
+  expect_invalid_argument([&] { repo_->list_axis_evaluations(axis_, 0); }, "limit");
+}
+
 TEST_F(SqliteControllers, InfiniteRmsOfADivergedRunIsStored) {
   const Id id = repo_->create_controller(make_controller(axis_)).id;
   NewControllerEvaluation diverged = make_evaluation(id, reference_);

@@ -1,0 +1,64 @@
+// What the feedforward figures put on their panels (the data, not the pixels): checked against
+// the inputs computed by hand.
+#include "web/figures/ff_figures.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "web/plot/plot.h"
+
+namespace fftune::figures {
+namespace {
+
+const plot::Series* find_series(const plot::Panel& p, const std::string& label) {
+  for (const auto& s : p.series)
+    if (s.label == label) return &s;
+  return nullptr;
+}
+
+// Evaluations 1…5 in nm: mdi 30, zpetc 20, mdi 25, (diverged ∞), zpetc 10. The best so far is
+// 30, 20, 20, 20, 10 — as steps, (k, best_{k-1}) → (k, best_k); the diverged run is in neither.
+TEST(EvaluationTimeline, BestSoFarStepsAndOneDotPerEvaluation) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<EvaluationPoint> points{{"mdi", 30e-9}, {"zpetc", 20e-9}, {"mdi", 25e-9}, {"mdi", inf}, {"zpetc", 10e-9}};
+  const plot::Figure f = evaluation_timeline_figure(points, "m", "t", {1000, 450});
+  ASSERT_EQ(f.panels.size(), 1u);
+  const plot::Panel& p = f.panels[0];
+  EXPECT_EQ(p.y_label, "RMS error (nm)");
+  EXPECT_EQ(p.y_scale, plot::Scale::log10);
+  EXPECT_EQ(p.x_ticks, plot::TickRule::integer);
+  const plot::Series* best = find_series(p, "best so far");
+  ASSERT_NE(best, nullptr);
+  const std::vector<double> before{NAN, 30, 20, 20, 20}, after{30, 20, 20, 20, 10};
+  ASSERT_EQ(best->y.size(), 10);
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_EQ(best->x(2 * k), k + 1);
+    EXPECT_EQ(best->x(2 * k + 1), k + 1);
+    if (std::isnan(before[static_cast<std::size_t>(k)])) EXPECT_TRUE(std::isnan(best->y(2 * k)));
+    else EXPECT_NEAR(best->y(2 * k), before[static_cast<std::size_t>(k)], 1e-9);
+    EXPECT_NEAR(best->y(2 * k + 1), after[static_cast<std::size_t>(k)], 1e-9);
+  }
+  // Dots: mdi at 1 and 3 (not the diverged 4th), zpetc at 2 and 5, each followed by a gap.
+  auto dots = [&](const std::string& m) {
+    std::vector<double> xs;
+    const plot::Series* s = find_series(p, m);
+    EXPECT_NE(s, nullptr) << m;
+    if (!s) return xs;
+    EXPECT_TRUE(s->markers);
+    EXPECT_EQ(s->color, plot::method_color(m));
+    for (Eigen::Index i = 0; i < s->y.size(); ++i) {
+      if (std::isfinite(s->y(i))) {
+        xs.push_back(s->x(i));
+        EXPECT_TRUE(i + 1 < s->y.size() && std::isnan(s->y(i + 1))) << "a gap after every dot";
+      }
+    }
+    return xs;
+  };
+  EXPECT_EQ(dots("mdi"), (std::vector<double>{1, 3}));
+  EXPECT_EQ(dots("zpetc"), (std::vector<double>{2, 5}));
+}
+
+}  // namespace
+}  // namespace fftune::figures
