@@ -21,6 +21,8 @@ void register_controller_plots(Router& router, App& app);
 void register_tuning_api(Router& router, App& app);
 void register_history_report(Router& router, App& app);
 void register_evaluations_api(Router& router, App& app);
+void register_compare_api(Router& router, App& app);
+void register_compare_report(Router& router, App& app);
 void register_reports(Router& router, App& app);
 void register_ilc_reports(Router& router, App& app);
 void register_ff_reports(Router& router, App& app);

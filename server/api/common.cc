@@ -54,6 +54,8 @@ void register_all(Router& router, App& app) {
   register_controller_plots(router, app);
   register_tuning_api(router, app);
   register_evaluations_api(router, app);
+  register_compare_api(router, app);
+  register_compare_report(router, app);
   register_history_report(router, app);
   register_reports(router, app);
   register_ilc_reports(router, app);

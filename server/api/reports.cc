@@ -1,4 +1,5 @@
 // HTML report pages: /reports/axes/{id} (the history, /reports, is history_report.cc). Data gathered here; markup in web/report.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -118,7 +119,23 @@ Response axis_page(App& app, const Request& req) {
     }
   }
   v.activity = axis_activity(app, id, 10);
-  if (!app.repo.list_axis_evaluations(id, 1).empty()) {
+  // The compare page of the newest controllers (up to 4) on the references the axis's newest
+  // evaluations ran on (up to 2).
+  const auto recent = app.repo.list_axis_evaluations(id, 200);
+  std::vector<std::int64_t> evaluated_refs;
+  for (auto e = recent.rbegin(); e != recent.rend() && evaluated_refs.size() < 2; ++e)
+    if (std::find(evaluated_refs.begin(), evaluated_refs.end(), e->reference_id) == evaluated_refs.end()) evaluated_refs.push_back(e->reference_id);
+  storage::ControllerQuery cq;
+  cq.axis_id = id;
+  cq.limit = 4;
+  const auto newest = app.repo.list_controllers(cq);
+  if (!evaluated_refs.empty() && newest.items.size() >= 2) {
+    std::string cs, rs;
+    for (const auto& c : newest.items) cs += (cs.empty() ? "" : ",") + std::to_string(c.id);
+    for (const auto ref_id : evaluated_refs) rs += (rs.empty() ? "" : ",") + std::to_string(ref_id);
+    v.compare_href = "/reports/compare?controllers=" + cs + "&references=" + rs;
+  }
+  if (!recent.empty()) {
     report::Figure f = figure(base, "evaluations", 1000, 450,
                               "Every evaluation of this axis's controllers in the order they ran (dots, by method) and the best "
                               "RMS error so far (line).");

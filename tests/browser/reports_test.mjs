@@ -81,6 +81,7 @@ async function main() {
     { name: 'job-pipeline', path: `/reports/jobs/${pipeline.id}`, status: 200, text: 'ΔF' },
     { name: 'job-compare', path: `/reports/jobs/${compare.id}`, status: 200, text: 'noilc' },
     { name: 'controller', path: `/reports/controllers/${controllerId}`, status: 200, text: 'Provenance' },
+    { name: 'compare', path: `/reports/compare?controllers=${Object.values(results[compare.id].controller_ids).join(',')}&references=${tri.id}`, status: 200, text: 'side by side' },
     { name: 'history-filtered', path: `/reports?kind=pipeline&axis=${dai.id}`, status: 200, text: 'filtered by' },
     { name: 'history-bad-filter', path: '/reports?from=2026-02-30', status: 400, text: "The 'from' date must be a calendar day" },
     { name: 'not-found', path: '/reports/axes/987654', status: 404, text: 'There is no axis 987654' },

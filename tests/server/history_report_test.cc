@@ -182,6 +182,10 @@ TEST_F(History, AxisEvaluationsOverTimeWithTheBestSoFar) {
   EXPECT_NE(piezo_page.find("Jobs (3)"), std::string::npos);
   EXPECT_NE(piezo_page.find("Controllers (2)"), std::string::npos);
   EXPECT_NE(piezo_page.find("None on this axis yet."), std::string::npos);  // no sessions
+  const std::size_t compare = piezo_page.find("/reports/compare?controllers=");
+  ASSERT_NE(compare, std::string::npos);
+  const std::string href = piezo_page.substr(compare, piezo_page.find('"', compare) - compare);
+  EXPECT_EQ(d().get(href)->status, 200) << href;
   const std::string dai_page = html_unescape(d().get("/reports/axes/" + std::to_string(dai_))->body);
   EXPECT_EQ(dai_page.find("Evaluated error over time"), std::string::npos);
   EXPECT_NE(dai_page.find("Jobs (0)"), std::string::npos);

@@ -112,8 +112,8 @@ plot::Figure stage_errors_figure(const std::vector<Curve>& errors, const std::st
     const int w = std::max(1, std::min<int>(window, static_cast<int>(c.signal.length())));
     const Eigen::VectorXd ma = moving_average(c.signal, w).channel(0) * du.scale;
     const Eigen::VectorXd sd = moving_std(c.signal, w).channel(0) * du.scale;
-    p.bands.push_back({"MA ± MSD (" + std::to_string(w) + " samples)", t, ma - sd, ma + sd, plot::method_color(c.method), 0.25});
-    p.series.push_back({"", t, c.signal.channel(0) * du.scale, plot::method_color(c.method), plot::LineStyle::solid, 1.2, false});
+    p.bands.push_back({"MA ± MSD (" + std::to_string(w) + " samples)", t, ma - sd, ma + sd, c.colour(), 0.25});
+    p.series.push_back({"", t, c.signal.channel(0) * du.scale, c.colour(), plot::LineStyle::solid, 1.2, false});
     f.panels.push_back(std::move(p));
   }
   return f;
@@ -134,7 +134,7 @@ plot::Figure cumulative_spectrum_figure(const std::vector<Curve>& errors, const 
     const CumulativeSpectrum s = cumulative_power_spectrum(c.signal);
     // Skip the DC bin on the log axis.
     const Eigen::Index n = s.frequencies_hz.size() - 1;
-    p.series.push_back({c.label, s.frequencies_hz.tail(n), s.cumulative.col(0).tail(n) * du.scale * du.scale, plot::method_color(c.method),
+    p.series.push_back({c.label, s.frequencies_hz.tail(n), s.cumulative.col(0).tail(n) * du.scale * du.scale, c.colour(),
                         plot::LineStyle::solid, 1.8, false});
   }
   p.legend = plot::LegendPlacement::automatic;

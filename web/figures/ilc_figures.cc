@@ -81,7 +81,7 @@ plot::Figure compare_errors_figure(const std::vector<Curve>& errors, const std::
     p.y_label = (name.empty() ? std::string("error") : name + " error") + " (" + du.unit + ")";
     for (std::size_t i = 0; i < errors.size(); ++i) {
       const Signal& e = errors[i].signal;
-      plot::Series s{errors[i].label, e.times_s(), e.samples().col(c) * du.scale, plot::method_color(errors[i].method), plot::LineStyle::solid,
+      plot::Series s{errors[i].label, e.times_s(), e.samples().col(c) * du.scale, errors[i].colour(), plot::LineStyle::solid,
                      i + 1 == errors.size() ? 1.6 : 1.2, false};
       p.series.push_back(std::move(s));
     }

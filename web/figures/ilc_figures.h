@@ -6,6 +6,7 @@
 /// Wigner–Ville map with its α-segments (Fig. 12), the bandwidth profile Ω(k) (Fig. 13/19) and
 /// feedback / LTI-Q / LTV-Q errors per axis (Fig. 18, Table II).
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,8 +32,10 @@ plot::Figure convergence_figure(const std::vector<IlcIteration>& history, const 
 /// A labelled signal drawn in its method's colour (plot::method_color(method)).
 struct Curve {
   std::string label;
-  std::string method;
+  std::string method;                ///< picks the colour (plot::method_color)…
   Signal signal;
+  std::optional<plot::Color> color = std::nullopt;  ///< …unless set (a second curve of one method)
+  plot::Color colour() const { return color ? *color : plot::method_color(method); }
 };
 
 /// Errors of several trials (e.g. the first and the last iteration), one panel per channel.

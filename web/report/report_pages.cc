@@ -146,6 +146,7 @@ std::string render_axis(const AxisView& v) {
                            {"pages", pages},
                            {"sections", activity_sections(v.activity)},
                            {"show_axis", false}};
+  if (!v.compare_href.empty()) context.emplace("compare_href", v.compare_href);
   if (v.evaluations) {
     const Figure& f = *v.evaluations;
     context.emplace("evaluations", mstch::map{{"src", f.src}, {"large_href", f.large_href}, {"data_href", f.data_href}, {"caption", f.caption},

@@ -98,6 +98,7 @@ struct AxisView {
   std::vector<Link> pages;         ///< pagination of the trials table
   std::vector<ActivitySection> activity;  ///< its sessions, jobs and controllers
   std::optional<Figure> evaluations;      ///< evaluated error over time, if any evaluation exists
+  std::string compare_href;               ///< the compare page of its newest controllers, if any
 };
 
 struct Section {

@@ -144,6 +144,7 @@ const char* const kAxis = R"HTML(<h1>{{title}}</h1>
 <figure><a href="{{large_href}}"><img src="{{src}}" width="{{width}}" height="{{height}}" alt="{{alt}}"></a>
 <figcaption>{{caption}} <a href="{{large_href}}">Larger rendering</a> · <a href="{{data_href}}">data (CSV)</a>.</figcaption></figure>
 {{/evaluations}}
+{{#compare_href}}<p class="noprint"><a href="{{compare_href}}">Compare its newest controllers side by side</a> on the references they were evaluated on.</p>{{/compare_href}}
 {{> activity_sections}}
 <h2 id="trials">Trials ({{trials_total}})</h2>
 {{> trials_table}}
