@@ -124,8 +124,8 @@ void register_compare_api(Router& router, App& app) {
                if (curves.empty()) throw ApiError::not_found("none of the controllers has a stored evaluation on reference " + std::to_string(r.reference_id));
                const std::string unit = c.axis.model->output_unit;
                const std::string title = c.axis.record.name + ", reference " + r.name;
-               if (name == "spectrum.png") return png(figures::cumulative_spectrum_figure(curves, unit, title + ": cumulative power spectrum of the error", size_of(req, 1000, 500)));
-               return png(figures::compare_errors_figure(curves, unit, title + ": tracking errors", size_of(req, 1000, 500)));
+               if (name == "spectrum.png") return figure_response(req, figures::cumulative_spectrum_figure(curves, unit, title + ": cumulative power spectrum of the error", size_of(req, 1000, 500)));
+               return figure_response(req, figures::compare_errors_figure(curves, unit, title + ": tracking errors", size_of(req, 1000, 500)));
              });
 }
 

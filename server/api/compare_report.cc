@@ -79,7 +79,7 @@ Response compare_page(App& app, const Request& req) {
     }
     v.sections.push_back(std::move(s));
   }
-  return Response::html(200, report::render_document(v));
+  return document_response(req, std::move(v));
 }
 
 }  // namespace

@@ -91,7 +91,7 @@ Response evaluations_plot(App& app, const Request& req, const AxisView& axis) {
   std::vector<figures::EvaluationPoint> points;
   for (const auto& r : axis_evaluations(app, axis.record.id, limit_param(req))) points.push_back({r.kind, r.record.rms});
   if (points.empty()) throw ApiError::not_found("axis " + std::to_string(axis.record.id) + " has no controller evaluations yet");
-  return png(figures::evaluation_timeline_figure(points, axis.model->output_unit, axis.record.name + ": evaluated RMS error of its controllers",
+  return figure_response(req, figures::evaluation_timeline_figure(points, axis.model->output_unit, axis.record.name + ": evaluated RMS error of its controllers",
                                                  size_of(req, 1000, 450)));
 }
 

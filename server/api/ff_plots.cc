@@ -24,7 +24,8 @@ int size_param(const Request& req, const char* name, int fallback) {
 
 figures::FigureSize size_of(const Request& req, int w, int h) { return {size_param(req, "width", w), size_param(req, "height", h)}; }
 
-Response png(const plot::Figure& figure) {
+Response figure_response(const Request& req, const plot::Figure& figure) {
+  if (req.accepts("text/csv")) return Response::text(200, "text/csv", plot::figure_csv(figure));
   const std::vector<unsigned char> bytes = plot::render_png(figure);
   Response r = Response::png(std::string(bytes.begin(), bytes.end()));
   r.headers["Cache-Control"] = "no-cache";
@@ -80,7 +81,7 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
   const std::string title = "Job " + std::to_string(job.id) + " (" + job.kind + ")" + (axis_view ? " on " + axis_view->record.name : "");
 
   if (name == "basis_fit.png" && (job.kind == "pipeline" || job.kind == "ff_fit")) {
-    return png(figures::basis_fit_figure(signal("ilc_signal"), signal("basis_fit"), in, title + ": acc/jerk/snap fit to the ILC signal",
+    return figure_response(req, figures::basis_fit_figure(signal("ilc_signal"), signal("basis_fit"), in, title + ": acc/jerk/snap fit to the ILC signal",
                                          size_of(req, 1000, 650)));
   }
   if ((job.kind == "pipeline" || job.kind == "deltaf_search")) {
@@ -94,12 +95,12 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
                         e.at("equation_error")});
       }
       const int best = s.at("best").is_object() ? s["best"]["d"].get<int>() : -1;
-      return png(figures::deltaf_per_d_figure(rows, s.at("target_rms"), best, in, title + ": ΔF fit error against d (seed 000 Fig. 8a)",
+      return figure_response(req, figures::deltaf_per_d_figure(rows, s.at("target_rms"), best, in, title + ": ΔF fit error against d (seed 000 Fig. 8a)",
                                               size_of(req, 1000, 550)));
     }
     if (name == "deltaf_fit.png") {
       const Signal target = job.kind == "pipeline" ? signal("residual_signal") : signal("target");
-      return png(figures::deltaf_fit_figure(target, signal("deltaf_output"), in, title + ": ΔF output against the residual ILC signal (Fig. 8b)",
+      return figure_response(req, figures::deltaf_fit_figure(target, signal("deltaf_output"), in, title + ": ΔF output against the residual ILC signal (Fig. 8b)",
                                             size_of(req, 1000, 650)));
     }
   }
@@ -116,9 +117,9 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
     }
     if (curves.empty()) throw ApiError::not_found("no errors for reference index " + std::to_string(index));
     if (name == "spectrum.png")
-      return png(figures::cumulative_spectrum_figure(curves, out, title + ": cumulative power spectrum of the error, reference " + std::to_string(index),
+      return figure_response(req, figures::cumulative_spectrum_figure(curves, out, title + ": cumulative power spectrum of the error, reference " + std::to_string(index),
                                                      size_of(req, 1000, 550)));
-    return png(figures::stage_errors_figure(curves, out, 210, title + ": tracking error per stage, reference " + std::to_string(index),
+    return figure_response(req, figures::stage_errors_figure(curves, out, 210, title + ": tracking error per stage, reference " + std::to_string(index),
                                             size_of(req, 1000, 260 * static_cast<int>(curves.size()))));
   }
   if (name == "bode.png" && result.contains("controller_ids")) {
@@ -126,12 +127,12 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
     if (result["controller_ids"].is_object())
       for (const auto& [k, v] : result["controller_ids"].items()) ids.push_back(v.get<std::int64_t>());
     const Eigen::VectorXd f = bode_grid(axis.record.sample_time_s, 600);
-    return png(figures::feedforward_bode_figure(axis.model->plant, f, controller_curves(app, ids, f), in, out,
+    return figure_response(req, figures::feedforward_bode_figure(axis.model->plant, f, controller_curves(app, ids, f), in, out,
                                                 title + ": feedforward controllers against the plant inverse", size_of(req, 1000, 800)));
   }
   if (name == "bode.png" && result.contains("controller_id")) {
     const Eigen::VectorXd f = bode_grid(axis.record.sample_time_s, 600);
-    return png(figures::feedforward_bode_figure(axis.model->plant, f, controller_curves(app, {result["controller_id"].get<std::int64_t>()}, f), in,
+    return figure_response(req, figures::feedforward_bode_figure(axis.model->plant, f, controller_curves(app, {result["controller_id"].get<std::int64_t>()}, f), in,
                                                 out, title + ": tuned controller against the plant inverse", size_of(req, 1000, 800)));
   }
   if (name == "iterations.png" && (job.kind == "iv_tuning" || job.kind == "mdi_ilc" || job.kind == "compare" || job.kind == "tuning_run")) {
@@ -157,7 +158,7 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
       }
       methods.push_back(std::move(h));
     }
-    return png(figures::iterations_figure(methods, changes, out, title + ": RMS and max error per iteration", size_of(req, 1000, 700)));
+    return figure_response(req, figures::iterations_figure(methods, changes, out, title + ": RMS and max error per iteration", size_of(req, 1000, 700)));
   }
   if (name == "errors.png" && (job.kind == "compare" || job.kind == "evaluate" || job.kind == "iv_tuning" || job.kind == "mdi_ilc")) {
     std::vector<figures::Curve> curves;
@@ -167,8 +168,8 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
     }
     if (curves.empty()) throw ApiError::not_found("the job stored no errors");
     if (req.query_value("spectrum"))
-      return png(figures::cumulative_spectrum_figure(curves, out, title + ": cumulative power spectrum of the last errors", size_of(req, 1000, 550)));
-    return png(figures::stage_errors_figure(curves, out, 210, title + ": tracking errors", size_of(req, 1000, std::min(4000, 240 * static_cast<int>(curves.size())))));
+      return figure_response(req, figures::cumulative_spectrum_figure(curves, out, title + ": cumulative power spectrum of the last errors", size_of(req, 1000, 550)));
+    return figure_response(req, figures::stage_errors_figure(curves, out, 210, title + ": tracking errors", size_of(req, 1000, std::min(4000, 240 * static_cast<int>(curves.size())))));
   }
   return std::nullopt;
 }
@@ -190,7 +191,7 @@ void register_controller_plots(Router& router, App& app) {
       if (i > 0 && tasks[i].reference_id != tasks[i - 1].reference_id) changes.push_back(static_cast<int>(i));
     }
     const AxisView axis = app.axes.get(app.repo, s->axis_id, app.limits);
-    return png(figures::iterations_figure({h}, changes, axis.model->output_unit,
+    return figure_response(req, figures::iterations_figure({h}, changes, axis.model->output_unit,
                                           "Tuning session " + std::to_string(id) + " (" + s->method + ") on " + axis.record.name + ": error per task",
                                           size_of(req, 1000, 700)));
   });
@@ -203,7 +204,7 @@ void register_controller_plots(Router& router, App& app) {
     if (c->kind == "ilc_signal") throw ApiError::not_found("an ILC signal has no frequency response");
     const AxisView axis = app.axes.get(app.repo, c->axis_id, app.limits);
     const Eigen::VectorXd f = bode_grid(axis.record.sample_time_s, 600);
-    return png(figures::feedforward_bode_figure(axis.model->plant, f, controller_curves(app, {id}, f), axis.model->input_unit,
+    return figure_response(req, figures::feedforward_bode_figure(axis.model->plant, f, controller_curves(app, {id}, f), axis.model->input_unit,
                                                 axis.model->output_unit, "Controller " + std::to_string(id) + " (" + c->kind + ") on " + axis.record.name,
                                                 size_of(req, 1000, 800)));
   });

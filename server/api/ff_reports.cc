@@ -302,7 +302,7 @@ Response controller_page(App& app, const Request& req) {
                       ev.job_id ? "#" + std::to_string(*ev.job_id) : "—", length_text(ev.rms, unit), length_text(ev.max_abs, unit), ev.created_at});
   }
   v.sections.push_back({"Evaluations", e.rows.empty() ? "Not evaluated yet: submit an evaluate job." : "", {}, {e}, {}});
-  return Response::html(200, report::render_document(v));
+  return document_response(req, std::move(v));
 }
 
 }  // namespace
@@ -347,7 +347,7 @@ Response tuning_page(App& app, const Request& req) {
   report::Section sec{"Tasks", tasks.empty() ? "No task has been learned from yet." : "", {}, {t}, {}};
   if (!tasks.empty()) sec.figures.push_back(figure("/api/v1/tuning-sessions/" + std::to_string(id), "iterations", 1000, 700, "RMS and max error per task (dotted: the reference changes)."));
   v.sections.push_back(sec);
-  return Response::html(200, report::render_document(v));
+  return document_response(req, std::move(v));
 }
 
 }  // namespace

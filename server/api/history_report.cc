@@ -16,6 +16,7 @@ namespace {
 
 constexpr int kOverviewRows = 10;
 constexpr int kPageRows = 25;
+constexpr int kCsvRows = 1000;  ///< a list's CSV download: its newest 1000 rows
 constexpr std::size_t kMaxFilterText = 100;
 
 /// What is wrong with the filter, in words for the page.
@@ -103,20 +104,6 @@ Filters parse_filters(App& app, const Request& req) {
   }
   if (auto p = text_param(req, "page")) f.page = positive_int("page number", *p);
   return f;
-}
-
-std::string url_escape(const std::string& s) {
-  std::string out;
-  for (const unsigned char c : s) {
-    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~') {
-      out += static_cast<char>(c);
-    } else {
-      char b[4];
-      std::snprintf(b, sizeof b, "%%%02X", c);
-      out += b;
-    }
-  }
-  return out;
 }
 
 /// /reports with the filters (and optionally a section and page).
@@ -323,8 +310,13 @@ Response history_page(App& app, const Request& req) {
   v.section = f.section;
   AxisNames axes(app);
   const bool overview = f.section.empty();
-  const int limit = overview ? kOverviewRows : kPageRows;
-  const int offset = overview ? 0 : (f.page - 1) * kPageRows;
+  const bool csv = req.accepts("text/csv");
+  if (csv && overview) {
+    return Response::html(400, report::render_message("Choose a list", "A CSV download is of one list: add section=" +
+                                                                           std::string("ilc-sessions, tuning-sessions, jobs, controllers or trials.")));
+  }
+  const int limit = csv ? kCsvRows : overview ? kOverviewRows : kPageRows;
+  const int offset = csv || overview ? 0 : (f.page - 1) * kPageRows;
   auto shown = [&](const std::string& id) { return overview || f.section == id; };
   const std::string summary = filter_summary(f, axes);
   v.subtitle = (overview ? std::string("newest first") : "newest first, page " + std::to_string(f.page)) +
@@ -371,6 +363,21 @@ Response history_page(App& app, const Request& req) {
       v.trial_pages = pages.pages;
     }
   }
+  if (csv) {
+    std::string out;
+    if (f.section == "trials") {
+      out = csv_line({"trial", "axis", "reference", "source", "samples", "rms", "max", "created_at"});
+      for (const auto& t : v.trials) out += csv_line({t.id, t.axis, t.reference, t.source, t.length, t.rms, t.max, t.created_at});
+    } else {
+      const report::ActivitySection& s = v.sections.front();
+      out = csv_line({"id", "axis", s.kind_header, "status", "detail", "user", "created_at"});
+      for (const auto& r : s.rows) out += csv_line({r.id, r.axis, r.kind, r.status, r.detail, r.user, r.created_at});
+    }
+    return Response::text(200, "text/csv", out);
+  }
+  for (auto& s : v.sections)
+    if (s.note.empty()) s.csv_href = history_href(f, s.anchor) + "&format=csv";
+  if (v.show_trials && v.trials_note.empty()) v.trials_csv_href = history_href(f, "trials") + "&format=csv";
   return Response::html(200, report::render_index(v));
 }
 

@@ -58,7 +58,7 @@ Response session_page(App& app, const Request& req) {
     if (outputs >= 2) v.sections.push_back({"Contour", "", {}, {}, {figure(base, "contour", 900, 1100, "X–Y contour against the reference, with the sharpest corner enlarged.")}});
   }
   v.sections.push_back({"Learned feedforward", "", {}, {}, {figure(base, "feedforward", 1000, 350, "The ILC signal to apply next (learned part).")}});
-  return Response::html(200, report::render_document(v));
+  return document_response(req, std::move(v));
 }
 
 void add_bandwidth_search(report::DocumentView& v, const Json& steps, double best, const std::string& unit, const std::string& base) {
@@ -111,7 +111,7 @@ Response job_page(App& app, const Request& req) {
   if (!job->error.empty()) v.facts.push_back({"error", job->error});
   v.links = {{"job (JSON)", "/api/v1/jobs/" + std::to_string(id)}};
   if (job->axis_id) v.links.push_back({"axis " + std::to_string(*job->axis_id), "/reports/axes/" + std::to_string(*job->axis_id)});
-  if (job->status != "succeeded") return Response::html(200, report::render_document(v));
+  if (job->status != "succeeded") return document_response(req, std::move(v));
   const Json r = Json::parse(job->result_json);
   const std::string base = "/api/v1/jobs/" + std::to_string(id);
   if (job->kind == "q_bandwidth_search") {
@@ -156,7 +156,7 @@ Response job_page(App& app, const Request& req) {
     for (const auto& h : r.at("history")) t.rows.push_back({std::to_string(h.at("iteration").get<int>()), length_text(h.at("rms"), unit), length_text(h.at("max"), unit)});
     v.sections.push_back({"Learning", "Status after the run: " + r.value("status", std::string("?")) + ".", {}, {t}, {}});
   }
-  return Response::html(200, report::render_document(v));
+  return document_response(req, std::move(v));
 }
 
 }  // namespace

@@ -15,7 +15,9 @@ namespace fftune::server {
 int size_param(const Request& req, const char* name, int fallback);
 /// ?width= and ?height= with defaults.
 figures::FigureSize size_of(const Request& req, int width, int height);
-Response png(const plot::Figure& figure);
+/// The figure as PNG, or — for ?format=csv or Accept: text/csv — the data it plots
+/// (plot::figure_csv): the "data" link of every report figure is its PNG URL + &format=csv.
+Response figure_response(const Request& req, const plot::Figure& figure);
 
 /// The plots of the feedforward job kinds (pipeline, ff_fit, deltaf_search, evaluate,
 /// iv_tuning, mdi_ilc, compare); nullopt for another kind or an unknown name.

@@ -51,10 +51,10 @@ Response session_plot(App& app, const Request& req) {
   const std::string title = "ILC session " + std::to_string(id) + " on " + s.axis.record.name;
   const std::string unit = s.axis.model->output_unit;
   if (name == "convergence.png") {
-    return png(figures::convergence_figure(s.learner->history(), unit, title + ": convergence", size_of(req, 1000, 500)));
+    return figure_response(req, figures::convergence_figure(s.learner->history(), unit, title + ": convergence", size_of(req, 1000, 500)));
   }
   if (name == "feedforward.png") {
-    return png(figures::feedforward_figure(s.learner->learned(), s.axis.model->input_unit,
+    return figure_response(req, figures::feedforward_figure(s.learner->learned(), s.axis.model->input_unit,
                                            title + ": learned feedforward, iteration " + std::to_string(s.record.iteration),
                                            size_of(req, 1000, 300 * std::max(1, s.learner->feedforward_channels()))));
   }
@@ -66,12 +66,12 @@ Response session_plot(App& app, const Request& req) {
     const std::string first_label = "iteration " + std::to_string(iterations.front().iteration);
     const std::string last_label = "iteration " + std::to_string(iterations.back().iteration);
     if (name == "errors.png") {
-      return png(figures::compare_errors_figure({{first_label, "feedback", error_of(*first)}, {last_label, "ilc", error_of(*last)}}, unit,
+      return figure_response(req, figures::compare_errors_figure({{first_label, "feedback", error_of(*first)}, {last_label, "ilc", error_of(*last)}}, unit,
                                                 title + ": first and last iteration", size_of(req, 1000, 300 * s.axis.record.outputs)));
     }
     if (s.axis.record.outputs < 2) throw ApiError::not_found("contour.png needs an axis with two or more outputs");
     const Reference ref = reference_from_record(s.reference);
-    return png(figures::contour_figure(Signal(Eigen::MatrixXd(ref.position.samples().leftCols(2)), ref.sample_time_s()),
+    return figure_response(req, figures::contour_figure(Signal(Eigen::MatrixXd(ref.position.samples().leftCols(2)), ref.sample_time_s()),
                                        {{first_label, "feedback", output_of(*first)}, {last_label, "ilc", output_of(*last)}},
                                        title + ": X–Y contour", size_of(req, 900, 1100)));
   }
@@ -111,7 +111,7 @@ Response job_plot(App& app, const Request& req) {
       views.push_back(std::move(v));
     }
     const double best = result.contains("max_convergent_hz") ? result["max_convergent_hz"].get<double>() : result["search"]["max_convergent_hz"].get<double>();
-    return png(figures::bandwidth_search_figure(views, best, unit, title + ": Q-bandwidth search", size_of(req, 1000, 550)));
+    return figure_response(req, figures::bandwidth_search_figure(views, best, unit, title + ": Q-bandwidth search", size_of(req, 1000, 550)));
   }
   if (name == "wvtf.png" && (job->kind == "wvtf" || job->kind == "ltv_q_tuning")) {
     std::vector<Signal> maps;
@@ -122,17 +122,17 @@ Response job_plot(App& app, const Request& req) {
     }
     const double lti = job->kind == "wvtf" ? params.at("lti_bandwidth_hz").get<double>() : result.at("lti_bandwidth_hz").get<double>();
     const double T = job->kind == "wvtf" ? signal("error").sample_time_s() : signal("lti_error").sample_time_s();
-    return png(figures::wvtf_figure(maps, segments_from(result.at("alpha_segments")), lti, 0.5 / T, title + ": Wigner–Ville distribution of the error",
+    return figure_response(req, figures::wvtf_figure(maps, segments_from(result.at("alpha_segments")), lti, 0.5 / T, title + ": Wigner–Ville distribution of the error",
                                     size_of(req, 1000, 330 * static_cast<int>(std::max<std::size_t>(1, maps.size())))));
   }
   if (job->kind == "ltv_q_tuning") {
     if (name == "errors.png") {
-      return png(figures::compare_errors_figure({{"feedback", "feedback", signal("feedback_error")}, {"LTI Q (ILC1)", "lti", signal("lti_error")},
+      return figure_response(req, figures::compare_errors_figure({{"feedback", "feedback", signal("feedback_error")}, {"LTI Q (ILC1)", "lti", signal("lti_error")},
                                                  {"LTV Q (ILC2)", "ltv", signal("ltv_error")}},
                                                 unit, title + ": feedback, LTI-Q and LTV-Q ILC", size_of(req, 1000, 900)));
     }
     if (name == "profile.png") {
-      return png(figures::profile_figure(signal("profile_hz"), result.at("lti_bandwidth_hz"), segments_from(result.at("alpha_segments")),
+      return figure_response(req, figures::profile_figure(signal("profile_hz"), result.at("lti_bandwidth_hz"), segments_from(result.at("alpha_segments")),
                                          title + ": bandwidth profile Ω(k)", size_of(req, 1000, 450)));
     }
     if (name == "contour.png") {
@@ -142,7 +142,7 @@ Response job_plot(App& app, const Request& req) {
         const Signal e = signal(n);
         return Signal(Eigen::MatrixXd(r.samples().leftCols(2) - e.samples().leftCols(2)), r.sample_time_s());
       };
-      return png(figures::contour_figure(r, {{"feedback", "feedback", output("feedback_error")}, {"LTI Q (ILC1)", "lti", output("lti_error")},
+      return figure_response(req, figures::contour_figure(r, {{"feedback", "feedback", output("feedback_error")}, {"LTI Q (ILC1)", "lti", output("lti_error")},
                                              {"LTV Q (ILC2)", "ltv", output("ltv_error")}},
                                          title + ": X–Y contour", size_of(req, 900, 1100)));
     }
@@ -181,7 +181,7 @@ void register_plots_api(Router& router, App& app) {
     o.title = "Trial " + std::to_string(id) + " on " + axis.record.name + ": tracking error";
     o.output_unit = axis.model->output_unit;
     o.channel_names = channel_names(*axis.model);
-    return png(figures::error_figure(*e, o));
+    return figure_response(req, figures::error_figure(*e, o));
   });
 
   router.get("/api/v1/axes/{id}/plots/{name}", "an axis's plot: bode.png, evaluations.png (?width=&height=)", [&app](const Request& req) {
@@ -198,7 +198,7 @@ void register_plots_api(Router& router, App& app) {
     o.width_px = size_param(req, "width", 1000);
     o.height_px = size_param(req, "height", 900);
     o.title = axis.record.name + ": plant, controller and loop";
-    return png(figures::bode_figure(*axis.model, crossovers, o));
+    return figure_response(req, figures::bode_figure(*axis.model, crossovers, o));
   });
 }
 

@@ -1,5 +1,6 @@
 #include "server/api/report_support.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 
@@ -26,7 +27,7 @@ double first_or_value(const Json& v, std::size_t i) { return v.is_number() ? v.g
 report::Figure figure(const std::string& base, const std::string& name, int w, int h, const std::string& caption, const std::string& query) {
   return {base + "/plots/" + name + ".png?width=" + std::to_string(w) + "&height=" + std::to_string(h) + query,
           base + "/plots/" + name + ".png?width=" + std::to_string(w * 8 / 5) + "&height=" + std::to_string(h * 8 / 5) + query,
-          "",
+          base + "/plots/" + name + ".png?format=csv" + query,
           caption,
           caption,
           w,
@@ -60,6 +61,61 @@ std::string ReferenceNames::operator()(const std::optional<std::int64_t>& id) {
     it = names_.emplace(*id, r ? r->name : "#" + std::to_string(*id)).first;
   }
   return it->second;
+}
+
+std::string url_escape(const std::string& s) {
+  std::string out;
+  for (const unsigned char c : s) {
+    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~') {
+      out += static_cast<char>(c);
+    } else {
+      char b[4];
+      std::snprintf(b, sizeof b, "%%%02X", c);
+      out += b;
+    }
+  }
+  return out;
+}
+
+namespace {
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+}  // namespace
+
+std::string csv_line(const std::vector<std::string>& cells) {
+  std::string line;
+  for (std::size_t i = 0; i < cells.size(); ++i) line += (i ? "," : "") + csv_field(cells[i]);
+  return line + "\n";
+}
+
+Response document_response(const Request& req, report::DocumentView view) {
+  std::string others;  // the page's own query, without table/format
+  for (const auto& [k, v] : req.query)
+    if (k != "table" && k != "format") others += "&" + url_escape(k) + "=" + url_escape(v);
+  const auto wanted = req.query_value("table");
+  int index = 0;
+  for (auto& section : view.sections) {
+    for (auto& table : section.tables) {
+      if (wanted && *wanted == std::to_string(index)) {
+        std::string csv = csv_line(table.headers);
+        for (const auto& row : table.rows) csv += csv_line(row);
+        return Response::text(200, "text/csv", csv);
+      }
+      if (table.csv_href.empty()) table.csv_href = req.path + "?table=" + std::to_string(index) + "&format=csv" + others;
+      ++index;
+    }
+  }
+  if (wanted) {
+    return Response::html(404, report::render_message("No such table", "This page has " + std::to_string(index) + " tables (0 … " +
+                                                                           std::to_string(index - 1) + "); there is no table '" + *wanted + "'."));
+  }
+  return Response::html(200, report::render_document(view));
 }
 
 std::string axis_unit(App& app, std::optional<std::int64_t> axis_id) {

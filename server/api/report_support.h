@@ -7,6 +7,7 @@
 #include <string>
 
 #include "server/app/app.h"
+#include "server/http/request.h"
 #include "web/report/report_pages.h"
 
 namespace fftune::server {
@@ -16,7 +17,8 @@ std::string fmt(double x, const char* format = "%.4g");
 std::string length_text(const Json& value, const std::string& unit);
 double first_or_value(const Json& value, std::size_t i);
 /// The figure `name` of the resource at `base` (e.g. "/api/v1/jobs/7"), with a 1.6× larger
-/// rendering as its link; `query` is appended to both ("&reference=1").
+/// rendering as its link and the plotted data (CSV) as its data link; `query` is appended to all
+/// three ("&reference=1").
 report::Figure figure(const std::string& base, const std::string& name, int width, int height, const std::string& caption,
                       const std::string& query = "");
 /// The output unit of the axis, "m" if there is none.
@@ -36,6 +38,18 @@ class ReferenceNames {
   storage::Repository& repo_;
   std::map<std::int64_t, std::string> names_;
 };
+
+/// Percent-encoding of a query-string value (RFC 3986 unreserved characters kept).
+std::string url_escape(const std::string& s);
+
+/// One CSV line of the cells (quoted where a cell holds a comma, a quote or a line break).
+std::string csv_line(const std::vector<std::string>& cells);
+
+/// Serves a document page. Every table without a download link gets one: the page's own URL
+/// with ?table=<i>&format=csv (i counts the page's tables in order); such a request gets that
+/// table as CSV — the cells as shown, the header first — instead of the page (404 for an i the
+/// page does not have).
+Response document_response(const Request& req, report::DocumentView view);
 
 /// An axis's ILC sessions, tuning sessions, jobs and controllers, newest first, `limit` rows each,
 /// each list linking to the whole of it in the history (/reports?axis=…&section=…).

@@ -39,6 +39,7 @@ class History : public ::testing::Test {
     const int job = body_json(daemon_->post_json("/api/v1/jobs", {{"kind", "compare"}, {"params", {{"axis_id", piezo_}, {"methods", {"zpetc", "mdi_ls"}}, {"schedule", {{{"reference_id", tri}, {"iterations", 2}}}}}}}))["id"];
     const Json done = body_json(daemon_->get("/api/v1/jobs/" + std::to_string(job) + "?wait=60"));
     ASSERT_EQ(done["status"], "succeeded") << done.dump();
+    compare_job_ = job;
     // Evaluate both controllers on the triangle: MDI first, then ZPETC.
     for (const std::string method : {"mdi_ls", "zpetc"}) {
       const int controller = done["result"]["controller_ids"][method];
@@ -55,6 +56,7 @@ class History : public ::testing::Test {
   static Daemon* daemon_;
   static int dai_, piezo_;
   static std::vector<double> evaluated_rms_;  ///< MDI's, then ZPETC's
+  static int compare_job_;
   const Daemon& d() const { return *daemon_; }
   /// The page, entities decoded (expecting `status`), and its number of trial rows (each links its
   /// large error plot).
@@ -71,6 +73,7 @@ class History : public ::testing::Test {
 Daemon* History::daemon_ = nullptr;
 int History::dai_ = 0, History::piezo_ = 0;
 std::vector<double> History::evaluated_rms_;
+int History::compare_job_ = 0;
 
 TEST_F(History, OverviewShowsEveryListNewestFirstWithLinksToTheRest) {
   const auto [body, trials] = page("");
@@ -189,6 +192,40 @@ TEST_F(History, AxisEvaluationsOverTimeWithTheBestSoFar) {
   const std::string dai_page = html_unescape(d().get("/reports/axes/" + std::to_string(dai_))->body);
   EXPECT_EQ(dai_page.find("Evaluated error over time"), std::string::npos);
   EXPECT_NE(dai_page.find("Jobs (0)"), std::string::npos);
+}
+
+// Every table of a report page downloads as CSV (the page's URL with ?table=i&format=csv) and
+// every figure links its plotted data; both links resolve to CSV.
+TEST_F(History, TablesAndFiguresOfAReportPageDownloadAsCsv) {
+  const std::string path = "/reports/jobs/" + std::to_string(compare_job_);
+  const std::string page = html_unescape(d().get(path)->body);
+  std::vector<std::string> links;
+  for (std::size_t at = page.find("format=csv"); at != std::string::npos; at = page.find("format=csv", at + 1)) {
+    const std::size_t begin = page.rfind('"', at) + 1;
+    links.push_back(page.substr(begin, page.find('"', at) - begin));
+  }
+  std::size_t tables = 0, figures = 0;
+  for (const auto& l : links) {
+    const auto r = d().get(l);
+    ASSERT_TRUE(r) << l;
+    EXPECT_EQ(r->status, 200) << l;
+    EXPECT_EQ(r->get_header_value("Content-Type"), "text/csv") << l;
+    if (l.find("/plots/") != std::string::npos) {
+      ++figures;
+      EXPECT_EQ(r->body.rfind("panel,x_label,y_label,series,x,y,value\n", 0), 0u) << l;
+    } else {
+      ++tables;
+    }
+  }
+  EXPECT_GE(tables, 2u);   // RMS and max per iteration, controllers
+  EXPECT_GE(figures, 2u);  // iterations and errors
+  // Table 0 is the RMS table: its header is the page's first table header, as CSV.
+  const std::string csv = d().get(path + "?table=0&format=csv")->body;
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "iteration,reference,zpetc,mdi_ls");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3);  // header + 2 iterations
+  const auto missing = d().get(path + "?table=99&format=csv");
+  EXPECT_EQ(missing->status, 404);
+  EXPECT_NE(missing->body.find("no table"), std::string::npos);
 }
 
 TEST_F(History, MalformedFiltersGetThePageWithAMessage) {

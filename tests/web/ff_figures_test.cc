@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -62,3 +63,59 @@ TEST(EvaluationTimeline, BestSoFarStepsAndOneDotPerEvaluation) {
 
 }  // namespace
 }  // namespace fftune::figures
+
+namespace fftune::plot {
+namespace {
+
+// The data link of a figure: every finite sample of every series, band edges, markers and heat
+// map cells, in the units the axes show — here written out by hand.
+TEST(FigureCsv, LongFormOfEverythingPlotted) {
+  Figure f;
+  f.share_x = true;
+  Panel top;
+  top.y_label = "error (nm)";
+  top.series.push_back({"a, quoted", Eigen::Vector3d(0, 1, 2), Eigen::Vector3d(5, NAN, 7), std::nullopt});
+  top.bands.push_back({"MA", Eigen::Vector2d(0, 1), Eigen::Vector2d(-1, -2), Eigen::Vector2d(1, 2), std::nullopt});
+  top.markers.push_back({Orientation::vertical, 0.5, "change"});
+  Panel bottom;
+  bottom.x_label = "time (s)";
+  bottom.y_label = "f (Hz)";
+  HeatMap h;
+  h.values = (Eigen::Matrix2d() << 1, 2, 3, NAN).finished();
+  h.x_range = {0, 2};
+  h.y_range = {0, 20};
+  h.color_label = "|W|";
+  bottom.heat_map = h;
+  f.panels = {top, bottom};
+  EXPECT_EQ(figure_csv(f),
+            "panel,x_label,y_label,series,x,y,value\n"
+            "0,time (s),error (nm),\"a, quoted\",0,5,\n"
+            "0,time (s),error (nm),\"a, quoted\",2,7,\n"
+            "0,time (s),error (nm),MA (lower),0,-1,\n"
+            "0,time (s),error (nm),MA (lower),1,-2,\n"
+            "0,time (s),error (nm),MA (upper),0,1,\n"
+            "0,time (s),error (nm),MA (upper),1,2,\n"
+            "0,time (s),error (nm),marker: change,0.5,,\n"
+            "1,time (s),f (Hz),heat map: |W|,0.5,5,1\n"
+            "1,time (s),f (Hz),heat map: |W|,1.5,5,2\n"
+            "1,time (s),f (Hz),heat map: |W|,0.5,15,3\n");
+}
+
+// A map above 100 000 cells is averaged over f × f blocks: 400 × 400 (160 000) → f = 2, 200 × 200.
+TEST(FigureCsv, LargeHeatMapsAreBlockMeans) {
+  Figure f;
+  Panel p;
+  HeatMap h;
+  h.values = Eigen::MatrixXd::NullaryExpr(400, 400, [](Eigen::Index i, Eigen::Index j) { return static_cast<double>(i + j); });
+  h.x_range = {0, 400};
+  h.y_range = {0, 400};
+  p.heat_map = h;
+  f.panels = {p};
+  const std::string csv = figure_csv(f);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 200 * 200);
+  // Block (0, 0) holds 0, 1, 1, 2: mean 1, centred at (1, 1).
+  EXPECT_NE(csv.find("0,,,heat map (2×2 block means),1,1,1\n"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fftune::plot

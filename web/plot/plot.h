@@ -222,6 +222,15 @@ cv::Mat render(const Figure& figure, FigureLayout* layout = nullptr);
 /// render() encoded as PNG (cv::imencode). Thread-safe; same exceptions as render().
 std::vector<unsigned char> render_png(const Figure& figure);
 
+/// The data of the figure exactly as plotted (display units, as the axis labels state), as CSV
+/// in long form: panel,x_label,y_label,series,x,y,value — one row per finite sample of each
+/// series; a band as two series "<label> (lower)" and "<label> (upper)"; a heat map's cells as
+/// series "heat map" with the cell centre in x, y and the cell in value (colour_label names it;
+/// maps of more than 100 000 cells as means over f × f blocks, said in the name);
+/// markers as series "marker: <label>" with x or y set. Gaps (non-finite samples) are left out.
+/// Text fields are quoted where needed. Unlabelled series are named "series <i>".
+std::string figure_csv(const Figure& figure);
+
 /// The fixed colour of a method or signal name, so that the same method looks the same in every
 /// figure. Known names (case-insensitive): reference, feedback, no_feedforward, basis (acc, jerk,
 /// snap), basis+ilc, basis+deltaf (deltaf), ilc, zpetc, zmetc, nmpzitc, noilc, iv, mdi, ltv, lti,

@@ -84,6 +84,7 @@ mstch::array activity_sections(const std::vector<ActivitySection>& list) {
                  {"rows", rows}, {"pages", links(s.pages)}, {"empty_text", s.empty_text}};
     if (!s.note.empty()) m.emplace("note", s.note);
     if (!s.more_href.empty()) m.emplace("more_href", s.more_href);
+    if (!s.csv_href.empty()) m.emplace("csv_href", s.csv_href);
     sections.push_back(m);
   }
   return sections;
@@ -126,6 +127,7 @@ std::string render_index(const IndexView& v) {
   if (!v.trials_note.empty()) context.emplace("trials_note", v.trials_note);
   if (!v.section.empty()) context.emplace("section", v.section);
   if (!v.trials_more_href.empty()) context.emplace("trials_more_href", v.trials_more_href);
+  if (!v.trials_csv_href.empty()) context.emplace("trials_csv_href", v.trials_csv_href);
   return page("Tuning history", mstch::render(templates::kIndex, context, partials()));
 }
 

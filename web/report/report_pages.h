@@ -50,6 +50,7 @@ struct ActivitySection {
   std::string note;                  ///< why the list is not shown (a filter it has no field for)
   std::vector<ActivityRow> rows;
   std::string more_href;             ///< the whole list, paginated, when more than shown
+  std::string csv_href;              ///< the list (newest 1000) as CSV
   std::vector<Link> pages;
   std::string empty_text;
 };
@@ -69,6 +70,7 @@ struct IndexView {
   std::vector<TrialRow> trials;
   std::string trials_total;
   std::string trials_more_href;
+  std::string trials_csv_href;
   std::vector<Link> trial_pages;
 };
 

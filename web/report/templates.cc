@@ -78,7 +78,7 @@ const char* const kActivitySections = R"HTML({{#sections}}
 {{^rows}}<tr><td colspan="7" class="muted">{{empty_text}}</td></tr>{{/rows}}
 </tbody>
 </table>
-{{#more_href}}<p class="noprint"><a href="{{more_href}}">all {{total}} →</a></p>{{/more_href}}
+<p class="noprint">{{#more_href}}<a href="{{more_href}}">all {{total}} →</a> · {{/more_href}}{{#csv_href}}<a href="{{csv_href}}">download as CSV</a>{{/csv_href}}</p>
 <p class="pages">{{#pages}}<a href="{{href}}">{{text}}</a>{{/pages}}</p>
 {{/note}}
 {{/sections}}
@@ -115,7 +115,7 @@ const char* const kIndex = R"HTML(<h1>Tuning history</h1>
 <h2 id="trials">Trials ({{trials_total}})</h2>
 {{#trials_note}}<p class="muted">{{trials_note}}</p>{{/trials_note}}
 {{^trials_note}}{{> trials_table}}
-{{#trials_more_href}}<p class="noprint"><a href="{{trials_more_href}}">all {{trials_total}} →</a></p>{{/trials_more_href}}
+<p class="noprint">{{#trials_more_href}}<a href="{{trials_more_href}}">all {{trials_total}} →</a> · {{/trials_more_href}}{{#trials_csv_href}}<a href="{{trials_csv_href}}">download as CSV</a>{{/trials_csv_href}}</p>
 <p class="pages">{{#trial_pages}}<a href="{{href}}">{{text}}</a>{{/trial_pages}}</p>{{/trials_note}}
 {{/show_trials}}
 )HTML";
@@ -133,7 +133,7 @@ const char* const kAxis = R"HTML(<h1>{{title}}</h1>
 </dl>
 <figure>
 <a href="{{bode_large_href}}"><img src="{{bode_href}}" width="1000" height="900" alt="Bode plot of plant, controller, open loop, sensitivity and complementary sensitivity of {{name}}"></a>
-<figcaption>Plant P, feedback controller K, open loop L = P K, sensitivity S and complementary sensitivity T of the nominal model; gain crossover marked. <a href="{{bode_large_href}}">Larger rendering</a>.</figcaption>
+<figcaption>Plant P, feedback controller K, open loop L = P K, sensitivity S and complementary sensitivity T of the nominal model; gain crossover marked. <a href="{{bode_large_href}}">Larger rendering</a> · <a href="{{bode_href}}?format=csv">data (CSV)</a>.</figcaption>
 </figure>
 <h2>Models</h2>
 <dl class="facts">
