@@ -228,6 +228,24 @@ TEST_F(History, TablesAndFiguresOfAReportPageDownloadAsCsv) {
   EXPECT_NE(missing->body.find("no table"), std::string::npos);
 }
 
+// A history list downloads as CSV (its newest 1000 rows under the same filter).
+TEST_F(History, ListsDownloadAsCsvUnderTheFilter) {
+  const auto [page_body, rows] = page("?axis=" + std::to_string(dai_));
+  EXPECT_NE(page_body.find("section=trials&format=csv"), std::string::npos);
+  EXPECT_NE(page_body.find("section=jobs&format=csv"), std::string::npos);
+  const auto trials = d().get("/reports?axis=" + std::to_string(dai_) + "&section=trials&format=csv");
+  ASSERT_EQ(trials->status, 200);
+  EXPECT_EQ(trials->get_header_value("Content-Type"), "text/csv");
+  EXPECT_EQ(trials->body.substr(0, trials->body.find('\n')), "trial,axis,reference,source,samples,rms,max,created_at");
+  EXPECT_EQ(std::count(trials->body.begin(), trials->body.end(), '\n'), 1 + kDaiTrials);  // all, not one page
+  const auto jobs = d().get("/reports?kind=evaluate&section=jobs&format=csv");
+  ASSERT_EQ(jobs->status, 200);
+  EXPECT_EQ(jobs->body.substr(0, jobs->body.find('\n')), "id,axis,kind,status,detail,user,created_at");
+  EXPECT_EQ(std::count(jobs->body.begin(), jobs->body.end(), '\n'), 3);
+  EXPECT_NE(jobs->body.find(",evaluate,succeeded,"), std::string::npos);
+  EXPECT_EQ(d().get("/reports?format=csv")->status, 400);  // which list?
+}
+
 TEST_F(History, MalformedFiltersGetThePageWithAMessage) {
   const std::pair<std::string, std::string> cases[] = {
       {"?axis=abc", "The axis must be a positive integer; got 'abc'."},
