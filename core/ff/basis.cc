@@ -33,7 +33,8 @@ std::string to_string(BasisAlignment alignment) {
 std::string coefficient_unit(BasisTerm term, const std::string& input_unit, const std::string& output_unit) {
   const int order = static_cast<int>(term);
   if (order == 0) return input_unit + "/" + output_unit;
-  const std::string seconds = order == 1 ? "s" : "s^" + std::to_string(order);
+  static const char* const kSeconds[] = {"", "s", "s²", "s³", "s⁴"};
+  const std::string seconds = order < 5 ? kSeconds[order] : "s^" + std::to_string(order);
   return input_unit + " " + seconds + "/" + output_unit;
 }
 

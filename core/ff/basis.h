@@ -33,7 +33,8 @@ std::string to_string(BasisTerm term);
 BasisTerm basis_term_from_string(const std::string& name, const std::string& field);
 std::string to_string(BasisAlignment alignment);
 /// SI unit of a coefficient of that term for an axis with the given input and output units,
-/// e.g. "N s/m" for velocity on N → m (input · s^order / output), "V/m" for position.
+/// e.g. "N s/m" for velocity on N → m, "N s²/m" for acceleration (input · s^order / output, with
+/// Unicode superscripts up to snap), "V/m" for position.
 std::string coefficient_unit(BasisTerm term, const std::string& input_unit, const std::string& output_unit);
 
 /// Which terms, in which order (the columns of the regressor), and the alignment.

@@ -58,8 +58,11 @@ async function main() {
   const piezo = await post('/axes', { name: 'piezo', preset: 'feng-piezo' });
   const tri = await post('/references', { name: 'triangle', sample_time: 1e-4, kind: 'triangle', period: 0.1, amplitude: 2e-6, periods: 2, delay: 0.01, dwell: 0.03 });
   const compare = await job('compare', { axis_id: piezo.id, methods: ['zpetc', 'noilc', 'basis_ls', 'mdi'], schedule: [{ reference_id: tri.id, iterations: 4 }] });
+  // Seed 003's MDI-ILC as a tuning session on the virtual piezo, task by task.
+  const tuning = await post(`/axes/${piezo.id}/tuning-sessions`, { method: 'mdi', stage: 'sim', estimator: 'least_squares' });
+  const tuningRun = await fetch(`${base}/api/v1/tuning-sessions/${tuning.id}/run`, { method: 'POST', body: JSON.stringify({ schedule: [{ reference_id: tri.id, iterations: 4 }] }) }).then((r) => r.json());
   const results = {};
-  for (const id of [run.job_id, ltv.id, pipeline.id, compare.id]) {
+  for (const id of [run.job_id, ltv.id, pipeline.id, compare.id, tuningRun.job_id ?? tuningRun.id]) {
     let j = await fetch(`${base}/api/v1/jobs/${id}?wait=60`).then((r) => r.json());
     if (j.status === 'queued' || j.status === 'running') j = await fetch(`${base}/api/v1/jobs/${id}?wait=60`).then((r) => r.json());
     if (j.status !== 'succeeded') throw new Error(`job ${id}: ${j.status} ${j.error ?? ''}`);
@@ -81,6 +84,7 @@ async function main() {
     { name: 'job-pipeline', path: `/reports/jobs/${pipeline.id}`, status: 200, text: 'ΔF' },
     { name: 'job-compare', path: `/reports/jobs/${compare.id}`, status: 200, text: 'noilc' },
     { name: 'controller', path: `/reports/controllers/${controllerId}`, status: 200, text: 'Provenance' },
+    { name: 'tuning-session', path: `/reports/tuning-sessions/${tuning.id}`, status: 200, text: 'θ' },
     { name: 'compare', path: `/reports/compare?controllers=${Object.values(results[compare.id].controller_ids).join(',')}&references=${tri.id}`, status: 200, text: 'side by side' },
     { name: 'history-filtered', path: `/reports?kind=pipeline&axis=${dai.id}`, status: 200, text: 'filtered by' },
     { name: 'history-bad-filter', path: '/reports?from=2026-02-30', status: 400, text: "The 'from' date must be a calendar day" },

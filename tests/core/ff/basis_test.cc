@@ -164,7 +164,9 @@ TEST(BasisTest, BasisSystemWithOnlyLowOrdersHasNoSpuriousStatesAndZeroCoefficien
 
 TEST(BasisTest, CoefficientUnitsAreInputTimesSecondsToTheOrderPerOutput) {
   EXPECT_EQ(coefficient_unit(BasisTerm::kVelocity, "N", "m"), "N s/m");
-  EXPECT_EQ(coefficient_unit(BasisTerm::kAcceleration, "N", "m"), "N s^2/m");
+  EXPECT_EQ(coefficient_unit(BasisTerm::kAcceleration, "N", "m"), "N s²/m");
+  EXPECT_EQ(coefficient_unit(BasisTerm::kSnap, "V", "m"), "V s⁴/m");
+  EXPECT_EQ(coefficient_unit(BasisTerm::kPosition, "V", "m"), "V/m");
   EXPECT_EQ(coefficient_unit(BasisTerm::kJerk, "N", "m"), "N s^3/m");
   EXPECT_EQ(coefficient_unit(BasisTerm::kSnap, "V", "rad"), "V s^4/rad");
   EXPECT_EQ(to_string(BasisTerm::kVelocity), "velocity");
