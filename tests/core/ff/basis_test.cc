@@ -167,8 +167,8 @@ TEST(BasisTest, CoefficientUnitsAreInputTimesSecondsToTheOrderPerOutput) {
   EXPECT_EQ(coefficient_unit(BasisTerm::kAcceleration, "N", "m"), "N s²/m");
   EXPECT_EQ(coefficient_unit(BasisTerm::kSnap, "V", "m"), "V s⁴/m");
   EXPECT_EQ(coefficient_unit(BasisTerm::kPosition, "V", "m"), "V/m");
-  EXPECT_EQ(coefficient_unit(BasisTerm::kJerk, "N", "m"), "N s^3/m");
-  EXPECT_EQ(coefficient_unit(BasisTerm::kSnap, "V", "rad"), "V s^4/rad");
+  EXPECT_EQ(coefficient_unit(BasisTerm::kJerk, "N", "m"), "N s³/m");
+  EXPECT_EQ(coefficient_unit(BasisTerm::kSnap, "V", "rad"), "V s⁴/rad");
   EXPECT_EQ(to_string(BasisTerm::kVelocity), "velocity");
   EXPECT_EQ(to_string(BasisTerm::kAcceleration), "acceleration");
   EXPECT_EQ(to_string(BasisTerm::kJerk), "jerk");
