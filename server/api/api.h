@@ -24,6 +24,8 @@ void register_evaluations_api(Router& router, App& app);
 void register_compare_api(Router& router, App& app);
 void register_compare_report(Router& router, App& app);
 void register_reports(Router& router, App& app);
+/// HTML 404 pages for /reports/… paths no report page matches (register after every page).
+void register_report_fallbacks(Router& router);
 void register_ilc_reports(Router& router, App& app);
 void register_ff_reports(Router& router, App& app);
 

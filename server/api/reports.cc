@@ -156,4 +156,13 @@ void register_reports(Router& router, App& app) {
   router.get("/reports/axes/{id}", "an axis: models, Bode plot, evaluated error over time, sessions, jobs, controllers, trials (HTML)", [&app](const Request& req) { return axis_page(app, req); });
 }
 
+void register_report_fallbacks(Router& router) {
+  const auto not_found = [](const Request& req) {
+    return Response::html(404, report::render_message("Page not found", "There is no report page " + req.path + "."));
+  };
+  router.get("/reports/{page}", "(no such report page: HTML 404)", not_found);
+  router.get("/reports/{kind}/{id}", "(no such report page: HTML 404)", not_found);
+  router.get("/reports/{kind}/{id}/{more}", "(no such report page: HTML 404)", not_found);
+}
+
 }  // namespace fftune::server

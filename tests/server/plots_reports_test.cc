@@ -106,6 +106,14 @@ TEST_F(PlotsAndReports, ReportErrorsAreHtmlPages) {
   EXPECT_EQ(bad_page->status, 400);
   EXPECT_NE(bad_page->body.find("positive integer"), std::string::npos);
   EXPECT_EQ(d().get("/reports/axes/%3Cscript%3E")->status, 404);
+  // A report path no page has is an HTML 404 too (not the API's problem+json), the path as text.
+  for (const char* path : {"/reports/nothing", "/reports/jobs/1/extra", "/reports/%3Cscript%3E/1"}) {
+    const auto r = d().get(path);
+    EXPECT_EQ(r->status, 404) << path;
+    EXPECT_EQ(r->get_header_value("Content-Type"), "text/html; charset=utf-8") << path;
+    EXPECT_NE(r->body.find("There is no report page"), std::string::npos) << path;
+    EXPECT_EQ(r->body.find("<script>"), std::string::npos) << path;
+  }
 }
 
 }  // namespace
