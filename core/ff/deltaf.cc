@@ -5,6 +5,8 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
+#include <vector>
 
 #include "core/common/checks.h"
 #include "core/lti/polynomial.h"
@@ -93,23 +95,102 @@ DeltaFModel reflect_unstable_poles(const DeltaFModel& model) {
   return out;
 }
 
-// Stability, stabilization and output error of one fitted candidate.
-void score(DeltaFCandidate& c, const DeltaFModel& fitted, const Data& data, UnstableCandidates policy, DeltaFModel* kept) {
+// RMS of t − ŷ with ŷ(i) = w(i + d) (zero outside [0, N)) and w = (1/A)(B x) from zero state:
+// the FIR part as m + 1 vectorized axpys, then the recursion of A of order n only. The same
+// filter as DeltaFModel::apply (which runs B/A padded to max(m, n) in one transposed direct form,
+// on Signals) in another order of operations — equal to rounding (DeltaFTest checks 1e-10) — and
+// the hot loop of the search: no Signal, no allocation beyond the thread's two work vectors.
+double output_error_rms(const DeltaFModel& model, const Data& data) {
+  const Eigen::Index N = data.t.size();
+  thread_local Eigen::VectorXd w;
+  w.setZero(N);
+  for (Eigen::Index k = 0; k < model.b.size() && k < N; ++k) w.tail(N - k) += model.b(k) * data.x.head(N - k);
+  // 1/A in transposed direct form II: per sample one add and one multiply-add on the critical
+  // path; the n state updates are independent of each other (and vectorize).
+  const Eigen::Index n = model.a.size() - 1;
+  if (n > 0) {
+    const double* a = model.a.data();
+    double* y = w.data();
+    double state[kMaxOrder + 1] = {};
+    for (Eigen::Index j = 0; j < N; ++j) {
+      const double yj = y[j] + state[0];
+      for (Eigen::Index i = 0; i + 1 < n; ++i) state[i] = state[i + 1] - a[i + 1] * yj;
+      state[n - 1] = -a[n] * yj;
+      y[j] = yj;
+    }
+  }
+  // Σ (t(i) − w(i + d))² over i, with w zero outside [0, N).
+  const Eigen::Index d = model.d;
+  const Eigen::Index lo = std::max<Eigen::Index>(0, -d), hi = std::min<Eigen::Index>(N, N - d);  // i with 0 ≤ i + d < N
+  double sum = 0.0;
+  if (hi > lo) sum = (data.t.segment(lo, hi - lo) - w.segment(lo + d, hi - lo)).squaredNorm();
+  if (lo > 0) sum += data.t.head(std::min(lo, N)).squaredNorm();
+  if (hi < N) sum += data.t.tail(N - std::max<Eigen::Index>(hi, 0)).squaredNorm();
+  return std::sqrt(sum / static_cast<double>(N));
+}
+
+// output_error_rms for up to kLanes models at once (the candidates of one (d, n), so one order
+// of A): the lanes' recursions are independent chains, interleaved sample by sample, which hides
+// the latency of each chain's add and multiply-add — the search's hot loop. Per lane the same
+// operations as output_error_rms, so the results agree to rounding.
+constexpr int kLanes = 4;
+void output_error_rms_batch(const DeltaFModel* const* models, int count, const Data& data, double* out) {
+  const Eigen::Index N = data.t.size();
+  Eigen::Index n = 0;
+  for (int l = 0; l < count; ++l) n = std::max<Eigen::Index>(n, models[l]->a.size() - 1);
+  thread_local Eigen::MatrixXd w;  // N × kLanes: lane l's FIR output, then its ŷ, in column l
+  w.setZero(N, kLanes);
+  for (int l = 0; l < count; ++l) {
+    const DeltaFModel& m = *models[l];
+    for (Eigen::Index k = 0; k < m.b.size() && k < N; ++k) w.col(l).tail(N - k) += m.b(k) * data.x.head(N - k);
+  }
+  // Four lanes as one GCC/Clang vector value (SSE2 pairs on x86-64, NEON on ARM): the state
+  // update of all lanes is one vector multiply-subtract per order.
+  typedef double Lanes __attribute__((vector_size(kLanes * sizeof(double))));
+  Lanes a[kMaxOrder + 1] = {};
+  for (int l = 0; l < count; ++l)
+    for (Eigen::Index k = 1; k < models[l]->a.size(); ++k) a[k][l] = models[l]->a(k);
+  if (n > 0) {
+    Lanes state[kMaxOrder + 1] = {};
+    double* y = w.data();  // sample j of lane l at y[l·N + j]
+    for (Eigen::Index j = 0; j < N; ++j) {
+      const Lanes in = {y[j], y[N + j], y[2 * N + j], y[3 * N + j]};
+      const Lanes yj = in + state[0];
+      for (Eigen::Index i = 0; i + 1 < n; ++i) state[i] = state[i + 1] - a[i + 1] * yj;
+      state[n - 1] = -a[n] * yj;
+      for (int l = 0; l < kLanes; ++l) y[l * N + j] = yj[l];
+    }
+  }
+  for (int l = 0; l < count; ++l) {
+    const Eigen::Index d = models[l]->d;
+    const Eigen::Index lo = std::max<Eigen::Index>(0, -d), hi = std::min<Eigen::Index>(N, N - d);
+    double sum = 0.0;
+    if (hi > lo) sum = (data.t.segment(lo, hi - lo) - w.col(l).segment(lo + d, hi - lo)).squaredNorm();
+    if (lo > 0) sum += data.t.head(std::min(lo, N)).squaredNorm();
+    if (hi < N) sum += data.t.tail(N - std::max<Eigen::Index>(hi, 0)).squaredNorm();
+    out[l] = std::sqrt(sum / static_cast<double>(N));
+  }
+}
+
+// Stability and stabilization of one fitted candidate: the model whose output error ranks it, or
+// nullopt if it is not ranked (rank deficient, or unstable and excluded).
+std::optional<DeltaFModel> model_to_score(DeltaFCandidate& c, const DeltaFModel& fitted, UnstableCandidates policy) {
   c.stable = schur_cohn_stable(fitted.a);
   c.stabilized = false;
   c.output_error_rms = kNaN;
-  if (c.rank_deficient) return;
-  DeltaFModel model = fitted;
-  if (!c.stable) {
-    if (policy == UnstableCandidates::kExclude) return;
-    model = reflect_unstable_poles(fitted);
-    c.stabilized = true;
-  }
-  const Signal x(data.x, data.sample_time_s);
-  const Eigen::VectorXd y = model.apply(x).channel(0);
-  c.output_error_rms = rms(data.t - y);
+  if (c.rank_deficient) return std::nullopt;
+  if (c.stable) return fitted;
+  if (policy == UnstableCandidates::kExclude) return std::nullopt;
+  c.stabilized = true;
+  return reflect_unstable_poles(fitted);
+}
+
+// Stability, stabilization and output error of one fitted candidate.
+void score(DeltaFCandidate& c, const DeltaFModel& fitted, const Data& data, UnstableCandidates policy) {
+  const std::optional<DeltaFModel> model = model_to_score(c, fitted, policy);
+  if (!model) return;
+  c.output_error_rms = output_error_rms(*model, data);
   if (!std::isfinite(c.output_error_rms)) c.output_error_rms = kNaN;
-  if (kept) *kept = std::move(model);
 }
 
 // Ranking: smaller output error; ties to fewer parameters, then smaller d. Two errors tie when
@@ -303,6 +384,22 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
           break;
         }
       }
+      // The ranked candidates of this (d, n) are scored kLanes at a time.
+      std::vector<std::size_t> pending;
+      std::vector<DeltaFModel> pending_models;
+      auto flush = [&] {
+        const DeltaFModel* batch[kLanes];
+        double out[kLanes];
+        for (std::size_t start = 0; start < pending.size(); start += kLanes) {
+          const int count = static_cast<int>(std::min<std::size_t>(kLanes, pending.size() - start));
+          for (int l = 0; l < count; ++l) batch[l] = &pending_models[start + static_cast<std::size_t>(l)];
+          output_error_rms_batch(batch, count, data, out);
+          for (int l = 0; l < count; ++l) {
+            DeltaFCandidate& c = result.candidates[pending[start + static_cast<std::size_t>(l)]];
+            c.output_error_rms = std::isfinite(out[l]) ? out[l] : kNaN;
+          }
+        }
+      };
       for (int m = spec.m_min; m <= M; ++m) {
         const int p = n + m + 1;
         DeltaFCandidate c;
@@ -321,9 +418,13 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
           fitted.b = Eigen::VectorXd::Zero(1);
           fitted.sample_time_s = data.sample_time_s;
         }
-        score(c, fitted, data, spec.unstable, nullptr);
+        if (std::optional<DeltaFModel> model = model_to_score(c, fitted, spec.unstable)) {
+          pending.push_back(result.candidates.size());
+          pending_models.push_back(std::move(*model));
+        }
         result.candidates.push_back(c);
       }
+      flush();
     }
   }
   summarize(result, spec, data, input_kind,
@@ -404,7 +505,7 @@ DeltaFSearchResult search_deltaf_independent(const Signal& target, const Signal&
         c.n = n;
         c.equation_error_rms = fit.equation_error_rms;
         c.rank_deficient = fit.rank_deficient;
-        score(c, fit.model, data, spec.unstable, nullptr);
+        score(c, fit.model, data, spec.unstable);
         result.candidates.push_back(c);
       }
     }

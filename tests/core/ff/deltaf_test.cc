@@ -281,6 +281,26 @@ TEST(DeltaFTest, SearchResultListsEveryCandidateInOrderWithConsistentCounts) {
   EXPECT_EQ(result.best_model.n(), result.best.n);
 }
 
+// The search scores each candidate with its own filter kernel (FIR part, then the recursion of A);
+// the controller runs DeltaFModel::apply. Both are the same filter: every stable candidate's
+// output error equals the RMS of t − apply(x) of the candidate refitted, for shifts of both signs.
+TEST(DeltaFTest, ScoredOutputErrorIsThatOfTheFilterAsTheControllerRunsIt) {
+  const Reference r = trajectory(0.6, 30.0, 2000.0);
+  const Eigen::VectorXd x = r.snap.channel(0);
+  const Signal target(delta_f_loop(kTrueB * 1e-6, kTrueA, kTrueD, x) + 1e-3 * seeded_normal(x.size(), 1, 9), kT);
+  const DeltaFSearchSpec spec{-3, 4, 0, 5, 0, 4, UnstableCandidates::kExclude};
+  const DeltaFSearchResult result = search_deltaf(target, r.snap, DeltaFInput::kSnap, spec);
+  int checked = 0;
+  for (const DeltaFCandidate& c : result.candidates) {
+    if (!c.ranked()) continue;
+    const Eigen::VectorXd y = fit_deltaf(target, r.snap, DeltaFInput::kSnap, c.d, c.m, c.n).apply(r.snap).channel(0);
+    const double expected = std::sqrt((target.channel(0) - y).squaredNorm() / static_cast<double>(y.size()));
+    EXPECT_NEAR(c.output_error_rms, expected, 1e-10 * expected) << "d " << c.d << " m " << c.m << " n " << c.n;
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+}
+
 // ---------------------------------------------------------------------------------------------
 // (2) The fast search against the slow oracle.
 
