@@ -8,7 +8,8 @@ target_link_libraries(noilc_memory PRIVATE fftune_core)
 fftune_set_warnings(noilc_memory)
 
 add_executable(deltaf_bench deltaf_bench.cc)
-target_link_libraries(deltaf_bench PRIVATE fftune_core benchmark::benchmark)
+find_package(Threads REQUIRED)
+target_link_libraries(deltaf_bench PRIVATE fftune_core benchmark::benchmark Threads::Threads)
 fftune_set_warnings(deltaf_bench)
 
 add_executable(mdi_bench mdi_bench.cc)

@@ -16,6 +16,7 @@
 #include "core/presets/presets.h"
 #include "core/stage/virtual_stage.h"
 #include "core/trajectory/fourth_order.h"
+#include "server/app/parallel_for.h"
 
 namespace {
 
@@ -80,6 +81,19 @@ void BM_SearchDeltaF(benchmark::State& state) {
   report(state, r, d.target.length());
 }
 
+// The same search with its per-d tasks on both cores (the daemon's parallel_for).
+void BM_SearchDeltaFTwoThreads(benchmark::State& state) {
+  const Data& d = residual();
+  DeltaFSearchSpec spec;
+  spec.parallel_for = server::threads_parallel_for(2);
+  DeltaFSearchResult r;
+  for (auto _ : state) {
+    r = search_deltaf(d.target, d.snap, DeltaFInput::kSnap, spec);
+    benchmark::DoNotOptimize(r.best.output_error_rms);
+  }
+  report(state, r, d.target.length());
+}
+
 void BM_SearchDeltaFIndependent(benchmark::State& state) {
   const Data& d = residual();
   DeltaFSearchResult r;
@@ -104,6 +118,7 @@ void BM_SearchDeltaFScaling(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_SearchDeltaF)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SearchDeltaFTwoThreads)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SearchDeltaFIndependent)->Unit(benchmark::kMillisecond);
 // N = 1250, 10 000, 100 000.
 BENCHMARK(BM_SearchDeltaFScaling)->Arg(1)->Arg(8)->Arg(80)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);

@@ -4,11 +4,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <thread>
 
 #include "server/api/api.h"
+#include "server/app/parallel_for.h"
 #include "server/http/http_server.h"
 #include "server/jobs/ff_jobs.h"
 #include "server/jobs/ilc_jobs.h"
@@ -43,6 +45,7 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   server::register_ilc_jobs(jobs, app);
   server::register_ff_jobs(jobs, app);
   app.jobs = &jobs;
+  app.compute_threads = std::max(1, server::hardware_threads() / workers);
   server::Router router;
   server::register_all(router, app);
   server::HttpConfig config;

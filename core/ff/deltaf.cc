@@ -354,8 +354,8 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
   const Eigen::VectorXd rt = R.col(target_col);
   const double t_norm = norms(target_col);
 
-  DeltaFSearchResult result;
-  for (int d = spec.d_min; d <= spec.d_max; ++d) {
+  // The candidates of one d, in (n, m) order; the d are independent (threads share R, rt).
+  auto search_d = [&](int d, std::vector<DeltaFCandidate>& out) {
     for (int n = spec.n_min; n <= spec.n_max; ++n) {
       // Columns in nesting order: target lags 1…n, then x(i+d), x(i+d−1), …, x(i+d−M).
       const int q = n + M + 1;
@@ -389,14 +389,14 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
       std::vector<DeltaFModel> pending_models;
       auto flush = [&] {
         const DeltaFModel* batch[kLanes];
-        double out[kLanes];
+        double errors[kLanes];
         for (std::size_t start = 0; start < pending.size(); start += kLanes) {
           const int count = static_cast<int>(std::min<std::size_t>(kLanes, pending.size() - start));
           for (int l = 0; l < count; ++l) batch[l] = &pending_models[start + static_cast<std::size_t>(l)];
-          output_error_rms_batch(batch, count, data, out);
+          output_error_rms_batch(batch, count, data, errors);
           for (int l = 0; l < count; ++l) {
-            DeltaFCandidate& c = result.candidates[pending[start + static_cast<std::size_t>(l)]];
-            c.output_error_rms = std::isfinite(out[l]) ? out[l] : kNaN;
+            DeltaFCandidate& c = out[pending[start + static_cast<std::size_t>(l)]];
+            c.output_error_rms = std::isfinite(errors[l]) ? errors[l] : kNaN;
           }
         }
       };
@@ -419,14 +419,24 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
           fitted.sample_time_s = data.sample_time_s;
         }
         if (std::optional<DeltaFModel> model = model_to_score(c, fitted, spec.unstable)) {
-          pending.push_back(result.candidates.size());
+          pending.push_back(out.size());
           pending_models.push_back(std::move(*model));
         }
-        result.candidates.push_back(c);
+        out.push_back(c);
       }
       flush();
     }
+  };
+  const int n_d = spec.d_max - spec.d_min + 1;
+  std::vector<std::vector<DeltaFCandidate>> per_d(static_cast<std::size_t>(n_d));
+  const auto task = [&](int i) { search_d(spec.d_min + i, per_d[static_cast<std::size_t>(i)]); };
+  if (spec.parallel_for) {
+    spec.parallel_for(n_d, task);
+  } else {
+    for (int i = 0; i < n_d; ++i) task(i);
   }
+  DeltaFSearchResult result;
+  for (auto& block : per_d) result.candidates.insert(result.candidates.end(), block.begin(), block.end());
   summarize(result, spec, data, input_kind,
             [&](int d, int m, int n) { return fit_deltaf(target, input, input_kind, d, m, n); });
   return result;

@@ -18,6 +18,7 @@
 /// Assumptions: SISO; t and x of equal length and sample time; x the derivative the controller
 /// will be driven with (same alignment); d may be negative (a delay) but |d| < N/4.
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 #include "core/signal/signal.h"
@@ -64,6 +65,12 @@ struct DeltaFSearchSpec {
   int m_min = 0, m_max = 20;
   int n_min = 0, n_max = 20;
   UnstableCandidates unstable = UnstableCandidates::kExclude;
+  /// How search_deltaf runs its per-d tasks: parallel_for(count, task) must call task(0) …
+  /// task(count − 1) exactly once each, in any order and on any threads (each task writes only
+  /// its own output). Core has no threads of its own: a caller that wants several cores passes
+  /// one (the daemon's jobs and the benchmark do). Unset: one after another. The result does not
+  /// depend on it; the oracle search_deltaf_independent ignores it.
+  std::function<void(int count, const std::function<void(int)>& task)> parallel_for = nullptr;
 };
 /// @throws InvalidArgument("d" | "m" | "n") for an empty range, m or n < 0 or > 60, |d| ≥ N/4,
 ///         or more parameters than samples (n + m + 1 ≥ N), naming the range.

@@ -46,6 +46,9 @@ struct App {
   std::string version;
   AxisCache axes;
   JobRunner* jobs = nullptr;  ///< set by main() before serving
+  /// Threads one job may use for a data-parallel kernel (the ΔF search): the cores shared out
+  /// between the job workers (main(): cores / workers, at least 1).
+  int compute_threads = 1;
 };
 
 /// The loop summary of an axis (analysis on a 4000-point grid).

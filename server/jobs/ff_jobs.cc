@@ -7,6 +7,7 @@
 #include "core/ff/procedures.h"
 #include "core/metrics/metrics.h"
 #include "server/app/tuning_service.h"
+#include "server/app/parallel_for.h"
 #include "server/jobs/job_support.h"
 #include "server/json/controller_json.h"
 #include "server/json/ilc_json.h"
@@ -38,8 +39,10 @@ std::pair<int, int> range_from(const Json& p, const std::string& key, std::pair<
   return {lo, hi};
 }
 
-DeltaFSearchSpec search_spec_from(const Json& p) {
+/// The search of the job's params, run on the job's share of the cores.
+DeltaFSearchSpec search_spec_from(const Json& p, int threads = 1) {
   DeltaFSearchSpec s;
+  if (threads > 1) s.parallel_for = threads_parallel_for(threads);
   std::tie(s.d_min, s.d_max) = range_from(p, "d", {s.d_min, s.d_max});
   std::tie(s.m_min, s.m_max) = range_from(p, "m", {s.m_min, s.m_max});
   std::tie(s.n_min, s.n_max) = range_from(p, "n", {s.n_min, s.n_max});
@@ -316,7 +319,7 @@ JobKind pipeline_kind(App& app) {
         spec.ilc.max_iterations = p.at("ilc_iterations");
         spec.basis.terms = terms_from(p, "terms", spec.basis.terms);
         spec.deltaf_input = input_kind_from(p);
-        spec.search = search_spec_from(p);
+        spec.search = search_spec_from(p, app.compute_threads);
         VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
         const PipelineResult r = core_call([&] { return run_pipeline(*ar.axis.model, stage, ar.ref, others, spec, progress_of(ctx)); });
 
@@ -423,7 +426,7 @@ JobKind deltaf_kind(App& app) {
         const Json& p = ctx.params();
         if (is_explicit_search(p)) {
           const ExplicitSearch e = explicit_search(p, app.limits);
-          const DeltaFSearchResult r = core_call([&] { return search_deltaf(e.target, e.input, input_kind_from(p), search_spec_from(p)); });
+          const DeltaFSearchResult r = core_call([&] { return search_deltaf(e.target, e.input, input_kind_from(p), search_spec_from(p, app.compute_threads)); });
           JobOutput out;
           out.signals.push_back({"target", e.target});
           if (r.found) out.signals.push_back({"deltaf_output", r.best_model.apply(e.input)});
@@ -434,7 +437,7 @@ JobKind deltaf_kind(App& app) {
         const Target t = load_target(app, p);
         const DeltaFInput kind = input_kind_from(p);
         const DeltaFSearchResult r = core_call([&] {
-          return search_deltaf(t.signal, t.ar.ref.derivative(kind == DeltaFInput::kSnap ? 4 : 2), kind, search_spec_from(p));
+          return search_deltaf(t.signal, t.ar.ref.derivative(kind == DeltaFInput::kSnap ? 4 : 2), kind, search_spec_from(p, app.compute_threads));
         });
         if (!ctx.progress(0.9, "search done")) throw Cancelled();
         Json result = search_json(r);

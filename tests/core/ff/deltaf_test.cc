@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <thread>
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -299,6 +302,44 @@ TEST(DeltaFTest, ScoredOutputErrorIsThatOfTheFilterAsTheControllerRunsIt) {
     ++checked;
   }
   EXPECT_GT(checked, 100);
+}
+
+// The per-d tasks may run on any threads in any order: two threads taking the d values from the
+// top down give the very same result as one after another.
+TEST(DeltaFTest, SearchResultDoesNotDependOnHowItsTasksRun) {
+  const DaiPipeline& p = dai();
+  DeltaFSearchSpec spec;
+  spec.d_max = 6;
+  spec.m_max = 8;
+  spec.n_max = 5;
+  const DeltaFSearchResult sequential = search_deltaf(p.residual, p.one.snap, DeltaFInput::kSnap, spec);
+  int calls = 0;
+  spec.parallel_for = [&calls](int count, const std::function<void(int)>& task) {
+    ++calls;
+    std::thread odd([&] {
+      for (int i = count - 1; i >= 0; --i)
+        if (i % 2) task(i);
+    });
+    for (int i = count - 1; i >= 0; --i)
+      if (i % 2 == 0) task(i);
+    odd.join();
+  };
+  const DeltaFSearchResult parallel = search_deltaf(p.residual, p.one.snap, DeltaFInput::kSnap, spec);
+  EXPECT_EQ(calls, 1);
+  ASSERT_EQ(parallel.candidates.size(), sequential.candidates.size());
+  for (std::size_t i = 0; i < sequential.candidates.size(); ++i) {
+    const DeltaFCandidate &a = sequential.candidates[i], &b = parallel.candidates[i];
+    EXPECT_EQ(a.d, b.d);
+    EXPECT_EQ(a.m, b.m);
+    EXPECT_EQ(a.n, b.n);
+    EXPECT_EQ(a.stable, b.stable);
+    if (a.ranked()) {
+      EXPECT_EQ(a.output_error_rms, b.output_error_rms);  // bit for bit
+    }
+  }
+  EXPECT_EQ(parallel.best.d, sequential.best.d);
+  EXPECT_EQ(parallel.best.m, sequential.best.m);
+  EXPECT_EQ(parallel.best.n, sequential.best.n);
 }
 
 // ---------------------------------------------------------------------------------------------
