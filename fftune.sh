@@ -189,8 +189,10 @@ cmd_demo() {
 }
 
 cmd_bench() {
+  PACKAGES+=(python3-numpy python3-scipy)  # the numpy/scipy peers in bench/peers/
   ensure_packages
   build build/release Release -DFFTUNE_BUILD_BENCH=ON
+  "$ROOT/build/release/bench/deltaf_peer"
   "$ROOT/build/release/bench/noilc_memory"
   "$ROOT/build/release/bench/noilc_bench" --benchmark_min_time=0.2
   "$ROOT/build/release/bench/deltaf_bench" --benchmark_min_time=0.2

@@ -15,3 +15,9 @@ fftune_set_warnings(deltaf_bench)
 add_executable(mdi_bench mdi_bench.cc)
 target_link_libraries(mdi_bench PRIVATE fftune_core benchmark::benchmark)
 fftune_set_warnings(mdi_bench)
+
+# The ΔF search side by side with its oracle and the numpy/scipy peer (bench/peers/), one table.
+add_executable(deltaf_peer deltaf_peer.cc)
+target_link_libraries(deltaf_peer PRIVATE fftune_core nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(deltaf_peer PRIVATE FFTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+fftune_set_warnings(deltaf_peer)

@@ -9,56 +9,16 @@
 // scaling series repeats that move (target and snap tiled) to N = 1250 · k.
 #include <benchmark/benchmark.h>
 
-#include "core/ff/basis.h"
+#include "bench/deltaf_data.h"
 #include "core/ff/deltaf.h"
-#include "core/ff/least_squares.h"
-#include "core/ilc/learner.h"
-#include "core/presets/presets.h"
-#include "core/stage/virtual_stage.h"
-#include "core/trajectory/fourth_order.h"
 #include "server/app/parallel_for.h"
 
 namespace {
 
 using namespace fftune;
-
-constexpr double kT = 2e-4;
-
-struct Data {
-  Signal target = Signal::zeros(0, 1, kT);
-  Signal snap = Signal::zeros(0, 1, kT);
-};
-
-const Data& residual() {
-  static const Data data = [] {
-    const AxisModel axis = dai_double_mass();
-    const Reference r = plan_fourth_order({0.06, 0.6, 30.0, 2000.0, 6e6, 0.01, 0.103}, kT).reference;
-    IlcSettings s;
-    s.algorithm = IlcAlgorithm::kTcInversion;
-    s.max_iterations = 6;
-    s.convergence_tolerance = 1e-4;
-    VirtualStage stage(axis.simulator);
-    IlcLearner first(axis, r, s);
-    run_ilc(first, stage, 6);
-    const Eigen::MatrixXd Phi = basis_regressor(r, BasisSpec{}, 0);
-    const LeastSquaresFit fit = least_squares(Phi, first.learned().channel(0), {"acceleration", "jerk", "snap"}, "reference");
-    IlcLearner second(axis, r, s, Signal(Phi * fit.coefficients, kT));
-    run_ilc(second, stage, 6);
-    return Data{second.learned(), r.snap};
-  }();
-  return data;
-}
-
-Data tiled(Eigen::Index copies) {
-  const Data& one = residual();
-  const Eigen::Index n = one.target.length();
-  Eigen::VectorXd t(n * copies), x(n * copies);
-  for (Eigen::Index k = 0; k < copies; ++k) {
-    t.segment(k * n, n) = one.target.channel(0);
-    x.segment(k * n, n) = one.snap.channel(0);
-  }
-  return Data{Signal(t, kT), Signal(x, kT)};
-}
+using bench::Data;
+using bench::residual;
+using bench::tiled;
 
 void report(benchmark::State& state, const DeltaFSearchResult& r, Eigen::Index N) {
   state.counters["N"] = static_cast<double>(N);
