@@ -193,6 +193,7 @@ cmd_bench() {
   ensure_packages
   build build/release Release -DFFTUNE_BUILD_BENCH=ON
   "$ROOT/build/release/bench/deltaf_peer"
+  /usr/bin/python3 "$ROOT/bench/api_driver.py" "$ROOT/build/release/server/fftuned"
   "$ROOT/build/release/bench/noilc_memory"
   "$ROOT/build/release/bench/noilc_bench" --benchmark_min_time=0.2
   "$ROOT/build/release/bench/deltaf_bench" --benchmark_min_time=0.2
