@@ -9,6 +9,7 @@
 #include "core/common/error.h"
 #include "core/ff/procedures.h"
 #include "core/metrics/metrics.h"
+#include "server/api/report_support.h"
 #include "server/http/problem.h"
 #include "server/jobs/job_support.h"
 #include "server/json/controller_json.h"
@@ -56,14 +57,6 @@ std::string number(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.10g", v);
   return b;
-}
-
-/// A CSV field: quoted when it holds a comma, a quote or a line break.
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
 }
 
 }  // namespace
@@ -159,7 +152,7 @@ Comparison compare_controllers(App& app, const ComparisonRequest& request) {
 }
 
 std::string comparison_csv(const Comparison& c) {
-  std::string csv = "reference_id,reference,controller_id,kind,label,source,trial_id,rms,max_abs,ma,msd,best\n";
+  std::string csv = csv_line({"reference_id", "reference", "controller_id", "kind", "label", "source", "trial_id", "rms", "max_abs", "ma", "msd", "best"});
   for (const auto& r : c.references) {
     for (std::size_t i = 0; i < r.cells.size(); ++i) {
       const ComparisonCell& cell = r.cells[i];
@@ -171,10 +164,10 @@ std::string comparison_csv(const Comparison& c) {
       mark(r.best_max, "max_abs");
       mark(r.best_ma, "ma");
       mark(r.best_msd, "msd");
-      csv += std::to_string(r.reference_id) + "," + csv_field(r.name) + "," + std::to_string(cell.controller_id) + "," + cell.kind + "," +
-             csv_field(cell.label) + "," + c.request.source + "," + (cell.trial_id ? std::to_string(*cell.trial_id) : "") + ",";
-      csv += cell.error ? number(cell.rms) + "," + number(cell.max_abs) + "," + number(cell.ma) + "," + number(cell.msd) : std::string(",,,");
-      csv += "," + best + "\n";
+      const bool has = cell.error.has_value();
+      csv += csv_line({std::to_string(r.reference_id), r.name, std::to_string(cell.controller_id), cell.kind, cell.label, c.request.source,
+                       cell.trial_id ? std::to_string(*cell.trial_id) : "", has ? number(cell.rms) : "", has ? number(cell.max_abs) : "",
+                       has ? number(cell.ma) : "", has ? number(cell.msd) : "", best});
     }
   }
   return csv;
