@@ -100,50 +100,67 @@ Signal noilc_update(const StateSpace& G, const Signal& u_i, const Signal& e_i, c
   const Eigen::MatrixXd& C = al.Ct;
   const Eigen::MatrixXd& D = al.Dt;
   const Eigen::MatrixXd et = shifted_error(e_i, al.shift);
+  const Eigen::MatrixXd At = A.transpose(), Bt = B.transpose(), Ctt = C.transpose(), Dtt = D.transpose();
   // Backward pass. V_k(x) = xᵀP x + 2 pᵀx; per step minimize over Δ
   //   w (C x + D Δ − ẽ)ᵀ(C x + D Δ − ẽ) + w_u ‖a + Δ‖² + w_du ‖Δ‖² + V_{k+1}(A x + B Δ).
-  std::vector<Eigen::MatrixXd> K(static_cast<std::size_t>(N));  // Δ = K x + κ
+  // Δ = K x + κ. Once P has converged (to machine precision) the gain repeats: every step then
+  // shares the last computed K (gain_of[k] indexes `gains`), so memory is O(N m) plus a few gains.
+  std::vector<Eigen::MatrixXd> gains;
+  std::vector<std::size_t> gain_of(static_cast<std::size_t>(N));
   Eigen::MatrixXd kappa(m, N);
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd pv = Eigen::VectorXd::Zero(n);
-  Eigen::MatrixXd Huu, Hux, Pn;
+  Eigen::VectorXd pv = Eigen::VectorXd::Zero(n), pv_next(n), hu(m), kap(m);
+  Eigen::MatrixXd Huu, Hux, Pn, PB, PA;
   Eigen::LDLT<Eigen::MatrixXd> ldlt;
   bool frozen = false;        // P stopped changing: reuse the gain
   double frozen_weight = -1;  // the weight it froze for
+  const Eigen::MatrixXd& U = u_i.samples();
   for (Eigen::Index k = N - 1; k >= 0; --k) {
     const double wk = k + al.shift < N ? w.we : 0.0;
-    const Eigen::VectorXd r = et.row(k).transpose();
-    const Eigen::VectorXd a = u_i.samples().row(k).transpose();
     if (!(frozen && wk == frozen_weight)) {
       frozen = false;
-      Huu = wk * D.transpose() * D + B.transpose() * P * B;
+      PB.noalias() = P * B;
+      PA.noalias() = P * A;
+      Huu.noalias() = wk * Dtt * D;
+      Huu.noalias() += Bt * PB;
       Huu.diagonal().array() += w.wu + w.wdu;
-      Hux = wk * D.transpose() * C + B.transpose() * P * A;
+      Hux.noalias() = wk * Dtt * C;
+      Hux.noalias() += Bt * PA;
       ldlt.compute(Huu);
       if (ldlt.info() != Eigen::Success) throw NumericalFailure("NOILC Riccati step is singular (add wu or wdu)");
-      K[static_cast<std::size_t>(k)] = -ldlt.solve(Hux);
-      Pn = wk * C.transpose() * C + A.transpose() * P * A + Hux.transpose() * K[static_cast<std::size_t>(k)];
+      gains.push_back(-ldlt.solve(Hux));
+      Pn.noalias() = wk * Ctt * C;
+      Pn.noalias() += At * PA;
+      Pn.noalias() += Hux.transpose() * gains.back();
       Pn = 0.5 * (Pn + Pn.transpose());
       if ((Pn - P).norm() <= 1e-15 * std::max(1e-300, Pn.norm())) {
         frozen = true;
         frozen_weight = wk;
       }
-      P = Pn;
-    } else {
-      K[static_cast<std::size_t>(k)] = K[static_cast<std::size_t>(k + 1)];
+      P.swap(Pn);
     }
-    const Eigen::VectorXd hu = -wk * D.transpose() * r + w.wu * a + B.transpose() * pv;
-    kappa.col(k) = -ldlt.solve(hu);
-    // p_k = h_x + Hux^T κ, h_x = −w Cᵀ r + Aᵀ p
-    pv = -wk * C.transpose() * r + A.transpose() * pv + Hux.transpose() * kappa.col(k);
+    gain_of[static_cast<std::size_t>(k)] = gains.size() - 1;
+    // h_u = −w Dᵀ r + w_u a + Bᵀ p;  κ = −Huu⁻¹ h_u;  p_k = −w Cᵀ r + Aᵀ p + Huxᵀ κ
+    hu.noalias() = w.wu * U.row(k).transpose();
+    hu.noalias() -= wk * Dtt * et.row(k).transpose();
+    hu.noalias() += Bt * pv;
+    kap = -ldlt.solve(hu);
+    kappa.col(k) = kap;
+    pv_next.noalias() = At * pv;
+    pv_next.noalias() -= wk * Ctt * et.row(k).transpose();
+    pv_next.noalias() += Hux.transpose() * kap;
+    pv.swap(pv_next);
   }
   // Forward pass from x(0) = 0.
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n), x_next(n), delta(m);
   Eigen::MatrixXd out(N, m);
   for (Eigen::Index k = 0; k < N; ++k) {
-    const Eigen::VectorXd delta = K[static_cast<std::size_t>(k)] * x + kappa.col(k);
-    out.row(k) = (u_i.samples().row(k).transpose() + delta).transpose();
-    x = A * x + B * delta;
+    delta.noalias() = gains[gain_of[static_cast<std::size_t>(k)]] * x;
+    delta += kappa.col(k);
+    out.row(k) = U.row(k) + delta.transpose();
+    x_next.noalias() = A * x;
+    x_next.noalias() += B * delta;
+    x.swap(x_next);
   }
   return Signal(std::move(out), u_i.sample_time_s());
 }
