@@ -198,6 +198,7 @@ cmd_bench() {
   "$ROOT/build/release/bench/noilc_bench" --benchmark_min_time=0.2
   "$ROOT/build/release/bench/deltaf_bench" --benchmark_min_time=0.2
   "$ROOT/build/release/bench/mdi_bench" --benchmark_min_time=0.2
+  "$ROOT/build/release/bench/kernels_bench" --benchmark_min_time=0.2
 }
 
 usage() {

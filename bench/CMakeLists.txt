@@ -21,3 +21,8 @@ add_executable(deltaf_peer deltaf_peer.cc)
 target_link_libraries(deltaf_peer PRIVATE fftune_core nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(deltaf_peer PRIVATE FFTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 fftune_set_warnings(deltaf_peer)
+
+# Filtering, stable inversion and the Wigner–Ville distribution at N = 10³ … 10⁶.
+add_executable(kernels_bench kernels_bench.cc)
+target_link_libraries(kernels_bench PRIVATE fftune_core benchmark::benchmark)
+fftune_set_warnings(kernels_bench)

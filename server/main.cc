@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -24,9 +25,19 @@ bool is_loopback(const std::string& address) {
   return address == "127.0.0.1" || address == "localhost" || address == "::1" || address.rfind("127.", 0) == 0;
 }
 
+/// Long trials (10⁶ samples = 8 MB per channel) would otherwise be mmapped and unmapped per
+/// buffer; on a virtual machine the page faults of fresh mappings cost more than the filtering
+/// itself (docs/performance.md: a 10⁶-sample stable inversion 162 → 58 ms). Buffers up to 64 MiB
+/// come from the heap and up to 128 MiB of freed heap stay mapped.
+void keep_large_buffers_in_the_heap() {
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 128 << 20);
+}
+
 int serve(const std::string& listen, int port, const std::string& storage_url, int http_threads, int workers, std::int64_t max_samples,
           std::size_t max_body_mb, const std::string& port_file) {
   using namespace fftune;
+  keep_large_buffers_in_the_heap();
   if (!is_loopback(listen)) {
     spdlog::error("refusing to listen on {}: without authentication fftuned serves only loopback addresses", listen);
     return 2;

@@ -84,16 +84,17 @@ Signal apply_stable_inverse(const StableInverse& inverse, const Signal& theta, S
   const Eigen::Index N = theta.length();
   if (extension == SignalExtension::kZero || N == 0) {
     const Signal shifted = shift_forward(theta, inverse.preview_steps);
-    const Signal causal = filter_causal(inverse.causal, shifted);
+    Signal causal = filter_causal(inverse.causal, shifted);
     if (inverse.anticausal.states() == 0) return causal;
-    const Signal anticausal = filter_anticausal(inverse.anticausal, shifted);
-    return Signal(causal.samples() + anticausal.samples(), theta.sample_time_s());
+    Eigen::MatrixXd zeta = std::move(causal).release_samples();
+    zeta += filter_anticausal(inverse.anticausal, shifted).samples();
+    return Signal(std::move(zeta), theta.sample_time_s());
   }
   // θ = θ_end 1(k ≥ 0) + δθ, δθ zero beyond the end; shifting the held part changes nothing.
   const Eigen::RowVectorXd end = theta.samples().row(N - 1);
   const Signal delta(theta.samples().rowwise() - end, theta.sample_time_s());
   const Eigen::MatrixXd shifted = shift_forward(delta, inverse.preview_steps).samples().rowwise() + end;
-  Eigen::MatrixXd zeta = filter_causal(inverse.causal, Signal(shifted, theta.sample_time_s())).samples();
+  Eigen::MatrixXd zeta = filter_causal(inverse.causal, Signal(shifted, theta.sample_time_s())).release_samples();
   if (inverse.anticausal.states() > 0) {
     const Eigen::MatrixXd shifted_delta = shifted.rowwise() - end;
     zeta += filter_anticausal(inverse.anticausal, Signal(shifted_delta, theta.sample_time_s())).samples();

@@ -18,35 +18,33 @@ void require_filterable(const StateSpace& sys, const Signal& u) {
                        std::to_string(sys.inputs()) + " inputs");
 }
 
-/// Runs x ← A x + B u, y = C x + D u over the columns of `in` (m × N, one column per sample) in
-/// the order given by `forward`; writes y into `out` (p × N).
-void run_state_space(const StateSpace& sys, const Eigen::MatrixXd& in, Eigen::MatrixXd& out, bool forward) {
-  const Eigen::Index N = in.cols();
-  const int n = sys.states();
-  out.resize(sys.outputs(), N);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
-  Eigen::VectorXd x_next(n);
+/// Runs x ← A x + B u, y = C x + D u over the samples (rows) of `in` (N × m) in the order given
+/// by `forward`, into a new N × p signal. Works on the signal's own storage: no transposed copies
+/// (at N = 10⁶ each extra 8 MB buffer costs more in page faults than the recursion itself).
+Signal filter_state_space(const StateSpace& sys, const Signal& u, bool forward) {
+  require_filterable(sys, u);
+  const Eigen::MatrixXd& in = u.samples();
+  const Eigen::Index N = in.rows();
+  const int n = sys.states(), m = sys.inputs(), p = sys.outputs();
+  Eigen::MatrixXd out(N, p);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n), x_next(n), uk(m), yk(p);
   const Eigen::MatrixXd& A = sys.A();
   const Eigen::MatrixXd& B = sys.B();
   const Eigen::MatrixXd& C = sys.C();
   const Eigen::MatrixXd& D = sys.D();
   for (Eigen::Index step = 0; step < N; ++step) {
     const Eigen::Index k = forward ? step : N - 1 - step;
-    out.col(k).noalias() = D * in.col(k);
-    if (n == 0) continue;
-    out.col(k).noalias() += C * x;
-    x_next.noalias() = A * x;
-    x_next.noalias() += B * in.col(k);
-    x.swap(x_next);
+    uk = in.row(k).transpose();
+    yk.noalias() = D * uk;
+    if (n > 0) {
+      yk.noalias() += C * x;
+      x_next.noalias() = A * x;
+      x_next.noalias() += B * uk;
+      x.swap(x_next);
+    }
+    out.row(k) = yk.transpose();
   }
-}
-
-Signal filter_state_space(const StateSpace& sys, const Signal& u, bool forward) {
-  require_filterable(sys, u);
-  const Eigen::MatrixXd in = u.samples().transpose();
-  Eigen::MatrixXd out;
-  run_state_space(sys, in, out, forward);
-  return Signal(out.transpose(), u.sample_time_s());
+  return Signal(std::move(out), u.sample_time_s());
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <utility>
 
 namespace fftune {
 
@@ -18,6 +19,8 @@ class Signal {
   static Signal zeros(Eigen::Index length, Eigen::Index channels, double sample_time_s);
 
   const Eigen::MatrixXd& samples() const noexcept { return samples_; }
+  /// The samples moved out of a signal that is going away (no copy of a long trial).
+  Eigen::MatrixXd release_samples() && noexcept { return std::move(samples_); }
   double sample_time_s() const noexcept { return sample_time_s_; }
   Eigen::Index length() const noexcept { return samples_.rows(); }
   Eigen::Index channels() const noexcept { return samples_.cols(); }
