@@ -61,6 +61,14 @@ int Daemon::stop() {
   return status;
 }
 
+void Daemon::kill_hard() {
+  if (pid_ <= 0) return;
+  kill(pid_, SIGKILL);
+  int status = 0;
+  waitpid(pid_, &status, 0);
+  pid_ = -1;
+}
+
 std::string Daemon::log() const {
   std::ifstream in(log_path_);
   std::stringstream s;

@@ -25,6 +25,8 @@ class Daemon {
   std::string url(const std::string& path) const { return "http://127.0.0.1:" + std::to_string(port_) + path; }
   /// Sends SIGTERM and waits; returns the exit status (as from waitpid).
   int stop();
+  /// SIGKILL, no chance to clean up (a crash or a power cut as the database sees it); waits.
+  void kill_hard();
   bool running() const { return pid_ > 0; }
   /// The daemon's combined stdout/stderr so far.
   std::string log() const;
