@@ -2,13 +2,13 @@
 // /api/v1/compare/plots/{errors,spectrum}.png and the errors behind them (/api/v1/compare/errors).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <set>
 
 #include "server/api/api.h"
 #include "server/api/controller_comparison.h"
 #include "server/api/plot_support.h"
 #include "server/http/problem.h"
+#include "server/json/trial_json.h"
 #include "web/figures/ff_figures.h"
 
 namespace fftune::server {
@@ -87,29 +87,10 @@ void register_compare_api(Router& router, App& app) {
              [&app](const Request& req) {
                const Comparison c = one_reference(app, req);
                const ComparisonReference& r = c.references.front();
-               std::string csv = "t";
-               std::vector<const Signal*> cols;
-               for (const auto& cell : r.cells) {
-                 if (!cell.error) continue;
-                 csv += ",controller_" + std::to_string(cell.controller_id);
-                 cols.push_back(&*cell.error);
-               }
-               csv += "\n";
-               Eigen::Index n = 0;
-               for (const Signal* s : cols) n = std::max(n, s->length());
-               char b[40];
-               for (Eigen::Index k = 0; k < n; ++k) {
-                 std::snprintf(b, sizeof b, "%.10g", static_cast<double>(k) * c.axis.record.sample_time_s);
-                 csv += b;
-                 for (const Signal* s : cols) {
-                   csv += ",";
-                   if (k < s->length()) {
-                     std::snprintf(b, sizeof b, "%.10g", s->samples()(k, 0));
-                     csv += b;
-                   }
-                 }
-                 csv += "\n";
-               }
+               std::vector<std::pair<std::string, const Signal*>> columns;
+               for (const auto& cell : r.cells)
+                 if (cell.error) columns.push_back({"controller_" + std::to_string(cell.controller_id), &*cell.error});
+               const std::string csv = signals_csv(columns, c.axis.record.sample_time_s);
                return Response::text(200, "text/csv", csv);
              });
   router.get("/api/v1/compare/plots/{name}",

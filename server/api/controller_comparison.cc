@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <set>
 
 #include "core/common/error.h"
@@ -51,12 +50,6 @@ std::optional<std::size_t> best_of(const std::vector<ComparisonCell>& cells, dou
     if (!best || cells[i].*metric < cells[*best].*metric) best = i;
   }
   return best;
-}
-
-std::string number(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
 }
 
 }  // namespace
@@ -166,8 +159,8 @@ std::string comparison_csv(const Comparison& c) {
       mark(r.best_msd, "msd");
       const bool has = cell.error.has_value();
       csv += csv_line({std::to_string(r.reference_id), r.name, std::to_string(cell.controller_id), cell.kind, cell.label, c.request.source,
-                       cell.trial_id ? std::to_string(*cell.trial_id) : "", has ? number(cell.rms) : "", has ? number(cell.max_abs) : "",
-                       has ? number(cell.ma) : "", has ? number(cell.msd) : "", best});
+                       cell.trial_id ? std::to_string(*cell.trial_id) : "", has ? fmt(cell.rms, "%.10g") : "", has ? fmt(cell.max_abs, "%.10g") : "",
+                       has ? fmt(cell.ma, "%.10g") : "", has ? fmt(cell.msd, "%.10g") : "", best});
     }
   }
   return csv;

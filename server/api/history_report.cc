@@ -2,7 +2,6 @@
 // controllers, trials) is filterable by axis, user, kind, status and a date range (UTC days),
 // newest first; ?section= shows one list, paginated. A malformed filter gets the page back with
 // a message naming the field (400), never a 500. Data gathered here; markup in web/report.
-#include <cctype>
 #include <charconv>
 #include <chrono>
 #include <cstdio>
@@ -193,6 +192,18 @@ report::HistoryFilter form_as_given(const Request& req) {
   return form;
 }
 
+/// A list query of the filter's axis and stamp bounds, `limit` rows from `offset` (each list adds
+/// the fields it has: status, kind).
+template <typename Query>
+Query list_query(const Filters& f, int limit, int offset) {
+  Query q;
+  q.axis_id = f.axis;
+  q.stamp = f.stamp;
+  q.limit = limit;
+  q.offset = offset;
+  return q;
+}
+
 /// The lists other than trials (ILC sessions, tuning sessions, jobs, controllers) under the
 /// filter: all of them in the overview, else the one section; `limit` rows from `offset`.
 std::vector<report::ActivitySection> activity_sections(App& app, const Filters& f, int limit, int offset, AxisNames& axes) {
@@ -217,13 +228,9 @@ std::vector<report::ActivitySection> activity_sections(App& app, const Filters& 
 
   if (shown("ilc-sessions")) {
     report::ActivitySection s = section("ilc-sessions", "algorithm (stage)");
-    storage::IlcSessionQuery q;
-    q.axis_id = f.axis;
+    auto q = list_query<storage::IlcSessionQuery>(f, limit, offset);
     q.status = f.status;
     q.algorithm = f.kind;
-    q.stamp = f.stamp;
-    q.limit = limit;
-    q.offset = offset;
     fill_section(s, f, app.repo.list_ilc_sessions(q), limit, [&](const storage::IlcSessionRecord& r) {
       return report::ActivityRow{std::to_string(r.id), "/reports/ilc-sessions/" + std::to_string(r.id), r.algorithm + " (" + r.stage + ")",
                                  axes(r.axis_id).first, axis_href(r.axis_id), r.status, std::to_string(r.iteration) + " iterations",
@@ -233,13 +240,9 @@ std::vector<report::ActivitySection> activity_sections(App& app, const Filters& 
   }
   if (shown("tuning-sessions")) {
     report::ActivitySection s = section("tuning-sessions", "method (stage)");
-    storage::TuningSessionQuery q;
-    q.axis_id = f.axis;
+    auto q = list_query<storage::TuningSessionQuery>(f, limit, offset);
     q.status = f.status;
     q.method = f.kind;
-    q.stamp = f.stamp;
-    q.limit = limit;
-    q.offset = offset;
     fill_section(s, f, app.repo.list_tuning_sessions(q), limit, [&](const storage::TuningSessionRecord& r) {
       return report::ActivityRow{std::to_string(r.id), "/reports/tuning-sessions/" + std::to_string(r.id), r.method + " (" + r.stage + ")",
                                  axes(r.axis_id).first, axis_href(r.axis_id), r.status, std::to_string(r.iteration) + " tasks",
@@ -249,13 +252,9 @@ std::vector<report::ActivitySection> activity_sections(App& app, const Filters& 
   }
   if (shown("jobs")) {
     report::ActivitySection s = section("jobs", "kind");
-    storage::JobQuery q;
-    q.axis_id = f.axis;
+    auto q = list_query<storage::JobQuery>(f, limit, offset);
     q.status = f.status;
     q.kind = f.kind;
-    q.stamp = f.stamp;
-    q.limit = limit;
-    q.offset = offset;
     fill_section(s, f, app.repo.list_jobs(q), limit, [&](const storage::JobRecord& j) {
       return report::ActivityRow{std::to_string(j.id), "/reports/jobs/" + std::to_string(j.id), j.kind,
                                  j.axis_id ? axes(*j.axis_id).first : "—", j.axis_id ? axis_href(*j.axis_id) : "/reports", j.status,
@@ -268,12 +267,8 @@ std::vector<report::ActivitySection> activity_sections(App& app, const Filters& 
     report::ActivitySection s = section("controllers", "kind");
     not_applicable(s, "status", f.status);
     if (s.note.empty()) {
-      storage::ControllerQuery q;
-      q.axis_id = f.axis;
+      auto q = list_query<storage::ControllerQuery>(f, limit, offset);
       q.kind = f.kind;
-      q.stamp = f.stamp;
-      q.limit = limit;
-      q.offset = offset;
       fill_section(s, f, app.repo.list_controllers(q), limit, [&](const storage::ControllerRecord& c) {
         const std::string& unit = axes(c.axis_id).second;
         std::string detail = c.name;
@@ -347,12 +342,7 @@ Response history_page(App& app, const Request& req) {
     if (f.status) v.trials_note = "Trials have no status; not listed while filtering by status.";
     v.trials_total = "—";
     if (v.trials_note.empty()) {
-      storage::TrialQuery q;
-      q.axis_id = f.axis;
-      q.stamp = f.stamp;
-      q.limit = limit;
-      q.offset = offset;
-      const auto trials = app.repo.list_trials(q);
+      const auto trials = app.repo.list_trials(list_query<storage::TrialQuery>(f, limit, offset));
       ReferenceNames refs(app.repo);
       for (const auto& t : trials.items) v.trials.push_back(trial_row(t, axes(t.axis_id).first, refs(t.reference_id), axes(t.axis_id).second));
       report::ActivitySection pages;  // the same pagination as the other lists

@@ -1,5 +1,6 @@
 #include "server/json/trial_json.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -271,50 +272,43 @@ Json trial_signals_to_json(const storage::TrialRecord& t) {
   return j;
 }
 
-std::string trial_signals_to_csv(const storage::TrialRecord& t) {
+std::string signals_csv(const std::vector<std::pair<std::string, const Signal*>>& columns, double sample_time_s) {
   std::string out = "t";
   std::vector<std::pair<const Eigen::MatrixXd*, Eigen::Index>> cols;
-  for (const char* name : kOrder) {
-    const Signal* s = find_signal(t, name);
-    if (!s) continue;
+  Eigen::Index length = 0;
+  for (const auto& [name, s] : columns) {
+    length = std::max(length, s->length());
     for (Eigen::Index c = 0; c < s->channels(); ++c) {
       out += ",";
-      out += s->channels() == 1 ? std::string(name) : std::string(name) + "_" + std::to_string(c);
+      out += s->channels() == 1 ? name : name + "_" + std::to_string(c);
       cols.push_back({&s->samples(), c});
     }
   }
   out += "\n";
-  out.reserve(out.size() + static_cast<std::size_t>(t.length) * (cols.size() + 1) * 24);
+  out.reserve(out.size() + static_cast<std::size_t>(length) * (cols.size() + 1) * 24);
   char buffer[32];
-  for (Eigen::Index k = 0; k < t.length; ++k) {
-    auto [p, ec] = std::to_chars(buffer, buffer + sizeof buffer, static_cast<double>(k) * t.sample_time_s);
+  for (Eigen::Index k = 0; k < length; ++k) {
+    auto [p, ec] = std::to_chars(buffer, buffer + sizeof buffer, static_cast<double>(k) * sample_time_s);
     out.append(buffer, p);
     for (const auto& [m, c] : cols) {
       out += ',';
-      auto [q, ec2] = std::to_chars(buffer, buffer + sizeof buffer, (*m)(k, c));  // shortest round-trip form
-      out.append(buffer, q);
+      if (k < m->rows()) {
+        auto [q, ec2] = std::to_chars(buffer, buffer + sizeof buffer, (*m)(k, c));  // shortest round-trip form
+        out.append(buffer, q);
+      }
     }
     out += '\n';
   }
   return out;
 }
 
-std::string feedforward_csv(const Signal& u) {
-  std::string csv = "t";
-  for (Eigen::Index c = 0; c < u.channels(); ++c) csv += u.channels() == 1 ? ",u_ff" : ",u_ff_" + std::to_string(c);
-  csv += "\n";
-  char buf[32];
-  for (Eigen::Index k = 0; k < u.length(); ++k) {
-    auto [p, ec] = std::to_chars(buf, buf + sizeof buf, static_cast<double>(k) * u.sample_time_s());
-    csv.append(buf, p);
-    for (Eigen::Index c = 0; c < u.channels(); ++c) {
-      csv += ',';
-      auto [q, ec2] = std::to_chars(buf, buf + sizeof buf, u.samples()(k, c));
-      csv.append(buf, q);
-    }
-    csv += '\n';
-  }
-  return csv;
+std::string trial_signals_to_csv(const storage::TrialRecord& t) {
+  std::vector<std::pair<std::string, const Signal*>> columns;
+  for (const char* name : kOrder)
+    if (const Signal* s = find_signal(t, name)) columns.push_back({name, s});
+  return signals_csv(columns, t.sample_time_s);
 }
+
+std::string feedforward_csv(const Signal& u) { return signals_csv({{"u_ff", &u}}, u.sample_time_s()); }
 
 }  // namespace fftune::server

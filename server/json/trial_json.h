@@ -39,7 +39,11 @@ Json error_metrics_json(const Signal& e);
 Json trial_to_json(const storage::TrialRecord& trial);
 /// {"sample_time","length","r","y","e","u_ff","u_fb"} (the signals present).
 Json trial_signals_to_json(const storage::TrialRecord& trial);
-/// CSV with a header row: t, then each present signal's channels; values with 17 digits.
+/// Signals as CSV, the one writer of every signal CSV the API hands out: a header row "t" and
+/// each column's name (name_0, name_1, … for a multichannel signal), then one row per sample
+/// (t = k·T) in shortest round-trip form; a column shorter than the longest is left empty there.
+std::string signals_csv(const std::vector<std::pair<std::string, const Signal*>>& columns, double sample_time_s);
+/// The trial's present signals (r, y, e, u_ff, u_fb) through signals_csv.
 std::string trial_signals_to_csv(const storage::TrialRecord& trial);
 
 /// A feedforward signal as CSV: "t,u_ff" (or u_ff_0, u_ff_1, … per channel), shortest round-trip
