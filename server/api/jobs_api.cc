@@ -40,9 +40,10 @@ storage::JobRecord require_job(App& app, std::int64_t id) {
 }  // namespace
 
 void register_jobs_api(Router& router, App& app) {
-  router.get("/api/v1/jobs/kinds", "the job kinds with their parameters", [&app](const Request&) {
+  router.get("/api/v1/jobs/kinds", "the job kinds with the JSON Schemas of their params and result", [&app](const Request&) {
     Json items = Json::array();
-    for (const auto& [name, kind] : app.jobs->kinds()) items.push_back({{"kind", name}, {"summary", kind.summary}, {"params", kind.parameters}});
+    for (const auto& [name, kind] : app.jobs->kinds())
+      items.push_back({{"kind", name}, {"summary", kind.summary}, {"params_schema", kind.schemas.params}, {"result_schema", kind.schemas.result}});
     return Response::json(200, dump({{"items", items}, {"total", items.size()}}));
   });
 

@@ -277,10 +277,7 @@ JobKind pipeline_kind(App& app) {
   return JobKind{
       "pipeline",
       "seed 000's whole procedure: learn ILC, fit acc/jerk/snap, learn the residual with it applied, search ΔF, evaluate",
-      {{"axis_id", ""}, {"reference_id", "the training reference"}, {"evaluate_reference_ids", "further references to evaluate on"},
-       {"ilc_iterations", "per learning phase (default 8)"}, {"terms", "basis terms (default [acceleration, jerk, snap])"},
-       {"input_kind", "snap (default) | acceleration"}, {"d", "[min, max] (default [0, 15])"}, {"m", "[0, 20]"}, {"n", "[0, 20]"},
-       {"unstable", "exclude (default) | reflect"}},
+      ff_job_schemas("pipeline"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const auto [axis, ref] = axis_reference_ids(app, p);
         const AxisAndReference ar = load_axis_and_reference(app, axis, ref);
@@ -366,9 +363,7 @@ JobKind ff_fit_kind(App& app) {
   return JobKind{
       "ff_fit",
       "seed 000 eq. 13–15: least squares of an ILC signal on the planned derivatives (QR), with standard errors and conditioning",
-      {{"ilc_session_id", "the session whose signal is fitted"}, {"iteration", "its iteration (default the latest)"},
-       {"axis_id", "or: the axis"}, {"reference_id", "…the reference"}, {"target", "…and the signal to fit (one channel)"},
-       {"terms", "default [acceleration, jerk, snap]"}},
+      ff_job_schemas("ff_fit"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         Json n = normalize_target(app, p);
         terms_from(p, "terms", {});
@@ -399,10 +394,7 @@ JobKind deltaf_kind(App& app) {
   return JobKind{
       "deltaf_search",
       "seed 000 sec. V-B, VII: exhaustive (d, m, n) search of ΔF(z) = z^d B/A fitted to a residual ILC signal; stable candidates ranked by output error",
-      {{"ilc_session_id", "the session whose (residual) signal is the target"}, {"iteration", ""},
-       {"base_controller_id", "a basis controller: the result is basis + ΔF"}, {"axis_id", "or explicit"}, {"reference_id", ""},
-       {"target", ""}, {"input", "or explicit arrays: input (with target and sample_time, no axis)"}, {"sample_time", ""},
-       {"input_kind", "snap | acceleration"}, {"d", "[min, max]"}, {"m", ""}, {"n", ""}, {"unstable", "exclude | reflect"}},
+      ff_job_schemas("deltaf_search"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         if (is_explicit_search(p)) {
           const ExplicitSearch e = explicit_search(p, app.limits);
@@ -464,7 +456,7 @@ JobKind evaluate_kind(App& app) {
   return JobKind{
       "evaluate",
       "run a controller's feedforward on one or more references on the virtual stage; stores the trials and the evaluations",
-      {{"controller_id", ""}, {"reference_ids", "references of the controller's axis"}},
+      ff_job_schemas("evaluate"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const std::int64_t id = require_integer(p, "controller_id", "params", 1, kMaxId);
         const auto c = app.repo.get_controller(id);
@@ -524,23 +516,11 @@ Json tuning_history_json(const std::vector<TuningIteration>& h, const LoadedSche
 
 JobKind tuning_kind(App& app, TuningMethod method) {
   const bool mdi = method == TuningMethod::kMdi;
-  Json params = {{"axis_id", ""}, {"reference_id", "one reference …"}, {"iterations", "… for this many tasks (default 8)"},
-                 {"schedule", "or [{reference_id, iterations}] (varying references)"}, {"estimator", "instrumental_variable (default) | least_squares"},
-                 {"u_limit", "largest |u_ff| handed to the stage"}};
-  if (mdi) {
-    params["taps"] = "FIR taps n (default 4)";
-    params["we"] = "error weight (default 1)";
-    params["wu"] = "input weight (default 0)";
-    params["wdu"] = "input-change weight (default 0)";
-  } else {
-    params["terms"] = "basis terms (default [velocity, acceleration, jerk, snap]; add position for a plant with static gain)";
-    params["bootstrap_iterations"] = "M of Procedure 1 (default 10)";
-  }
   return JobKind{
       mdi ? "mdi_ilc" : "iv_tuning",
       mdi ? "seed 003 Procedure 1: model-data integrated ILC (C_mb from the nominal model, FIR θ by instrumental variables), task by task"
           : "seed 001 Procedure 1: iterative feedforward tuning of the basis θ with bootstrapped instrumental variables, task by task",
-      params,
+      ff_job_schemas(mdi ? "mdi_ilc" : "iv_tuning"),
       [&app, mdi](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const std::int64_t axis = require_axis(app, p);
         Json n = p;
@@ -599,9 +579,7 @@ JobKind compare_kind(App& app) {
   return JobKind{
       "compare",
       "seed 003 Tables 1–2: several feedforward methods on one schedule of references, RMS and max error per iteration",
-      {{"axis_id", ""}, {"methods", "among zpetc, zmetc, nmpzitc, noilc, ilc, basis, iv, mdi, basis_ls, mdi_ls"},
-       {"schedule", "[{reference_id, iterations}]"}, {"we", "NOILC error weight (default 1)"}, {"wu", "NOILC input weight"},
-       {"wdu", "NOILC input-change weight"}, {"taps", "MDI taps (default 4)"}},
+      ff_job_schemas("compare"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const std::int64_t axis = require_axis(app, p);
         Json n = p;
@@ -658,8 +636,7 @@ JobKind tuning_run_kind(App& app) {
   return JobKind{
       "tuning_run",
       "run a tuning session's tasks on the virtual stage (POST /tuning-sessions/{id}/run)",
-      {{"session_id", "the session (stage sim)"}, {"reference_id", "one reference …"}, {"iterations", "… for this many tasks (default 5)"},
-       {"schedule", "or [{reference_id, iterations}]"}},
+      ff_job_schemas("tuning_run"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const std::int64_t id = require_integer(p, "session_id", "params", 1, kMaxId);
         const auto s = app.repo.get_tuning_session(id);

@@ -79,7 +79,7 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
   runner.add_kind(JobKind{
       "ilc_run",
       "run an ILC session on the virtual stage for a number of iterations (POST /ilc-sessions/{id}/run)",
-      {{"session_id", "the session"}, {"iterations", "learning iterations to run (1 … 1000)"}},
+      ilc_job_schemas("ilc_run"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const std::int64_t id = require_integer(p, "session_id", "params", 1, std::int64_t{1} << 62);
         const int n = static_cast<int>(require_integer(p, "iterations", "params", 1, 1000));
@@ -125,9 +125,7 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
   runner.add_kind(JobKind{
       "q_bandwidth_search",
       "seed 002 Fig. 10: raise the Gaussian Q bandwidth step by step, learn at each, stop at the first divergence",
-      {{"axis_id", ""}, {"reference_id", ""}, {"start_hz", "first bandwidth (default 50)"}, {"step_hz", "increment (default 50)"},
-       {"max_hz", "last bandwidth (default Nyquist)"}, {"iterations", "learning iterations per step (default 10)"},
-       {"support", "Q support N_Q (default 50)"}, {"gamma", "learning gain (default 1)"}, {"u_limit", "feedforward limit"}},
+      ilc_job_schemas("q_bandwidth_search"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const auto [axis, ref] = axis_reference_ids(app, p);
         Json n = p;
@@ -157,8 +155,7 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
   runner.add_kind(JobKind{
       "wvtf",
       "seed 002 sec. V-B: Wigner–Ville distribution of a trial's error and its α-segments above the LTI bandwidth",
-      {{"trial_id", ""}, {"window", "N_W (default 64)"}, {"lti_bandwidth_hz", "Ω*_LTI"}, {"mad_factor", ""}, {"min_fraction", ""},
-       {"merge_gap_s", ""}, {"frequency_fraction", ""}},
+      ilc_job_schemas("wvtf"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const std::int64_t id = require_integer(p, "trial_id", "params", 1, std::int64_t{1} << 62);
         const auto t = app.repo.get_trial(id, false);
@@ -192,11 +189,7 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
   runner.add_kind(JobKind{
       "ltv_q_tuning",
       "seed 002 sec. V, Fig. 14: Ω*_LTI, WVTF α-segments, then the bandwidth profile Ω(k) tuned over learning iterations",
-      {{"axis_id", ""}, {"reference_id", ""}, {"lti_bandwidth_hz", "Ω*_LTI if known (else a bandwidth search runs)"},
-       {"start_hz", "search start (default 50)"}, {"step_hz", "search step (default 50)"}, {"iterations", "per candidate (default 10)"},
-       {"support", "N_Q (default 50)"}, {"wigner_window", "N_W (default 64)"}, {"beta_fractions", "Ω_β/Ω*_LTI tried (default [0.8, 0.9, 0.7])"},
-       {"alpha_factors", "Ω_α/Ω*_LTI tried (default [2, 3, 4, 5])"}, {"alpha_widths", "N_α tried (default [3, 5, 7, 11, 15])"},
-       {"smoothing_samples", "default 5"}},
+      ilc_job_schemas("ltv_q_tuning"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const auto [axis, ref] = axis_reference_ids(app, p);
         learning_spec(p, "params");
@@ -261,8 +254,7 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
   runner.add_kind(JobKind{
       "noilc",
       "seed 003 Theorem 1: norm-optimal ILC on the virtual stage (creates and runs a session)",
-      {{"axis_id", ""}, {"reference_id", ""}, {"iterations", "default 10"}, {"we", "error weight (default 1)"}, {"wu", "input weight (default 0)"},
-       {"wdu", "input-change weight (default 0)"}, {"gamma", "default 1"}},
+      ilc_job_schemas("noilc"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const auto [axis, ref] = axis_reference_ids(app, p);
         Json n = p;

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "server/jobs/job_schemas.h"
 #include "server/json/json_util.h"
 #include "storage/repository.h"
 
@@ -48,7 +49,7 @@ struct JobOutput {
 struct JobKind {
   std::string name;
   std::string summary;
-  Json parameters;  ///< documentation: {"name": "meaning", …}
+  JobSchemas schemas;  ///< JSON Schemas of its params and of JobOutput::result (server/jobs/job_schemas.h)
   /// Returns the normalized parameters and the axis the job concerns; throws ApiError.
   std::function<std::pair<Json, std::optional<std::int64_t>>(const Json& params)> validate;
   /// Runs the job. Throws ApiError/InvalidArgument (→ failed, message kept), Cancelled.

@@ -1,0 +1,201 @@
+// The params and result schemas of the ILC job kinds, read from their validate and run code in
+// ilc_jobs.cc (job_schemas.h says which subset of JSON Schema and why params stay open).
+#include <stdexcept>
+
+#include "server/jobs/job_schemas.h"
+#include "server/jobs/job_schemas_internal.h"
+
+namespace fftune::server {
+namespace {
+
+using job_schemas_internal::schema;
+
+// learning_spec() in ilc_jobs.cc: what each learning phase of a search or tuning takes.
+constexpr std::string_view kLearning = R"json({
+  "iterations": {"type": "integer", "minimum": 2, "maximum": 1000, "default": 10, "description": "learning iterations per bandwidth (candidate)"},
+  "gamma": {"type": "number", "exclusiveMinimum": 0, "maximum": 1, "default": 1, "description": "learning gain γ (seed 002 eq. 8)"},
+  "support": {"type": "integer", "minimum": 1, "maximum": 100000, "default": 50, "description": "Gaussian Q support N_Q (samples)"},
+  "u_limit": {"type": "number", "description": "the largest |feedforward| handed to the stage (input unit); default unlimited"}
+})json";
+
+// detection_rule() in ilc_jobs.cc: the α-segment detection of docs/algorithms.md.
+constexpr std::string_view kDetection = R"json({
+  "mad_factor": {"type": "number", "default": 8, "description": "threshold: median + mad_factor · 1.4826 · MAD of the high-band energy"},
+  "min_fraction": {"type": "number", "default": 0.1, "description": "… and at least this fraction of its maximum"},
+  "merge_gap_s": {"type": "number", "default": 0.003, "description": "segments closer than this are joined (s)"},
+  "frequency_fraction": {"type": "number", "default": 0.1, "description": "a segment's frequency: the highest above Ω*_LTI holding this fraction of the column's peak"}
+})json";
+
+constexpr std::string_view kIlcStatus = R"json({"enum": ["waiting_for_trial", "converged", "diverged", "stopped"]})json";
+
+JobSchemas ilc_run() {
+  Json result = schema(R"json({
+    "type": "object", "required": ["session_id", "status", "iteration", "history"], "additionalProperties": false,
+    "x-signals": [],
+    "properties": {
+      "session_id": {"@": "Id"},
+      "status": {"description": "the session's status after the run"},
+      "iteration": {"type": "integer", "minimum": 0, "description": "iterations learned so far"},
+      "history": {"type": "array", "items": {"@": "IlcRunHistoryRow"}, "description": "the session's whole history"}
+    }
+  })json");
+  result["properties"]["status"].update(schema(kIlcStatus));
+  return {schema(R"json({
+    "type": "object", "required": ["session_id", "iterations"],
+    "properties": {
+      "session_id": {"@": "Id", "description": "an ILC session on the virtual stage (stage sim) that is waiting_for_trial (409 otherwise)"},
+      "iterations": {"type": "integer", "minimum": 1, "maximum": 1000, "description": "learning iterations to run"}
+    }
+  })json"),
+          result};
+}
+
+JobSchemas q_bandwidth_search() {
+  Json params = schema(R"json({
+    "type": "object", "required": ["axis_id", "reference_id"],
+    "properties": {
+      "axis_id": {"@": "Id"},
+      "reference_id": {"@": "Id", "description": "a reference of the axis"},
+      "start_hz": {"type": "number", "exclusiveMinimum": 0, "default": 50, "description": "the first Gaussian Q bandwidth (Hz; checked when the job runs)"},
+      "step_hz": {"type": "number", "exclusiveMinimum": 0, "default": 50, "description": "the increment (Hz; checked when the job runs)"},
+      "max_hz": {"type": "number", "minimum": 0, "default": 0, "description": "the last bandwidth tried (Hz); 0: the Nyquist frequency"}
+    }
+  })json");
+  params["properties"].update(schema(kLearning));
+  Json result = schema(R"json({
+    "type": "object", "required": ["max_convergent_hz", "steps", "plots"], "additionalProperties": false,
+    "x-signals": [{"name": "best_error", "description": "the error of the last iteration at max_convergent_hz (absent when even the first step diverged)"}],
+    "properties": {
+      "max_convergent_hz": {"type": "number", "minimum": 0, "description": "Ω*_LTI: the highest bandwidth that converged (Hz); 0 if even the first diverged"},
+      "steps": {"type": "array", "description": "seed 002 Fig. 10: one per bandwidth tried",
+                "items": {"type": "object", "required": ["bandwidth_hz", "converged", "status", "reason", "history"], "additionalProperties": false,
+                          "properties": {"bandwidth_hz": {"type": "number"},
+                                         "converged": {"type": "boolean", "description": "learned without diverging within the iterations"},
+                                         "status": {"description": "the learner's final status"},
+                                         "reason": {"type": "string"},
+                                         "history": {"type": "array", "items": {"@": "IlcIterationMetrics"}}}}},
+      "plots": {"type": "array", "items": {"enum": ["bandwidth_search"]}}
+    }
+  })json");
+  result["properties"]["steps"]["items"]["properties"]["status"].update(schema(kIlcStatus));
+  return {params, result};
+}
+
+JobSchemas wvtf() {
+  Json params = schema(R"json({
+    "type": "object", "required": ["trial_id", "lti_bandwidth_hz"],
+    "properties": {
+      "trial_id": {"@": "Id", "description": "a trial with an error signal e"},
+      "window": {"type": "integer", "minimum": 1, "maximum": 4096, "default": 64, "description": "N_W (samples); 2 N_W + 1 must not exceed the trial's length"},
+      "lti_bandwidth_hz": {"type": "number", "exclusiveMinimum": 0, "examples": [100],
+                           "description": "Ω*_LTI (Hz), below the Nyquist frequency: energy above it is sought"}
+    }
+  })json");
+  params["properties"].update(schema(kDetection));
+  return {params, schema(R"json({
+    "type": "object", "required": ["alpha_segments", "window", "rule", "plots", "frequency_bins"], "additionalProperties": false,
+    "x-signals": [{"name": "error", "description": "the trial's error"},
+                  {"name": "wvtf_{channel}", "description": "the Wigner–Ville distribution of channel {channel}: rows time (block maxima of |W|, sign kept, at most 1500), columns frequency"}],
+    "properties": {
+      "alpha_segments": {"type": "array", "items": {"@": "AlphaSegment"}},
+      "window": {"type": "integer", "minimum": 1},
+      "rule": {"type": "string", "description": "where the detection rule is stated"},
+      "plots": {"type": "array", "items": {"enum": ["wvtf"]}},
+      "frequency_bins": {"type": "integer", "minimum": 1, "description": "columns of the wvtf_{channel} signals"}
+    }
+  })json")};
+}
+
+JobSchemas ltv_q_tuning() {
+  Json params = schema(R"json({
+    "type": "object", "required": ["axis_id", "reference_id"],
+    "properties": {
+      "axis_id": {"@": "Id"},
+      "reference_id": {"@": "Id", "description": "a reference of the axis"},
+      "lti_bandwidth_hz": {"type": "number", "exclusiveMinimum": 0, "description": "Ω*_LTI if known (Hz); else a Q-bandwidth search finds it"},
+      "start_hz": {"type": "number", "exclusiveMinimum": 0, "default": 50, "description": "search start (Hz)"},
+      "step_hz": {"type": "number", "exclusiveMinimum": 0, "default": 50, "description": "search step (Hz)"},
+      "wigner_window": {"type": "integer", "minimum": 1, "maximum": 4096, "default": 64, "description": "N_W (samples)"},
+      "beta_fractions": {"type": "array", "items": {"type": "number"}, "default": [0.8, 0.9, 0.7], "description": "Ω_β / Ω*_LTI tried"},
+      "alpha_factors": {"type": "array", "items": {"type": "number"}, "default": [2, 3, 4, 5], "description": "Ω_α / Ω*_LTI tried"},
+      "alpha_widths": {"type": "array", "items": {"type": "integer"}, "default": [3, 5, 7, 11, 15], "description": "N_α tried (samples)"},
+      "smoothing_samples": {"type": "integer", "minimum": 0, "maximum": 10000, "default": 5, "description": "smoothing of the profile (samples)"}
+    }
+  })json");
+  params["properties"].update(schema(kLearning));
+  params["properties"].update(schema(kDetection));
+  params["properties"]["iterations"]["description"] = "learning iterations per candidate";
+  return {params, schema(R"json({
+    "type": "object", "additionalProperties": false,
+    "required": ["lti_bandwidth_hz", "alpha_segments", "profile", "feedback_max", "lti_max", "ltv_max", "candidates", "plots"],
+    "x-signals": [{"name": "feedback_error", "description": "the error without feedforward"},
+                  {"name": "lti_error", "description": "the converged error with the LTI Q at Ω*_LTI (ILC1)"},
+                  {"name": "ltv_error", "description": "the converged error with the tuned LTV Q (ILC2)"},
+                  {"name": "profile_hz", "description": "the bandwidth profile Ω(k) (Hz)"},
+                  {"name": "ltv_feedforward", "description": "the learned feedforward with the LTV Q"},
+                  {"name": "reference", "description": "the reference's position"},
+                  {"name": "wvtf_{channel}", "description": "the Wigner–Ville distribution of the LTI error, channel {channel}"}],
+    "properties": {
+      "lti_bandwidth_hz": {"type": "number", "description": "Ω*_LTI (Hz), given or found"},
+      "alpha_segments": {"type": "array", "items": {"@": "AlphaSegment"}},
+      "profile": {"@": "QGaussianLtv", "required": ["type", "beta_hz", "segments", "smoothing_samples", "support"],
+                  "description": "the tuned profile, usable as an ILC session's q"},
+      "feedback_max": {"@": "PerAxis", "description": "max |e| without feedforward, per axis (output unit)"},
+      "lti_max": {"@": "PerAxis", "description": "converged max |e| with the LTI Q, per axis"},
+      "ltv_max": {"@": "PerAxis", "description": "converged max |e| with the LTV Q, per axis"},
+      "candidates": {"type": "array", "description": "every profile tried, in order",
+                     "items": {"type": "object", "required": ["beta_hz", "alpha_hz", "width_samples", "converged", "max_error"], "additionalProperties": false,
+                               "properties": {"beta_hz": {"type": "number"}, "alpha_hz": {"type": "number"}, "width_samples": {"type": "integer"},
+                                              "converged": {"type": "boolean"},
+                                              "max_error": {"@": "Real", "description": "max over axes of the last iteration's max |e|"}}}},
+      "search": {"type": "object", "required": ["max_convergent_hz", "steps"], "additionalProperties": false,
+                 "description": "the Q-bandwidth search (only when lti_bandwidth_hz was not given)",
+                 "properties": {"max_convergent_hz": {"type": "number"},
+                                "steps": {"type": "array",
+                                          "items": {"type": "object", "required": ["bandwidth_hz", "converged", "history"], "additionalProperties": false,
+                                                    "properties": {"bandwidth_hz": {"type": "number"}, "converged": {"type": "boolean"},
+                                                                   "history": {"type": "array", "items": {"@": "IlcIterationMetrics"}}}}}}},
+      "plots": {"type": "array", "items": {"enum": ["errors", "profile", "wvtf", "contour", "bandwidth_search"]},
+                "description": "contour.png needs a two-axis reference"}
+    }
+  })json")};
+}
+
+JobSchemas noilc() {
+  Json result = schema(R"json({
+    "type": "object", "required": ["session_id", "history", "status"], "additionalProperties": false,
+    "x-signals": [],
+    "properties": {
+      "session_id": {"@": "Id", "description": "the ILC session the job created (algorithm noilc, stage sim)"},
+      "history": {"type": "array", "items": {"@": "IlcRunHistoryRow"}},
+      "status": {"description": "the session's status after the run"}
+    }
+  })json");
+  result["properties"]["status"].update(schema(kIlcStatus));
+  return {schema(R"json({
+    "type": "object", "required": ["axis_id", "reference_id"],
+    "properties": {
+      "axis_id": {"@": "Id"},
+      "reference_id": {"@": "Id", "description": "a reference of the axis"},
+      "iterations": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 10, "description": "learning iterations (trials) on the virtual stage"},
+      "we": {"type": "number", "exclusiveMinimum": 0, "default": 1, "description": "error weight W_e (seed 003 Theorem 1)"},
+      "wu": {"type": "number", "minimum": 0, "default": 0, "description": "input weight W_u"},
+      "wdu": {"type": "number", "minimum": 0, "default": 0, "description": "input-change weight W_Δu"},
+      "gamma": {"type": "number", "exclusiveMinimum": 0, "maximum": 1, "default": 1, "description": "learning gain (checked when the job runs)"}
+    }
+  })json"),
+          result};
+}
+
+}  // namespace
+
+JobSchemas ilc_job_schemas(const std::string& kind) {
+  if (kind == "ilc_run") return ilc_run();
+  if (kind == "q_bandwidth_search") return q_bandwidth_search();
+  if (kind == "wvtf") return wvtf();
+  if (kind == "ltv_q_tuning") return ltv_q_tuning();
+  if (kind == "noilc") return noilc();
+  throw std::out_of_range("no schemas for job kind " + kind);
+}
+
+}  // namespace fftune::server

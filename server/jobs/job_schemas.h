@@ -1,0 +1,47 @@
+#pragma once
+/// @file
+/// The JSON Schemas of the job kinds: what `params` a kind accepts (types, ranges, enums, units,
+/// defaults, required fields — as its validate and run code read them) and what its run puts
+/// into the job's `result` (with the names of its result signals and plots). They are the one
+/// description of a kind: JobKind carries them, GET /api/v1/jobs/kinds serves them, and the
+/// OpenAPI document (server/api/openapi_api.cc) assembles POST /api/v1/jobs and the Job schema
+/// from them.
+///
+/// The subset of JSON Schema used (2020-12, as OpenAPI 3.1 takes it): type (a name or a list of
+/// names), properties, required, additionalProperties, items, minItems, maxItems, uniqueItems,
+/// enum, const, minimum, maximum, exclusiveMinimum, anyOf, oneOf, allOf; annotations
+/// description, default, examples, title; and "x-signals": [{"name", "description"}] on a result
+/// schema — the job's stored signals (GET /api/v1/jobs/{id}/signals/{name}), "{…}" in a name
+/// standing for a part that varies (a channel, a stage). tests/server/json_schema_check.h is the
+/// oracle that checks real results against these.
+///
+/// Unknown params are not rejected by any kind today (validation reads the fields it knows and
+/// keeps or drops the rest), so the params schemas leave additionalProperties open; result
+/// schemas close it: a result field that is not described is a test failure.
+
+#include <map>
+#include <string>
+
+#include "server/json/json_util.h"
+
+namespace fftune::server {
+
+struct JobSchemas {
+  Json params;  ///< JSON Schema of the job's params
+  Json result;  ///< JSON Schema of the job's result (JobOutput::result)
+};
+
+/// The schemas of a feedforward kind (server/jobs/ff_jobs.cc): pipeline, ff_fit, deltaf_search,
+/// evaluate, iv_tuning, mdi_ilc, compare, tuning_run. @throws std::out_of_range for another name.
+JobSchemas ff_job_schemas(const std::string& kind);
+
+/// The schemas of an ILC kind (server/jobs/ilc_jobs.cc): ilc_run, q_bandwidth_search, wvtf,
+/// ltv_q_tuning, noilc. @throws std::out_of_range for another name.
+JobSchemas ilc_job_schemas(const std::string& kind);
+
+/// The schemas the kinds share that are API types of their own as well (TuningSession,
+/// Schedule, BasisTerms, QGaussianLtv, DeltaFSearch, …), by name. The OpenAPI document publishes
+/// them under #/components/schemas/<name>, so that they are written once, here.
+const std::map<std::string, Json>& shared_job_schemas();
+
+}  // namespace fftune::server
