@@ -234,6 +234,11 @@ struct JobRecord {
   std::string started_at;     ///< empty until claimed
   std::string finished_at;    ///< empty until terminal
   std::string updated_at;
+  /// When the worker's lease runs out unless renewed (ISO 8601 UTC with milliseconds); "" unless
+  /// running. Real wall-clock time, not the repository's injected Clock: the process's system
+  /// clock for SQLite, the database server's clock for PostgreSQL (so that daemons on different
+  /// hosts agree).
+  std::string lease_expires_at;
 };
 
 struct JobQuery {
@@ -382,6 +387,34 @@ struct TuningSessionQuery {
   std::optional<std::string> status;
   std::optional<std::string> method;
   StampFilter stamp;
+};
+
+// ---------------------------------------------------------------------------------------------
+// API tokens (DESIGN.md "Users, tokens, roles"). The server makes the secret, hashes it with a
+// salt and hands the secret to the user once; storage keeps only the record below — never the
+// secret — and compares nothing itself.
+
+struct NewToken {
+  std::string key_id;       ///< public identifier of the token (the part of it before the secret), unique
+  std::string user;         ///< whose it is: becomes created_by of what the token creates
+  std::string role;         ///< "read" | "write" | "admin", stored as given
+  std::string salt_hex;     ///< the salt, hex
+  std::string hash_hex;     ///< hash(salt, secret), hex
+  std::string expires_at;   ///< ISO 8601 UTC, or "" for never
+  std::string created_by;   ///< who created it
+};
+
+struct TokenRecord {
+  Id id = 0;
+  std::string key_id;
+  std::string user;
+  std::string role;
+  std::string salt_hex;
+  std::string hash_hex;
+  std::string created_at;   ///< stamped by the repository's clock
+  std::string created_by;
+  std::string expires_at;   ///< "" never
+  std::string revoked_at;   ///< "" not revoked
 };
 
 // ---------------------------------------------------------------------------------------------

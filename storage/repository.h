@@ -14,6 +14,7 @@
 ///    fftune::InvalidArgument naming the field ("signals.y"), like the core does.
 /// Thread-safety: every method may be called concurrently from several threads.
 
+#include <chrono>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -92,22 +93,47 @@ class Repository {
   virtual std::optional<Signal> get_ilc_signal(Id session_id, int iteration) = 0;
 
   // Jobs. The queue: create_job → status queued; claim_next_job hands the oldest queued job to
-  // one worker (atomically: never to two), status running, attempts + 1; update_job_progress
-  // returns whether cancellation was requested; finish_job sets a terminal status (with the
-  // result, or the error) and stores the result signals. requeue_interrupted_jobs runs at start-up:
-  // jobs left running by a process that died are queued again, or failed once they were claimed
-  // max_attempts times.
+  // one worker (atomically: never to two, even across daemons sharing the database), status
+  // running, attempts + 1, under a lease that the worker renews while it runs
+  // (renew_job_lease). update_job_progress and finish_job take the worker's name and refuse a job
+  // that is no longer running under it. requeue_expired_jobs, called by any daemon at any time,
+  // takes back the jobs whose lease ran out (their worker died or hangs): queued again, or failed
+  // once they were claimed max_attempts times.
+  //
+  // Lease time is real wall-clock time, independent of the repository's injected Clock (which
+  // stamps created_at / updated_at / started_at): SQLite uses the process's system clock,
+  // PostgreSQL the database server's clock_timestamp(), so that daemons on several hosts agree.
   virtual JobRecord create_job(const NewJob& job) = 0;
   virtual std::optional<JobRecord> get_job(Id id) = 0;
   virtual Page<JobRecord> list_jobs(const JobQuery& query) = 0;
-  virtual std::optional<JobRecord> claim_next_job(const std::string& worker) = 0;
-  /// @return true if cancellation was requested (the worker should stop).
-  virtual bool update_job_progress(Id id, double progress, const std::string& message) = 0;
-  virtual void finish_job(Id id, const std::string& status, const std::string& result_json, const std::string& error,
-                          const std::vector<NamedSignal>& signals) = 0;
+  /// Claims the oldest queued job for worker: status running, worker, attempts + 1, started_at,
+  /// lease_expires_at = now + lease. Atomic: no two callers (threads, processes, hosts) get one job.
+  /// @return the claimed job as stored, or nullopt if none is queued.
+  /// @throws std::invalid_argument if lease ≤ 0.
+  virtual std::optional<JobRecord> claim_next_job(const std::string& worker, std::chrono::milliseconds lease) = 0;
+  /// Extends the lease of a job running under worker to now + lease. A lease that ran out but was
+  /// not yet taken back by requeue_expired_jobs is extended as well (nobody else holds the job).
+  /// @return false if the job is not running under worker (re-queued after its lease expired and
+  ///         maybe claimed by another, finished, deleted): the worker must stop without finishing.
+  /// @throws std::invalid_argument if lease ≤ 0.
+  virtual bool renew_job_lease(Id id, const std::string& worker, std::chrono::milliseconds lease) = 0;
+  /// Stores progress and message of a job running under worker.
+  /// @return true if the worker should stop: cancellation was requested, or the job is not running
+  ///         under worker (then nothing is written).
+  virtual bool update_job_progress(Id id, const std::string& worker, double progress, const std::string& message) = 0;
+  /// Sets a terminal status (with the result, or the error) and stores the result signals, of a job
+  /// running under worker; its lease ends.
+  /// @throws StorageError(kConflict) if the job does not exist or is not running under worker (the
+  ///         message says whose it is now, or that it is not running); nothing is written then.
+  virtual void finish_job(Id id, const std::string& worker, const std::string& status, const std::string& result_json,
+                          const std::string& error, const std::vector<NamedSignal>& signals) = 0;
   virtual CancelOutcome request_job_cancel(Id id) = 0;
-  /// @return the number of jobs re-queued or failed.
-  virtual int requeue_interrupted_jobs(int max_attempts) = 0;
+  /// Takes back every running job whose lease has expired, in one transaction: cancelled if
+  /// cancellation had been requested, else failed (the error names the worker and that its lease
+  /// expired) once attempts ≥ max_attempts, else queued again. Safe to call from every daemon at
+  /// any time.
+  /// @return the number of jobs changed.
+  virtual int requeue_expired_jobs(int max_attempts) = 0;
   /// The names of a job's result signals, in insertion order.
   virtual std::vector<std::string> list_job_signal_names(Id job_id) = 0;
   virtual std::optional<Signal> get_job_signal(Id job_id, const std::string& name) = 0;
@@ -144,6 +170,18 @@ class Repository {
   virtual bool set_tuning_session_status(Id session_id, const std::string& status, const std::string& reason) = 0;
   /// Tasks in ascending order of iteration.
   virtual std::vector<TuningTaskRecord> list_tuning_tasks(Id session_id) = 0;
+
+  // API tokens. The server hashes; storage keeps the record (never the secret).
+  /// Stores the token, created_at = clock(), not revoked.
+  /// @throws StorageError(kConflict) naming the key_id if a token with it exists (nothing written);
+  ///         fftune::InvalidArgument("key_id" / "user" / "salt_hex" / "hash_hex") if one is empty.
+  virtual TokenRecord create_token(const NewToken& token) = 0;
+  virtual std::optional<TokenRecord> get_token(const std::string& key_id) = 0;
+  /// Every token, oldest first, revoked ones included.
+  virtual std::vector<TokenRecord> list_tokens() = 0;
+  /// Sets revoked_at = clock() once: revoking again keeps the first time and returns true.
+  /// @return false if there is no such token.
+  virtual bool revoke_token(const std::string& key_id) = 0;
 };
 
 /// Opens (creating if needed) the storage named by a URL and applies pending migrations:

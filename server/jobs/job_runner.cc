@@ -11,7 +11,7 @@
 namespace fftune::server {
 
 bool JobContext::progress(double fraction, const std::string& message) {
-  const bool cancel = repo_.update_job_progress(job_.id, fraction, message);
+  const bool cancel = repo_.update_job_progress(job_.id, job_.worker, fraction, message);
   return !cancel && !stopping_.load();
 }
 
@@ -23,7 +23,7 @@ JobRunner::~JobRunner() { stop(); }
 void JobRunner::add_kind(JobKind kind) { kinds_.emplace(kind.name, std::move(kind)); }
 
 void JobRunner::start() {
-  const int requeued = repo_.requeue_interrupted_jobs(kMaxAttempts);
+  const int requeued = repo_.requeue_expired_jobs(kMaxAttempts);
   if (requeued > 0) spdlog::warn("{} job(s) interrupted by the last shutdown were re-queued or failed", requeued);
   stopping_ = false;
   for (int i = 0; i < workers_; ++i) threads_.emplace_back([this, i] { work(i); });
@@ -36,7 +36,7 @@ void JobRunner::stop() {
   for (auto& t : threads_) t.join();
   threads_.clear();
   // Jobs stopped by the shutdown are still "running": queue them again for the next start.
-  const int requeued = repo_.requeue_interrupted_jobs(kMaxAttempts + 1);
+  const int requeued = repo_.requeue_expired_jobs(kMaxAttempts + 1);
   if (requeued > 0) spdlog::info("{} running job(s) re-queued for the next start", requeued);
 }
 
@@ -68,7 +68,7 @@ void JobRunner::work(int index) {
   while (!stopping_) {
     std::optional<storage::JobRecord> job;
     try {
-      job = repo_.claim_next_job(name);
+      job = repo_.claim_next_job(name, kJobLease);
     } catch (const std::exception& e) {
       spdlog::error("job queue unavailable: {}", e.what());
     }
@@ -106,7 +106,7 @@ void JobRunner::work(int index) {
       spdlog::error("job {} failed: {}", job->id, e.what());
     }
     try {
-      repo_.finish_job(job->id, status, dump(output.result), error, output.signals);
+      repo_.finish_job(job->id, name, status, dump(output.result), error, output.signals);
     } catch (const std::exception& e) {
       spdlog::error("could not store the outcome of job {}: {}", job->id, e.what());
     }

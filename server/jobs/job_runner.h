@@ -6,6 +6,7 @@
 /// A restart re-queues the jobs a previous process left running.
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <functional>
 #include <map>
@@ -79,6 +80,9 @@ class JobRunner {
   storage::JobRecord submit(const std::string& kind, const Json& params, const std::string& created_by);
 
   static constexpr int kMaxAttempts = 3;
+  /// How long a claimed job is held without a renewal before any daemon may take it back
+  /// (Repository::requeue_expired_jobs).
+  static constexpr std::chrono::milliseconds kJobLease{30000};
 
  private:
   void work(int index);

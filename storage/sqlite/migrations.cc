@@ -256,11 +256,42 @@ CREATE INDEX tuning_tasks_by_reference ON tuning_tasks(reference_id);
 CREATE INDEX tuning_tasks_by_trial ON tuning_tasks(trial_id);
 )sql";
 
+// Migration 5: job leases, so that several daemons can share one queue. A running job carries
+// the time its worker's lease runs out (ISO 8601 UTC text of the system clock, comparable as
+// text); NULL when not running. Jobs that were running when the database was migrated keep NULL,
+// which requeue_expired_jobs treats as expired: they were left by a process without leases.
+// requeue_expired_jobs finds the running jobs through jobs_by_status (migration 2); there are
+// never more of them than workers.
+constexpr const char* kJobLeases = R"sql(
+ALTER TABLE jobs ADD COLUMN lease_expires_at TEXT;
+)sql";
+
+// Migration 6: API tokens. The server hashes the secret with a salt; only the salt and the hash
+// are stored. key_id is the public part a request names the token by (UNIQUE, also its index).
+// expires_at and revoked_at are NULL for "never" / "not revoked". user_name, not user: USER is a
+// reserved word in PostgreSQL, and both backends keep one column name.
+constexpr const char* kTokens = R"sql(
+CREATE TABLE tokens (
+  id         INTEGER PRIMARY KEY AUTOINCREMENT,
+  key_id     TEXT    NOT NULL UNIQUE,
+  user_name  TEXT    NOT NULL,
+  role       TEXT    NOT NULL,
+  salt_hex   TEXT    NOT NULL,
+  hash_hex   TEXT    NOT NULL,
+  created_at TEXT    NOT NULL,
+  created_by TEXT    NOT NULL,
+  expires_at TEXT,
+  revoked_at TEXT
+);
+)sql";
+
 constexpr std::array kMigrations = {
     Migration{1, "axes, references, trials and their signals", kInitialSchema},
     Migration{2, "ILC sessions (iterations, learned signals) and the job queue (with result signals)", kIlcAndJobs},
     Migration{3, "candidate feedforward controllers, their signals and evaluations", kControllers},
     Migration{4, "tuning sessions and their tasks", kTuningSessions},
+    Migration{5, "job leases (lease_expires_at) for several daemons on one queue", kJobLeases},
+    Migration{6, "API tokens (salted hashes only)", kTokens},
 };
 
 constexpr const char* kCreateMigrationTable =

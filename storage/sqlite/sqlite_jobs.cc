@@ -3,8 +3,12 @@
 // Claim protocol (docs/storage.md "Job queue"): a job changes hands only inside a BEGIN IMMEDIATE
 // transaction, which holds the database's single write lock from its first statement. Reading the
 // oldest queued job and marking it running happen under that lock, so no other thread or process
-// can claim it in between. There is no lease: a job stays running until its worker finishes it or
-// requeue_interrupted_jobs (start-up) finds it; one daemon per database file is assumed.
+// can claim it in between. The claim carries a lease (lease_expires_at, the process's system clock
+// + lease, as ISO 8601 text that compares in time order); the worker renews it while it runs, and
+// requeue_expired_jobs takes back the jobs whose lease ran out. Every write a worker makes to its
+// job (progress, finish) is guarded by "status = 'running' AND worker = ?", so a worker whose job
+// was taken back can no longer touch it.
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -17,7 +21,7 @@ namespace {
 
 constexpr const char* kJobColumns =
     "id, kind, params_json, axis_id, status, progress, message, error, result_json, cancel_requested, worker, "
-    "attempts, created_at, created_by, started_at, finished_at, updated_at";
+    "attempts, created_at, created_by, started_at, finished_at, updated_at, lease_expires_at";
 
 JobRecord read_job(const Statement& row) {
   JobRecord job;
@@ -38,6 +42,7 @@ JobRecord read_job(const Statement& row) {
   job.started_at = row.column_text(14);  // NULL until claimed → ""
   job.finished_at = row.column_text(15);  // NULL until terminal → ""
   job.updated_at = row.column_text(16);
+  job.lease_expires_at = row.column_text(17);  // NULL unless running → ""
   return job;
 }
 
@@ -48,12 +53,33 @@ std::optional<JobRecord> find_job(Connection& connection, Id id) {
   return read_job(*select);
 }
 
-/// The job's status, or nullopt if there is no such job.
-std::optional<std::string> job_status(Connection& connection, Id id) {
-  auto select = connection.prepare("SELECT status FROM jobs WHERE id = ?");
+/// Who holds a job: its status and worker, or nullopt if there is no such job.
+struct JobHolder {
+  std::string status;
+  std::string worker;
+  bool cancel_requested = false;
+};
+
+std::optional<JobHolder> job_holder(Connection& connection, Id id) {
+  auto select = connection.prepare("SELECT status, worker, cancel_requested FROM jobs WHERE id = ?");
   select->bind_int64(1, id);
   if (!select->step()) return std::nullopt;
-  return select->column_text(0);
+  return JobHolder{select->column_text(0), select->column_text(1), select->column_int64(2) != 0};
+}
+
+/// The job's status, or nullopt if there is no such job.
+std::optional<std::string> job_status(Connection& connection, Id id) {
+  std::optional<JobHolder> holder = job_holder(connection, id);
+  if (!holder) return std::nullopt;
+  return holder->status;
+}
+
+/// The lease deadline: the process's system clock (not the injected Clock) + lease.
+std::string lease_deadline(std::chrono::milliseconds lease, const char* what) {
+  if (lease <= std::chrono::milliseconds::zero()) {
+    throw std::invalid_argument(std::string(what) + ": lease must be > 0 ms, got " + std::to_string(lease.count()));
+  }
+  return format_utc_iso8601(std::chrono::system_clock::now() + lease);
 }
 
 bool is_terminal(const std::string& status) {
@@ -108,7 +134,8 @@ Page<JobRecord> SqliteRepository::list_jobs(const JobQuery& query) {
   });
 }
 
-std::optional<JobRecord> SqliteRepository::claim_next_job(const std::string& worker) {
+std::optional<JobRecord> SqliteRepository::claim_next_job(const std::string& worker, std::chrono::milliseconds lease) {
+  lease_deadline(lease, "claim_next_job");  // refuse a bad lease before touching the database
   // Idle workers poll: look without the write lock first, so that polling never blocks writers.
   // The answer is only a hint; the claim below decides under the lock.
   const bool any_queued = read([](Connection& connection) {
@@ -116,7 +143,7 @@ std::optional<JobRecord> SqliteRepository::claim_next_job(const std::string& wor
     return query->step();
   });
   if (!any_queued) return std::nullopt;
-  return write([this, &worker](Connection& connection) -> std::optional<JobRecord> {
+  return write([this, &worker, lease](Connection& connection) -> std::optional<JobRecord> {
     Id id = 0;
     {
       auto next = connection.prepare("SELECT id FROM jobs WHERE status = 'queued' ORDER BY id LIMIT 1");
@@ -126,12 +153,13 @@ std::optional<JobRecord> SqliteRepository::claim_next_job(const std::string& wor
     const std::string now = clock_();
     {
       auto claim = connection.prepare(
-          "UPDATE jobs SET status = 'running', worker = ?, started_at = ?, updated_at = ?, attempts = attempts + 1, "
-          "progress = 0, message = '' WHERE id = ? AND status = 'queued'");
+          "UPDATE jobs SET status = 'running', worker = ?, started_at = ?, updated_at = ?, lease_expires_at = ?, "
+          "attempts = attempts + 1, progress = 0, message = '' WHERE id = ? AND status = 'queued'");
       claim->bind_text(1, worker);
       claim->bind_text(2, now);
       claim->bind_text(3, now);
-      claim->bind_int64(4, id);
+      claim->bind_text(4, lease_deadline(lease, "claim_next_job"));  // taken under the lock
+      claim->bind_int64(5, id);
       claim->run();
     }
     if (connection.changes() != 1) {
@@ -141,15 +169,24 @@ std::optional<JobRecord> SqliteRepository::claim_next_job(const std::string& wor
   });
 }
 
-bool SqliteRepository::update_job_progress(Id id, double progress, const std::string& message) {
-  return write([this, id, progress, &message](Connection& connection) {
-    bool cancel_requested = false;
-    {
-      auto select = connection.prepare("SELECT status, cancel_requested FROM jobs WHERE id = ?");
-      select->bind_int64(1, id);
-      if (!select->step() || select->column_text(0) != "running") return true;  // nothing to report to: stop
-      cancel_requested = select->column_int64(1) != 0;
-    }
+bool SqliteRepository::renew_job_lease(Id id, const std::string& worker, std::chrono::milliseconds lease) {
+  lease_deadline(lease, "renew_job_lease");
+  return write([id, &worker, lease](Connection& connection) {
+    auto renew = connection.prepare(
+        "UPDATE jobs SET lease_expires_at = ? WHERE id = ? AND status = 'running' AND worker = ?");
+    renew->bind_text(1, lease_deadline(lease, "renew_job_lease"));
+    renew->bind_int64(2, id);
+    renew->bind_text(3, worker);
+    renew->run();
+    return connection.changes() == 1;
+  });
+}
+
+bool SqliteRepository::update_job_progress(Id id, const std::string& worker, double progress,
+                                           const std::string& message) {
+  return write([this, id, &worker, progress, &message](Connection& connection) {
+    const std::optional<JobHolder> holder = job_holder(connection, id);
+    if (!holder || holder->status != "running" || holder->worker != worker) return true;  // not its job: stop
     auto update = connection.prepare(
         "UPDATE jobs SET progress = coalesce(?, progress), message = ?, updated_at = ? WHERE id = ?");
     if (std::isnan(progress)) {
@@ -161,29 +198,35 @@ bool SqliteRepository::update_job_progress(Id id, double progress, const std::st
     update->bind_text(3, clock_());
     update->bind_int64(4, id);
     update->run();
-    return cancel_requested;
+    return holder->cancel_requested;
   });
 }
 
-void SqliteRepository::finish_job(Id id, const std::string& status, const std::string& result_json,
-                                  const std::string& error, const std::vector<NamedSignal>& signals) {
+void SqliteRepository::finish_job(Id id, const std::string& worker, const std::string& status,
+                                  const std::string& result_json, const std::string& error,
+                                  const std::vector<NamedSignal>& signals) {
   if (!is_terminal(status)) {
     throw std::invalid_argument("finish_job: status must be \"succeeded\", \"failed\" or \"cancelled\", not \"" +
                                 status + "\"");
   }
   require_unique_names(signals);
-  write([this, id, &status, &result_json, &error, &signals](Connection& connection) {
-    const std::optional<std::string> current = job_status(connection, id);
-    if (!current) throw StorageError(StorageError::Kind::kConflict, job_name(id) + " does not exist");
-    if (*current != "running") {
+  write([this, id, &worker, &status, &result_json, &error, &signals](Connection& connection) {
+    const std::optional<JobHolder> holder = job_holder(connection, id);
+    if (!holder) throw StorageError(StorageError::Kind::kConflict, job_name(id) + " does not exist");
+    if (holder->status != "running") {
+      throw StorageError(StorageError::Kind::kConflict, job_name(id) + " is " + holder->status +
+                                                            ", not running (not finished by " + worker + ")");
+    }
+    if (holder->worker != worker) {
       throw StorageError(StorageError::Kind::kConflict,
-                         job_name(id) + " is " + *current + ", not running (not finished again)");
+                         job_name(id) + " is running under " + holder->worker + ", not " + worker +
+                             " (its lease expired and it was handed on; not finished)");
     }
     const std::string now = clock_();
     {
       auto update = connection.prepare(
           "UPDATE jobs SET status = ?, result_json = coalesce(?, result_json), error = ?, "
-          "progress = coalesce(?, progress), finished_at = ?, updated_at = ? WHERE id = ?");
+          "progress = coalesce(?, progress), finished_at = ?, updated_at = ?, lease_expires_at = NULL WHERE id = ?");
       update->bind_text(1, status);
       if (result_json.empty()) {
         update->bind_null(2);
@@ -228,32 +271,44 @@ CancelOutcome SqliteRepository::request_job_cancel(Id id) {
   });
 }
 
-int SqliteRepository::requeue_interrupted_jobs(int max_attempts) {
+int SqliteRepository::requeue_expired_jobs(int max_attempts) {
   return write([this, max_attempts](Connection& connection) {
     const std::string now = clock_();
+    // Lease time is the system clock's (as claim_next_job wrote it), not the injected clock's.
+    const std::string wall_clock = format_utc_iso8601(std::chrono::system_clock::now());
     std::int64_t changed = 0;
+    // ?1 = now (stamps), ?2 = wall clock. A NULL lease is a job left running by a build without
+    // leases: expired.
+    constexpr const char* kExpired = "status = 'running' AND (lease_expires_at IS NULL OR lease_expires_at <= ?2)";
     {
       // The user asked for these to stop: do not run them again.
       auto cancel = connection.prepare(
-          "UPDATE jobs SET status = 'cancelled', message = 'cancelled (interrupted by a daemon restart)', "
-          "finished_at = ?1, updated_at = ?1 WHERE status = 'running' AND cancel_requested = 1");
+          std::string("UPDATE jobs SET status = 'cancelled', message = 'cancelled (the lease of worker ' || worker || "
+                      "' expired)', finished_at = ?1, updated_at = ?1, lease_expires_at = NULL WHERE ") +
+          kExpired + " AND cancel_requested = 1");
       cancel->bind_text(1, now);
+      cancel->bind_text(2, wall_clock);
       cancel->run();
       changed += connection.changes();
     }
     {
       auto fail = connection.prepare(
-          "UPDATE jobs SET status = 'failed', error = 'interrupted (daemon restart) after ' || attempts || "
-          "' attempts', finished_at = ?1, updated_at = ?1 WHERE status = 'running' AND attempts >= ?2");
+          std::string("UPDATE jobs SET status = 'failed', error = 'lease of worker ' || worker || ' expired after ' "
+                      "|| attempts || ' attempts', finished_at = ?1, updated_at = ?1, lease_expires_at = NULL WHERE ") +
+          kExpired + " AND attempts >= ?3");
       fail->bind_text(1, now);
-      fail->bind_int64(2, max_attempts);
+      fail->bind_text(2, wall_clock);
+      fail->bind_int64(3, max_attempts);
       fail->run();
       changed += connection.changes();
     }
     auto requeue = connection.prepare(
-        "UPDATE jobs SET status = 'queued', worker = '', started_at = NULL, progress = 0, "
-        "message = 're-queued after an interrupted run', updated_at = ? WHERE status = 'running'");
+        std::string("UPDATE jobs SET status = 'queued', message = 're-queued: the lease of worker ' || worker || "
+                    "' expired', worker = '', started_at = NULL, lease_expires_at = NULL, progress = 0, "
+                    "updated_at = ?1 WHERE ") +
+        kExpired);
     requeue->bind_text(1, now);
+    requeue->bind_text(2, wall_clock);
     requeue->run();
     changed += connection.changes();
     return static_cast<int>(changed);

@@ -125,29 +125,40 @@ class SqliteRepository final : public Repository {
   Page<JobRecord> list_jobs(const JobQuery& query) override;
   /// In one BEGIN IMMEDIATE transaction (so neither another thread nor another process on the same
   /// file can claim the same job): takes the queued job with the lowest id and sets status
-  /// "running", worker, started_at = updated_at = clock(), attempts + 1, progress 0, message "".
+  /// "running", worker, started_at = updated_at = clock(), lease_expires_at = the system clock +
+  /// lease, attempts + 1, progress 0, message "".
   /// @return the claimed job as stored, or nullopt if none is queued.
-  std::optional<JobRecord> claim_next_job(const std::string& worker) override;
+  /// @throws std::invalid_argument if lease ≤ 0.
+  std::optional<JobRecord> claim_next_job(const std::string& worker, std::chrono::milliseconds lease) override;
+  /// Sets lease_expires_at = the system clock + lease if the job is running under worker (updated_at
+  /// is not touched: a renewal is not a change a client sees).
+  /// @return false otherwise. @throws std::invalid_argument if lease ≤ 0.
+  bool renew_job_lease(Id id, const std::string& worker, std::chrono::milliseconds lease) override;
   /// Stores progress (clamped to 0 … 1; NaN keeps the stored value), message and updated_at of a
-  /// running job. A job that is not running (or does not exist) is left as it is.
-  /// @return cancel_requested for a running job; true for any other (so that its worker stops).
-  bool update_job_progress(Id id, double progress, const std::string& message) override;
-  /// Finishes a running job: status, result_json (kept "{}" if empty), error, finished_at =
-  /// updated_at = clock(), progress 1 on "succeeded", and the signals in job_signals, all in one
-  /// transaction.
+  /// job running under worker. Any other job (not running, another worker's, missing) is left as
+  /// it is.
+  /// @return cancel_requested for a job running under worker; true for any other (so that its
+  ///         worker stops).
+  bool update_job_progress(Id id, const std::string& worker, double progress, const std::string& message) override;
+  /// Finishes a job running under worker: status, result_json (kept "{}" if empty), error,
+  /// finished_at = updated_at = clock(), progress 1 on "succeeded", lease cleared, and the signals
+  /// in job_signals, all in one transaction.
   /// @throws std::invalid_argument unless status is "succeeded", "failed" or "cancelled";
   ///         fftune::InvalidArgument("signals") if two signals share a name;
-  ///         StorageError(kConflict) if the job does not exist or is not running (nothing written).
-  void finish_job(Id id, const std::string& status, const std::string& result_json, const std::string& error,
-                  const std::vector<NamedSignal>& signals) override;
+  ///         StorageError(kConflict) if the job does not exist, is not running ("job N is queued,
+  ///         not running …") or runs under another worker ("job N is running under W2, not W1 …");
+  ///         nothing is written then.
+  void finish_job(Id id, const std::string& worker, const std::string& status, const std::string& result_json,
+                  const std::string& error, const std::vector<NamedSignal>& signals) override;
   /// queued → cancelled (finished_at set): kCancelled; running → cancel_requested: kRequested;
   /// succeeded/failed/cancelled: kAlreadyFinished; missing: kNotFound.
   CancelOutcome request_job_cancel(Id id) override;
-  /// For start-up, before any worker runs. Every running job: if cancellation was requested,
-  /// cancelled; else if attempts ≥ max_attempts, failed with error "interrupted (daemon restart)
-  /// after N attempts"; else queued again (worker, started_at and progress cleared, message
-  /// "re-queued after an interrupted run"). One transaction. @return the number of jobs changed.
-  int requeue_interrupted_jobs(int max_attempts) override;
+  /// Every running job whose lease_expires_at ≤ the system clock (or is NULL: left running by a
+  /// build without leases): if cancellation was requested, cancelled; else if attempts ≥
+  /// max_attempts, failed with error "lease of worker W expired after N attempts"; else queued
+  /// again (worker, started_at, lease and progress cleared, message "re-queued: the lease of
+  /// worker W expired"). One transaction. @return the number of jobs changed.
+  int requeue_expired_jobs(int max_attempts) override;
   std::vector<std::string> list_job_signal_names(Id job_id) override;
   std::optional<Signal> get_job_signal(Id job_id, const std::string& name) override;
 
@@ -202,6 +213,16 @@ class SqliteRepository final : public Repository {
   bool set_tuning_session_status(Id session_id, const std::string& status, const std::string& reason) override;
   /// Empty for a missing session.
   std::vector<TuningTaskRecord> list_tuning_tasks(Id session_id) override;
+
+  /// Stores the token with created_at = clock(); expires_at "" is stored as NULL.
+  /// @throws fftune::InvalidArgument("key_id" / "user" / "salt_hex" / "hash_hex") if empty;
+  ///         StorageError(kConflict) "token key_id "K" already exists" (nothing written).
+  TokenRecord create_token(const NewToken& token) override;
+  std::optional<TokenRecord> get_token(const std::string& key_id) override;
+  /// Ascending by id.
+  std::vector<TokenRecord> list_tokens() override;
+  /// revoked_at = coalesce(revoked_at, clock()).
+  bool revoke_token(const std::string& key_id) override;
 
  private:
   /// Runs body(connection) in a write transaction on a borrowed connection; commits if it

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <atomic>
+#include <chrono>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -18,6 +19,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "storage/sqlite/sqlite_repository.h"
@@ -241,6 +243,14 @@ inline IlcStep make_ilc_step(Id axis_id, Id reference_id, int expected, Eigen::I
   step.status_reason = "iteration " + std::to_string(expected) + " learned";
   return step;
 }
+
+/// A job lease that never runs out during a test.
+inline constexpr std::chrono::milliseconds kLease{60000};
+/// A lease short enough to expire by sleeping (kShortLease, then sleep_past(kShortLease)).
+inline constexpr std::chrono::milliseconds kShortLease{50};
+/// Sleeps until a lease of this length taken before the call has surely run out (lease time is
+/// the wall clock, whatever the repository's injected clock says).
+inline void sleep_past(std::chrono::milliseconds lease) { std::this_thread::sleep_for(lease + std::chrono::milliseconds(30)); }
 
 inline NewJob make_job(const std::string& kind = "simulate", std::optional<Id> axis_id = std::nullopt) {
   NewJob job;

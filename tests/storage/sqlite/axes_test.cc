@@ -228,8 +228,8 @@ TEST_F(SqliteAxes, DeleteWithCascadeRemovesSessionsJobsTrialsAndAllTheirRows) {
   repo_->record_ilc_step(session, make_ilc_step(axis, reference, 0));
   repo_->record_ilc_step(session, make_ilc_step(axis, reference, 1));
   const Id job = repo_->create_job(make_job("bode", axis)).id;
-  ASSERT_EQ(repo_->claim_next_job("w1")->id, job);
-  repo_->finish_job(job, "succeeded", "{}", "", {{"magnitude", random_signal(8, 1, 1)}});
+  ASSERT_EQ(repo_->claim_next_job("w1", kLease)->id, job);
+  repo_->finish_job(job, "w1", "succeeded", "{}", "", {{"magnitude", random_signal(8, 1, 1)}});
   repo_->create_trial(make_trial(axis, std::nullopt));
   // On the other axis: one of each, kept.
   const Id kept_session = repo_->create_ilc_session(make_ilc_session(other, reference)).id;
@@ -256,10 +256,10 @@ TEST_F(SqliteAxes, DeleteWithCascadeRemovesSessionsJobsTrialsAndAllTheirRows) {
 TEST_F(SqliteAxes, DeleteOfAnAxisWhoseJobIsRunningTellsTheWorkerToStop) {
   const Id axis = repo_->create_axis(make_axis("busy")).id;
   const Id job = repo_->create_job(make_job("simulate", axis)).id;
-  ASSERT_TRUE(repo_->claim_next_job("w1"));
+  ASSERT_TRUE(repo_->claim_next_job("w1", kLease));
   ASSERT_EQ(repo_->delete_axis(axis, true), DeleteOutcome::kDeleted);
-  EXPECT_TRUE(repo_->update_job_progress(job, 0.5, "still at it"));
-  EXPECT_STORAGE_ERROR(repo_->finish_job(job, "succeeded", "{}", "", {}), StorageError::Kind::kConflict,
+  EXPECT_TRUE(repo_->update_job_progress(job, "w1", 0.5, "still at it"));
+  EXPECT_STORAGE_ERROR(repo_->finish_job(job, "w1", "succeeded", "{}", "", {}), StorageError::Kind::kConflict,
                        "does not exist");
 }
 

@@ -37,8 +37,8 @@ class SqliteControllers : public SqliteFixture {
   /// A job on axis that has run and succeeded.
   Id finished_job(std::optional<Id> axis) {
     const Id job = repo_->create_job(make_job("fit_basis", axis)).id;
-    EXPECT_EQ(repo_->claim_next_job("w1")->id, job);
-    repo_->finish_job(job, "succeeded", "{}", "", {});
+    EXPECT_EQ(repo_->claim_next_job("w1", kLease)->id, job);
+    repo_->finish_job(job, "w1", "succeeded", "{}", "", {});
     return job;
   }
   /// Expects fftune::InvalidArgument with this field from statement.

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -37,7 +38,7 @@ class SqliteJobConcurrency : public SqliteFixture {
       threads.emplace_back([&, w] {
         const std::string name = "worker-" + std::to_string(w);
         try {
-          while (const std::optional<JobRecord> job = workers[w]->claim_next_job(name)) {
+          while (const std::optional<JobRecord> job = workers[w]->claim_next_job(name, kLease)) {
             EXPECT_EQ(job->worker, name);
             EXPECT_EQ(job->attempts, 1);
             std::lock_guard lock(mutex);
@@ -69,7 +70,7 @@ class SqliteJobConcurrency : public SqliteFixture {
 TEST_F(SqliteJobConcurrency, FourThreadsClaimEachOfAHundredJobsExactlyOnce) {
   Repository* repo = repo_.get();
   expect_each_claimed_once(claim_all({repo, repo, repo, repo}));
-  EXPECT_FALSE(repo_->claim_next_job("late"));
+  EXPECT_FALSE(repo_->claim_next_job("late", kLease));
 }
 
 TEST_F(SqliteJobConcurrency, TwoRepositoriesOnOneFileClaimEachJobExactlyOnce) {
@@ -95,7 +96,7 @@ TEST_F(SqliteJobConcurrency, ClaimsInterleavedWithNewJobsLoseNone) {
     workers.emplace_back([&] {
       for (;;) {
         const bool still_producing = producing;  // read before claiming: an empty queue then means done
-        const std::optional<JobRecord> job = repo_->claim_next_job("w");
+        const std::optional<JobRecord> job = repo_->claim_next_job("w", kLease);
         if (job) {
           std::lock_guard lock(mutex);
           claimed.push_back(job->id);
@@ -110,6 +111,73 @@ TEST_F(SqliteJobConcurrency, ClaimsInterleavedWithNewJobsLoseNone) {
   std::set<Id> distinct(claimed.begin(), claimed.end());
   EXPECT_EQ(distinct.size(), claimed.size());
   EXPECT_EQ(claimed.size(), static_cast<std::size_t>(kJobs + 50));
+}
+
+TEST_F(SqliteJobConcurrency, WorkersThatDieAreReplacedAndNoJobSucceedsTwice) {
+  // Three healthy workers renew and finish; one "dies" holding ten jobs (never renews or
+  // finishes them); a reaper takes expired leases back all the while. Every job must end succeeded,
+  // exactly one finish_job per job must have been accepted, and no stale finish may pass.
+  constexpr auto kWorkerLease = std::chrono::milliseconds(60);
+  std::mutex mutex;
+  std::map<Id, int> accepted;  // successful finish_job calls per job
+  std::atomic<int> refused{0};
+  std::atomic<bool> done{false};
+  std::atomic<int> failures{0};
+  const auto healthy = [&](const std::string& name) {
+    try {
+      while (!done) {
+        const std::optional<JobRecord> job = repo_->claim_next_job(name, kWorkerLease);
+        if (!job) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));
+          continue;
+        }
+        if (!repo_->renew_job_lease(job->id, name, kWorkerLease)) continue;
+        if (repo_->update_job_progress(job->id, name, 0.5, "half")) continue;
+        try {
+          repo_->finish_job(job->id, name, "succeeded", R"({"by":")" + name + "\"}", "", {});
+          std::lock_guard lock(mutex);
+          ++accepted[job->id];
+        } catch (const StorageError& error) {
+          if (error.kind() != StorageError::Kind::kConflict) throw;
+          ++refused;
+        }
+      }
+    } catch (const std::exception& error) {
+      ++failures;
+      ADD_FAILURE() << name << ": " << error.what();
+    }
+  };
+  // The dying worker claims its ten first, so that they are surely abandoned.
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(repo_->claim_next_job("dying", kWorkerLease));
+  std::vector<std::thread> threads;
+  for (int w = 0; w < 3; ++w) threads.emplace_back(healthy, "healthy-" + std::to_string(w));
+  threads.emplace_back([&] {
+    try {
+      while (!done) {
+        repo_->requeue_expired_jobs(5);
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    } catch (const std::exception& error) {
+      ++failures;
+      ADD_FAILURE() << "reaper: " << error.what();
+    }
+  });
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline) {
+    JobQuery succeeded;
+    succeeded.status = "succeeded";
+    if (repo_->list_jobs(succeeded).total == kJobs) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  done = true;
+  for (std::thread& thread : threads) thread.join();
+  EXPECT_EQ(failures, 0);
+  EXPECT_EQ(accepted.size(), static_cast<std::size_t>(kJobs));
+  for (const auto& [id, count] : accepted) EXPECT_EQ(count, 1) << "job " << id;
+  RawDb raw(db_path());
+  EXPECT_EQ(raw.text("SELECT count(*) FROM jobs WHERE status = 'succeeded'"), std::to_string(kJobs));
+  EXPECT_GE(std::stoi(raw.text("SELECT count(*) FROM jobs WHERE attempts > 1")), 10);  // the abandoned ones
+  EXPECT_EQ(raw.text("SELECT count(*) FROM jobs WHERE result_json LIKE '%dying%'"), "0");
 }
 
 // --- Two real processes -------------------------------------------------------------------------
@@ -140,7 +208,7 @@ TEST(DISABLED_SqliteJobClaimChild, ClaimsUntilTheQueueIsEmpty) {
   std::ofstream(std::filesystem::path(dir) / (std::string(name) + ".ready")).put('\n');
   ASSERT_TRUE(wait_for_file(std::filesystem::path(dir) / "go", std::chrono::seconds(30)));
   std::vector<Id> claimed;
-  while (const std::optional<JobRecord> job = repo.claim_next_job(name)) claimed.push_back(job->id);
+  while (const std::optional<JobRecord> job = repo.claim_next_job(name, kLease)) claimed.push_back(job->id);
   std::ofstream out(std::filesystem::path(dir) / (std::string(name) + ".ids"));
   for (const Id id : claimed) out << id << '\n';
 }

@@ -1,4 +1,4 @@
-// SqliteRepository: the job queue (create, claim, progress, finish, cancel, requeue, signals).
+// SqliteRepository: the job queue (create, claim, leases, progress, finish, cancel, requeue, signals).
 #include "core/common/error.h"
 #include "tests/storage/storage_test_support.h"
 
@@ -10,7 +10,7 @@ class SqliteJobs : public SqliteFixture {
   /// A job claimed by "w1" (the only queued one).
   Id running_job() {
     const Id id = repo_->create_job(make_job()).id;
-    const std::optional<JobRecord> claimed = repo_->claim_next_job("w1");
+    const std::optional<JobRecord> claimed = repo_->claim_next_job("w1", kLease);
     EXPECT_TRUE(claimed && claimed->id == id);
     return id;
   }
@@ -93,16 +93,16 @@ TEST_F(SqliteJobs, ClaimHandsOutTheOldestQueuedJobFirst) {
   std::vector<Id> ids;
   for (int i = 0; i < 3; ++i) ids.push_back(repo_->create_job(make_job()).id);
   for (const Id expected : ids) {
-    const std::optional<JobRecord> claimed = repo_->claim_next_job("w1");
+    const std::optional<JobRecord> claimed = repo_->claim_next_job("w1", kLease);
     ASSERT_TRUE(claimed);
     EXPECT_EQ(claimed->id, expected);
   }
-  EXPECT_FALSE(repo_->claim_next_job("w1"));
+  EXPECT_FALSE(repo_->claim_next_job("w1", kLease));
 }
 
 TEST_F(SqliteJobs, ClaimMarksTheJobRunningForTheWorker) {
   const JobRecord created = repo_->create_job(make_job());
-  const std::optional<JobRecord> claimed = repo_->claim_next_job("fftuned-1234/worker-0");
+  const std::optional<JobRecord> claimed = repo_->claim_next_job("fftuned-1234/worker-0", kLease);
   ASSERT_TRUE(claimed);
   EXPECT_EQ(claimed->status, "running");
   EXPECT_EQ(claimed->worker, "fftuned-1234/worker-0");
@@ -119,8 +119,8 @@ TEST_F(SqliteJobs, ClaimMarksTheJobRunningForTheWorker) {
 
 TEST_F(SqliteJobs, ClaimOfAnEmptyQueueIsNulloptAndWritesNothing) {
   repo_->create_job(make_job());
-  repo_->claim_next_job("w1");
-  EXPECT_FALSE(repo_->claim_next_job("w2"));
+  repo_->claim_next_job("w1", kLease);
+  EXPECT_FALSE(repo_->claim_next_job("w2", kLease));
   EXPECT_EQ(repo_->list_jobs({}).items[0].worker, "w1");
 }
 
@@ -128,14 +128,14 @@ TEST_F(SqliteJobs, ClaimSkipsCancelledJobs) {
   const Id cancelled = repo_->create_job(make_job()).id;
   const Id next = repo_->create_job(make_job()).id;
   ASSERT_EQ(repo_->request_job_cancel(cancelled), CancelOutcome::kCancelled);
-  const std::optional<JobRecord> claimed = repo_->claim_next_job("w1");
+  const std::optional<JobRecord> claimed = repo_->claim_next_job("w1", kLease);
   ASSERT_TRUE(claimed);
   EXPECT_EQ(claimed->id, next);
 }
 
 TEST_F(SqliteJobs, ProgressIsStoredWithItsMessage) {
   const Id id = running_job();
-  EXPECT_FALSE(repo_->update_job_progress(id, 0.25, "simulating 1/4"));
+  EXPECT_FALSE(repo_->update_job_progress(id, "w1", 0.25, "simulating 1/4"));
   const JobRecord stored = job(id);
   EXPECT_EQ(stored.progress, 0.25);
   EXPECT_EQ(stored.message, "simulating 1/4");
@@ -144,21 +144,21 @@ TEST_F(SqliteJobs, ProgressIsStoredWithItsMessage) {
 
 TEST_F(SqliteJobs, ProgressIsClampedToZeroThroughOne) {
   const Id id = running_job();
-  repo_->update_job_progress(id, 1.7, "over");
+  repo_->update_job_progress(id, "w1", 1.7, "over");
   EXPECT_EQ(job(id).progress, 1.0);
-  repo_->update_job_progress(id, -0.3, "under");
+  repo_->update_job_progress(id, "w1", -0.3, "under");
   EXPECT_EQ(job(id).progress, 0.0);
-  repo_->update_job_progress(id, 0.5, "half");
-  repo_->update_job_progress(id, std::numeric_limits<double>::quiet_NaN(), "nan keeps");
+  repo_->update_job_progress(id, "w1", 0.5, "half");
+  repo_->update_job_progress(id, "w1", std::numeric_limits<double>::quiet_NaN(), "nan keeps");
   EXPECT_EQ(job(id).progress, 0.5);
   EXPECT_EQ(job(id).message, "nan keeps");
 }
 
 TEST_F(SqliteJobs, CancelFlagRoundTripsThroughProgress) {
   const Id id = running_job();
-  EXPECT_FALSE(repo_->update_job_progress(id, 0.1, "a"));
+  EXPECT_FALSE(repo_->update_job_progress(id, "w1", 0.1, "a"));
   EXPECT_EQ(repo_->request_job_cancel(id), CancelOutcome::kRequested);
-  EXPECT_TRUE(repo_->update_job_progress(id, 0.2, "b"));
+  EXPECT_TRUE(repo_->update_job_progress(id, "w1", 0.2, "b"));
   const JobRecord stored = job(id);
   EXPECT_TRUE(stored.cancel_requested);
   EXPECT_EQ(stored.status, "running");
@@ -168,25 +168,25 @@ TEST_F(SqliteJobs, CancelFlagRoundTripsThroughProgress) {
 TEST_F(SqliteJobs, ProgressOfAJobThatIsNotRunningIsIgnoredAndSaysStop) {
   const Id queued = repo_->create_job(make_job()).id;
   const JobRecord before = job(queued);
-  EXPECT_TRUE(repo_->update_job_progress(queued, 0.5, "not mine"));
+  EXPECT_TRUE(repo_->update_job_progress(queued, "w1", 0.5, "not mine"));
   const JobRecord after = job(queued);
   EXPECT_EQ(after.progress, 0.0);
   EXPECT_EQ(after.message, "");
   EXPECT_EQ(after.updated_at, before.updated_at);
-  EXPECT_TRUE(repo_->update_job_progress(4711, 0.5, "missing"));
+  EXPECT_TRUE(repo_->update_job_progress(4711, "w1", 0.5, "missing"));
 }
 
 TEST_F(SqliteJobs, ProgressOfAFinishedJobIsIgnored) {
   const Id id = running_job();
-  repo_->finish_job(id, "failed", "", "boom", {});
-  EXPECT_TRUE(repo_->update_job_progress(id, 0.9, "late"));
+  repo_->finish_job(id, "w1", "failed", "", "boom", {});
+  EXPECT_TRUE(repo_->update_job_progress(id, "w1", 0.9, "late"));
   EXPECT_EQ(job(id).message, "");
 }
 
 TEST_F(SqliteJobs, SucceededSetsProgressOneResultAndFinishedAt) {
   const Id id = running_job();
-  repo_->update_job_progress(id, 0.4, "working");
-  repo_->finish_job(id, "succeeded", R"({"rms":[1e-7]})", "", {});
+  repo_->update_job_progress(id, "w1", 0.4, "working");
+  repo_->finish_job(id, "w1", "succeeded", R"({"rms":[1e-7]})", "", {});
   const JobRecord stored = job(id);
   EXPECT_EQ(stored.status, "succeeded");
   EXPECT_EQ(stored.progress, 1.0);
@@ -198,8 +198,8 @@ TEST_F(SqliteJobs, SucceededSetsProgressOneResultAndFinishedAt) {
 
 TEST_F(SqliteJobs, FailedKeepsProgressAndStoresTheError) {
   const Id id = running_job();
-  repo_->update_job_progress(id, 0.4, "working");
-  repo_->finish_job(id, "failed", "", "solver did not converge", {});
+  repo_->update_job_progress(id, "w1", 0.4, "working");
+  repo_->finish_job(id, "w1", "failed", "", "solver did not converge", {});
   const JobRecord stored = job(id);
   EXPECT_EQ(stored.status, "failed");
   EXPECT_EQ(stored.progress, 0.4);
@@ -213,7 +213,7 @@ TEST_F(SqliteJobs, FinishStoresSignalsInOrderBitExactAfterReopen) {
   const std::vector<NamedSignal> signals = {{"magnitude", random_signal(300, 2, 61)},
                                             {"e", random_signal(1000, 1, 62, 1e-3)},
                                             {"a_phase", random_signal(0, 3, 63)}};
-  repo_->finish_job(id, "succeeded", "{}", "", signals);
+  repo_->finish_job(id, "w1", "succeeded", "{}", "", signals);
   reopen();
   EXPECT_EQ(repo_->list_job_signal_names(id), (std::vector<std::string>{"magnitude", "e", "a_phase"}));
   for (const NamedSignal& named : signals) {
@@ -235,7 +235,7 @@ TEST_F(SqliteJobs, FinishRejectsANonTerminalStatusAndWritesNothing) {
   const Id id = running_job();
   const JobRecord before = job(id);
   for (const char* status : {"running", "queued", "done", ""}) {
-    EXPECT_THROW(repo_->finish_job(id, status, "{}", "", {{"e", random_signal(4, 1, 1)}}), std::invalid_argument)
+    EXPECT_THROW(repo_->finish_job(id, "w1", status, "{}", "", {{"e", random_signal(4, 1, 1)}}), std::invalid_argument)
         << status;
   }
   const JobRecord after = job(id);
@@ -246,17 +246,17 @@ TEST_F(SqliteJobs, FinishRejectsANonTerminalStatusAndWritesNothing) {
 
 TEST_F(SqliteJobs, FinishOfAJobThatIsNotRunningIsAConflict) {
   const Id queued = repo_->create_job(make_job()).id;
-  EXPECT_STORAGE_ERROR(repo_->finish_job(queued, "succeeded", "{}", "", {}), StorageError::Kind::kConflict,
+  EXPECT_STORAGE_ERROR(repo_->finish_job(queued, "w1", "succeeded", "{}", "", {}), StorageError::Kind::kConflict,
                        "is queued, not running");
   EXPECT_EQ(job(queued).status, "queued");
-  EXPECT_STORAGE_ERROR(repo_->finish_job(606, "failed", "", "x", {}), StorageError::Kind::kConflict,
+  EXPECT_STORAGE_ERROR(repo_->finish_job(606, "w1", "failed", "", "x", {}), StorageError::Kind::kConflict,
                        "job 606 does not exist");
 }
 
 TEST_F(SqliteJobs, FinishWithTwoSignalsOfOneNameIsInvalidArgument) {
   const Id id = running_job();
   try {
-    repo_->finish_job(id, "succeeded", "{}", "", {{"e", random_signal(4, 1, 1)}, {"e", random_signal(4, 1, 2)}});
+    repo_->finish_job(id, "w1", "succeeded", "{}", "", {{"e", random_signal(4, 1, 1)}, {"e", random_signal(4, 1, 2)}});
     FAIL() << "no InvalidArgument";
   } catch (const InvalidArgument& error) {
     EXPECT_EQ(error.field(), "signals");
@@ -272,7 +272,7 @@ TEST_F(SqliteJobs, FailingSignalInsertLeavesTheJobRunning) {
         "CREATE TRIGGER refuse_phase BEFORE INSERT ON job_signals WHEN NEW.name = 'phase' "
         "BEGIN SELECT RAISE(ABORT, 'refused by test'); END");
   }
-  EXPECT_STORAGE_ERROR(repo_->finish_job(id, "succeeded", "{}", "",
+  EXPECT_STORAGE_ERROR(repo_->finish_job(id, "w1", "succeeded", "{}", "",
                                          {{"magnitude", random_signal(8, 1, 1)}, {"phase", random_signal(8, 1, 2)}}),
                        StorageError::Kind::kConflict, "job " + std::to_string(id) + ", signal \"phase\"");
   EXPECT_EQ(job(id).status, "running");
@@ -287,7 +287,7 @@ TEST_F(SqliteJobs, CancelOfAQueuedJobCancelsIt) {
   EXPECT_EQ(stored.status, "cancelled");
   EXPECT_FALSE(stored.finished_at.empty());
   EXPECT_EQ(stored.attempts, 0);
-  EXPECT_FALSE(repo_->claim_next_job("w1"));
+  EXPECT_FALSE(repo_->claim_next_job("w1", kLease));
 }
 
 TEST_F(SqliteJobs, CancelOfARunningJobSetsTheFlagOnly) {
@@ -298,13 +298,13 @@ TEST_F(SqliteJobs, CancelOfARunningJobSetsTheFlagOnly) {
   EXPECT_TRUE(stored.cancel_requested);
   EXPECT_EQ(stored.finished_at, "");
   EXPECT_EQ(repo_->request_job_cancel(id), CancelOutcome::kRequested);  // asking twice is fine
-  repo_->finish_job(id, "cancelled", "", "", {});
+  repo_->finish_job(id, "w1", "cancelled", "", "", {});
   EXPECT_EQ(job(id).status, "cancelled");
 }
 
 TEST_F(SqliteJobs, CancelOfAFinishedJobIsAlreadyFinished) {
   const Id succeeded = running_job();
-  repo_->finish_job(succeeded, "succeeded", "{}", "", {});
+  repo_->finish_job(succeeded, "w1", "succeeded", "{}", "", {});
   EXPECT_EQ(repo_->request_job_cancel(succeeded), CancelOutcome::kAlreadyFinished);
   EXPECT_EQ(job(succeeded).status, "succeeded");
   EXPECT_FALSE(job(succeeded).cancel_requested);
@@ -317,65 +317,207 @@ TEST_F(SqliteJobs, CancelOfAMissingJobIsNotFound) {
   EXPECT_EQ(repo_->request_job_cancel(77), CancelOutcome::kNotFound);
 }
 
-TEST_F(SqliteJobs, RequeueBelowTheLimitQueuesTheJobAgain) {
+// --- Leases -------------------------------------------------------------------------------------
+
+TEST_F(SqliteJobs, ClaimSetsALeaseOfWallClockTimeAheadOfNow) {
+  repo_->create_job(make_job());
+  const std::string before = format_utc_iso8601(std::chrono::system_clock::now() + std::chrono::seconds(20));
+  const std::optional<JobRecord> claimed = repo_->claim_next_job("w1", std::chrono::seconds(20));
+  const std::string after = format_utc_iso8601(std::chrono::system_clock::now() + std::chrono::seconds(20));
+  ASSERT_TRUE(claimed);
+  // The fixed clock says 2026; the lease is real time, whatever the injected clock says.
+  EXPECT_GE(claimed->lease_expires_at, before);
+  EXPECT_LE(claimed->lease_expires_at, after);
+  EXPECT_EQ(job(claimed->id).lease_expires_at, claimed->lease_expires_at);
+}
+
+TEST_F(SqliteJobs, QueuedAndFinishedJobsHaveNoLease) {
   const Id id = running_job();
-  repo_->update_job_progress(id, 0.6, "halfway");
-  reopen();  // the daemon restarts
-  EXPECT_EQ(repo_->requeue_interrupted_jobs(3), 1);
+  const Id queued = repo_->create_job(make_job()).id;
+  EXPECT_EQ(job(queued).lease_expires_at, "");
+  repo_->finish_job(id, "w1", "succeeded", "{}", "", {});
+  EXPECT_EQ(job(id).lease_expires_at, "");
+}
+
+TEST_F(SqliteJobs, ANonPositiveLeaseIsRefused) {
+  const Id id = repo_->create_job(make_job()).id;
+  EXPECT_THROW(repo_->claim_next_job("w1", std::chrono::milliseconds(0)), std::invalid_argument);
+  EXPECT_EQ(job(id).status, "queued");
+  ASSERT_TRUE(repo_->claim_next_job("w1", kLease));
+  EXPECT_THROW(repo_->renew_job_lease(id, "w1", std::chrono::milliseconds(-5)), std::invalid_argument);
+}
+
+TEST_F(SqliteJobs, RenewByItsWorkerExtendsTheLease) {
+  repo_->create_job(make_job());
+  const JobRecord claimed = *repo_->claim_next_job("w1", std::chrono::milliseconds(1000));
+  const JobRecord before = job(claimed.id);
+  EXPECT_TRUE(repo_->renew_job_lease(claimed.id, "w1", std::chrono::seconds(50)));
+  const JobRecord after = job(claimed.id);
+  EXPECT_GT(after.lease_expires_at, before.lease_expires_at);
+  EXPECT_GE(after.lease_expires_at,
+            format_utc_iso8601(std::chrono::system_clock::now() + std::chrono::seconds(49)));
+  EXPECT_EQ(after.updated_at, before.updated_at);  // a renewal is not a change a client sees
+}
+
+TEST_F(SqliteJobs, RenewByAnotherWorkerIsFalseAndChangesNothing) {
+  const Id id = running_job();
+  const JobRecord before = job(id);
+  EXPECT_FALSE(repo_->renew_job_lease(id, "w2", std::chrono::seconds(50)));
+  EXPECT_EQ(job(id).lease_expires_at, before.lease_expires_at);
+  EXPECT_EQ(job(id).worker, "w1");
+}
+
+TEST_F(SqliteJobs, RenewOfAJobThatIsNotRunningIsFalse) {
+  const Id finished = running_job();
+  repo_->finish_job(finished, "w1", "failed", "", "x", {});
+  const Id queued = repo_->create_job(make_job()).id;
+  EXPECT_FALSE(repo_->renew_job_lease(queued, "w1", kLease));
+  EXPECT_EQ(job(queued).lease_expires_at, "");
+  EXPECT_FALSE(repo_->renew_job_lease(finished, "w1", kLease));
+  EXPECT_FALSE(repo_->renew_job_lease(999, "w1", kLease));
+}
+
+TEST_F(SqliteJobs, RenewAfterExpiryButBeforeTheRequeueKeepsTheJob) {
+  repo_->create_job(make_job());
+  const Id id = repo_->claim_next_job("w1", kShortLease)->id;
+  sleep_past(kShortLease);
+  EXPECT_TRUE(repo_->renew_job_lease(id, "w1", kLease));  // nobody took it back yet
+  EXPECT_EQ(repo_->requeue_expired_jobs(3), 0);
+  EXPECT_EQ(job(id).status, "running");
+}
+
+TEST_F(SqliteJobs, ProgressFromAnotherWorkerIsIgnoredAndSaysStop) {
+  const Id id = running_job();
+  repo_->update_job_progress(id, "w1", 0.3, "mine");
+  EXPECT_TRUE(repo_->update_job_progress(id, "w2", 0.9, "not mine"));
   const JobRecord stored = job(id);
-  EXPECT_EQ(stored.status, "queued");
-  EXPECT_EQ(stored.worker, "");
-  EXPECT_EQ(stored.started_at, "");
-  EXPECT_EQ(stored.progress, 0.0);
-  EXPECT_EQ(stored.message, "re-queued after an interrupted run");
-  EXPECT_EQ(stored.attempts, 1);
-  const std::optional<JobRecord> again = repo_->claim_next_job("w2");
+  EXPECT_EQ(stored.progress, 0.3);
+  EXPECT_EQ(stored.message, "mine");
+}
+
+TEST_F(SqliteJobs, FinishByAnotherWorkerIsAConflictNamingTheHolderAndWritesNothing) {
+  const Id id = running_job();
+  const JobRecord before = job(id);
+  EXPECT_STORAGE_ERROR(repo_->finish_job(id, "w2", "succeeded", R"({"x":1})", "", {{"e", random_signal(4, 1, 1)}}),
+                       StorageError::Kind::kConflict, "job " + std::to_string(id) + " is running under w1, not w2");
+  const JobRecord after = job(id);
+  EXPECT_EQ(after.status, "running");
+  EXPECT_EQ(after.result_json, "{}");
+  EXPECT_EQ(after.updated_at, before.updated_at);
+  EXPECT_TRUE(repo_->list_job_signal_names(id).empty());
+}
+
+TEST_F(SqliteJobs, AnExpiredLeaseIsRequeuedAndTheStaleWorkersFinishIsRefused) {
+  repo_->create_job(make_job());
+  const Id id = repo_->claim_next_job("stale", kShortLease)->id;
+  repo_->update_job_progress(id, "stale", 0.6, "halfway");
+  EXPECT_EQ(repo_->requeue_expired_jobs(3), 0);  // not yet expired
+  sleep_past(kShortLease);
+  EXPECT_EQ(repo_->requeue_expired_jobs(3), 1);
+  const JobRecord requeued = job(id);
+  EXPECT_EQ(requeued.status, "queued");
+  EXPECT_EQ(requeued.worker, "");
+  EXPECT_EQ(requeued.started_at, "");
+  EXPECT_EQ(requeued.lease_expires_at, "");
+  EXPECT_EQ(requeued.progress, 0.0);
+  EXPECT_EQ(requeued.message, "re-queued: the lease of worker stale expired");
+  EXPECT_EQ(requeued.attempts, 1);
+  // The stale worker wakes up: it may neither report nor finish, and writes nothing.
+  EXPECT_FALSE(repo_->renew_job_lease(id, "stale", kLease));
+  EXPECT_TRUE(repo_->update_job_progress(id, "stale", 0.9, "late"));
+  EXPECT_STORAGE_ERROR(repo_->finish_job(id, "stale", "succeeded", R"({"late":true})", "", {{"e", random_signal(4, 1, 1)}}),
+                       StorageError::Kind::kConflict, "is queued, not running (not finished by stale)");
+  // Another worker claims it; the stale one still cannot finish it.
+  const std::optional<JobRecord> again = repo_->claim_next_job("fresh", kLease);
   ASSERT_TRUE(again);
   EXPECT_EQ(again->id, id);
   EXPECT_EQ(again->attempts, 2);
-  EXPECT_EQ(again->worker, "w2");
+  EXPECT_STORAGE_ERROR(repo_->finish_job(id, "stale", "succeeded", R"({"late":true})", "", {{"e", random_signal(4, 1, 1)}}),
+                       StorageError::Kind::kConflict, "is running under fresh, not stale");
+  EXPECT_TRUE(repo_->update_job_progress(id, "stale", 0.9, "late"));
+  const JobRecord held = job(id);
+  EXPECT_EQ(held.result_json, "{}");
+  EXPECT_EQ(held.message, "");
+  EXPECT_TRUE(repo_->list_job_signal_names(id).empty());
+  repo_->finish_job(id, "fresh", "succeeded", R"({"ok":true})", "", {});
+  EXPECT_EQ(job(id).result_json, R"({"ok":true})");
 }
 
-TEST_F(SqliteJobs, RequeueAtTheLimitFailsTheJob) {
-  const Id id = running_job();
-  for (int attempt = 2; attempt <= 3; ++attempt) {
-    ASSERT_EQ(repo_->requeue_interrupted_jobs(3), 1);
-    ASSERT_TRUE(repo_->claim_next_job("w1"));
+TEST_F(SqliteJobs, RequeueLeavesLiveLeasesAlone) {
+  const Id live = running_job();
+  repo_->create_job(make_job());
+  const Id short_lived = repo_->claim_next_job("w2", kShortLease)->id;
+  sleep_past(kShortLease);
+  EXPECT_EQ(repo_->requeue_expired_jobs(3), 1);
+  EXPECT_EQ(job(live).status, "running");
+  EXPECT_EQ(job(live).worker, "w1");
+  EXPECT_EQ(job(short_lived).status, "queued");
+}
+
+TEST_F(SqliteJobs, RequeueAtTheLimitFailsTheJobNamingTheWorker) {
+  const Id id = repo_->create_job(make_job()).id;
+  for (int attempt = 1; attempt <= 3; ++attempt) {
+    ASSERT_EQ(repo_->claim_next_job("w" + std::to_string(attempt), kShortLease)->id, id);
+    sleep_past(kShortLease);
+    ASSERT_EQ(repo_->requeue_expired_jobs(3), 1);
   }
-  ASSERT_EQ(job(id).attempts, 3);
-  EXPECT_EQ(repo_->requeue_interrupted_jobs(3), 1);
   const JobRecord stored = job(id);
+  EXPECT_EQ(stored.attempts, 3);
   EXPECT_EQ(stored.status, "failed");
-  EXPECT_EQ(stored.error, "interrupted (daemon restart) after 3 attempts");
+  EXPECT_EQ(stored.error, "lease of worker w3 expired after 3 attempts");
   EXPECT_FALSE(stored.finished_at.empty());
-  EXPECT_FALSE(repo_->claim_next_job("w1"));
+  EXPECT_EQ(stored.lease_expires_at, "");
+  EXPECT_FALSE(repo_->claim_next_job("w1", kLease));
 }
 
-TEST_F(SqliteJobs, RequeueTouchesOnlyRunningJobsAndCountsThem) {
+TEST_F(SqliteJobs, RequeueTouchesOnlyExpiredRunningJobsAndCountsThem) {
   const Id done = running_job();
-  repo_->finish_job(done, "succeeded", "{}", "", {});
+  repo_->finish_job(done, "w1", "succeeded", "{}", "", {});
   const Id a = repo_->create_job(make_job()).id;
   const Id b = repo_->create_job(make_job()).id;
   const Id queued = repo_->create_job(make_job()).id;
-  ASSERT_EQ(repo_->claim_next_job("w1")->id, a);
-  ASSERT_EQ(repo_->claim_next_job("w2")->id, b);
+  ASSERT_EQ(repo_->claim_next_job("w1", kShortLease)->id, a);
+  ASSERT_EQ(repo_->claim_next_job("w2", kShortLease)->id, b);
   const JobRecord queued_before = job(queued);
-  EXPECT_EQ(repo_->requeue_interrupted_jobs(1), 2);  // both at the limit: failed
+  sleep_past(kShortLease);
+  EXPECT_EQ(repo_->requeue_expired_jobs(1), 2);  // both at the limit: failed
   EXPECT_EQ(job(a).status, "failed");
-  EXPECT_EQ(job(b).error, "interrupted (daemon restart) after 1 attempts");
+  EXPECT_EQ(job(b).error, "lease of worker w2 expired after 1 attempts");
   EXPECT_EQ(job(done).status, "succeeded");
   EXPECT_EQ(job(queued).updated_at, queued_before.updated_at);
-  EXPECT_EQ(repo_->requeue_interrupted_jobs(1), 0);
+  EXPECT_EQ(repo_->requeue_expired_jobs(1), 0);
 }
 
-TEST_F(SqliteJobs, RequeueCancelsAnInterruptedJobWhoseCancelWasRequested) {
-  const Id id = running_job();
+TEST_F(SqliteJobs, RequeueCancelsAnExpiredJobWhoseCancelWasRequested) {
+  repo_->create_job(make_job());
+  const Id id = repo_->claim_next_job("w1", kShortLease)->id;
   repo_->request_job_cancel(id);
-  EXPECT_EQ(repo_->requeue_interrupted_jobs(3), 1);
+  sleep_past(kShortLease);
+  EXPECT_EQ(repo_->requeue_expired_jobs(3), 1);
   const JobRecord stored = job(id);
   EXPECT_EQ(stored.status, "cancelled");
+  EXPECT_EQ(stored.message, "cancelled (the lease of worker w1 expired)");
   EXPECT_FALSE(stored.finished_at.empty());
-  EXPECT_FALSE(repo_->claim_next_job("w1"));
+  EXPECT_FALSE(repo_->claim_next_job("w1", kLease));
+}
+
+TEST_F(SqliteJobs, ARunningJobLeftWithoutALeaseCountsAsExpired) {
+  const Id id = running_job();
+  {
+    RawDb raw(db_path());  // as a build without leases left it
+    raw.exec("UPDATE jobs SET lease_expires_at = NULL WHERE id = " + std::to_string(id));
+  }
+  EXPECT_EQ(repo_->requeue_expired_jobs(3), 1);
+  EXPECT_EQ(job(id).status, "queued");
+}
+
+TEST_F(SqliteJobs, LeasesSurviveAReopen) {
+  const Id id = running_job();
+  const std::string lease = job(id).lease_expires_at;
+  reopen();  // another daemon opens the database: the job is still held
+  EXPECT_EQ(repo_->requeue_expired_jobs(3), 0);
+  EXPECT_EQ(job(id).lease_expires_at, lease);
+  EXPECT_TRUE(repo_->renew_job_lease(id, "w1", kLease));
 }
 
 }  // namespace

@@ -285,7 +285,7 @@ TEST_F(SqliteMigrations, TuningChecksRefuseInconsistentRows) {
   EXPECT_EQ(raw.count("tuning_tasks"), 1);
 }
 
-TEST_F(SqliteMigrations, VersionThreeDatabaseWithRowsMigratesToVersionFourKeepingThem) {
+TEST_F(SqliteMigrations, VersionThreeDatabaseWithRowsMigratesToTheLatestVersionKeepingThem) {
   // A database as the previous release left it: migrations 1 to 3, with an axis, a reference, a
   // trial, an ILC session at iteration 1 (learned from the trial) and a controller evaluated in the
   // trial.
@@ -310,7 +310,7 @@ TEST_F(SqliteMigrations, VersionThreeDatabaseWithRowsMigratesToVersionFourKeepin
         "created_at) VALUES (1, 1, 1, 2e-6, 6e-6, '{}', 't4')");
   }
   sqlite::SqliteRepository repo(db_path().string(), sqlite::SqliteOptions{clock_.clock()});
-  EXPECT_EQ(repo.schema_version(), 4);
+  EXPECT_EQ(repo.schema_version(), sqlite::latest_sqlite_schema_version());
   ASSERT_TRUE(repo.get_axis(1));
   EXPECT_EQ(repo.get_axis(1)->name, "old");
   EXPECT_EQ(repo.get_reference(1, false)->name, "p2p");
@@ -333,6 +333,42 @@ TEST_F(SqliteMigrations, VersionThreeDatabaseWithRowsMigratesToVersionFourKeepin
     EXPECT_EQ(raw.count(table), 0) << table;
   }
   EXPECT_EQ(raw.count("references_"), 1);
+}
+
+TEST_F(SqliteMigrations, VersionFourDatabaseWithJobsMigratesToLeasesAndTokensKeepingThem) {
+  // A database as the previous release left it: migrations 1 to 4, with a queued job, a job left
+  // running by a daemon that died, and a finished one.
+  sqlite::apply_migrations(*connect(), clock_.clock(), sqlite::sqlite_migrations().first(4));
+  {
+    RawDb raw(db_path());
+    raw.exec(
+        "INSERT INTO jobs (kind, params_json, status, created_at, created_by, updated_at) "
+        "VALUES ('bode', '{}', 'queued', 't0', 'local', 't0');"
+        "INSERT INTO jobs (kind, params_json, status, worker, attempts, started_at, created_at, created_by, "
+        "updated_at) VALUES ('fit', '{}', 'running', 'fftuned-7/0', 1, 't1', 't1', 'local', 't1');"
+        "INSERT INTO jobs (kind, params_json, status, progress, result_json, finished_at, created_at, created_by, "
+        "updated_at) VALUES ('fit', '{}', 'succeeded', 1, '{\"ok\":1}', 't2', 't2', 'local', 't2')");
+  }
+  sqlite::SqliteRepository repo(db_path().string(), sqlite::SqliteOptions{clock_.clock()});
+  EXPECT_EQ(repo.schema_version(), sqlite::latest_sqlite_schema_version());
+  EXPECT_GE(repo.schema_version(), 6);
+  EXPECT_EQ(repo.get_job(1)->status, "queued");
+  EXPECT_EQ(repo.get_job(2)->worker, "fftuned-7/0");
+  EXPECT_EQ(repo.get_job(2)->lease_expires_at, "");
+  EXPECT_EQ(repo.get_job(3)->result_json, R"({"ok":1})");
+  // The job left running without a lease is taken back like an expired one.
+  EXPECT_EQ(repo.requeue_expired_jobs(3), 1);
+  EXPECT_EQ(repo.get_job(2)->status, "queued");
+  EXPECT_EQ(repo.get_job(2)->attempts, 1);
+  const std::optional<JobRecord> claimed = repo.claim_next_job("new", std::chrono::seconds(30));
+  ASSERT_TRUE(claimed);
+  EXPECT_EQ(claimed->id, 1);
+  EXPECT_NE(claimed->lease_expires_at, "");
+  NewToken token{"k1", "alice", "read", "aa", "bb", "", "admin"};
+  EXPECT_EQ(repo.create_token(token).key_id, "k1");
+  EXPECT_EQ(repo.list_tokens().size(), 1u);
+  RawDb raw(db_path());
+  EXPECT_EQ(raw.text("SELECT count(*) FROM pragma_index_list('tokens') WHERE \"unique\" = 1"), "1");
 }
 
 TEST_F(SqliteMigrations, StrayDeleteOfATrialOfAnIlcIterationIsRefused) {
