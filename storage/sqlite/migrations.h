@@ -11,7 +11,7 @@
 #include <span>
 #include <string>
 
-#include "storage/sqlite/clock.h"
+#include "storage/clock.h"
 #include "storage/sqlite/connection.h"
 
 namespace fftune::storage::sqlite {

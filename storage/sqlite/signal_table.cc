@@ -4,7 +4,7 @@
 
 #include <stdexcept>
 
-#include "storage/sqlite/signal_blob.h"
+#include "storage/common/signal_blob.h"
 
 namespace fftune::storage::sqlite {
 

@@ -1,8 +1,4 @@
 // SqliteRepository: candidate feedforward controllers, their signals and their evaluations.
-#include <cmath>
-#include <cstdio>
-
-#include "core/common/error.h"
 #include "storage/sqlite/signal_table.h"
 #include "storage/sqlite/sqlite_repository_internal.h"
 
@@ -61,26 +57,6 @@ const char* order_clause(ControllerOrder order) {
       break;
   }
   return kNewestFirst;
-}
-
-std::string number(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.17g", value);
-  return text;
-}
-
-// A metric that is a non-negative magnitude. NaN would be stored as NULL by SQLite (the value
-// would silently vanish), so it is refused here; +inf (a diverged run) is a value like any other.
-void require_magnitude(double value, const char* field) {
-  FFTUNE_CHECK_ARG(!std::isnan(value) && value >= 0.0, field,
-                   "must be a non-negative number, got " + number(value));
-}
-
-void require_valid_controller(const NewController& controller) {
-  FFTUNE_CHECK_ARG(std::isfinite(controller.sample_time_s) && controller.sample_time_s > 0.0, "sample_time_s",
-                   "must be finite and > 0, got " + number(controller.sample_time_s));
-  if (controller.fit_error) require_magnitude(*controller.fit_error, "fit_error");
-  require_unique_names(controller.signals);
 }
 
 }  // namespace
@@ -211,7 +187,7 @@ std::vector<ControllerEvaluationRecord> SqliteRepository::list_controller_evalua
 }
 
 std::vector<ControllerEvaluationRecord> SqliteRepository::list_axis_evaluations(Id axis_id, int limit) {
-  FFTUNE_CHECK_ARG(limit >= 1 && limit <= 10000, "limit", "must be 1 … 10000, got " + std::to_string(limit));
+  require_evaluation_limit(limit);
   return read([axis_id, limit](Connection& connection) {
     auto select = connection.prepare(std::string("SELECT ") + kEvaluationColumns +
                                      " FROM (SELECT e.* FROM controller_evaluations e JOIN controllers c ON c.id = e.controller_id"

@@ -53,6 +53,14 @@ std::optional<JobRecord> find_job(Connection& connection, Id id) {
   return read_job(*select);
 }
 
+/// A running job whose lease has run out.
+struct ExpiredJob {
+  Id id = 0;
+  std::string worker;
+  int attempts = 0;
+  bool cancel_requested = false;
+};
+
 /// Who holds a job: its status and worker, or nullopt if there is no such job.
 struct JobHolder {
   std::string status;
@@ -75,18 +83,9 @@ std::optional<std::string> job_status(Connection& connection, Id id) {
 }
 
 /// The lease deadline: the process's system clock (not the injected Clock) + lease.
-std::string lease_deadline(std::chrono::milliseconds lease, const char* what) {
-  if (lease <= std::chrono::milliseconds::zero()) {
-    throw std::invalid_argument(std::string(what) + ": lease must be > 0 ms, got " + std::to_string(lease.count()));
-  }
+std::string lease_deadline(std::chrono::milliseconds lease) {
   return format_utc_iso8601(std::chrono::system_clock::now() + lease);
 }
-
-bool is_terminal(const std::string& status) {
-  return status == "succeeded" || status == "failed" || status == "cancelled";
-}
-
-std::string job_name(Id id) { return "job " + std::to_string(id); }
 
 }  // namespace
 
@@ -135,7 +134,7 @@ Page<JobRecord> SqliteRepository::list_jobs(const JobQuery& query) {
 }
 
 std::optional<JobRecord> SqliteRepository::claim_next_job(const std::string& worker, std::chrono::milliseconds lease) {
-  lease_deadline(lease, "claim_next_job");  // refuse a bad lease before touching the database
+  require_positive_lease(lease.count(), "claim_next_job");
   // Idle workers poll: look without the write lock first, so that polling never blocks writers.
   // The answer is only a hint; the claim below decides under the lock.
   const bool any_queued = read([](Connection& connection) {
@@ -158,23 +157,23 @@ std::optional<JobRecord> SqliteRepository::claim_next_job(const std::string& wor
       claim->bind_text(1, worker);
       claim->bind_text(2, now);
       claim->bind_text(3, now);
-      claim->bind_text(4, lease_deadline(lease, "claim_next_job"));  // taken under the lock
+      claim->bind_text(4, lease_deadline(lease));  // taken under the lock
       claim->bind_int64(5, id);
       claim->run();
     }
     if (connection.changes() != 1) {
-      throw StorageError(StorageError::Kind::kInternal, "sqlite: claiming " + job_name(id) + " changed no row");
+      throw StorageError(StorageError::Kind::kInternal, "sqlite: claiming job " + std::to_string(id) + " changed no row");
     }
     return find_job(connection, id);
   });
 }
 
 bool SqliteRepository::renew_job_lease(Id id, const std::string& worker, std::chrono::milliseconds lease) {
-  lease_deadline(lease, "renew_job_lease");
+  require_positive_lease(lease.count(), "renew_job_lease");
   return write([id, &worker, lease](Connection& connection) {
     auto renew = connection.prepare(
         "UPDATE jobs SET lease_expires_at = ? WHERE id = ? AND status = 'running' AND worker = ?");
-    renew->bind_text(1, lease_deadline(lease, "renew_job_lease"));
+    renew->bind_text(1, lease_deadline(lease));
     renew->bind_int64(2, id);
     renew->bind_text(3, worker);
     renew->run();
@@ -205,22 +204,16 @@ bool SqliteRepository::update_job_progress(Id id, const std::string& worker, dou
 void SqliteRepository::finish_job(Id id, const std::string& worker, const std::string& status,
                                   const std::string& result_json, const std::string& error,
                                   const std::vector<NamedSignal>& signals) {
-  if (!is_terminal(status)) {
-    throw std::invalid_argument("finish_job: status must be \"succeeded\", \"failed\" or \"cancelled\", not \"" +
-                                status + "\"");
-  }
+  require_terminal_status(status);
   require_unique_names(signals);
   write([this, id, &worker, &status, &result_json, &error, &signals](Connection& connection) {
     const std::optional<JobHolder> holder = job_holder(connection, id);
-    if (!holder) throw StorageError(StorageError::Kind::kConflict, job_name(id) + " does not exist");
+    if (!holder) throw StorageError(StorageError::Kind::kConflict, missing_job_message(id));
     if (holder->status != "running") {
-      throw StorageError(StorageError::Kind::kConflict, job_name(id) + " is " + holder->status +
-                                                            ", not running (not finished by " + worker + ")");
+      throw StorageError(StorageError::Kind::kConflict, job_not_running_message(id, holder->status, worker));
     }
     if (holder->worker != worker) {
-      throw StorageError(StorageError::Kind::kConflict,
-                         job_name(id) + " is running under " + holder->worker + ", not " + worker +
-                             " (its lease expired and it was handed on; not finished)");
+      throw StorageError(StorageError::Kind::kConflict, job_held_by_other_message(id, holder->worker, worker));
     }
     const std::string now = clock_();
     {
@@ -252,7 +245,7 @@ CancelOutcome SqliteRepository::request_job_cancel(Id id) {
   return write([this, id](Connection& connection) {
     const std::optional<std::string> status = job_status(connection, id);
     if (!status) return CancelOutcome::kNotFound;
-    if (is_terminal(*status)) return CancelOutcome::kAlreadyFinished;
+    if (is_terminal_status(*status)) return CancelOutcome::kAlreadyFinished;
     const std::string now = clock_();
     if (*status == "queued") {
       auto cancel =
@@ -273,45 +266,52 @@ CancelOutcome SqliteRepository::request_job_cancel(Id id) {
 
 int SqliteRepository::requeue_expired_jobs(int max_attempts) {
   return write([this, max_attempts](Connection& connection) {
+    // Lease time is the system clock's (as claim_next_job wrote it), not the injected clock's. A
+    // NULL lease is a job left running by a build without leases: expired.
+    std::vector<ExpiredJob> expired;
+    {
+      auto select = connection.prepare(
+          "SELECT id, worker, attempts, cancel_requested FROM jobs WHERE status = 'running' AND "
+          "(lease_expires_at IS NULL OR lease_expires_at <= ?) ORDER BY id");
+      select->bind_text(1, format_utc_iso8601(std::chrono::system_clock::now()));
+      while (select->step()) {
+        expired.push_back(ExpiredJob{select->column_int64(0), select->column_text(1),
+                                     static_cast<int>(select->column_int64(2)), select->column_int64(3) != 0});
+      }
+    }
+    if (expired.empty()) return 0;
     const std::string now = clock_();
-    // Lease time is the system clock's (as claim_next_job wrote it), not the injected clock's.
-    const std::string wall_clock = format_utc_iso8601(std::chrono::system_clock::now());
-    std::int64_t changed = 0;
-    // ?1 = now (stamps), ?2 = wall clock. A NULL lease is a job left running by a build without
-    // leases: expired.
-    constexpr const char* kExpired = "status = 'running' AND (lease_expires_at IS NULL OR lease_expires_at <= ?2)";
-    {
-      // The user asked for these to stop: do not run them again.
-      auto cancel = connection.prepare(
-          std::string("UPDATE jobs SET status = 'cancelled', message = 'cancelled (the lease of worker ' || worker || "
-                      "' expired)', finished_at = ?1, updated_at = ?1, lease_expires_at = NULL WHERE ") +
-          kExpired + " AND cancel_requested = 1");
-      cancel->bind_text(1, now);
-      cancel->bind_text(2, wall_clock);
-      cancel->run();
-      changed += connection.changes();
+    for (const ExpiredJob& job : expired) {
+      // Under the write lock nothing changed since the select: each update hits its row.
+      if (job.cancel_requested) {  // the user asked for it to stop: do not run it again
+        auto cancel = connection.prepare(
+            "UPDATE jobs SET status = 'cancelled', message = ?, finished_at = ?, updated_at = ?, "
+            "lease_expires_at = NULL WHERE id = ?");
+        cancel->bind_text(1, lease_expired_cancel_message(job.worker));
+        cancel->bind_text(2, now);
+        cancel->bind_text(3, now);
+        cancel->bind_int64(4, job.id);
+        cancel->run();
+      } else if (job.attempts >= max_attempts) {
+        auto fail = connection.prepare(
+            "UPDATE jobs SET status = 'failed', error = ?, finished_at = ?, updated_at = ?, lease_expires_at = NULL "
+            "WHERE id = ?");
+        fail->bind_text(1, lease_expired_failure(job.worker, job.attempts));
+        fail->bind_text(2, now);
+        fail->bind_text(3, now);
+        fail->bind_int64(4, job.id);
+        fail->run();
+      } else {
+        auto requeue = connection.prepare(
+            "UPDATE jobs SET status = 'queued', message = ?, worker = '', started_at = NULL, lease_expires_at = NULL, "
+            "progress = 0, updated_at = ? WHERE id = ?");
+        requeue->bind_text(1, lease_expired_requeue_message(job.worker));
+        requeue->bind_text(2, now);
+        requeue->bind_int64(3, job.id);
+        requeue->run();
+      }
     }
-    {
-      auto fail = connection.prepare(
-          std::string("UPDATE jobs SET status = 'failed', error = 'lease of worker ' || worker || ' expired after ' "
-                      "|| attempts || ' attempts', finished_at = ?1, updated_at = ?1, lease_expires_at = NULL WHERE ") +
-          kExpired + " AND attempts >= ?3");
-      fail->bind_text(1, now);
-      fail->bind_text(2, wall_clock);
-      fail->bind_int64(3, max_attempts);
-      fail->run();
-      changed += connection.changes();
-    }
-    auto requeue = connection.prepare(
-        std::string("UPDATE jobs SET status = 'queued', message = 're-queued: the lease of worker ' || worker || "
-                    "' expired', worker = '', started_at = NULL, lease_expires_at = NULL, progress = 0, "
-                    "updated_at = ?1 WHERE ") +
-        kExpired);
-    requeue->bind_text(1, now);
-    requeue->bind_text(2, wall_clock);
-    requeue->run();
-    changed += connection.changes();
-    return static_cast<int>(changed);
+    return static_cast<int>(expired.size());
   });
 }
 

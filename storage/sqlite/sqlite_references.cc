@@ -1,5 +1,4 @@
 // SqliteRepository: references.
-#include "core/common/error.h"
 #include "storage/sqlite/signal_table.h"
 #include "storage/sqlite/sqlite_repository_internal.h"
 
@@ -22,20 +21,6 @@ ReferenceRecord read_reference(const Statement& row) {
   reference.stamp.created_at = row.column_text(7);
   reference.stamp.created_by = row.column_text(8);
   return reference;
-}
-
-// All signals of a reference share one length and channel count (records.h).
-void require_uniform_shape(const std::vector<NamedSignal>& signals) {
-  require_unique_names(signals);
-  if (signals.empty()) return;
-  const Signal& first = signals.front().signal;
-  for (const NamedSignal& named : signals) {
-    FFTUNE_CHECK_ARG(named.signal.length() == first.length() && named.signal.channels() == first.channels(),
-                     "signals." + named.name,
-                     std::to_string(named.signal.length()) + " samples x " + std::to_string(named.signal.channels()) +
-                         " channels differ from \"" + signals.front().name + "\" (" + std::to_string(first.length()) +
-                         " x " + std::to_string(first.channels()) + ")");
-  }
 }
 
 }  // namespace

@@ -1,6 +1,5 @@
 #include "storage/sqlite/sqlite_repository.h"
 
-#include <set>
 #include <stdexcept>
 
 #include "core/common/error.h"
@@ -37,27 +36,19 @@ int SqliteRepository::schema_version() {
   return read([](Connection& connection) { return applied_schema_version(connection); });
 }
 
-void require_unique_names(const std::vector<NamedSignal>& signals) {
-  std::set<std::string> names;
-  for (const NamedSignal& named : signals) {
-    FFTUNE_CHECK_ARG(names.insert(named.name).second, "signals", "two signals are named \"" + named.name + "\"");
-  }
-}
-
 void require_step_fits_session(Connection& connection, const char* table, const char* what, Id session_id,
                                int expected_iteration, const NewTrial& trial) {
-  const std::string name = std::string(what) + " " + std::to_string(session_id);
   auto select = connection.prepare(std::string("SELECT iteration, axis_id FROM ") + table + " WHERE id = ?");
   select->bind_int64(1, session_id);
-  if (!select->step()) throw StorageError(StorageError::Kind::kConflict, name + " does not exist");
+  if (!select->step()) throw StorageError(StorageError::Kind::kConflict, missing_session_message(what, session_id));
   const std::int64_t iteration = select->column_int64(0);
   const Id axis_id = select->column_int64(1);
   if (iteration != expected_iteration) {  // another step got there first
-    throw StorageError(StorageError::Kind::kConflict, name + " is at iteration " + std::to_string(iteration) +
-                                                          ", not " + std::to_string(expected_iteration));
+    throw StorageError(StorageError::Kind::kConflict,
+                       stale_iteration_message(what, session_id, iteration, expected_iteration));
   }
   FFTUNE_CHECK_ARG(trial.axis_id == axis_id, "trial.axis_id",
-                   "is " + std::to_string(trial.axis_id) + ", " + name + " is on axis " + std::to_string(axis_id));
+                   trial_on_other_axis_reason(trial.axis_id, what, session_id, axis_id));
 }
 
 bool update_session_status(Connection& connection, const char* table, Id session_id, const std::string& status,

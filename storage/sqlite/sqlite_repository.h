@@ -21,7 +21,7 @@
 #include <string>
 
 #include "storage/repository.h"
-#include "storage/sqlite/clock.h"
+#include "storage/clock.h"
 
 namespace fftune::storage::sqlite {
 

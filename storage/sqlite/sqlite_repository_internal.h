@@ -8,6 +8,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "storage/common/record_checks.h"
 #include "storage/sqlite/connection.h"
 #include "storage/sqlite/connection_pool.h"
 #include "storage/sqlite/sqlite_repository.h"
@@ -37,11 +38,6 @@ auto SqliteRepository::read(Body&& body) {
   transaction.commit();
   return result;
 }
-
-/// limit clamped to 1 … 1000.
-inline int clamp_limit(int limit) { return std::clamp(limit, 1, 1000); }
-/// offset clamped to ≥ 0.
-inline int clamp_offset(int offset) { return std::max(offset, 0); }
 
 /// A WHERE clause assembled from constant conditions ("axis_id = ?") and bound values; the SQL
 /// text never contains a value.
@@ -110,14 +106,8 @@ inline bool row_exists(Connection& connection, const char* table, Id id) {
 /// "trial"). Checked before an insert for a message that names the id; the foreign keys would
 /// refuse as well.
 inline void require_row(Connection& connection, const char* table, const char* what, Id id, const char* write) {
-  if (!row_exists(connection, table, id)) {
-    throw StorageError(StorageError::Kind::kConflict,
-                       std::string(what) + " " + std::to_string(id) + " does not exist (" + write + " not stored)");
-  }
+  if (!row_exists(connection, table, id)) throw StorageError(StorageError::Kind::kConflict, missing_row_message(what, id, write));
 }
-
-/// @throws fftune::InvalidArgument("signals") if two signals share a name.
-void require_unique_names(const std::vector<NamedSignal>& signals);
 
 /// The checks of a learning step (record_ilc_step, record_tuning_step) inside its write
 /// transaction: the session — a row of table (ilc_sessions, tuning_sessions), called what in
@@ -134,14 +124,9 @@ void require_step_fits_session(Connection& connection, const char* table, const 
 bool update_session_status(Connection& connection, const char* table, Id session_id, const std::string& status,
                            const std::string& reason, const std::string& updated_at);
 
-/// The checks of a new trial that need no database (sqlite_trials.cc).
-/// @throws fftune::InvalidArgument("signals.NAME") if a signal's length differs from trial.length;
-///         ("signals") if two signals share a name.
-void require_valid_trial(const NewTrial& trial);
-
 /// Inserts a trial (its row and its signals) inside the caller's write transaction, stamped
 /// created_at; create_trial, record_ilc_step and record_tuning_step store trials through this. Call
-/// require_valid_trial first.
+/// require_valid_trial (storage/common/record_checks.h) first.
 /// @return the new trial's id.
 /// @throws StorageError(kConflict) naming the id if the axis or the reference does not exist.
 Id insert_trial(Connection& connection, const NewTrial& trial, const std::string& created_at);

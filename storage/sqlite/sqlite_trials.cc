@@ -1,5 +1,4 @@
 // SqliteRepository: trials.
-#include "core/common/error.h"
 #include "storage/sqlite/signal_table.h"
 #include "storage/sqlite/sqlite_repository_internal.h"
 
@@ -26,16 +25,6 @@ TrialRecord read_trial(const Statement& row) {
 }
 
 }  // namespace
-
-// A trial's signals share its length; their channel counts may differ (records.h).
-void require_valid_trial(const NewTrial& trial) {
-  require_unique_names(trial.signals);
-  for (const NamedSignal& named : trial.signals) {
-    FFTUNE_CHECK_ARG(named.signal.length() == trial.length, "signals." + named.name,
-                     "has " + std::to_string(named.signal.length()) + " samples, the trial has length " +
-                         std::to_string(trial.length));
-  }
-}
 
 Id insert_trial(Connection& connection, const NewTrial& trial, const std::string& created_at) {
   require_row(connection, "axes", "axis", trial.axis_id, "trial");

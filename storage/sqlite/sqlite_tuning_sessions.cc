@@ -1,9 +1,4 @@
 // SqliteRepository: tuning sessions and their tasks.
-#include <algorithm>
-#include <array>
-#include <string_view>
-
-#include "core/common/error.h"
 #include "storage/sqlite/sqlite_repository_internal.h"
 
 namespace fftune::storage::sqlite {
@@ -13,18 +8,6 @@ namespace {
 constexpr const char* kSessionColumns =
     "id, axis_id, method, stage, settings_json, theta_json, status, status_reason, iteration, created_at, "
     "created_by, updated_at";
-
-// The closed sets of migration 4's CHECK constraints, refused before SQLite would (as a kConflict).
-constexpr std::array<std::string_view, 3> kMethods = {"iv", "basis", "mdi"};
-constexpr std::array<std::string_view, 2> kStages = {"sim", "lab"};
-
-template <std::size_t N>
-void require_one_of(const std::string& value, const std::array<std::string_view, N>& allowed, const char* field) {
-  if (std::find(allowed.begin(), allowed.end(), value) != allowed.end()) return;
-  std::string list;
-  for (const std::string_view name : allowed) list += (list.empty() ? "\"" : ", \"") + std::string(name) + "\"";
-  throw InvalidArgument(field, "is \"" + value + "\", must be one of " + list);
-}
 
 TuningSessionRecord read_session(const Statement& row) {
   TuningSessionRecord session;
@@ -57,8 +40,7 @@ TuningTaskRecord read_task(const Statement& row) {
 }  // namespace
 
 TuningSessionRecord SqliteRepository::create_tuning_session(const NewTuningSession& session) {
-  require_one_of(session.method, kMethods, "method");
-  require_one_of(session.stage, kStages, "stage");
+  require_valid_tuning_session(session);
   TuningSessionRecord record;
   record.axis_id = session.axis_id;
   record.method = session.method;
@@ -112,8 +94,7 @@ Page<TuningSessionRecord> SqliteRepository::list_tuning_sessions(const TuningSes
 
 Id SqliteRepository::record_tuning_step(Id session_id, const TuningStep& step) {
   require_valid_trial(step.trial);
-  FFTUNE_CHECK_ARG(step.trial.reference_id.has_value(), "trial.reference_id",
-                   "is missing: a tuning task's trial must name the reference it ran");
+  require_tuning_step_reference(step);
   return write([this, session_id, &step](Connection& connection) {
     require_step_fits_session(connection, "tuning_sessions", "tuning session", session_id, step.expected_iteration,
                               step.trial);

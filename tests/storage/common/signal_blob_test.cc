@@ -1,15 +1,13 @@
 // The signal BLOB format: little-endian binary64, column-major, size checked on read.
-#include "storage/sqlite/signal_blob.h"
+#include "storage/common/signal_blob.h"
 
 #include "tests/storage/storage_test_support.h"
 
 namespace fftune::storage::testing {
 namespace {
 
-using sqlite::decode_signal_blob;
-using sqlite::encode_signal_blob;
 
-TEST(SqliteSignalBlob, EncodesLittleEndianColumnMajor) {
+TEST(SignalBlob, EncodesLittleEndianColumnMajor) {
   Eigen::MatrixXd samples(2, 2);
   samples << 1.0, -2.0,  // row 0: channel 0, channel 1
       0.5, -0.0;         // row 1
@@ -24,7 +22,7 @@ TEST(SqliteSignalBlob, EncodesLittleEndianColumnMajor) {
   EXPECT_EQ(bytes, expected);
 }
 
-TEST(SqliteSignalBlob, DecodeInvertsEncodeBitForBit) {
+TEST(SignalBlob, DecodeInvertsEncodeBitForBit) {
   const Signal signal = random_signal(123, 3, 99);
   const std::vector<unsigned char> bytes = encode_signal_blob(signal.samples());
   ASSERT_EQ(bytes.size(), 123u * 3u * 8u);
@@ -32,7 +30,7 @@ TEST(SqliteSignalBlob, DecodeInvertsEncodeBitForBit) {
   EXPECT_TRUE(bit_exact(signal, Signal(decoded, signal.sample_time_s())));
 }
 
-TEST(SqliteSignalBlob, EmptySignalIsAnEmptyBlob) {
+TEST(SignalBlob, EmptySignalIsAnEmptyBlob) {
   const Eigen::MatrixXd empty(0, 2);
   EXPECT_TRUE(encode_signal_blob(empty).empty());
   const Eigen::MatrixXd decoded = decode_signal_blob({}, 0, 2);
@@ -40,12 +38,12 @@ TEST(SqliteSignalBlob, EmptySignalIsAnEmptyBlob) {
   EXPECT_EQ(decoded.cols(), 2);
 }
 
-TEST(SqliteSignalBlob, WrongSizeIsCorrupt) {
+TEST(SignalBlob, WrongSizeIsCorrupt) {
   const std::vector<unsigned char> bytes(23);
   EXPECT_STORAGE_ERROR(decode_signal_blob(bytes, 3, 1), StorageError::Kind::kCorrupt, "23 bytes, expected 24");
 }
 
-TEST(SqliteSignalBlob, ImpossibleShapeIsCorrupt) {
+TEST(SignalBlob, ImpossibleShapeIsCorrupt) {
   EXPECT_STORAGE_ERROR(decode_signal_blob({}, -1, 1), StorageError::Kind::kCorrupt, "impossible shape");
   EXPECT_STORAGE_ERROR(decode_signal_blob({}, 0, 0), StorageError::Kind::kCorrupt, "impossible shape");
   EXPECT_STORAGE_ERROR(decode_signal_blob({}, std::int64_t{1} << 40, std::int64_t{1} << 40),

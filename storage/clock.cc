@@ -1,4 +1,4 @@
-#include "storage/sqlite/clock.h"
+#include "storage/clock.h"
 
 #include <cstdio>
 

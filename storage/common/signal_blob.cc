@@ -1,4 +1,4 @@
-#include "storage/sqlite/signal_blob.h"
+#include "storage/common/signal_blob.h"
 
 #include <algorithm>
 #include <bit>
@@ -8,7 +8,7 @@
 
 #include "storage/repository.h"
 
-namespace fftune::storage::sqlite {
+namespace fftune::storage {
 
 static_assert(!Eigen::MatrixXd::IsRowMajor, "the blob format is column-major, as MatrixXd's storage");
 static_assert(std::numeric_limits<double>::is_iec559 && sizeof(double) == 8, "float64 must be IEEE 754 binary64");
@@ -69,4 +69,4 @@ Eigen::MatrixXd decode_signal_blob(std::span<const unsigned char> bytes, std::in
   return samples;
 }
 
-}  // namespace fftune::storage::sqlite
+}  // namespace fftune::storage

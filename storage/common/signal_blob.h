@@ -13,7 +13,7 @@
 #include <span>
 #include <vector>
 
-namespace fftune::storage::sqlite {
+namespace fftune::storage {
 
 /// N·c·8, the size a BLOB of N samples × c channels must have.
 /// @throws StorageError(kCorrupt) if N < 0, c < 1 or the size overflows.
@@ -27,4 +27,4 @@ std::vector<unsigned char> encode_signal_blob(const Eigen::MatrixXd& samples);
 ///         both sizes.
 Eigen::MatrixXd decode_signal_blob(std::span<const unsigned char> bytes, std::int64_t length, std::int64_t channels);
 
-}  // namespace fftune::storage::sqlite
+}  // namespace fftune::storage
