@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "storage/postgresql/pg_url.h"
+#include "storage/postgresql/pg_repository.h"
 #include "storage/sqlite/sqlite_repository.h"
 
 namespace fftune::storage {
@@ -14,11 +16,10 @@ std::unique_ptr<Repository> open_repository(const std::string& url) {
     return std::make_unique<sqlite::SqliteRepository>(std::move(path));
   }
   if (url.starts_with("postgresql://") || url.starts_with("postgres://")) {
-    throw std::invalid_argument("storage URL \"" + url +
-                                "\": the PostgreSQL backend is not available yet; the known scheme is sqlite:PATH");
+    return std::make_unique<postgresql::PostgresRepository>(url);
   }
-  throw std::invalid_argument("unknown storage URL \"" + url +
-                              "\"; the known scheme is sqlite:PATH (postgresql://user@host:port/db comes later)");
+  throw std::invalid_argument("unknown storage URL \"" + postgresql::redact_url(url) +
+                              "\"; the known schemes are sqlite:PATH and postgresql://user@host:port/db");
 }
 
 }  // namespace fftune::storage

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// The storage interface. The server and the job runner use only this; backends (SQLite now,
-/// PostgreSQL later) implement it, so neither server/ nor core/ changes when one is added.
+/// The storage interface. The server and the job runner use only this; backends (SQLite,
+/// PostgreSQL) implement it, so neither server/ nor core/ changes when one is added.
 ///
 /// Semantics every backend keeps:
 ///  - every write is one transaction: it happens whole or not at all;
@@ -185,9 +185,12 @@ class Repository {
 };
 
 /// Opens (creating if needed) the storage named by a URL and applies pending migrations:
-/// "sqlite:PATH" (PATH relative to the working directory; parent directories are created).
-/// @throws StorageError(kUnavailable) if it cannot be opened; std::invalid_argument for an
-///         unknown URL scheme (the message lists the known ones).
+///  - "sqlite:PATH" (PATH relative to the working directory; parent directories are created);
+///  - "postgresql://user[:password]@host[:port]/db[?param=value&…]" or "postgres://…", any libpq
+///    URL parameter included (?host=/socket/dir for a Unix socket, sslmode=…,
+///    options=-csearch_path%3Dschema for a schema other than public). The database must exist.
+/// @throws StorageError(kUnavailable) if it cannot be opened or reached; std::invalid_argument for
+///         an unknown URL scheme (the message lists the known ones).
 std::unique_ptr<Repository> open_repository(const std::string& url);
 
 }  // namespace fftune::storage

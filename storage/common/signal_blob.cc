@@ -4,6 +4,7 @@
 #include <bit>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 #include "storage/repository.h"
@@ -67,6 +68,17 @@ Eigen::MatrixXd decode_signal_blob(std::span<const unsigned char> bytes, std::in
     to_or_from_little_endian(reinterpret_cast<unsigned char*>(samples.data()), expected);
   }
   return samples;
+}
+
+Signal decode_stored_signal(std::span<const unsigned char> bytes, std::int64_t length, std::int64_t channels,
+                            double sample_time_s, const std::string& what) {
+  try {
+    return Signal(decode_signal_blob(bytes, length, channels), sample_time_s);
+  } catch (const StorageError& error) {
+    throw StorageError(StorageError::Kind::kCorrupt, what + ": " + error.what());
+  } catch (const std::invalid_argument& error) {  // fftune::InvalidArgument from Signal
+    throw StorageError(StorageError::Kind::kCorrupt, what + ": " + error.what());
+  }
 }
 
 }  // namespace fftune::storage

@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// The on-disk format of a stored signal (docs/storage.md "Blob format").
+/// The stored format of a signal (docs/storage.md "Blob format"), the same in every backend (an
+/// SQLite BLOB, a PostgreSQL bytea).
 ///
 /// An N × c signal is a BLOB of exactly N·c·8 bytes: IEEE 754 binary64 values, little-endian,
 /// column-major (channel 0's N samples, then channel 1's, …), i.e. Eigen::MatrixXd's own memory
@@ -11,7 +12,10 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
+
+#include "core/signal/signal.h"
 
 namespace fftune::storage {
 
@@ -26,5 +30,11 @@ std::vector<unsigned char> encode_signal_blob(const Eigen::MatrixXd& samples);
 /// @throws StorageError(kCorrupt) if bytes.size() != signal_blob_size(length, channels), naming
 ///         both sizes.
 Eigen::MatrixXd decode_signal_blob(std::span<const unsigned char> bytes, std::int64_t length, std::int64_t channels);
+
+/// A stored signal read back: its blob decoded as above, with its sample time.
+/// @throws StorageError(kCorrupt) "WHAT: …" if the blob does not match length × channels or the
+///         values make no valid Signal (non-finite samples, sample time ≤ 0).
+Signal decode_stored_signal(std::span<const unsigned char> bytes, std::int64_t length, std::int64_t channels,
+                            double sample_time_s, const std::string& what);
 
 }  // namespace fftune::storage

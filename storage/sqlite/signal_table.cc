@@ -2,7 +2,6 @@
 
 #include <sqlite3.h>
 
-#include <stdexcept>
 
 #include "storage/common/signal_blob.h"
 
@@ -13,38 +12,6 @@ namespace {
 // Every signal table has the columns (OWNER, KEY, channels, length, sample_time_s, data); the SQL is
 // assembled from these constants only, values are bound.
 constexpr const char* kShapeColumns = "channels, length, sample_time_s, data";
-
-struct OwnerTable {
-  const char* table;
-  const char* owner_column;
-  const char* label;  // for messages: "trial 5, signal "e""
-};
-
-const OwnerTable& table_of(SignalOwner owner) {
-  static constexpr OwnerTable kReference{"reference_signals", "reference_id", "reference "};
-  static constexpr OwnerTable kTrial{"trial_signals", "trial_id", "trial "};
-  static constexpr OwnerTable kJob{"job_signals", "job_id", "job "};
-  static constexpr OwnerTable kController{"controller_signals", "controller_id", "controller "};
-  switch (owner) {
-    case SignalOwner::kReference:
-      return kReference;
-    case SignalOwner::kTrial:
-      return kTrial;
-    case SignalOwner::kJob:
-      return kJob;
-    case SignalOwner::kController:
-      break;
-  }
-  return kController;
-}
-
-std::string describe(SignalOwner owner, Id owner_id, const std::string& name) {
-  return table_of(owner).label + std::to_string(owner_id) + ", signal \"" + name + "\"";
-}
-
-std::string describe_ilc(Id session_id, int iteration) {
-  return "ILC session " + std::to_string(session_id) + ", signal of iteration " + std::to_string(iteration);
-}
 
 // Binds channels, length, sample_time_s and data to parameters first … first + 3. blob must stay
 // alive until the statement is reset.
@@ -58,19 +25,11 @@ void bind_shape(Statement& statement, int first, const Signal& signal, const std
 // Decodes channels, length, sample_time_s and data from columns first … first + 3.
 // @throws StorageError(kCorrupt) prefixed with what.
 Signal read_shape(const Statement& row, int first, const std::string& what) {
-  try {
-    const std::int64_t channels = row.column_int64(first);
-    const std::int64_t length = row.column_int64(first + 1);
-    const double sample_time_s = row.column_double(first + 2);
-    if (row.column_type(first + 3) != SQLITE_BLOB) {
-      throw StorageError(StorageError::Kind::kCorrupt, "the data column does not hold a BLOB");
-    }
-    return Signal(decode_signal_blob(row.column_blob(first + 3), length, channels), sample_time_s);
-  } catch (const StorageError& error) {
-    throw StorageError(StorageError::Kind::kCorrupt, what + ": " + error.what());
-  } catch (const std::invalid_argument& error) {  // fftune::InvalidArgument from Signal
-    throw StorageError(StorageError::Kind::kCorrupt, what + ": " + error.what());
+  if (row.column_type(first + 3) != SQLITE_BLOB) {
+    throw StorageError(StorageError::Kind::kCorrupt, what + ": the data column does not hold a BLOB");
   }
+  return decode_stored_signal(row.column_blob(first + 3), row.column_int64(first + 1), row.column_int64(first),
+                              row.column_double(first + 2), what);
 }
 
 // Steps an INSERT whose key parameters are bound, binding the shape at parameter 3.
@@ -88,32 +47,32 @@ void run_insert(Statement& insert, const Signal& signal, const std::string& what
 }  // namespace
 
 void insert_signals(Connection& connection, SignalOwner owner, Id owner_id, const std::vector<NamedSignal>& signals) {
-  const OwnerTable& table = table_of(owner);
+  const SignalTable& table = signal_table(owner);
   auto insert = connection.prepare(std::string("INSERT INTO ") + table.table + " (" + table.owner_column + ", name, " +
                                    kShapeColumns + ") VALUES (?, ?, ?, ?, ?, ?)");
   for (const NamedSignal& named : signals) {
     insert->bind_int64(1, owner_id);
     insert->bind_text(2, named.name);
-    run_insert(*insert, named.signal, describe(owner, owner_id, named.name));
+    run_insert(*insert, named.signal, describe_signal(owner, owner_id, named.name));
   }
 }
 
 std::vector<NamedSignal> load_signals(Connection& connection, SignalOwner owner, Id owner_id) {
-  const OwnerTable& table = table_of(owner);
+  const SignalTable& table = signal_table(owner);
   auto select = connection.prepare(std::string("SELECT name, ") + kShapeColumns + " FROM " + table.table + " WHERE " +
                                    table.owner_column + " = ? ORDER BY id");
   select->bind_int64(1, owner_id);
   std::vector<NamedSignal> signals;
   while (select->step()) {
     std::string name = select->column_text(0);
-    Signal signal = read_shape(*select, 1, describe(owner, owner_id, name));
+    Signal signal = read_shape(*select, 1, describe_signal(owner, owner_id, name));
     signals.push_back(NamedSignal{std::move(name), std::move(signal)});
   }
   return signals;
 }
 
 std::vector<std::string> load_signal_names(Connection& connection, SignalOwner owner, Id owner_id) {
-  const OwnerTable& table = table_of(owner);
+  const SignalTable& table = signal_table(owner);
   auto select = connection.prepare(std::string("SELECT name FROM ") + table.table + " WHERE " + table.owner_column +
                                    " = ? ORDER BY id");
   select->bind_int64(1, owner_id);
@@ -123,13 +82,13 @@ std::vector<std::string> load_signal_names(Connection& connection, SignalOwner o
 }
 
 std::optional<Signal> load_signal(Connection& connection, SignalOwner owner, Id owner_id, const std::string& name) {
-  const OwnerTable& table = table_of(owner);
+  const SignalTable& table = signal_table(owner);
   auto select = connection.prepare(std::string("SELECT ") + kShapeColumns + " FROM " + table.table + " WHERE " +
                                    table.owner_column + " = ? AND name = ?");
   select->bind_int64(1, owner_id);
   select->bind_text(2, name);
   if (!select->step()) return std::nullopt;
-  return read_shape(*select, 0, describe(owner, owner_id, name));
+  return read_shape(*select, 0, describe_signal(owner, owner_id, name));
 }
 
 void insert_ilc_signal(Connection& connection, Id session_id, int iteration, const Signal& signal) {
@@ -137,7 +96,7 @@ void insert_ilc_signal(Connection& connection, Id session_id, int iteration, con
                                    ") VALUES (?, ?, ?, ?, ?, ?)");
   insert->bind_int64(1, session_id);
   insert->bind_int64(2, iteration);
-  run_insert(*insert, signal, describe_ilc(session_id, iteration));
+  run_insert(*insert, signal, describe_ilc_signal(session_id, iteration));
 }
 
 std::optional<Signal> load_ilc_signal(Connection& connection, Id session_id, int iteration) {
@@ -146,7 +105,7 @@ std::optional<Signal> load_ilc_signal(Connection& connection, Id session_id, int
   select->bind_int64(1, session_id);
   select->bind_int64(2, iteration);
   if (!select->step()) return std::nullopt;
-  return read_shape(*select, 0, describe_ilc(session_id, iteration));
+  return read_shape(*select, 0, describe_ilc_signal(session_id, iteration));
 }
 
 }  // namespace fftune::storage::sqlite

@@ -9,18 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "storage/common/signal_owner.h"
 #include "storage/records.h"
 #include "storage/sqlite/connection.h"
 
 namespace fftune::storage::sqlite {
-
-/// Which table holds the named signals, and what owns them.
-enum class SignalOwner {
-  kReference,  ///< reference_signals.reference_id → references_.id
-  kTrial,      ///< trial_signals.trial_id → trials.id
-  kJob,        ///< job_signals.job_id → jobs.id
-  kController, ///< controller_signals.controller_id → controllers.id
-};
 
 /// Inserts the signals of owner_id in order (they are read back in the same order). Must run
 /// inside the caller's write transaction.

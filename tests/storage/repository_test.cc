@@ -33,9 +33,17 @@ TEST(OpenRepository, UnknownSchemeIsInvalidArgumentListingTheKnownOnes) {
   EXPECT_NE(message.find("postgresql://"), std::string::npos) << message;
 }
 
-TEST(OpenRepository, PostgresqlIsInvalidArgumentUntilItsBackendExists) {
-  const std::string message = invalid_argument_message("postgresql://fftune@localhost:5432/fftune");
-  EXPECT_NE(message.find("not available yet"), std::string::npos) << message;
+TEST(OpenRepository, PostgresqlUrlOfAnUnreachableServerIsUnavailable) {
+  // Both schemes select the PostgreSQL backend; nothing listens on port 1.
+  for (const char* url : {"postgresql://fftune@127.0.0.1:1/fftune?connect_timeout=2",
+                          "postgres://fftune@127.0.0.1:1/fftune?connect_timeout=2"}) {
+    EXPECT_STORAGE_ERROR(open_repository(url), StorageError::Kind::kUnavailable, "cannot connect to");
+  }
+}
+
+TEST(OpenRepository, UnknownSchemeMessageHidesAPassword) {
+  const std::string message = invalid_argument_message("mysql://root:hunter2@db/x");
+  EXPECT_EQ(message.find("hunter2"), std::string::npos) << message;
 }
 
 TEST(OpenRepository, SqliteUrlWithoutPathIsInvalidArgument) {

@@ -1,4 +1,5 @@
-// SqliteRepository: opening, refusing what cannot be opened, and closing cleanly.
+// SqliteRepository: opening files, refusing what cannot be opened, and closing cleanly (the rest of
+// the lifecycle, on every backend: tests/storage/lifecycle_test.cc).
 #include <fstream>
 
 #include "storage/sqlite/migrations.h"
@@ -62,18 +63,6 @@ TEST_F(SqliteLifecycle, CloseTruncatesTheWalEvenWhileAnotherConnectionIsOpen) {
   repo.reset();
   EXPECT_EQ(std::filesystem::file_size(wal), 0u);
   EXPECT_EQ(other.text("SELECT name FROM axes"), "x");
-}
-
-TEST_F(SqliteLifecycle, DataSurvivesCloseAndReopen) {
-  const std::string path = (dir_.path() / "keep.db").string();
-  Id id = 0;
-  {
-    sqlite::SqliteRepository repo(path);
-    id = repo.create_axis(make_axis("kept")).id;
-  }
-  sqlite::SqliteRepository repo(path);
-  ASSERT_TRUE(repo.get_axis(id));
-  EXPECT_EQ(repo.get_axis(id)->name, "kept");
 }
 
 }  // namespace

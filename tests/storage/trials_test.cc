@@ -1,14 +1,15 @@
-// SqliteRepository: trials (create, get, list, foreign keys).
+// Repository (every backend): trials (create, get, list, foreign keys).
 #include "core/common/error.h"
-#include "tests/storage/storage_test_support.h"
+#include "tests/storage/backend_fixture.h"
 
 namespace fftune::storage::testing {
 namespace {
 
-class SqliteTrials : public SqliteFixture {
+class Trials : public RepositoryTest {
  protected:
   void SetUp() override {
-    SqliteFixture::SetUp();
+    RepositoryTest::SetUp();
+    if (IsSkipped()) return;
     axis_ = repo_->create_axis(make_axis("x")).id;
     reference_ = repo_->create_reference(make_reference("p2p")).id;
   }
@@ -16,7 +17,7 @@ class SqliteTrials : public SqliteFixture {
   Id reference_ = 0;
 };
 
-TEST_F(SqliteTrials, CreateThenGetReturnsTheSameMetadata) {
+TEST_P(Trials, CreateThenGetReturnsTheSameMetadata) {
   NewTrial input = make_trial(axis_, reference_, "lab");
   input.applied_json = R"({"ilc_session_id":3,"iteration":7})";
   const TrialRecord created = repo_->create_trial(input);
@@ -34,16 +35,16 @@ TEST_F(SqliteTrials, CreateThenGetReturnsTheSameMetadata) {
   EXPECT_TRUE(trial->signals.empty());
 }
 
-TEST_F(SqliteTrials, ReferenceIdIsOptional) {
+TEST_P(Trials, ReferenceIdIsOptional) {
   const Id id = repo_->create_trial(make_trial(axis_, std::nullopt)).id;
   const std::optional<TrialRecord> trial = repo_->get_trial(id, false);
   ASSERT_TRUE(trial);
   EXPECT_FALSE(trial->reference_id);
 }
 
-TEST_F(SqliteTrials, GetMissingIsNullopt) { EXPECT_FALSE(repo_->get_trial(99, true)); }
+TEST_P(Trials, GetMissingIsNullopt) { EXPECT_FALSE(repo_->get_trial(99, true)); }
 
-TEST_F(SqliteTrials, SignalsWithDifferentChannelCountsReadBackBitExactAfterReopen) {
+TEST_P(Trials, SignalsWithDifferentChannelCountsReadBackBitExactAfterReopen) {
   NewTrial input = make_trial(axis_, reference_, "sim", 1000);
   input.signals.clear();
   input.signals.push_back({"r", random_signal(1000, 3, 101)});
@@ -62,7 +63,7 @@ TEST_F(SqliteTrials, SignalsWithDifferentChannelCountsReadBackBitExactAfterReope
   }
 }
 
-TEST_F(SqliteTrials, LargeFourChannelTrialRoundTripsBitExact) {
+TEST_P(Trials, LargeFourChannelTrialRoundTripsBitExact) {
   NewTrial input = make_trial(axis_, reference_, "sim", 100000);
   input.signals = {{"e", random_signal(100000, 4, 7)}};
   const Id id = repo_->create_trial(input).id;
@@ -73,7 +74,7 @@ TEST_F(SqliteTrials, LargeFourChannelTrialRoundTripsBitExact) {
   EXPECT_TRUE(bit_exact(input.signals[0].signal, trial->signals[0].signal));
 }
 
-TEST_F(SqliteTrials, EmptySignalsRoundTrip) {
+TEST_P(Trials, EmptySignalsRoundTrip) {
   NewTrial input = make_trial(axis_, reference_, "sim", 0);
   const Id id = repo_->create_trial(input).id;
   const std::optional<TrialRecord> trial = repo_->get_trial(id, true);
@@ -83,24 +84,24 @@ TEST_F(SqliteTrials, EmptySignalsRoundTrip) {
   EXPECT_EQ(trial->signals[1].signal.channels(), 2);
 }
 
-TEST_F(SqliteTrials, MissingAxisIsAConflictNamingTheIdAndWritesNothing) {
-  RawDb raw(db_path());
+TEST_P(Trials, MissingAxisIsAConflictNamingTheIdAndWritesNothing) {
+  RawAccess& raw = database();
   const std::int64_t trials = raw.count("trials");
   const std::int64_t signals = raw.count("trial_signals");
   EXPECT_STORAGE_ERROR(repo_->create_trial(make_trial(4242, reference_)), StorageError::Kind::kConflict, "axis 4242");
   EXPECT_EQ(raw.count("trials"), trials);
   EXPECT_EQ(raw.count("trial_signals"), signals);
-  EXPECT_EQ(raw.text("SELECT seq FROM sqlite_sequence WHERE name = 'trials'"), "");  // no id was even taken
+  EXPECT_EQ(raw.last_id("trials"), "");  // no id was even taken
 }
 
-TEST_F(SqliteTrials, MissingReferenceIsAConflictNamingTheIdAndWritesNothing) {
+TEST_P(Trials, MissingReferenceIsAConflictNamingTheIdAndWritesNothing) {
   EXPECT_STORAGE_ERROR(repo_->create_trial(make_trial(axis_, 777)), StorageError::Kind::kConflict, "reference 777");
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("trials"), 0);
   EXPECT_EQ(raw.count("trial_signals"), 0);
 }
 
-TEST_F(SqliteTrials, SignalLengthDifferentFromTrialLengthIsRejected) {
+TEST_P(Trials, SignalLengthDifferentFromTrialLengthIsRejected) {
   NewTrial input = make_trial(axis_, reference_);
   input.signals.push_back({"y", random_signal(31, 1, 3)});
   try {
@@ -112,25 +113,21 @@ TEST_F(SqliteTrials, SignalLengthDifferentFromTrialLengthIsRejected) {
   EXPECT_EQ(repo_->list_trials({}).total, 0);
 }
 
-TEST_F(SqliteTrials, FailedSignalInsertRollsBackTheTrialRow) {
+TEST_P(Trials, FailedSignalInsertRollsBackTheTrialRow) {
   // A trigger makes the second signal's INSERT fail after the trial row and the first signal are in.
-  {
-    RawDb raw(db_path());
-    raw.exec(
-        "CREATE TRIGGER refuse_u_ff BEFORE INSERT ON trial_signals WHEN NEW.name = 'u_ff' "
-        "BEGIN SELECT RAISE(ABORT, 'refused by test'); END");
-  }
+  database().refuse("trial_signals", "INSERT", "NEW.name = 'u_ff'");
   EXPECT_STORAGE_ERROR(repo_->create_trial(make_trial(axis_, reference_)), StorageError::Kind::kConflict,
                        "refused by test");
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("trials"), 0);
   EXPECT_EQ(raw.count("trial_signals"), 0);
 }
 
-class SqliteTrialLists : public SqliteTrials {
+class TrialLists : public Trials {
  protected:
   void SetUp() override {
-    SqliteTrials::SetUp();
+    Trials::SetUp();
+    if (IsSkipped()) return;
     other_axis_ = repo_->create_axis(make_axis("y")).id;
     other_reference_ = repo_->create_reference(make_reference("tri", "triangle")).id;
     // axis_: 3 sim on reference_, 2 lab on other_reference_; other_axis_: 1 sim on reference_.
@@ -143,7 +140,7 @@ class SqliteTrialLists : public SqliteTrials {
   Id other_reference_ = 0;
 };
 
-TEST_F(SqliteTrialLists, ListsEverythingNewestFirstWithoutSignals) {
+TEST_P(TrialLists, ListsEverythingNewestFirstWithoutSignals) {
   const Page<TrialRecord> page = repo_->list_trials({});
   EXPECT_EQ(page.total, 6);
   ASSERT_EQ(page.items.size(), 6u);
@@ -153,7 +150,7 @@ TEST_F(SqliteTrialLists, ListsEverythingNewestFirstWithoutSignals) {
   }
 }
 
-TEST_F(SqliteTrialLists, FiltersByAxis) {
+TEST_P(TrialLists, FiltersByAxis) {
   TrialQuery query;
   query.axis_id = axis_;
   EXPECT_EQ(repo_->list_trials(query).total, 5);
@@ -164,13 +161,13 @@ TEST_F(SqliteTrialLists, FiltersByAxis) {
   EXPECT_EQ(page.items[0].id, ids_[5]);
 }
 
-TEST_F(SqliteTrialLists, FiltersByReference) {
+TEST_P(TrialLists, FiltersByReference) {
   TrialQuery query;
   query.reference_id = reference_;
   EXPECT_EQ(repo_->list_trials(query).total, 4);
 }
 
-TEST_F(SqliteTrialLists, FiltersBySource) {
+TEST_P(TrialLists, FiltersBySource) {
   TrialQuery query;
   query.source = "lab";
   const Page<TrialRecord> page = repo_->list_trials(query);
@@ -180,7 +177,7 @@ TEST_F(SqliteTrialLists, FiltersBySource) {
   EXPECT_EQ(page.items[1].id, ids_[3]);
 }
 
-TEST_F(SqliteTrialLists, CombinesFiltersWithAnd) {
+TEST_P(TrialLists, CombinesFiltersWithAnd) {
   TrialQuery query;
   query.axis_id = axis_;
   query.reference_id = reference_;
@@ -190,7 +187,7 @@ TEST_F(SqliteTrialLists, CombinesFiltersWithAnd) {
   EXPECT_EQ(repo_->list_trials(query).total, 0);
 }
 
-TEST_F(SqliteTrialLists, PaginatesAFilteredListWithItsOwnTotal) {
+TEST_P(TrialLists, PaginatesAFilteredListWithItsOwnTotal) {
   TrialQuery query;
   query.axis_id = axis_;
   query.limit = 2;
@@ -201,6 +198,9 @@ TEST_F(SqliteTrialLists, PaginatesAFilteredListWithItsOwnTotal) {
   EXPECT_EQ(page.items[0].id, ids_[3]);
   EXPECT_EQ(page.items[1].id, ids_[2]);
 }
+
+FFTUNE_ON_EVERY_BACKEND(Trials);
+FFTUNE_ON_EVERY_BACKEND(TrialLists);
 
 }  // namespace
 }  // namespace fftune::storage::testing

@@ -1,6 +1,6 @@
-// SqliteRepository: API token records (create, look up, list, revoke).
+// Repository (every backend): API token records (create, look up, list, revoke).
 #include "core/common/error.h"
-#include "tests/storage/storage_test_support.h"
+#include "tests/storage/backend_fixture.h"
 
 namespace fftune::storage::testing {
 namespace {
@@ -16,9 +16,9 @@ NewToken make_token(const std::string& key_id, const std::string& role = "write"
   return token;
 }
 
-class SqliteTokens : public SqliteFixture {};
+class Tokens : public RepositoryTest {};
 
-TEST_F(SqliteTokens, CreateStoresEveryFieldAndStampsCreatedAt) {
+TEST_P(Tokens, CreateStoresEveryFieldAndStampsCreatedAt) {
   NewToken token = make_token("k1", "admin");
   token.expires_at = "2027-01-01T00:00:00.000Z";
   const TokenRecord created = repo_->create_token(token);
@@ -38,19 +38,19 @@ TEST_F(SqliteTokens, CreateStoresEveryFieldAndStampsCreatedAt) {
   EXPECT_EQ(stored->revoked_at, "");
 }
 
-TEST_F(SqliteTokens, NeverExpiringTokenHasAnEmptyExpiry) {
+TEST_P(Tokens, NeverExpiringTokenHasAnEmptyExpiry) {
   repo_->create_token(make_token("k1"));
   EXPECT_EQ(repo_->get_token("k1")->expires_at, "");
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.text("SELECT count(*) FROM tokens WHERE expires_at IS NULL AND revoked_at IS NULL"), "1");
 }
 
-TEST_F(SqliteTokens, RoleIsStoredAsGiven) {
+TEST_P(Tokens, RoleIsStoredAsGiven) {
   repo_->create_token(make_token("k1", "Read-Only?"));
   EXPECT_EQ(repo_->get_token("k1")->role, "Read-Only?");
 }
 
-TEST_F(SqliteTokens, ADuplicateKeyIdIsAConflictNamingItAndWritesNothing) {
+TEST_P(Tokens, ADuplicateKeyIdIsAConflictNamingItAndWritesNothing) {
   repo_->create_token(make_token("k1"));
   NewToken again = make_token("k1", "admin");
   again.user = "mallory";
@@ -59,13 +59,13 @@ TEST_F(SqliteTokens, ADuplicateKeyIdIsAConflictNamingItAndWritesNothing) {
   EXPECT_EQ(repo_->list_tokens().size(), 1u);
 }
 
-TEST_F(SqliteTokens, KeyIdsAreCaseSensitive) {
+TEST_P(Tokens, KeyIdsAreCaseSensitive) {
   repo_->create_token(make_token("abc"));
   EXPECT_NO_THROW(repo_->create_token(make_token("ABC")));
   EXPECT_FALSE(repo_->get_token("Abc"));
 }
 
-TEST_F(SqliteTokens, EmptyRequiredFieldsAreInvalidArguments) {
+TEST_P(Tokens, EmptyRequiredFieldsAreInvalidArguments) {
   const auto field_of = [this](NewToken token) {
     try {
       repo_->create_token(token);
@@ -88,14 +88,14 @@ TEST_F(SqliteTokens, EmptyRequiredFieldsAreInvalidArguments) {
   EXPECT_TRUE(repo_->list_tokens().empty());
 }
 
-TEST_F(SqliteTokens, GetOfAnUnknownKeyIsNullopt) {
+TEST_P(Tokens, GetOfAnUnknownKeyIsNullopt) {
   EXPECT_FALSE(repo_->get_token("nope"));
   repo_->create_token(make_token("k1"));
   EXPECT_FALSE(repo_->get_token("k2"));
   EXPECT_FALSE(repo_->get_token(""));
 }
 
-TEST_F(SqliteTokens, ListIsOldestFirstWithRevokedOnesIncluded) {
+TEST_P(Tokens, ListIsOldestFirstWithRevokedOnesIncluded) {
   repo_->create_token(make_token("first"));
   repo_->create_token(make_token("second"));
   repo_->create_token(make_token("third"));
@@ -109,7 +109,7 @@ TEST_F(SqliteTokens, ListIsOldestFirstWithRevokedOnesIncluded) {
   EXPECT_EQ(tokens[2].revoked_at, "");
 }
 
-TEST_F(SqliteTokens, RevokeSetsTheTimeOnceAndIsIdempotent) {
+TEST_P(Tokens, RevokeSetsTheTimeOnceAndIsIdempotent) {
   repo_->create_token(make_token("k1"));
   ASSERT_TRUE(repo_->revoke_token("k1"));
   const std::string first = repo_->get_token("k1")->revoked_at;
@@ -119,14 +119,14 @@ TEST_F(SqliteTokens, RevokeSetsTheTimeOnceAndIsIdempotent) {
   EXPECT_EQ(repo_->get_token("k1")->revoked_at, first);
 }
 
-TEST_F(SqliteTokens, RevokeOfAnUnknownKeyIsFalse) {
+TEST_P(Tokens, RevokeOfAnUnknownKeyIsFalse) {
   EXPECT_FALSE(repo_->revoke_token("ghost"));
   repo_->create_token(make_token("k1"));
   EXPECT_FALSE(repo_->revoke_token("k2"));
   EXPECT_EQ(repo_->get_token("k1")->revoked_at, "");
 }
 
-TEST_F(SqliteTokens, TokensSurviveAReopen) {
+TEST_P(Tokens, TokensSurviveAReopen) {
   repo_->create_token(make_token("k1"));
   repo_->revoke_token("k1");
   const TokenRecord before = *repo_->get_token("k1");
@@ -139,13 +139,15 @@ TEST_F(SqliteTokens, TokensSurviveAReopen) {
   EXPECT_EQ(after->created_at, before.created_at);
 }
 
-TEST_F(SqliteTokens, KeyIdsWithQuotesAreValuesNotSql) {
+TEST_P(Tokens, KeyIdsWithQuotesAreValuesNotSql) {
   const std::string key = "k'); DROP TABLE tokens; --";
   repo_->create_token(make_token(key));
   EXPECT_EQ(repo_->get_token(key)->key_id, key);
   EXPECT_TRUE(repo_->revoke_token(key));
   EXPECT_EQ(repo_->list_tokens().size(), 1u);
 }
+
+FFTUNE_ON_EVERY_BACKEND(Tokens);
 
 }  // namespace
 }  // namespace fftune::storage::testing

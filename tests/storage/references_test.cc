@@ -1,13 +1,13 @@
-// SqliteRepository: references and their signals.
+// Repository (every backend): references and their signals.
 #include "core/common/error.h"
-#include "tests/storage/storage_test_support.h"
+#include "tests/storage/backend_fixture.h"
 
 namespace fftune::storage::testing {
 namespace {
 
-class SqliteReferences : public SqliteFixture {};
+class References : public RepositoryTest {};
 
-TEST_F(SqliteReferences, CreateTakesLengthAndChannelsFromTheSignals) {
+TEST_P(References, CreateTakesLengthAndChannelsFromTheSignals) {
   const ReferenceRecord reference = repo_->create_reference(make_reference("star", "star", 100, 2));
   EXPECT_GT(reference.id, 0);
   EXPECT_EQ(reference.length, 100);
@@ -16,7 +16,7 @@ TEST_F(SqliteReferences, CreateTakesLengthAndChannelsFromTheSignals) {
   EXPECT_FALSE(reference.stamp.created_at.empty());
 }
 
-TEST_F(SqliteReferences, GetWithoutSignalsLeavesThemOut) {
+TEST_P(References, GetWithoutSignalsLeavesThemOut) {
   const Id id = repo_->create_reference(make_reference("p2p")).id;
   const std::optional<ReferenceRecord> reference = repo_->get_reference(id, false);
   ASSERT_TRUE(reference);
@@ -28,7 +28,7 @@ TEST_F(SqliteReferences, GetWithoutSignalsLeavesThemOut) {
   EXPECT_EQ(reference->channels, 1);
 }
 
-TEST_F(SqliteReferences, SignalsReadBackBitExactInOrderAfterReopen) {
+TEST_P(References, SignalsReadBackBitExactInOrderAfterReopen) {
   const NewReference input = make_reference("star", "star", 257, 2);
   const Id id = repo_->create_reference(input).id;
   reopen();
@@ -41,9 +41,9 @@ TEST_F(SqliteReferences, SignalsReadBackBitExactInOrderAfterReopen) {
   }
 }
 
-TEST_F(SqliteReferences, GetMissingIsNullopt) { EXPECT_FALSE(repo_->get_reference(9, true)); }
+TEST_P(References, GetMissingIsNullopt) { EXPECT_FALSE(repo_->get_reference(9, true)); }
 
-TEST_F(SqliteReferences, ReferenceWithoutSignalsHasZeroLengthAndChannels) {
+TEST_P(References, ReferenceWithoutSignalsHasZeroLengthAndChannels) {
   NewReference input = make_reference("empty", "samples");
   input.signals.clear();
   const Id id = repo_->create_reference(input).id;
@@ -54,7 +54,7 @@ TEST_F(SqliteReferences, ReferenceWithoutSignalsHasZeroLengthAndChannels) {
   EXPECT_TRUE(reference->signals.empty());
 }
 
-TEST_F(SqliteReferences, ListFiltersByKindNewestFirst) {
+TEST_P(References, ListFiltersByKindNewestFirst) {
   const Id a = repo_->create_reference(make_reference("a", "triangle")).id;
   repo_->create_reference(make_reference("b", "fourth_order"));
   const Id c = repo_->create_reference(make_reference("c", "triangle")).id;
@@ -69,7 +69,7 @@ TEST_F(SqliteReferences, ListFiltersByKindNewestFirst) {
   EXPECT_EQ(repo_->list_references({}).total, 3);
 }
 
-TEST_F(SqliteReferences, ListPaginatesWithTotal) {
+TEST_P(References, ListPaginatesWithTotal) {
   for (int i = 0; i < 4; ++i) repo_->create_reference(make_reference("r" + std::to_string(i)));
   ReferenceQuery query;
   query.limit = 3;
@@ -81,7 +81,7 @@ TEST_F(SqliteReferences, ListPaginatesWithTotal) {
   EXPECT_EQ(page.items[1].name, "r0");
 }
 
-TEST_F(SqliteReferences, SignalsOfDifferentLengthAreRejectedAndNothingIsWritten) {
+TEST_P(References, SignalsOfDifferentLengthAreRejectedAndNothingIsWritten) {
   NewReference input = make_reference("bad");
   input.signals[3].signal = random_signal(63, 1, 5);
   try {
@@ -91,12 +91,12 @@ TEST_F(SqliteReferences, SignalsOfDifferentLengthAreRejectedAndNothingIsWritten)
     EXPECT_EQ(error.field(), "signals.jerk");
     EXPECT_NE(std::string(error.what()).find("63"), std::string::npos) << error.what();
   }
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("references_"), 0);
   EXPECT_EQ(raw.count("reference_signals"), 0);
 }
 
-TEST_F(SqliteReferences, DuplicateSignalNamesAreRejected) {
+TEST_P(References, DuplicateSignalNamesAreRejected) {
   NewReference input = make_reference("dup");
   input.signals[1].name = "position";
   try {
@@ -108,6 +108,8 @@ TEST_F(SqliteReferences, DuplicateSignalNamesAreRejected) {
   }
   EXPECT_EQ(repo_->list_references({}).total, 0);
 }
+
+FFTUNE_ON_EVERY_BACKEND(References);
 
 }  // namespace
 }  // namespace fftune::storage::testing

@@ -1,11 +1,11 @@
-// SqliteRepository: the lab-history filters every list shares (user, created-at range) and the
+// Repository (every backend): the lab-history filters every list shares (user, created-at range) and the
 // kind filters of the session lists. Oracle: the records' own stamps, filtered by hand.
-#include "tests/storage/storage_test_support.h"
+#include "tests/storage/backend_fixture.h"
 
 namespace fftune::storage::testing {
 namespace {
 
-class SqliteHistoryFilters : public SqliteFixture {};
+class HistoryFilters : public RepositoryTest {};
 
 template <typename Record>
 std::vector<Id> ids(const Page<Record>& page) {
@@ -16,7 +16,7 @@ std::vector<Id> ids(const Page<Record>& page) {
 
 // Two users create one of each record, alternating; a range of stamps then selects exactly the
 // records whose created_at lies inside it, and the user filter those of one user.
-TEST_F(SqliteHistoryFilters, UserAndDateRangeSelectTheSameRecordsInEveryList) {
+TEST_P(HistoryFilters, UserAndDateRangeSelectTheSameRecordsInEveryList) {
   const Id axis = repo_->create_axis(make_axis("x")).id;
   const Id ref = repo_->create_reference(make_reference("r")).id;
   struct Made {
@@ -88,6 +88,8 @@ TEST_F(SqliteHistoryFilters, UserAndDateRangeSelectTheSameRecordsInEveryList) {
   iv.method = "iv";
   EXPECT_EQ(ids(repo_->list_tuning_sessions(iv)), (std::vector<Id>{made[1].tuning, made[0].tuning}));
 }
+
+FFTUNE_ON_EVERY_BACKEND(HistoryFilters);
 
 }  // namespace
 }  // namespace fftune::storage::testing

@@ -1,15 +1,13 @@
-// SqliteRepository: axes (create, get, list, update, delete).
-#include "tests/storage/storage_test_support.h"
+// Repository (every backend): axes (create, get, list, update, delete).
+#include "tests/storage/backend_fixture.h"
 
 namespace fftune::storage::testing {
 namespace {
 
-class SqliteAxes : public SqliteFixture {};
+class Axes : public RepositoryTest {};
 
-TEST_F(SqliteAxes, CreateReturnsRecordWithIdAndStamps) {
-  sqlite::SqliteOptions options;
-  options.clock = [] { return std::string("2026-12-14T20:51:02.123Z"); };
-  repo_ = open(options);
+TEST_P(Axes, CreateReturnsRecordWithIdAndStamps) {
+  repo_ = open([] { return std::string("2026-12-14T20:51:02.123Z"); });
   const AxisRecord axis = repo_->create_axis(make_axis("x", "dai-double-mass"));
   EXPECT_GT(axis.id, 0);
   EXPECT_EQ(axis.name, "x");
@@ -19,7 +17,7 @@ TEST_F(SqliteAxes, CreateReturnsRecordWithIdAndStamps) {
   EXPECT_EQ(axis.updated_at, axis.stamp.created_at);
 }
 
-TEST_F(SqliteAxes, GetReturnsWhatWasCreatedAfterReopen) {
+TEST_P(Axes, GetReturnsWhatWasCreatedAfterReopen) {
   NewAxis input = make_axis("y");
   input.sample_time_s = 1.0 / 3.0e4;
   input.inputs = 3;
@@ -42,9 +40,9 @@ TEST_F(SqliteAxes, GetReturnsWhatWasCreatedAfterReopen) {
   EXPECT_EQ(axis->updated_at, created.updated_at);
 }
 
-TEST_F(SqliteAxes, GetMissingIsNullopt) { EXPECT_FALSE(repo_->get_axis(42)); }
+TEST_P(Axes, GetMissingIsNullopt) { EXPECT_FALSE(repo_->get_axis(42)); }
 
-TEST_F(SqliteAxes, ListIsNewestFirstWithTotal) {
+TEST_P(Axes, ListIsNewestFirstWithTotal) {
   std::vector<Id> ids;
   for (int i = 0; i < 5; ++i) ids.push_back(repo_->create_axis(make_axis("a" + std::to_string(i))).id);
   const Page<AxisRecord> page = repo_->list_axes({});
@@ -53,7 +51,7 @@ TEST_F(SqliteAxes, ListIsNewestFirstWithTotal) {
   for (std::size_t i = 0; i < 5; ++i) EXPECT_EQ(page.items[i].id, ids[4 - i]);
 }
 
-TEST_F(SqliteAxes, ListPaginatesWithLimitAndOffset) {
+TEST_P(Axes, ListPaginatesWithLimitAndOffset) {
   std::vector<Id> ids;
   for (int i = 0; i < 7; ++i) ids.push_back(repo_->create_axis(make_axis("a" + std::to_string(i))).id);
   AxisQuery query;
@@ -72,7 +70,7 @@ TEST_F(SqliteAxes, ListPaginatesWithLimitAndOffset) {
   EXPECT_EQ(past_end.total, 7);
 }
 
-TEST_F(SqliteAxes, ListFiltersByExactNameAndPreset) {
+TEST_P(Axes, ListFiltersByExactNameAndPreset) {
   repo_->create_axis(make_axis("x", "feng-piezo"));
   const Id wanted = repo_->create_axis(make_axis("x", "dai-double-mass")).id;
   repo_->create_axis(make_axis("x2", "dai-double-mass"));
@@ -87,7 +85,7 @@ TEST_F(SqliteAxes, ListFiltersByExactNameAndPreset) {
   EXPECT_EQ(page.items[0].id, wanted);
 }
 
-TEST_F(SqliteAxes, FilterValueIsBoundNotSpliced) {
+TEST_P(Axes, FilterValueIsBoundNotSpliced) {
   repo_->create_axis(make_axis("plain"));
   const Id odd = repo_->create_axis(make_axis("x' OR '1'='1")).id;
   AxisQuery query;
@@ -100,9 +98,9 @@ TEST_F(SqliteAxes, FilterValueIsBoundNotSpliced) {
   EXPECT_EQ(repo_->list_axes(query).total, 0);
 }
 
-TEST_F(SqliteAxes, ListClampsLimitToOneThroughThousand) {
+TEST_P(Axes, ListClampsLimitToOneThroughThousand) {
   {
-    RawDb raw(db_path());
+    RawAccess& raw = database();
     raw.exec(
         "WITH RECURSIVE n(i) AS (SELECT 1 UNION ALL SELECT i + 1 FROM n WHERE i < 1005) "
         "INSERT INTO axes (name, sample_time_s, inputs, outputs, structure, definition_json, created_at, created_by, "
@@ -119,7 +117,7 @@ TEST_F(SqliteAxes, ListClampsLimitToOneThroughThousand) {
   EXPECT_EQ(page.total, 1005);
 }
 
-TEST_F(SqliteAxes, ListTreatsNegativeOffsetAsZero) {
+TEST_P(Axes, ListTreatsNegativeOffsetAsZero) {
   std::vector<Id> ids;
   for (int i = 0; i < 3; ++i) ids.push_back(repo_->create_axis(make_axis("a" + std::to_string(i))).id);
   AxisQuery query;
@@ -131,7 +129,7 @@ TEST_F(SqliteAxes, ListTreatsNegativeOffsetAsZero) {
   EXPECT_EQ(page.items[1].id, ids[1]);
 }
 
-TEST_F(SqliteAxes, UpdateChangesSetFieldsAndUpdatedAtOnly) {
+TEST_P(Axes, UpdateChangesSetFieldsAndUpdatedAtOnly) {
   const AxisRecord created = repo_->create_axis(make_axis("old"));
   AxisUpdate update;
   update.name = "new";
@@ -152,7 +150,7 @@ TEST_F(SqliteAxes, UpdateChangesSetFieldsAndUpdatedAtOnly) {
   EXPECT_EQ(stored->updated_at, updated->updated_at);
 }
 
-TEST_F(SqliteAxes, UpdateWithNoFieldsWritesNothing) {
+TEST_P(Axes, UpdateWithNoFieldsWritesNothing) {
   const AxisRecord created = repo_->create_axis(make_axis("same"));
   const std::optional<AxisRecord> result = repo_->update_axis(created.id, {});
   ASSERT_TRUE(result);
@@ -160,33 +158,33 @@ TEST_F(SqliteAxes, UpdateWithNoFieldsWritesNothing) {
   EXPECT_EQ(repo_->get_axis(created.id)->updated_at, created.updated_at);
 }
 
-TEST_F(SqliteAxes, UpdateMissingIsNullopt) {
+TEST_P(Axes, UpdateMissingIsNullopt) {
   AxisUpdate update;
   update.name = "ghost";
   EXPECT_FALSE(repo_->update_axis(7, update));
   EXPECT_EQ(repo_->list_axes({}).total, 0);
 }
 
-TEST_F(SqliteAxes, DeleteMissingIsNotFound) { EXPECT_EQ(repo_->delete_axis(3, false), DeleteOutcome::kNotFound); }
+TEST_P(Axes, DeleteMissingIsNotFound) { EXPECT_EQ(repo_->delete_axis(3, false), DeleteOutcome::kNotFound); }
 
-TEST_F(SqliteAxes, DeleteWithoutTrialsRemovesTheAxis) {
+TEST_P(Axes, DeleteWithoutTrialsRemovesTheAxis) {
   const Id id = repo_->create_axis(make_axis("gone")).id;
   EXPECT_EQ(repo_->delete_axis(id, false), DeleteOutcome::kDeleted);
   EXPECT_FALSE(repo_->get_axis(id));
   EXPECT_EQ(repo_->delete_axis(id, false), DeleteOutcome::kNotFound);
 }
 
-TEST_F(SqliteAxes, DeleteWithoutCascadeRefusesWhileTrialsExist) {
+TEST_P(Axes, DeleteWithoutCascadeRefusesWhileTrialsExist) {
   const Id axis = repo_->create_axis(make_axis("busy")).id;
   const Id trial = repo_->create_trial(make_trial(axis, std::nullopt)).id;
   EXPECT_EQ(repo_->delete_axis(axis, false), DeleteOutcome::kHasDependents);
   EXPECT_TRUE(repo_->get_axis(axis));
   EXPECT_TRUE(repo_->get_trial(trial, false));
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("trial_signals"), 2);
 }
 
-TEST_F(SqliteAxes, DeleteWithCascadeRemovesTrialsAndTheirSignals) {
+TEST_P(Axes, DeleteWithCascadeRemovesTrialsAndTheirSignals) {
   const Id axis = repo_->create_axis(make_axis("busy")).id;
   const Id other = repo_->create_axis(make_axis("other")).id;
   const Id trial = repo_->create_trial(make_trial(axis, std::nullopt)).id;
@@ -197,12 +195,12 @@ TEST_F(SqliteAxes, DeleteWithCascadeRemovesTrialsAndTheirSignals) {
   EXPECT_FALSE(repo_->get_trial(trial, false));
   ASSERT_TRUE(repo_->get_trial(kept, true));
   EXPECT_EQ(repo_->get_trial(kept, true)->signals.size(), 2u);
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("trials"), 1);
   EXPECT_EQ(raw.count("trial_signals"), 2);  // only the kept trial's
 }
 
-TEST_F(SqliteAxes, DeleteWithoutCascadeRefusesWhileAnIlcSessionExists) {
+TEST_P(Axes, DeleteWithoutCascadeRefusesWhileAnIlcSessionExists) {
   const Id axis = repo_->create_axis(make_axis("learning")).id;
   const Id reference = repo_->create_reference(make_reference("p2p")).id;
   const Id session = repo_->create_ilc_session(make_ilc_session(axis, reference)).id;
@@ -211,7 +209,7 @@ TEST_F(SqliteAxes, DeleteWithoutCascadeRefusesWhileAnIlcSessionExists) {
   EXPECT_TRUE(repo_->get_ilc_session(session));
 }
 
-TEST_F(SqliteAxes, DeleteWithoutCascadeRefusesWhileAJobExists) {
+TEST_P(Axes, DeleteWithoutCascadeRefusesWhileAJobExists) {
   const Id axis = repo_->create_axis(make_axis("computing")).id;
   const Id job = repo_->create_job(make_job("bode", axis)).id;
   ASSERT_EQ(repo_->request_job_cancel(job), CancelOutcome::kCancelled);  // finished jobs count too
@@ -219,7 +217,7 @@ TEST_F(SqliteAxes, DeleteWithoutCascadeRefusesWhileAJobExists) {
   EXPECT_TRUE(repo_->get_job(job));
 }
 
-TEST_F(SqliteAxes, DeleteWithCascadeRemovesSessionsJobsTrialsAndAllTheirRows) {
+TEST_P(Axes, DeleteWithCascadeRemovesSessionsJobsTrialsAndAllTheirRows) {
   const Id reference = repo_->create_reference(make_reference("p2p")).id;
   const Id axis = repo_->create_axis(make_axis("busy")).id;
   const Id other = repo_->create_axis(make_axis("other")).id;
@@ -243,7 +241,7 @@ TEST_F(SqliteAxes, DeleteWithCascadeRemovesSessionsJobsTrialsAndAllTheirRows) {
   EXPECT_TRUE(repo_->get_ilc_session(kept_session));
   EXPECT_TRUE(repo_->get_trial(kept_trial, false));
   EXPECT_TRUE(repo_->get_job(kept_job));
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("ilc_sessions"), 1);
   EXPECT_EQ(raw.count("ilc_iterations"), 1);  // the kept session's
   EXPECT_EQ(raw.count("ilc_signals"), 2);     // the kept session's 0 and 1
@@ -253,7 +251,7 @@ TEST_F(SqliteAxes, DeleteWithCascadeRemovesSessionsJobsTrialsAndAllTheirRows) {
   EXPECT_EQ(raw.count("trial_signals"), 2);
 }
 
-TEST_F(SqliteAxes, DeleteOfAnAxisWhoseJobIsRunningTellsTheWorkerToStop) {
+TEST_P(Axes, DeleteOfAnAxisWhoseJobIsRunningTellsTheWorkerToStop) {
   const Id axis = repo_->create_axis(make_axis("busy")).id;
   const Id job = repo_->create_job(make_job("simulate", axis)).id;
   ASSERT_TRUE(repo_->claim_next_job("w1", kLease));
@@ -263,7 +261,7 @@ TEST_F(SqliteAxes, DeleteOfAnAxisWhoseJobIsRunningTellsTheWorkerToStop) {
                        "does not exist");
 }
 
-TEST_F(SqliteAxes, IdsAreNotReusedAfterDelete) {
+TEST_P(Axes, IdsAreNotReusedAfterDelete) {
   const Id first = repo_->create_axis(make_axis("a")).id;
   const Id second = repo_->create_axis(make_axis("b")).id;
   ASSERT_EQ(repo_->delete_axis(second, false), DeleteOutcome::kDeleted);
@@ -272,6 +270,8 @@ TEST_F(SqliteAxes, IdsAreNotReusedAfterDelete) {
   EXPECT_GT(third, second);
   EXPECT_GT(second, first);
 }
+
+FFTUNE_ON_EVERY_BACKEND(Axes);
 
 }  // namespace
 }  // namespace fftune::storage::testing

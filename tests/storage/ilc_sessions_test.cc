@@ -1,14 +1,15 @@
-// SqliteRepository: ILC sessions (create, get, list, status) and their iterations and signals.
+// Repository (every backend): ILC sessions (create, get, list, status) and their iterations and signals.
 #include "core/common/error.h"
-#include "tests/storage/storage_test_support.h"
+#include "tests/storage/backend_fixture.h"
 
 namespace fftune::storage::testing {
 namespace {
 
-class SqliteIlcSessions : public SqliteFixture {
+class IlcSessions : public RepositoryTest {
  protected:
   void SetUp() override {
-    SqliteFixture::SetUp();
+    RepositoryTest::SetUp();
+    if (IsSkipped()) return;
     axis_ = repo_->create_axis(make_axis("x")).id;
     reference_ = repo_->create_reference(make_reference("p2p")).id;
   }
@@ -16,7 +17,7 @@ class SqliteIlcSessions : public SqliteFixture {
   Id reference_ = 0;
 };
 
-TEST_F(SqliteIlcSessions, CreateReturnsRecordAtIterationZeroWithStamps) {
+TEST_P(IlcSessions, CreateReturnsRecordAtIterationZeroWithStamps) {
   const IlcSessionRecord session = repo_->create_ilc_session(make_ilc_session(axis_, reference_));
   EXPECT_GT(session.id, 0);
   EXPECT_EQ(session.axis_id, axis_);
@@ -31,7 +32,7 @@ TEST_F(SqliteIlcSessions, CreateReturnsRecordAtIterationZeroWithStamps) {
   EXPECT_EQ(session.updated_at, session.stamp.created_at);
 }
 
-TEST_F(SqliteIlcSessions, GetReturnsWhatWasCreatedAfterReopen) {
+TEST_P(IlcSessions, GetReturnsWhatWasCreatedAfterReopen) {
   const NewIlcSession input = make_ilc_session(axis_, reference_);
   const IlcSessionRecord created = repo_->create_ilc_session(input);
   reopen();
@@ -46,7 +47,7 @@ TEST_F(SqliteIlcSessions, GetReturnsWhatWasCreatedAfterReopen) {
   EXPECT_EQ(session->updated_at, created.updated_at);
 }
 
-TEST_F(SqliteIlcSessions, InitialSignalIsIterationZeroBitExactAfterReopen) {
+TEST_P(IlcSessions, InitialSignalIsIterationZeroBitExactAfterReopen) {
   const NewIlcSession input = make_ilc_session(axis_, reference_, 500, 3);
   const Id id = repo_->create_ilc_session(input).id;
   reopen();
@@ -56,29 +57,29 @@ TEST_F(SqliteIlcSessions, InitialSignalIsIterationZeroBitExactAfterReopen) {
   EXPECT_FALSE(repo_->get_ilc_signal(id, 1));
 }
 
-TEST_F(SqliteIlcSessions, GetMissingIsNullopt) {
+TEST_P(IlcSessions, GetMissingIsNullopt) {
   EXPECT_FALSE(repo_->get_ilc_session(99));
   EXPECT_FALSE(repo_->get_ilc_signal(99, 0));
   EXPECT_TRUE(repo_->list_ilc_iterations(99).empty());
 }
 
-TEST_F(SqliteIlcSessions, MissingAxisIsAConflictNamingTheIdAndWritesNothing) {
+TEST_P(IlcSessions, MissingAxisIsAConflictNamingTheIdAndWritesNothing) {
   EXPECT_STORAGE_ERROR(repo_->create_ilc_session(make_ilc_session(4242, reference_)), StorageError::Kind::kConflict,
                        "axis 4242");
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("ilc_sessions"), 0);
   EXPECT_EQ(raw.count("ilc_signals"), 0);
 }
 
-TEST_F(SqliteIlcSessions, MissingReferenceIsAConflictNamingTheIdAndWritesNothing) {
+TEST_P(IlcSessions, MissingReferenceIsAConflictNamingTheIdAndWritesNothing) {
   EXPECT_STORAGE_ERROR(repo_->create_ilc_session(make_ilc_session(axis_, 777)), StorageError::Kind::kConflict,
                        "reference 777");
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("ilc_sessions"), 0);
   EXPECT_EQ(raw.count("ilc_signals"), 0);
 }
 
-TEST_F(SqliteIlcSessions, SetStatusChangesStatusReasonAndUpdatedAt) {
+TEST_P(IlcSessions, SetStatusChangesStatusReasonAndUpdatedAt) {
   const IlcSessionRecord created = repo_->create_ilc_session(make_ilc_session(axis_, reference_));
   EXPECT_TRUE(repo_->set_ilc_session_status(created.id, "stopped", "stopped by local"));
   const std::optional<IlcSessionRecord> session = repo_->get_ilc_session(created.id);
@@ -90,14 +91,15 @@ TEST_F(SqliteIlcSessions, SetStatusChangesStatusReasonAndUpdatedAt) {
   EXPECT_EQ(session->iteration, 0);
 }
 
-TEST_F(SqliteIlcSessions, SetStatusOfMissingSessionIsFalse) {
+TEST_P(IlcSessions, SetStatusOfMissingSessionIsFalse) {
   EXPECT_FALSE(repo_->set_ilc_session_status(5, "stopped", ""));
 }
 
-class SqliteIlcSessionLists : public SqliteIlcSessions {
+class IlcSessionLists : public IlcSessions {
  protected:
   void SetUp() override {
-    SqliteIlcSessions::SetUp();
+    IlcSessions::SetUp();
+    if (IsSkipped()) return;
     other_axis_ = repo_->create_axis(make_axis("y")).id;
     // axis_: 3 sessions (the middle one stopped); other_axis_: 1.
     for (int i = 0; i < 3; ++i) ids_.push_back(repo_->create_ilc_session(make_ilc_session(axis_, reference_, 4)).id);
@@ -108,14 +110,14 @@ class SqliteIlcSessionLists : public SqliteIlcSessions {
   Id other_axis_ = 0;
 };
 
-TEST_F(SqliteIlcSessionLists, ListsEverythingNewestFirst) {
+TEST_P(IlcSessionLists, ListsEverythingNewestFirst) {
   const Page<IlcSessionRecord> page = repo_->list_ilc_sessions({});
   EXPECT_EQ(page.total, 4);
   ASSERT_EQ(page.items.size(), 4u);
   for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(page.items[i].id, ids_[3 - i]);
 }
 
-TEST_F(SqliteIlcSessionLists, FiltersByAxisAndStatus) {
+TEST_P(IlcSessionLists, FiltersByAxisAndStatus) {
   IlcSessionQuery query;
   query.axis_id = axis_;
   EXPECT_EQ(repo_->list_ilc_sessions(query).total, 3);
@@ -130,7 +132,7 @@ TEST_F(SqliteIlcSessionLists, FiltersByAxisAndStatus) {
   EXPECT_EQ(repo_->list_ilc_sessions(query).total, 1);
 }
 
-TEST_F(SqliteIlcSessionLists, PaginatesWithClampedLimitAndOffset) {
+TEST_P(IlcSessionLists, PaginatesWithClampedLimitAndOffset) {
   IlcSessionQuery query;
   query.limit = 0;   // → 1
   query.offset = -2; // → 0
@@ -144,6 +146,9 @@ TEST_F(SqliteIlcSessionLists, PaginatesWithClampedLimitAndOffset) {
   ASSERT_EQ(last.items.size(), 1u);
   EXPECT_EQ(last.items[0].id, ids_[0]);
 }
+
+FFTUNE_ON_EVERY_BACKEND(IlcSessions);
+FFTUNE_ON_EVERY_BACKEND(IlcSessionLists);
 
 }  // namespace
 }  // namespace fftune::storage::testing

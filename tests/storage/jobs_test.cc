@@ -1,11 +1,11 @@
-// SqliteRepository: the job queue (create, claim, leases, progress, finish, cancel, requeue, signals).
+// Repository (every backend): the job queue (create, claim, leases, progress, finish, cancel, requeue, signals).
 #include "core/common/error.h"
-#include "tests/storage/storage_test_support.h"
+#include "tests/storage/backend_fixture.h"
 
 namespace fftune::storage::testing {
 namespace {
 
-class SqliteJobs : public SqliteFixture {
+class Jobs : public RepositoryTest {
  protected:
   /// A job claimed by "w1" (the only queued one).
   Id running_job() {
@@ -21,7 +21,7 @@ class SqliteJobs : public SqliteFixture {
   }
 };
 
-TEST_F(SqliteJobs, CreateIsQueuedWithDefaults) {
+TEST_P(Jobs, CreateIsQueuedWithDefaults) {
   const JobRecord created = repo_->create_job(make_job("bode"));
   EXPECT_GT(created.id, 0);
   EXPECT_EQ(created.kind, "bode");
@@ -34,7 +34,7 @@ TEST_F(SqliteJobs, CreateIsQueuedWithDefaults) {
   EXPECT_EQ(created.updated_at, created.stamp.created_at);
 }
 
-TEST_F(SqliteJobs, GetReturnsWhatWasCreatedAfterReopen) {
+TEST_P(Jobs, GetReturnsWhatWasCreatedAfterReopen) {
   const Id axis = repo_->create_axis(make_axis("x")).id;
   const JobRecord created = repo_->create_job(make_job("simulate", axis));
   reopen();
@@ -56,15 +56,15 @@ TEST_F(SqliteJobs, GetReturnsWhatWasCreatedAfterReopen) {
   EXPECT_EQ(stored.updated_at, created.updated_at);
 }
 
-TEST_F(SqliteJobs, MissingAxisIsAConflictNamingTheIdAndWritesNothing) {
+TEST_P(Jobs, MissingAxisIsAConflictNamingTheIdAndWritesNothing) {
   EXPECT_STORAGE_ERROR(repo_->create_job(make_job("simulate", 31)), StorageError::Kind::kConflict, "axis 31");
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("jobs"), 0);
 }
 
-TEST_F(SqliteJobs, GetMissingIsNullopt) { EXPECT_FALSE(repo_->get_job(12)); }
+TEST_P(Jobs, GetMissingIsNullopt) { EXPECT_FALSE(repo_->get_job(12)); }
 
-TEST_F(SqliteJobs, ListsNewestFirstWithFilters) {
+TEST_P(Jobs, ListsNewestFirstWithFilters) {
   const Id axis = repo_->create_axis(make_axis("x")).id;
   const Id a = repo_->create_job(make_job("simulate", axis)).id;
   const Id b = repo_->create_job(make_job("bode")).id;
@@ -89,7 +89,7 @@ TEST_F(SqliteJobs, ListsNewestFirstWithFilters) {
   EXPECT_EQ(page.items[0].id, b);
 }
 
-TEST_F(SqliteJobs, ClaimHandsOutTheOldestQueuedJobFirst) {
+TEST_P(Jobs, ClaimHandsOutTheOldestQueuedJobFirst) {
   std::vector<Id> ids;
   for (int i = 0; i < 3; ++i) ids.push_back(repo_->create_job(make_job()).id);
   for (const Id expected : ids) {
@@ -100,7 +100,7 @@ TEST_F(SqliteJobs, ClaimHandsOutTheOldestQueuedJobFirst) {
   EXPECT_FALSE(repo_->claim_next_job("w1", kLease));
 }
 
-TEST_F(SqliteJobs, ClaimMarksTheJobRunningForTheWorker) {
+TEST_P(Jobs, ClaimMarksTheJobRunningForTheWorker) {
   const JobRecord created = repo_->create_job(make_job());
   const std::optional<JobRecord> claimed = repo_->claim_next_job("fftuned-1234/worker-0", kLease);
   ASSERT_TRUE(claimed);
@@ -117,14 +117,14 @@ TEST_F(SqliteJobs, ClaimMarksTheJobRunningForTheWorker) {
   EXPECT_EQ(stored.started_at, claimed->started_at);
 }
 
-TEST_F(SqliteJobs, ClaimOfAnEmptyQueueIsNulloptAndWritesNothing) {
+TEST_P(Jobs, ClaimOfAnEmptyQueueIsNulloptAndWritesNothing) {
   repo_->create_job(make_job());
   repo_->claim_next_job("w1", kLease);
   EXPECT_FALSE(repo_->claim_next_job("w2", kLease));
   EXPECT_EQ(repo_->list_jobs({}).items[0].worker, "w1");
 }
 
-TEST_F(SqliteJobs, ClaimSkipsCancelledJobs) {
+TEST_P(Jobs, ClaimSkipsCancelledJobs) {
   const Id cancelled = repo_->create_job(make_job()).id;
   const Id next = repo_->create_job(make_job()).id;
   ASSERT_EQ(repo_->request_job_cancel(cancelled), CancelOutcome::kCancelled);
@@ -133,7 +133,7 @@ TEST_F(SqliteJobs, ClaimSkipsCancelledJobs) {
   EXPECT_EQ(claimed->id, next);
 }
 
-TEST_F(SqliteJobs, ProgressIsStoredWithItsMessage) {
+TEST_P(Jobs, ProgressIsStoredWithItsMessage) {
   const Id id = running_job();
   EXPECT_FALSE(repo_->update_job_progress(id, "w1", 0.25, "simulating 1/4"));
   const JobRecord stored = job(id);
@@ -142,7 +142,7 @@ TEST_F(SqliteJobs, ProgressIsStoredWithItsMessage) {
   EXPECT_GT(stored.updated_at, stored.started_at);
 }
 
-TEST_F(SqliteJobs, ProgressIsClampedToZeroThroughOne) {
+TEST_P(Jobs, ProgressIsClampedToZeroThroughOne) {
   const Id id = running_job();
   repo_->update_job_progress(id, "w1", 1.7, "over");
   EXPECT_EQ(job(id).progress, 1.0);
@@ -154,7 +154,7 @@ TEST_F(SqliteJobs, ProgressIsClampedToZeroThroughOne) {
   EXPECT_EQ(job(id).message, "nan keeps");
 }
 
-TEST_F(SqliteJobs, CancelFlagRoundTripsThroughProgress) {
+TEST_P(Jobs, CancelFlagRoundTripsThroughProgress) {
   const Id id = running_job();
   EXPECT_FALSE(repo_->update_job_progress(id, "w1", 0.1, "a"));
   EXPECT_EQ(repo_->request_job_cancel(id), CancelOutcome::kRequested);
@@ -165,7 +165,7 @@ TEST_F(SqliteJobs, CancelFlagRoundTripsThroughProgress) {
   EXPECT_EQ(stored.progress, 0.2);
 }
 
-TEST_F(SqliteJobs, ProgressOfAJobThatIsNotRunningIsIgnoredAndSaysStop) {
+TEST_P(Jobs, ProgressOfAJobThatIsNotRunningIsIgnoredAndSaysStop) {
   const Id queued = repo_->create_job(make_job()).id;
   const JobRecord before = job(queued);
   EXPECT_TRUE(repo_->update_job_progress(queued, "w1", 0.5, "not mine"));
@@ -176,14 +176,14 @@ TEST_F(SqliteJobs, ProgressOfAJobThatIsNotRunningIsIgnoredAndSaysStop) {
   EXPECT_TRUE(repo_->update_job_progress(4711, "w1", 0.5, "missing"));
 }
 
-TEST_F(SqliteJobs, ProgressOfAFinishedJobIsIgnored) {
+TEST_P(Jobs, ProgressOfAFinishedJobIsIgnored) {
   const Id id = running_job();
   repo_->finish_job(id, "w1", "failed", "", "boom", {});
   EXPECT_TRUE(repo_->update_job_progress(id, "w1", 0.9, "late"));
   EXPECT_EQ(job(id).message, "");
 }
 
-TEST_F(SqliteJobs, SucceededSetsProgressOneResultAndFinishedAt) {
+TEST_P(Jobs, SucceededSetsProgressOneResultAndFinishedAt) {
   const Id id = running_job();
   repo_->update_job_progress(id, "w1", 0.4, "working");
   repo_->finish_job(id, "w1", "succeeded", R"({"rms":[1e-7]})", "", {});
@@ -196,7 +196,7 @@ TEST_F(SqliteJobs, SucceededSetsProgressOneResultAndFinishedAt) {
   EXPECT_EQ(stored.updated_at, stored.finished_at);
 }
 
-TEST_F(SqliteJobs, FailedKeepsProgressAndStoresTheError) {
+TEST_P(Jobs, FailedKeepsProgressAndStoresTheError) {
   const Id id = running_job();
   repo_->update_job_progress(id, "w1", 0.4, "working");
   repo_->finish_job(id, "w1", "failed", "", "solver did not converge", {});
@@ -208,7 +208,7 @@ TEST_F(SqliteJobs, FailedKeepsProgressAndStoresTheError) {
   EXPECT_FALSE(stored.finished_at.empty());
 }
 
-TEST_F(SqliteJobs, FinishStoresSignalsInOrderBitExactAfterReopen) {
+TEST_P(Jobs, FinishStoresSignalsInOrderBitExactAfterReopen) {
   const Id id = running_job();
   const std::vector<NamedSignal> signals = {{"magnitude", random_signal(300, 2, 61)},
                                             {"e", random_signal(1000, 1, 62, 1e-3)},
@@ -224,14 +224,14 @@ TEST_F(SqliteJobs, FinishStoresSignalsInOrderBitExactAfterReopen) {
   EXPECT_FALSE(repo_->get_job_signal(id, "phase"));
 }
 
-TEST_F(SqliteJobs, JobWithoutSignalsHasNoNames) {
+TEST_P(Jobs, JobWithoutSignalsHasNoNames) {
   const Id id = repo_->create_job(make_job()).id;
   EXPECT_TRUE(repo_->list_job_signal_names(id).empty());
   EXPECT_FALSE(repo_->get_job_signal(id, "e"));
   EXPECT_TRUE(repo_->list_job_signal_names(999).empty());
 }
 
-TEST_F(SqliteJobs, FinishRejectsANonTerminalStatusAndWritesNothing) {
+TEST_P(Jobs, FinishRejectsANonTerminalStatusAndWritesNothing) {
   const Id id = running_job();
   const JobRecord before = job(id);
   for (const char* status : {"running", "queued", "done", ""}) {
@@ -244,7 +244,7 @@ TEST_F(SqliteJobs, FinishRejectsANonTerminalStatusAndWritesNothing) {
   EXPECT_TRUE(repo_->list_job_signal_names(id).empty());
 }
 
-TEST_F(SqliteJobs, FinishOfAJobThatIsNotRunningIsAConflict) {
+TEST_P(Jobs, FinishOfAJobThatIsNotRunningIsAConflict) {
   const Id queued = repo_->create_job(make_job()).id;
   EXPECT_STORAGE_ERROR(repo_->finish_job(queued, "w1", "succeeded", "{}", "", {}), StorageError::Kind::kConflict,
                        "is queued, not running");
@@ -253,7 +253,7 @@ TEST_F(SqliteJobs, FinishOfAJobThatIsNotRunningIsAConflict) {
                        "job 606 does not exist");
 }
 
-TEST_F(SqliteJobs, FinishWithTwoSignalsOfOneNameIsInvalidArgument) {
+TEST_P(Jobs, FinishWithTwoSignalsOfOneNameIsInvalidArgument) {
   const Id id = running_job();
   try {
     repo_->finish_job(id, "w1", "succeeded", "{}", "", {{"e", random_signal(4, 1, 1)}, {"e", random_signal(4, 1, 2)}});
@@ -264,23 +264,18 @@ TEST_F(SqliteJobs, FinishWithTwoSignalsOfOneNameIsInvalidArgument) {
   EXPECT_EQ(job(id).status, "running");
 }
 
-TEST_F(SqliteJobs, FailingSignalInsertLeavesTheJobRunning) {
+TEST_P(Jobs, FailingSignalInsertLeavesTheJobRunning) {
   const Id id = running_job();
-  {
-    RawDb raw(db_path());
-    raw.exec(
-        "CREATE TRIGGER refuse_phase BEFORE INSERT ON job_signals WHEN NEW.name = 'phase' "
-        "BEGIN SELECT RAISE(ABORT, 'refused by test'); END");
-  }
+  database().refuse("job_signals", "INSERT", "NEW.name = 'phase'");
   EXPECT_STORAGE_ERROR(repo_->finish_job(id, "w1", "succeeded", "{}", "",
                                          {{"magnitude", random_signal(8, 1, 1)}, {"phase", random_signal(8, 1, 2)}}),
                        StorageError::Kind::kConflict, "job " + std::to_string(id) + ", signal \"phase\"");
   EXPECT_EQ(job(id).status, "running");
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("job_signals"), 0);
 }
 
-TEST_F(SqliteJobs, CancelOfAQueuedJobCancelsIt) {
+TEST_P(Jobs, CancelOfAQueuedJobCancelsIt) {
   const Id id = repo_->create_job(make_job()).id;
   EXPECT_EQ(repo_->request_job_cancel(id), CancelOutcome::kCancelled);
   const JobRecord stored = job(id);
@@ -290,7 +285,7 @@ TEST_F(SqliteJobs, CancelOfAQueuedJobCancelsIt) {
   EXPECT_FALSE(repo_->claim_next_job("w1", kLease));
 }
 
-TEST_F(SqliteJobs, CancelOfARunningJobSetsTheFlagOnly) {
+TEST_P(Jobs, CancelOfARunningJobSetsTheFlagOnly) {
   const Id id = running_job();
   EXPECT_EQ(repo_->request_job_cancel(id), CancelOutcome::kRequested);
   const JobRecord stored = job(id);
@@ -302,7 +297,7 @@ TEST_F(SqliteJobs, CancelOfARunningJobSetsTheFlagOnly) {
   EXPECT_EQ(job(id).status, "cancelled");
 }
 
-TEST_F(SqliteJobs, CancelOfAFinishedJobIsAlreadyFinished) {
+TEST_P(Jobs, CancelOfAFinishedJobIsAlreadyFinished) {
   const Id succeeded = running_job();
   repo_->finish_job(succeeded, "w1", "succeeded", "{}", "", {});
   EXPECT_EQ(repo_->request_job_cancel(succeeded), CancelOutcome::kAlreadyFinished);
@@ -313,13 +308,13 @@ TEST_F(SqliteJobs, CancelOfAFinishedJobIsAlreadyFinished) {
   EXPECT_EQ(repo_->request_job_cancel(cancelled), CancelOutcome::kAlreadyFinished);
 }
 
-TEST_F(SqliteJobs, CancelOfAMissingJobIsNotFound) {
+TEST_P(Jobs, CancelOfAMissingJobIsNotFound) {
   EXPECT_EQ(repo_->request_job_cancel(77), CancelOutcome::kNotFound);
 }
 
 // --- Leases -------------------------------------------------------------------------------------
 
-TEST_F(SqliteJobs, ClaimSetsALeaseOfWallClockTimeAheadOfNow) {
+TEST_P(Jobs, ClaimSetsALeaseOfWallClockTimeAheadOfNow) {
   repo_->create_job(make_job());
   const std::string before = format_utc_iso8601(std::chrono::system_clock::now() + std::chrono::seconds(20));
   const std::optional<JobRecord> claimed = repo_->claim_next_job("w1", std::chrono::seconds(20));
@@ -331,7 +326,7 @@ TEST_F(SqliteJobs, ClaimSetsALeaseOfWallClockTimeAheadOfNow) {
   EXPECT_EQ(job(claimed->id).lease_expires_at, claimed->lease_expires_at);
 }
 
-TEST_F(SqliteJobs, QueuedAndFinishedJobsHaveNoLease) {
+TEST_P(Jobs, QueuedAndFinishedJobsHaveNoLease) {
   const Id id = running_job();
   const Id queued = repo_->create_job(make_job()).id;
   EXPECT_EQ(job(queued).lease_expires_at, "");
@@ -339,7 +334,7 @@ TEST_F(SqliteJobs, QueuedAndFinishedJobsHaveNoLease) {
   EXPECT_EQ(job(id).lease_expires_at, "");
 }
 
-TEST_F(SqliteJobs, ANonPositiveLeaseIsRefused) {
+TEST_P(Jobs, ANonPositiveLeaseIsRefused) {
   const Id id = repo_->create_job(make_job()).id;
   EXPECT_THROW(repo_->claim_next_job("w1", std::chrono::milliseconds(0)), std::invalid_argument);
   EXPECT_EQ(job(id).status, "queued");
@@ -347,7 +342,7 @@ TEST_F(SqliteJobs, ANonPositiveLeaseIsRefused) {
   EXPECT_THROW(repo_->renew_job_lease(id, "w1", std::chrono::milliseconds(-5)), std::invalid_argument);
 }
 
-TEST_F(SqliteJobs, RenewByItsWorkerExtendsTheLease) {
+TEST_P(Jobs, RenewByItsWorkerExtendsTheLease) {
   repo_->create_job(make_job());
   const JobRecord claimed = *repo_->claim_next_job("w1", std::chrono::milliseconds(1000));
   const JobRecord before = job(claimed.id);
@@ -359,7 +354,7 @@ TEST_F(SqliteJobs, RenewByItsWorkerExtendsTheLease) {
   EXPECT_EQ(after.updated_at, before.updated_at);  // a renewal is not a change a client sees
 }
 
-TEST_F(SqliteJobs, RenewByAnotherWorkerIsFalseAndChangesNothing) {
+TEST_P(Jobs, RenewByAnotherWorkerIsFalseAndChangesNothing) {
   const Id id = running_job();
   const JobRecord before = job(id);
   EXPECT_FALSE(repo_->renew_job_lease(id, "w2", std::chrono::seconds(50)));
@@ -367,7 +362,7 @@ TEST_F(SqliteJobs, RenewByAnotherWorkerIsFalseAndChangesNothing) {
   EXPECT_EQ(job(id).worker, "w1");
 }
 
-TEST_F(SqliteJobs, RenewOfAJobThatIsNotRunningIsFalse) {
+TEST_P(Jobs, RenewOfAJobThatIsNotRunningIsFalse) {
   const Id finished = running_job();
   repo_->finish_job(finished, "w1", "failed", "", "x", {});
   const Id queued = repo_->create_job(make_job()).id;
@@ -377,7 +372,7 @@ TEST_F(SqliteJobs, RenewOfAJobThatIsNotRunningIsFalse) {
   EXPECT_FALSE(repo_->renew_job_lease(999, "w1", kLease));
 }
 
-TEST_F(SqliteJobs, RenewAfterExpiryButBeforeTheRequeueKeepsTheJob) {
+TEST_P(Jobs, RenewAfterExpiryButBeforeTheRequeueKeepsTheJob) {
   repo_->create_job(make_job());
   const Id id = repo_->claim_next_job("w1", kShortLease)->id;
   sleep_past(kShortLease);
@@ -386,7 +381,7 @@ TEST_F(SqliteJobs, RenewAfterExpiryButBeforeTheRequeueKeepsTheJob) {
   EXPECT_EQ(job(id).status, "running");
 }
 
-TEST_F(SqliteJobs, ProgressFromAnotherWorkerIsIgnoredAndSaysStop) {
+TEST_P(Jobs, ProgressFromAnotherWorkerIsIgnoredAndSaysStop) {
   const Id id = running_job();
   repo_->update_job_progress(id, "w1", 0.3, "mine");
   EXPECT_TRUE(repo_->update_job_progress(id, "w2", 0.9, "not mine"));
@@ -395,7 +390,7 @@ TEST_F(SqliteJobs, ProgressFromAnotherWorkerIsIgnoredAndSaysStop) {
   EXPECT_EQ(stored.message, "mine");
 }
 
-TEST_F(SqliteJobs, FinishByAnotherWorkerIsAConflictNamingTheHolderAndWritesNothing) {
+TEST_P(Jobs, FinishByAnotherWorkerIsAConflictNamingTheHolderAndWritesNothing) {
   const Id id = running_job();
   const JobRecord before = job(id);
   EXPECT_STORAGE_ERROR(repo_->finish_job(id, "w2", "succeeded", R"({"x":1})", "", {{"e", random_signal(4, 1, 1)}}),
@@ -407,7 +402,7 @@ TEST_F(SqliteJobs, FinishByAnotherWorkerIsAConflictNamingTheHolderAndWritesNothi
   EXPECT_TRUE(repo_->list_job_signal_names(id).empty());
 }
 
-TEST_F(SqliteJobs, AnExpiredLeaseIsRequeuedAndTheStaleWorkersFinishIsRefused) {
+TEST_P(Jobs, AnExpiredLeaseIsRequeuedAndTheStaleWorkersFinishIsRefused) {
   repo_->create_job(make_job());
   const Id id = repo_->claim_next_job("stale", kShortLease)->id;
   repo_->update_job_progress(id, "stale", 0.6, "halfway");
@@ -443,7 +438,7 @@ TEST_F(SqliteJobs, AnExpiredLeaseIsRequeuedAndTheStaleWorkersFinishIsRefused) {
   EXPECT_EQ(job(id).result_json, R"({"ok":true})");
 }
 
-TEST_F(SqliteJobs, RequeueLeavesLiveLeasesAlone) {
+TEST_P(Jobs, RequeueLeavesLiveLeasesAlone) {
   const Id live = running_job();
   repo_->create_job(make_job());
   const Id short_lived = repo_->claim_next_job("w2", kShortLease)->id;
@@ -454,7 +449,7 @@ TEST_F(SqliteJobs, RequeueLeavesLiveLeasesAlone) {
   EXPECT_EQ(job(short_lived).status, "queued");
 }
 
-TEST_F(SqliteJobs, RequeueAtTheLimitFailsTheJobNamingTheWorker) {
+TEST_P(Jobs, RequeueAtTheLimitFailsTheJobNamingTheWorker) {
   const Id id = repo_->create_job(make_job()).id;
   for (int attempt = 1; attempt <= 3; ++attempt) {
     ASSERT_EQ(repo_->claim_next_job("w" + std::to_string(attempt), kShortLease)->id, id);
@@ -470,7 +465,7 @@ TEST_F(SqliteJobs, RequeueAtTheLimitFailsTheJobNamingTheWorker) {
   EXPECT_FALSE(repo_->claim_next_job("w1", kLease));
 }
 
-TEST_F(SqliteJobs, RequeueTouchesOnlyExpiredRunningJobsAndCountsThem) {
+TEST_P(Jobs, RequeueTouchesOnlyExpiredRunningJobsAndCountsThem) {
   const Id done = running_job();
   repo_->finish_job(done, "w1", "succeeded", "{}", "", {});
   const Id a = repo_->create_job(make_job()).id;
@@ -488,7 +483,7 @@ TEST_F(SqliteJobs, RequeueTouchesOnlyExpiredRunningJobsAndCountsThem) {
   EXPECT_EQ(repo_->requeue_expired_jobs(1), 0);
 }
 
-TEST_F(SqliteJobs, RequeueCancelsAnExpiredJobWhoseCancelWasRequested) {
+TEST_P(Jobs, RequeueCancelsAnExpiredJobWhoseCancelWasRequested) {
   repo_->create_job(make_job());
   const Id id = repo_->claim_next_job("w1", kShortLease)->id;
   repo_->request_job_cancel(id);
@@ -501,17 +496,17 @@ TEST_F(SqliteJobs, RequeueCancelsAnExpiredJobWhoseCancelWasRequested) {
   EXPECT_FALSE(repo_->claim_next_job("w1", kLease));
 }
 
-TEST_F(SqliteJobs, ARunningJobLeftWithoutALeaseCountsAsExpired) {
+TEST_P(Jobs, ARunningJobLeftWithoutALeaseCountsAsExpired) {
   const Id id = running_job();
   {
-    RawDb raw(db_path());  // as a build without leases left it
+    RawAccess& raw = database();  // as a build without leases left it
     raw.exec("UPDATE jobs SET lease_expires_at = NULL WHERE id = " + std::to_string(id));
   }
   EXPECT_EQ(repo_->requeue_expired_jobs(3), 1);
   EXPECT_EQ(job(id).status, "queued");
 }
 
-TEST_F(SqliteJobs, LeasesSurviveAReopen) {
+TEST_P(Jobs, LeasesSurviveAReopen) {
   const Id id = running_job();
   const std::string lease = job(id).lease_expires_at;
   reopen();  // another daemon opens the database: the job is still held
@@ -519,6 +514,8 @@ TEST_F(SqliteJobs, LeasesSurviveAReopen) {
   EXPECT_EQ(job(id).lease_expires_at, lease);
   EXPECT_TRUE(repo_->renew_job_lease(id, "w1", kLease));
 }
+
+FFTUNE_ON_EVERY_BACKEND(Jobs);
 
 }  // namespace
 }  // namespace fftune::storage::testing

@@ -2,15 +2,16 @@
 #include <thread>
 
 #include "core/common/error.h"
-#include "tests/storage/storage_test_support.h"
+#include "tests/storage/backend_fixture.h"
 
 namespace fftune::storage::testing {
 namespace {
 
-class SqliteIlcSteps : public SqliteFixture {
+class IlcSteps : public RepositoryTest {
  protected:
   void SetUp() override {
-    SqliteFixture::SetUp();
+    RepositoryTest::SetUp();
+    if (IsSkipped()) return;
     axis_ = repo_->create_axis(make_axis("x")).id;
     reference_ = repo_->create_reference(make_reference("p2p")).id;
     session_ = repo_->create_ilc_session(make_ilc_session(axis_, reference_)).id;
@@ -23,12 +24,12 @@ class SqliteIlcSteps : public SqliteFixture {
     bool operator==(const Counts&) const = default;
   };
   Counts counts() {
-    RawDb raw(db_path());
+    RawAccess& raw = database();
     return Counts{raw.count("trials"),
                   raw.count("trial_signals"),
                   raw.count("ilc_iterations"),
                   raw.count("ilc_signals"),
-                  raw.text("SELECT seq FROM sqlite_sequence WHERE name = 'trials'"),
+                  raw.last_id("trials"),
                   raw.text("SELECT iteration || ' ' || status || ' ' || status_reason || ' ' || updated_at "
                            "FROM ilc_sessions WHERE id = " + std::to_string(session_))};
   }
@@ -38,7 +39,7 @@ class SqliteIlcSteps : public SqliteFixture {
   Id session_ = 0;
 };
 
-TEST_F(SqliteIlcSteps, StoresTheTrialWithItsSignals) {
+TEST_P(IlcSteps, StoresTheTrialWithItsSignals) {
   const IlcStep step = make_ilc_step(axis_, reference_, 0);
   const Id trial_id = repo_->record_ilc_step(session_, step);
   const std::optional<TrialRecord> trial = repo_->get_trial(trial_id, true);
@@ -54,7 +55,7 @@ TEST_F(SqliteIlcSteps, StoresTheTrialWithItsSignals) {
   }
 }
 
-TEST_F(SqliteIlcSteps, StoresTheIterationRow) {
+TEST_P(IlcSteps, StoresTheIterationRow) {
   const IlcStep step = make_ilc_step(axis_, reference_, 0);
   const Id trial_id = repo_->record_ilc_step(session_, step);
   const std::vector<IlcIterationRecord> iterations = repo_->list_ilc_iterations(session_);
@@ -65,7 +66,7 @@ TEST_F(SqliteIlcSteps, StoresTheIterationRow) {
   EXPECT_EQ(iterations[0].created_at, repo_->get_trial(trial_id, false)->stamp.created_at);
 }
 
-TEST_F(SqliteIlcSteps, StoresTheNextSignalAsTheFollowingIteration) {
+TEST_P(IlcSteps, StoresTheNextSignalAsTheFollowingIteration) {
   const IlcStep step = make_ilc_step(axis_, reference_, 0);
   repo_->record_ilc_step(session_, step);
   const std::optional<Signal> next = repo_->get_ilc_signal(session_, 1);
@@ -74,7 +75,7 @@ TEST_F(SqliteIlcSteps, StoresTheNextSignalAsTheFollowingIteration) {
   EXPECT_FALSE(repo_->get_ilc_signal(session_, 2));
 }
 
-TEST_F(SqliteIlcSteps, AdvancesTheSessionAndSetsItsStatus) {
+TEST_P(IlcSteps, AdvancesTheSessionAndSetsItsStatus) {
   const IlcSessionRecord before = *repo_->get_ilc_session(session_);
   IlcStep step = make_ilc_step(axis_, reference_, 0);
   step.status = "converged";
@@ -89,7 +90,7 @@ TEST_F(SqliteIlcSteps, AdvancesTheSessionAndSetsItsStatus) {
   EXPECT_EQ(after->stamp.created_at, before.stamp.created_at);
 }
 
-TEST_F(SqliteIlcSteps, StepWithoutNextSignalStoresNoSignal) {
+TEST_P(IlcSteps, StepWithoutNextSignalStoresNoSignal) {
   IlcStep step = make_ilc_step(axis_, reference_, 0);
   step.next_signal.reset();
   step.status = "diverged";
@@ -99,7 +100,7 @@ TEST_F(SqliteIlcSteps, StepWithoutNextSignalStoresNoSignal) {
   EXPECT_EQ(repo_->list_ilc_iterations(session_).size(), 1u);
 }
 
-TEST_F(SqliteIlcSteps, IterationsAccumulateInAscendingOrderAndSignalsSurviveReopen) {
+TEST_P(IlcSteps, IterationsAccumulateInAscendingOrderAndSignalsSurviveReopen) {
   std::vector<IlcStep> steps;
   std::vector<Id> trials;
   for (int j = 0; j < 4; ++j) {
@@ -119,7 +120,7 @@ TEST_F(SqliteIlcSteps, IterationsAccumulateInAscendingOrderAndSignalsSurviveReop
   EXPECT_EQ(repo_->get_ilc_session(session_)->iteration, 4);
 }
 
-TEST_F(SqliteIlcSteps, StaleExpectedIterationIsAConflictAndWritesNothing) {
+TEST_P(IlcSteps, StaleExpectedIterationIsAConflictAndWritesNothing) {
   repo_->record_ilc_step(session_, make_ilc_step(axis_, reference_, 0));
   const Counts before = counts();
   EXPECT_STORAGE_ERROR(repo_->record_ilc_step(session_, make_ilc_step(axis_, reference_, 0)),
@@ -128,14 +129,14 @@ TEST_F(SqliteIlcSteps, StaleExpectedIterationIsAConflictAndWritesNothing) {
   EXPECT_EQ(counts(), before);
 }
 
-TEST_F(SqliteIlcSteps, MissingSessionIsAConflictAndWritesNothing) {
+TEST_P(IlcSteps, MissingSessionIsAConflictAndWritesNothing) {
   const Counts before = counts();
   EXPECT_STORAGE_ERROR(repo_->record_ilc_step(999, make_ilc_step(axis_, reference_, 0)),
                        StorageError::Kind::kConflict, "ILC session 999 does not exist");
   EXPECT_EQ(counts(), before);
 }
 
-TEST_F(SqliteIlcSteps, TrialWithMissingReferenceIsAConflictAndWritesNothing) {
+TEST_P(IlcSteps, TrialWithMissingReferenceIsAConflictAndWritesNothing) {
   const Counts before = counts();
   EXPECT_STORAGE_ERROR(repo_->record_ilc_step(session_, make_ilc_step(axis_, 555, 0)), StorageError::Kind::kConflict,
                        "reference 555");
@@ -143,20 +144,19 @@ TEST_F(SqliteIlcSteps, TrialWithMissingReferenceIsAConflictAndWritesNothing) {
   EXPECT_EQ(repo_->get_ilc_session(session_)->iteration, 0);
 }
 
-TEST_F(SqliteIlcSteps, FailingNextSignalInsertRollsBackTrialAndIteration) {
-  {
-    RawDb raw(db_path());
-    raw.exec(
-        "CREATE TRIGGER refuse_ilc_signal BEFORE INSERT ON ilc_signals WHEN NEW.iteration = 1 "
-        "BEGIN SELECT RAISE(ABORT, 'refused by test'); END");
-  }
+TEST_P(IlcSteps, FailingNextSignalInsertRollsBackTrialAndIteration) {
+  database().refuse("ilc_signals", "INSERT", "NEW.iteration = 1");
   const Counts before = counts();
   EXPECT_STORAGE_ERROR(repo_->record_ilc_step(session_, make_ilc_step(axis_, reference_, 0)),
                        StorageError::Kind::kConflict, "refused by test");
-  EXPECT_EQ(counts(), before);
+  Counts after = counts();
+  // A PostgreSQL sequence is not transactional: the trial row that was inserted and rolled back
+  // took an id (docs/storage.md). Nothing else may differ.
+  if (!sqlite()) after.trial_sequence = before.trial_sequence;
+  EXPECT_EQ(after, before);
 }
 
-TEST_F(SqliteIlcSteps, TrialOnAnotherAxisIsInvalidArgumentAndWritesNothing) {
+TEST_P(IlcSteps, TrialOnAnotherAxisIsInvalidArgumentAndWritesNothing) {
   const Id other = repo_->create_axis(make_axis("y")).id;
   const Counts before = counts();
   try {
@@ -168,7 +168,7 @@ TEST_F(SqliteIlcSteps, TrialOnAnotherAxisIsInvalidArgumentAndWritesNothing) {
   EXPECT_EQ(counts(), before);
 }
 
-TEST_F(SqliteIlcSteps, TrialSignalOfTheWrongLengthIsInvalidArgumentAndWritesNothing) {
+TEST_P(IlcSteps, TrialSignalOfTheWrongLengthIsInvalidArgumentAndWritesNothing) {
   IlcStep step = make_ilc_step(axis_, reference_, 0);
   step.trial.signals.push_back({"y", random_signal(step.trial.length + 1, 1, 5)});
   const Counts before = counts();
@@ -181,7 +181,7 @@ TEST_F(SqliteIlcSteps, TrialSignalOfTheWrongLengthIsInvalidArgumentAndWritesNoth
   EXPECT_EQ(counts(), before);
 }
 
-TEST_F(SqliteIlcSteps, OfConcurrentStepsFromOneIterationExactlyOneWins) {
+TEST_P(IlcSteps, OfConcurrentStepsFromOneIterationExactlyOneWins) {
   constexpr int kThreads = 4;
   std::atomic<int> won{0};
   std::atomic<int> conflicts{0};
@@ -199,22 +199,24 @@ TEST_F(SqliteIlcSteps, OfConcurrentStepsFromOneIterationExactlyOneWins) {
   for (std::thread& thread : threads) thread.join();
   EXPECT_EQ(won, 1);
   EXPECT_EQ(conflicts, kThreads - 1);
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("trials"), 1);
   EXPECT_EQ(raw.count("ilc_iterations"), 1);
   EXPECT_EQ(raw.count("ilc_signals"), 2);
 }
 
-TEST_F(SqliteIlcSteps, CorruptIlcSignalIsCorruptNamingTheSessionAndIteration) {
+TEST_P(IlcSteps, CorruptIlcSignalIsCorruptNamingTheSessionAndIteration) {
   repo_->record_ilc_step(session_, make_ilc_step(axis_, reference_, 0));
   {
-    RawDb raw(db_path());
+    RawAccess& raw = database();
     raw.exec("UPDATE ilc_signals SET data = substr(data, 1, 7) WHERE iteration = 1");
   }
   EXPECT_STORAGE_ERROR(repo_->get_ilc_signal(session_, 1), StorageError::Kind::kCorrupt,
                        "ILC session " + std::to_string(session_) + ", signal of iteration 1");
   EXPECT_TRUE(repo_->get_ilc_signal(session_, 0));
 }
+
+FFTUNE_ON_EVERY_BACKEND(IlcSteps);
 
 }  // namespace
 }  // namespace fftune::storage::testing

@@ -1,18 +1,18 @@
-// SqliteRepository: candidate controllers (create, get, list and its orders, signals, evaluations,
+// Repository (every backend): candidate controllers (create, get, list and its orders, signals, evaluations,
 // conflicts, delete_axis).
 #include <limits>
 
 #include "core/common/error.h"
-#include "storage/sqlite/database_file.h"
-#include "tests/storage/storage_test_support.h"
+#include "tests/storage/backend_fixture.h"
 
 namespace fftune::storage::testing {
 namespace {
 
-class SqliteControllers : public SqliteFixture {
+class Controllers : public RepositoryTest {
  protected:
   void SetUp() override {
-    SqliteFixture::SetUp();
+    RepositoryTest::SetUp();
+    if (IsSkipped()) return;
     axis_ = repo_->create_axis(make_axis("x")).id;
     reference_ = repo_->create_reference(make_reference("p2p")).id;
   }
@@ -58,7 +58,7 @@ class SqliteControllers : public SqliteFixture {
 
 // --- create / get ------------------------------------------------------------------------------
 
-TEST_F(SqliteControllers, CreateReturnsTheRecordStampedAndNotYetEvaluated) {
+TEST_P(Controllers, CreateReturnsTheRecordStampedAndNotYetEvaluated) {
   const NewController input = make_controller(axis_);
   const ControllerRecord created = repo_->create_controller(input);
   EXPECT_GT(created.id, 0);
@@ -73,7 +73,7 @@ TEST_F(SqliteControllers, CreateReturnsTheRecordStampedAndNotYetEvaluated) {
   EXPECT_EQ(created.stamp.created_by, "local");
 }
 
-TEST_F(SqliteControllers, GetReturnsEveryFieldAfterReopen) {
+TEST_P(Controllers, GetReturnsEveryFieldAfterReopen) {
   const Id job = finished_job(axis_);
   NewController input = make_controller(axis_, "basis+deltaf", 1.0 / 3.0e7, job);
   input.name = "feedforward ✓ it's";
@@ -100,7 +100,7 @@ TEST_F(SqliteControllers, GetReturnsEveryFieldAfterReopen) {
   EXPECT_EQ(stored.stamp.created_by, "alice");
 }
 
-TEST_F(SqliteControllers, AbsentOptionalFieldsReadBackAbsent) {
+TEST_P(Controllers, AbsentOptionalFieldsReadBackAbsent) {
   const Id id = repo_->create_controller(make_controller(axis_, "zpetc", std::nullopt, std::nullopt)).id;
   reopen();
   const ControllerRecord stored = controller(id);
@@ -108,17 +108,17 @@ TEST_F(SqliteControllers, AbsentOptionalFieldsReadBackAbsent) {
   EXPECT_FALSE(stored.fit_error);
   EXPECT_FALSE(stored.evaluated_rms);
   EXPECT_TRUE(repo_->list_controller_signal_names(id).empty());
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.text("SELECT count(*) FROM controllers WHERE job_id IS NULL AND fit_error IS NULL"), "1");
 }
 
-TEST_F(SqliteControllers, ZeroFitErrorIsAValueNotAbsent) {
+TEST_P(Controllers, ZeroFitErrorIsAValueNotAbsent) {
   const Id id = repo_->create_controller(make_controller(axis_, "mdi", 0.0)).id;
   ASSERT_TRUE(controller(id).fit_error);
   EXPECT_EQ(*controller(id).fit_error, 0.0);
 }
 
-TEST_F(SqliteControllers, SignalsReadBackInOrderBitExactAfterReopen) {
+TEST_P(Controllers, SignalsReadBackInOrderBitExactAfterReopen) {
   NewController input = make_controller(axis_, "ilc_signal", std::nullopt);
   input.signals = {{"u_ff", random_signal(500, 1, 71)},
                    {"b_mimo", random_signal(40, 3, 72, 1e-3)},
@@ -134,7 +134,7 @@ TEST_F(SqliteControllers, SignalsReadBackInOrderBitExactAfterReopen) {
   EXPECT_FALSE(repo_->get_controller_signal(id, "U_FF"));
 }
 
-TEST_F(SqliteControllers, SignalsBelongToTheirController) {
+TEST_P(Controllers, SignalsBelongToTheirController) {
   NewController first = make_controller(axis_, "ilc_signal");
   first.signals = {{"u_ff", random_signal(8, 1, 1)}};
   NewController second = make_controller(axis_, "ilc_signal");
@@ -145,7 +145,7 @@ TEST_F(SqliteControllers, SignalsBelongToTheirController) {
   EXPECT_TRUE(bit_exact(second.signals[0].signal, *repo_->get_controller_signal(b, "u_ff")));
 }
 
-TEST_F(SqliteControllers, MissingControllerIsNulloptWithNoSignalsOrEvaluations) {
+TEST_P(Controllers, MissingControllerIsNulloptWithNoSignalsOrEvaluations) {
   EXPECT_FALSE(repo_->get_controller(42));
   EXPECT_TRUE(repo_->list_controller_signal_names(42).empty());
   EXPECT_FALSE(repo_->get_controller_signal(42, "u_ff"));
@@ -154,35 +154,35 @@ TEST_F(SqliteControllers, MissingControllerIsNulloptWithNoSignalsOrEvaluations) 
 
 // --- create: refused writes ------------------------------------------------------------------------
 
-TEST_F(SqliteControllers, MissingAxisIsAConflictNamingTheIdAndWritesNothing) {
+TEST_P(Controllers, MissingAxisIsAConflictNamingTheIdAndWritesNothing) {
   NewController input = make_controller(31);
   input.signals = {{"u_ff", random_signal(8, 1, 1)}};
   EXPECT_STORAGE_ERROR(repo_->create_controller(input), StorageError::Kind::kConflict, "axis 31 does not exist");
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("controllers"), 0);
   EXPECT_EQ(raw.count("controller_signals"), 0);
-  EXPECT_EQ(raw.text("SELECT count(*) FROM sqlite_sequence WHERE name = 'controllers'"), "0");  // no id taken
+  EXPECT_EQ(raw.last_id("controllers"), "");  // no id taken
 }
 
-TEST_F(SqliteControllers, MissingJobIsAConflictNamingTheIdAndWritesNothing) {
+TEST_P(Controllers, MissingJobIsAConflictNamingTheIdAndWritesNothing) {
   NewController input = make_controller(axis_, "basis", 1e-7, Id{77});
   input.signals = {{"u_ff", random_signal(8, 1, 1)}};
   EXPECT_STORAGE_ERROR(repo_->create_controller(input), StorageError::Kind::kConflict, "job 77 does not exist");
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("controllers"), 0);
   EXPECT_EQ(raw.count("controller_signals"), 0);
 }
 
-TEST_F(SqliteControllers, TwoSignalsOfOneNameAreInvalidArgumentAndWriteNothing) {
+TEST_P(Controllers, TwoSignalsOfOneNameAreInvalidArgumentAndWriteNothing) {
   NewController input = make_controller(axis_, "ilc_signal");
   input.signals = {{"u_ff", random_signal(8, 1, 1)}, {"u_ff", random_signal(8, 1, 2)}};
   expect_invalid_argument([&] { repo_->create_controller(input); }, "signals");
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("controllers"), 0);
   EXPECT_EQ(raw.count("controller_signals"), 0);
 }
 
-TEST_F(SqliteControllers, InvalidSampleTimeOrFitErrorIsInvalidArgumentAndWritesNothing) {
+TEST_P(Controllers, InvalidSampleTimeOrFitErrorIsInvalidArgumentAndWritesNothing) {
   for (const double sample_time_s : {0.0, -2e-4, std::numeric_limits<double>::quiet_NaN(),
                                      std::numeric_limits<double>::infinity()}) {
     NewController input = make_controller(axis_);
@@ -193,28 +193,23 @@ TEST_F(SqliteControllers, InvalidSampleTimeOrFitErrorIsInvalidArgumentAndWritesN
     expect_invalid_argument([&] { repo_->create_controller(make_controller(axis_, "basis", fit_error)); },
                             "fit_error");
   }
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("controllers"), 0);
 }
 
-TEST_F(SqliteControllers, FailingSignalInsertWritesNoController) {
-  {
-    RawDb raw(db_path());
-    raw.exec(
-        "CREATE TRIGGER refuse_second BEFORE INSERT ON controller_signals WHEN NEW.name = 'second' "
-        "BEGIN SELECT RAISE(ABORT, 'refused by test'); END");
-  }
+TEST_P(Controllers, FailingSignalInsertWritesNoController) {
+  database().refuse("controller_signals", "INSERT", "NEW.name = 'second'");
   NewController input = make_controller(axis_, "ilc_signal");
   input.signals = {{"first", random_signal(8, 1, 1)}, {"second", random_signal(8, 1, 2)}};
   EXPECT_STORAGE_ERROR(repo_->create_controller(input), StorageError::Kind::kConflict, "signal \"second\"");
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("controllers"), 0);
   EXPECT_EQ(raw.count("controller_signals"), 0);
 }
 
 // --- list ------------------------------------------------------------------------------------------
 
-TEST_F(SqliteControllers, ListIsNewestFirstWithTotal) {
+TEST_P(Controllers, ListIsNewestFirstWithTotal) {
   std::vector<Id> created;
   for (int i = 0; i < 4; ++i) created.push_back(repo_->create_controller(make_controller(axis_)).id);
   const Page<ControllerRecord> page = repo_->list_controllers({});
@@ -223,7 +218,7 @@ TEST_F(SqliteControllers, ListIsNewestFirstWithTotal) {
   EXPECT_EQ(page.items[0].definition_json, make_controller(axis_).definition_json);
 }
 
-TEST_F(SqliteControllers, ListFiltersByAxisKindAndJobCombined) {
+TEST_P(Controllers, ListFiltersByAxisKindAndJobCombined) {
   const Id other = repo_->create_axis(make_axis("y")).id;
   const Id job = finished_job(axis_);
   const Id a = repo_->create_controller(make_controller(axis_, "basis", 1e-7, job)).id;
@@ -250,7 +245,7 @@ TEST_F(SqliteControllers, ListFiltersByAxisKindAndJobCombined) {
   EXPECT_EQ(repo_->list_controllers(nothing).total, 0);
 }
 
-TEST_F(SqliteControllers, FitErrorOrderIsAscendingWithoutOnesLastAndTiesNewestFirst) {
+TEST_P(Controllers, FitErrorOrderIsAscendingWithoutOnesLastAndTiesNewestFirst) {
   const Id none_old = repo_->create_controller(make_controller(axis_, "zpetc", std::nullopt)).id;
   const Id mid_old = repo_->create_controller(make_controller(axis_, "basis", 2e-7)).id;
   const Id best = repo_->create_controller(make_controller(axis_, "basis", 0.0)).id;
@@ -262,7 +257,7 @@ TEST_F(SqliteControllers, FitErrorOrderIsAscendingWithoutOnesLastAndTiesNewestFi
             (std::vector<Id>{none_new, mid_new, worst, best, mid_old, none_old}));
 }
 
-TEST_F(SqliteControllers, EvaluatedRmsOrderIsAscendingNeverEvaluatedLastAndTiesNewestFirst) {
+TEST_P(Controllers, EvaluatedRmsOrderIsAscendingNeverEvaluatedLastAndTiesNewestFirst) {
   const Id never_old = repo_->create_controller(make_controller(axis_)).id;
   const Id tie_old = repo_->create_controller(make_controller(axis_)).id;
   const Id improved = repo_->create_controller(make_controller(axis_)).id;
@@ -278,7 +273,7 @@ TEST_F(SqliteControllers, EvaluatedRmsOrderIsAscendingNeverEvaluatedLastAndTiesN
             (std::vector<Id>{improved, tie_new, tie_old, diverged, never_new, never_old}));
 }
 
-TEST_F(SqliteControllers, EveryOrderPaginatesWithoutOverlapAndKeepsTheTotal) {
+TEST_P(Controllers, EveryOrderPaginatesWithoutOverlapAndKeepsTheTotal) {
   // Seven controllers with fit errors and evaluations that repeat, some absent.
   const std::optional<double> fits[] = {3e-7, std::nullopt, 1e-7, 3e-7, std::nullopt, 2e-7, 1e-7};
   for (int i = 0; i < 7; ++i) {
@@ -308,7 +303,7 @@ TEST_F(SqliteControllers, EveryOrderPaginatesWithoutOverlapAndKeepsTheTotal) {
   EXPECT_EQ(empty.total, 7);
 }
 
-TEST_F(SqliteControllers, OrderedListRespectsFiltersAndTotal) {
+TEST_P(Controllers, OrderedListRespectsFiltersAndTotal) {
   const Id other = repo_->create_axis(make_axis("y")).id;
   const Id a = repo_->create_controller(make_controller(axis_, "basis", 4e-7)).id;
   repo_->create_controller(make_controller(other, "basis", 1e-9));
@@ -323,7 +318,7 @@ TEST_F(SqliteControllers, OrderedListRespectsFiltersAndTotal) {
 
 // --- evaluations -----------------------------------------------------------------------------------
 
-TEST_F(SqliteControllers, EvaluationsSetTheNewestRmsCountAndListOldestFirst) {
+TEST_P(Controllers, EvaluationsSetTheNewestRmsCountAndListOldestFirst) {
   const ControllerRecord created = repo_->create_controller(make_controller(axis_));
   const Id trial = repo_->create_trial(make_trial(axis_, reference_)).id;
   const Id job = finished_job(axis_);
@@ -362,7 +357,7 @@ TEST_F(SqliteControllers, EvaluationsSetTheNewestRmsCountAndListOldestFirst) {
   EXPECT_EQ(listed[1].rms, 7e-6);
 }
 
-TEST_F(SqliteControllers, EvaluationsBelongToTheirController) {
+TEST_P(Controllers, EvaluationsBelongToTheirController) {
   const Id a = repo_->create_controller(make_controller(axis_)).id;
   const Id b = repo_->create_controller(make_controller(axis_)).id;
   repo_->add_controller_evaluation(make_evaluation(a, reference_, 1e-6));
@@ -378,7 +373,7 @@ TEST_F(SqliteControllers, EvaluationsBelongToTheirController) {
 
 // The axis timeline: every controller's evaluations on that axis, oldest first, the newest
 // `limit` of them; other axes' evaluations are not in it.
-TEST_F(SqliteControllers, AxisEvaluationsAreTheAxisControllersOldestFirstLimitedToTheNewest) {
+TEST_P(Controllers, AxisEvaluationsAreTheAxisControllersOldestFirstLimitedToTheNewest) {
   const Id other_axis = repo_->create_axis(make_axis("other")).id;
   const Id a = repo_->create_controller(make_controller(axis_)).id;
   const Id b = repo_->create_controller(make_controller(axis_)).id;
@@ -402,7 +397,7 @@ TEST_F(SqliteControllers, AxisEvaluationsAreTheAxisControllersOldestFirstLimited
   expect_invalid_argument([&] { repo_->list_axis_evaluations(axis_, 0); }, "limit");
 }
 
-TEST_F(SqliteControllers, InfiniteRmsOfADivergedRunIsStored) {
+TEST_P(Controllers, InfiniteRmsOfADivergedRunIsStored) {
   const Id id = repo_->create_controller(make_controller(axis_)).id;
   NewControllerEvaluation diverged = make_evaluation(id, reference_);
   diverged.rms = std::numeric_limits<double>::infinity();
@@ -412,7 +407,7 @@ TEST_F(SqliteControllers, InfiniteRmsOfADivergedRunIsStored) {
   EXPECT_EQ(repo_->list_controller_evaluations(id)[0].max_abs, std::numeric_limits<double>::infinity());
 }
 
-TEST_F(SqliteControllers, EvaluationWithNanOrNegativeMetricsIsInvalidArgumentAndWritesNothing) {
+TEST_P(Controllers, EvaluationWithNanOrNegativeMetricsIsInvalidArgumentAndWritesNothing) {
   const Id id = repo_->create_controller(make_controller(axis_)).id;
   for (const double bad : {-1e-9, std::numeric_limits<double>::quiet_NaN()}) {
     NewControllerEvaluation rms = make_evaluation(id, reference_);
@@ -423,11 +418,11 @@ TEST_F(SqliteControllers, EvaluationWithNanOrNegativeMetricsIsInvalidArgumentAnd
     expect_invalid_argument([&] { repo_->add_controller_evaluation(max_abs); }, "max_abs");
   }
   EXPECT_EQ(controller(id).evaluation_count, 0);
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("controller_evaluations"), 0);
 }
 
-TEST_F(SqliteControllers, EvaluationWithAMissingRecordIsAConflictNamingTheIdAndWritesNothing) {
+TEST_P(Controllers, EvaluationWithAMissingRecordIsAConflictNamingTheIdAndWritesNothing) {
   const Id id = repo_->create_controller(make_controller(axis_)).id;
   EXPECT_STORAGE_ERROR(repo_->add_controller_evaluation(make_evaluation(404, reference_)),
                        StorageError::Kind::kConflict, "controller 404 does not exist");
@@ -441,36 +436,31 @@ TEST_F(SqliteControllers, EvaluationWithAMissingRecordIsAConflictNamingTheIdAndW
   const ControllerRecord stored = controller(id);
   EXPECT_FALSE(stored.evaluated_rms);
   EXPECT_EQ(stored.evaluation_count, 0);
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("controller_evaluations"), 0);
-  EXPECT_EQ(raw.text("SELECT count(*) FROM sqlite_sequence WHERE name = 'controller_evaluations'"), "0");
+  EXPECT_EQ(raw.last_id("controller_evaluations"), "");
 }
 
-TEST_F(SqliteControllers, EvaluationAndTheControllerUpdateAreOneTransaction) {
+TEST_P(Controllers, EvaluationAndTheControllerUpdateAreOneTransaction) {
   const Id id = repo_->create_controller(make_controller(axis_)).id;
-  {
-    RawDb raw(db_path());
-    raw.exec(
-        "CREATE TRIGGER refuse_update BEFORE UPDATE ON controllers "
-        "BEGIN SELECT RAISE(ABORT, 'refused by test'); END");
-  }
+  database().refuse("controllers", "UPDATE", "1 = 1");
   EXPECT_STORAGE_ERROR(repo_->add_controller_evaluation(make_evaluation(id, reference_)),
                        StorageError::Kind::kConflict, "refused by test");
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("controller_evaluations"), 0);
   EXPECT_EQ(controller(id).evaluation_count, 0);
 }
 
 // --- delete_axis -----------------------------------------------------------------------------------
 
-TEST_F(SqliteControllers, DeleteAxisWithoutCascadeRefusesWhileOnlyAControllerExists) {
+TEST_P(Controllers, DeleteAxisWithoutCascadeRefusesWhileOnlyAControllerExists) {
   const Id id = repo_->create_controller(make_controller(axis_)).id;
   EXPECT_EQ(repo_->delete_axis(axis_, false), DeleteOutcome::kHasDependents);
   EXPECT_TRUE(repo_->get_axis(axis_));
   EXPECT_TRUE(repo_->get_controller(id));
 }
 
-TEST_F(SqliteControllers, DeleteAxisWithCascadeRemovesControllersSignalsAndEvaluations) {
+TEST_P(Controllers, DeleteAxisWithCascadeRemovesControllersSignalsAndEvaluations) {
   const Id other = repo_->create_axis(make_axis("y")).id;
   NewController on_axis = make_controller(axis_, "ilc_signal", std::nullopt, finished_job(axis_));
   on_axis.signals = {{"u_ff", random_signal(16, 1, 1)}, {"u_ff_raw", random_signal(16, 1, 2)}};
@@ -491,7 +481,7 @@ TEST_F(SqliteControllers, DeleteAxisWithCascadeRemovesControllersSignalsAndEvalu
   ASSERT_TRUE(repo_->get_controller(kept));
   EXPECT_EQ(repo_->list_controller_evaluations(kept).size(), 1u);
   EXPECT_TRUE(bit_exact(on_other.signals[0].signal, *repo_->get_controller_signal(kept, "u_ff")));
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("controllers"), 1);
   EXPECT_EQ(raw.count("controller_signals"), 1);
   EXPECT_EQ(raw.count("controller_evaluations"), 1);
@@ -499,7 +489,7 @@ TEST_F(SqliteControllers, DeleteAxisWithCascadeRemovesControllersSignalsAndEvalu
   EXPECT_EQ(raw.count("trials"), 0);
 }
 
-TEST_F(SqliteControllers, DeletingAnotherAxisWithItsJobAndTrialKeepsTheControllerWithNullLinks) {
+TEST_P(Controllers, DeletingAnotherAxisWithItsJobAndTrialKeepsTheControllerWithNullLinks) {
   // The controller lives on axis_; the job that fitted it and the trial it was evaluated in belong
   // to another axis, which is deleted with everything on it.
   const Id other = repo_->create_axis(make_axis("y")).id;
@@ -523,12 +513,14 @@ TEST_F(SqliteControllers, DeletingAnotherAxisWithItsJobAndTrialKeepsTheControlle
   EXPECT_EQ(repo_->list_controllers(by_job).total, 0);
 }
 
-TEST_F(SqliteControllers, StrayDeleteOfAnAxisWithControllersIsRefusedByTheForeignKey) {
+TEST_P(Controllers, StrayDeleteOfAnAxisWithControllersIsRefusedByTheForeignKey) {
   repo_->create_controller(make_controller(axis_));
-  auto connection = sqlite::open_database_file(db_path().string(), std::chrono::milliseconds(1000));
-  EXPECT_STORAGE_ERROR(connection->exec(("DELETE FROM axes WHERE id = " + std::to_string(axis_)).c_str()),
-                       StorageError::Kind::kConflict, "FOREIGN KEY");
+  EXPECT_NE(database().error_of("DELETE FROM axes WHERE id = " + std::to_string(axis_)).find("foreign key"),
+            std::string::npos);
+  EXPECT_TRUE(repo_->get_axis(axis_));
 }
+
+FFTUNE_ON_EVERY_BACKEND(Controllers);
 
 }  // namespace
 }  // namespace fftune::storage::testing

@@ -1,19 +1,19 @@
-// SqliteRepository: tuning sessions (create, get, list, status), their steps and tasks, and
+// Repository (every backend): tuning sessions (create, get, list, status), their steps and tasks, and
 // delete_axis.
 #include <atomic>
 #include <thread>
 
 #include "core/common/error.h"
-#include "storage/sqlite/database_file.h"
-#include "tests/storage/storage_test_support.h"
+#include "tests/storage/backend_fixture.h"
 
 namespace fftune::storage::testing {
 namespace {
 
-class SqliteTuningSessions : public SqliteFixture {
+class TuningSessions : public RepositoryTest {
  protected:
   void SetUp() override {
-    SqliteFixture::SetUp();
+    RepositoryTest::SetUp();
+    if (IsSkipped()) return;
     axis_ = repo_->create_axis(make_axis("x")).id;
     reference_ = repo_->create_reference(make_reference("p2p")).id;
   }
@@ -36,7 +36,7 @@ class SqliteTuningSessions : public SqliteFixture {
   Id reference_ = 0;
 };
 
-TEST_F(SqliteTuningSessions, CreateReturnsTheRecordAtIterationZeroWithStamps) {
+TEST_P(TuningSessions, CreateReturnsTheRecordAtIterationZeroWithStamps) {
   const NewTuningSession input = make_tuning_session(axis_);
   const TuningSessionRecord created = repo_->create_tuning_session(input);
   EXPECT_GT(created.id, 0);
@@ -53,7 +53,7 @@ TEST_F(SqliteTuningSessions, CreateReturnsTheRecordAtIterationZeroWithStamps) {
   EXPECT_EQ(created.updated_at, created.stamp.created_at);
 }
 
-TEST_F(SqliteTuningSessions, GetReturnsEveryFieldAfterReopen) {
+TEST_P(TuningSessions, GetReturnsEveryFieldAfterReopen) {
   NewTuningSession input = make_tuning_session(axis_, "mdi", "lab");
   input.settings_json = R"({"taps":40,"we":1,"wu":1e-9,"name":"ünïcode it's ✓"})";
   input.theta_json = "[1.0000000000000002,-0.0,5e-324]";
@@ -76,7 +76,7 @@ TEST_F(SqliteTuningSessions, GetReturnsEveryFieldAfterReopen) {
   EXPECT_EQ(stored.updated_at, created.updated_at);
 }
 
-TEST_F(SqliteTuningSessions, EveryMethodAndStageIsStored) {
+TEST_P(TuningSessions, EveryMethodAndStageIsStored) {
   for (const char* method : {"iv", "basis", "mdi"}) {
     for (const char* stage : {"sim", "lab"}) {
       const Id id = repo_->create_tuning_session(make_tuning_session(axis_, method, stage)).id;
@@ -87,20 +87,20 @@ TEST_F(SqliteTuningSessions, EveryMethodAndStageIsStored) {
   EXPECT_EQ(repo_->list_tuning_sessions({}).total, 6);
 }
 
-TEST_F(SqliteTuningSessions, GetMissingIsNulloptWithNoTasks) {
+TEST_P(TuningSessions, GetMissingIsNulloptWithNoTasks) {
   EXPECT_FALSE(repo_->get_tuning_session(99));
   EXPECT_TRUE(repo_->list_tuning_tasks(99).empty());
 }
 
-TEST_F(SqliteTuningSessions, CreateOnAMissingAxisIsAConflictNamingItAndWritesNothing) {
+TEST_P(TuningSessions, CreateOnAMissingAxisIsAConflictNamingItAndWritesNothing) {
   EXPECT_STORAGE_ERROR(repo_->create_tuning_session(make_tuning_session(404)), StorageError::Kind::kConflict,
                        "axis 404 does not exist (tuning session not stored)");
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("tuning_sessions"), 0);
-  EXPECT_EQ(raw.text("SELECT count(*) FROM sqlite_sequence WHERE name = 'tuning_sessions'"), "0");
+  EXPECT_EQ(raw.last_id("tuning_sessions"), "");
 }
 
-TEST_F(SqliteTuningSessions, UnknownMethodOrStageIsInvalidArgumentNamingItAndWritesNothing) {
+TEST_P(TuningSessions, UnknownMethodOrStageIsInvalidArgumentNamingItAndWritesNothing) {
   expect_invalid_argument([&] { repo_->create_tuning_session(make_tuning_session(axis_, "IV")); }, "method");
   expect_invalid_argument([&] { repo_->create_tuning_session(make_tuning_session(axis_, "")); }, "method");
   expect_invalid_argument([&] { repo_->create_tuning_session(make_tuning_session(axis_, "iv", "virtual")); },
@@ -111,11 +111,11 @@ TEST_F(SqliteTuningSessions, UnknownMethodOrStageIsInvalidArgumentNamingItAndWri
   } catch (const InvalidArgument& error) {
     EXPECT_EQ(error.reason(), R"(is "ilc", must be one of "iv", "basis", "mdi")");
   }
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("tuning_sessions"), 0);
 }
 
-TEST_F(SqliteTuningSessions, SetStatusChangesStatusReasonAndUpdatedAtOnly) {
+TEST_P(TuningSessions, SetStatusChangesStatusReasonAndUpdatedAtOnly) {
   const TuningSessionRecord created = repo_->create_tuning_session(make_tuning_session(axis_));
   EXPECT_TRUE(repo_->set_tuning_session_status(created.id, "diverged", "u_limit exceeded"));
   const TuningSessionRecord stored = session(created.id);
@@ -127,13 +127,13 @@ TEST_F(SqliteTuningSessions, SetStatusChangesStatusReasonAndUpdatedAtOnly) {
   EXPECT_EQ(stored.theta_json, created.theta_json);
 }
 
-TEST_F(SqliteTuningSessions, SetStatusOfAMissingSessionIsFalseAndWritesNothing) {
+TEST_P(TuningSessions, SetStatusOfAMissingSessionIsFalseAndWritesNothing) {
   const Id id = repo_->create_tuning_session(make_tuning_session(axis_)).id;
   EXPECT_FALSE(repo_->set_tuning_session_status(id + 1, "stopped", ""));
   EXPECT_EQ(session(id).status, "waiting_for_trial");
 }
 
-TEST_F(SqliteTuningSessions, StatusIsPerSession) {
+TEST_P(TuningSessions, StatusIsPerSession) {
   const Id a = repo_->create_tuning_session(make_tuning_session(axis_)).id;
   const Id b = repo_->create_tuning_session(make_tuning_session(axis_)).id;
   ASSERT_TRUE(repo_->set_tuning_session_status(b, "stopped", "by the user"));
@@ -143,10 +143,11 @@ TEST_F(SqliteTuningSessions, StatusIsPerSession) {
 
 // --- lists -----------------------------------------------------------------------------------------
 
-class SqliteTuningSessionLists : public SqliteTuningSessions {
+class TuningSessionLists : public TuningSessions {
  protected:
   void SetUp() override {
-    SqliteTuningSessions::SetUp();
+    TuningSessions::SetUp();
+    if (IsSkipped()) return;
     other_axis_ = repo_->create_axis(make_axis("y")).id;
     // axis_: 3 sessions (the middle one stopped); other_axis_: 1.
     for (const char* method : {"iv", "basis", "mdi"}) {
@@ -164,7 +165,7 @@ class SqliteTuningSessionLists : public SqliteTuningSessions {
   Id other_axis_ = 0;
 };
 
-TEST_F(SqliteTuningSessionLists, ListsEverythingNewestFirstWithEveryField) {
+TEST_P(TuningSessionLists, ListsEverythingNewestFirstWithEveryField) {
   const Page<TuningSessionRecord> page = repo_->list_tuning_sessions({});
   EXPECT_EQ(page.total, 4);
   EXPECT_EQ(ids(page), (std::vector<Id>{ids_[3], ids_[2], ids_[1], ids_[0]}));
@@ -180,7 +181,7 @@ TEST_F(SqliteTuningSessionLists, ListsEverythingNewestFirstWithEveryField) {
   EXPECT_EQ(listed.updated_at, stored.updated_at);
 }
 
-TEST_F(SqliteTuningSessionLists, FiltersByAxisAndStatus) {
+TEST_P(TuningSessionLists, FiltersByAxisAndStatus) {
   TuningSessionQuery query;
   query.axis_id = axis_;
   EXPECT_EQ(ids(repo_->list_tuning_sessions(query)), (std::vector<Id>{ids_[2], ids_[1], ids_[0]}));
@@ -199,7 +200,7 @@ TEST_F(SqliteTuningSessionLists, FiltersByAxisAndStatus) {
   EXPECT_EQ(repo_->list_tuning_sessions(nothing).total, 0);
 }
 
-TEST_F(SqliteTuningSessionLists, PaginatesWithClampedLimitAndOffsetAndKeepsTheTotal) {
+TEST_P(TuningSessionLists, PaginatesWithClampedLimitAndOffsetAndKeepsTheTotal) {
   TuningSessionQuery query;
   query.limit = 0;    // → 1
   query.offset = -2;  // → 0
@@ -221,10 +222,11 @@ TEST_F(SqliteTuningSessionLists, PaginatesWithClampedLimitAndOffsetAndKeepsTheTo
 
 // --- steps -----------------------------------------------------------------------------------------
 
-class SqliteTuningSteps : public SqliteTuningSessions {
+class TuningSteps : public TuningSessions {
  protected:
   void SetUp() override {
-    SqliteTuningSessions::SetUp();
+    TuningSessions::SetUp();
+    if (IsSkipped()) return;
     session_ = repo_->create_tuning_session(make_tuning_session(axis_)).id;
   }
 
@@ -235,9 +237,9 @@ class SqliteTuningSteps : public SqliteTuningSessions {
     bool operator==(const Counts&) const = default;
   };
   Counts counts() {
-    RawDb raw(db_path());
+    RawAccess& raw = database();
     return Counts{raw.count("trials"), raw.count("trial_signals"), raw.count("tuning_tasks"),
-                  raw.text("SELECT seq FROM sqlite_sequence WHERE name = 'trials'"),
+                  raw.last_id("trials"),
                   raw.text("SELECT iteration || ' ' || theta_json || ' ' || status || ' ' || status_reason || ' ' || "
                            "updated_at FROM tuning_sessions WHERE id = " +
                            std::to_string(session_))};
@@ -246,7 +248,7 @@ class SqliteTuningSteps : public SqliteTuningSessions {
   Id session_ = 0;
 };
 
-TEST_F(SqliteTuningSteps, StoresTheTrialBitExactAndTheTaskAndAdvancesTheSession) {
+TEST_P(TuningSteps, StoresTheTrialBitExactAndTheTaskAndAdvancesTheSession) {
   const TuningSessionRecord before = session(session_);
   TuningStep step = make_tuning_step(axis_, reference_, 0, 300);
   step.status = "stopped";
@@ -289,7 +291,7 @@ TEST_F(SqliteTuningSteps, StoresTheTrialBitExactAndTheTaskAndAdvancesTheSession)
   EXPECT_EQ(after.settings_json, before.settings_json);
 }
 
-TEST_F(SqliteTuningSteps, StepsAdvanceIterationAndThetaAndListTasksInOrderAfterReopen) {
+TEST_P(TuningSteps, StepsAdvanceIterationAndThetaAndListTasksInOrderAfterReopen) {
   // Each task may run another reference: alternate between two.
   const Id second_reference = repo_->create_reference(make_reference("star", "star", 80, 2)).id;
   std::vector<TuningStep> steps;
@@ -329,7 +331,7 @@ TEST_F(SqliteTuningSteps, StepsAdvanceIterationAndThetaAndListTasksInOrderAfterR
   EXPECT_EQ(repo_->list_trials(query).total, 4);
 }
 
-TEST_F(SqliteTuningSteps, TasksBelongToTheirSession) {
+TEST_P(TuningSteps, TasksBelongToTheirSession) {
   const Id other = repo_->create_tuning_session(make_tuning_session(axis_, "basis")).id;
   const Id a = repo_->record_tuning_step(session_, make_tuning_step(axis_, reference_, 0));
   const Id b = repo_->record_tuning_step(other, make_tuning_step(axis_, reference_, 0));
@@ -345,7 +347,7 @@ TEST_F(SqliteTuningSteps, TasksBelongToTheirSession) {
   EXPECT_EQ(session(other).iteration, 2);
 }
 
-TEST_F(SqliteTuningSteps, StaleExpectedIterationIsAConflictAndWritesNothing) {
+TEST_P(TuningSteps, StaleExpectedIterationIsAConflictAndWritesNothing) {
   repo_->record_tuning_step(session_, make_tuning_step(axis_, reference_, 0));
   const Counts before = counts();
   for (const int stale : {0, 2}) {
@@ -357,14 +359,14 @@ TEST_F(SqliteTuningSteps, StaleExpectedIterationIsAConflictAndWritesNothing) {
   EXPECT_EQ(counts(), before);
 }
 
-TEST_F(SqliteTuningSteps, MissingSessionIsAConflictNamingItAndWritesNothing) {
+TEST_P(TuningSteps, MissingSessionIsAConflictNamingItAndWritesNothing) {
   const Counts before = counts();
   EXPECT_STORAGE_ERROR(repo_->record_tuning_step(999, make_tuning_step(axis_, reference_, 0)),
                        StorageError::Kind::kConflict, "tuning session 999 does not exist");
   EXPECT_EQ(counts(), before);
 }
 
-TEST_F(SqliteTuningSteps, TrialOnAnotherAxisIsInvalidArgumentAndWritesNothing) {
+TEST_P(TuningSteps, TrialOnAnotherAxisIsInvalidArgumentAndWritesNothing) {
   const Id other = repo_->create_axis(make_axis("y")).id;
   const Counts before = counts();
   expect_invalid_argument([&] { repo_->record_tuning_step(session_, make_tuning_step(other, reference_, 0)); },
@@ -372,14 +374,14 @@ TEST_F(SqliteTuningSteps, TrialOnAnotherAxisIsInvalidArgumentAndWritesNothing) {
   EXPECT_EQ(counts(), before);
 }
 
-TEST_F(SqliteTuningSteps, TrialWithoutAReferenceIsInvalidArgumentAndWritesNothing) {
+TEST_P(TuningSteps, TrialWithoutAReferenceIsInvalidArgumentAndWritesNothing) {
   const Counts before = counts();
   expect_invalid_argument([&] { repo_->record_tuning_step(session_, make_tuning_step(axis_, std::nullopt, 0)); },
                           "trial.reference_id");
   EXPECT_EQ(counts(), before);
 }
 
-TEST_F(SqliteTuningSteps, TrialWithAMissingReferenceIsAConflictNamingItAndWritesNothing) {
+TEST_P(TuningSteps, TrialWithAMissingReferenceIsAConflictNamingItAndWritesNothing) {
   const Counts before = counts();
   EXPECT_STORAGE_ERROR(repo_->record_tuning_step(session_, make_tuning_step(axis_, Id{555}, 0)),
                        StorageError::Kind::kConflict, "reference 555 does not exist");
@@ -387,7 +389,7 @@ TEST_F(SqliteTuningSteps, TrialWithAMissingReferenceIsAConflictNamingItAndWrites
   EXPECT_EQ(session(session_).iteration, 0);
 }
 
-TEST_F(SqliteTuningSteps, TrialSignalOfTheWrongLengthIsInvalidArgumentAndWritesNothing) {
+TEST_P(TuningSteps, TrialSignalOfTheWrongLengthIsInvalidArgumentAndWritesNothing) {
   TuningStep step = make_tuning_step(axis_, reference_, 0);
   step.trial.signals.push_back({"y", random_signal(step.trial.length + 1, 1, 5)});
   const Counts before = counts();
@@ -395,20 +397,17 @@ TEST_F(SqliteTuningSteps, TrialSignalOfTheWrongLengthIsInvalidArgumentAndWritesN
   EXPECT_EQ(counts(), before);
 }
 
-TEST_F(SqliteTuningSteps, FailingSessionUpdateRollsBackTheTrialAndTheTask) {
-  {
-    RawDb raw(db_path());
-    raw.exec(
-        "CREATE TRIGGER refuse_update BEFORE UPDATE ON tuning_sessions "
-        "BEGIN SELECT RAISE(ABORT, 'refused by test'); END");
-  }
+TEST_P(TuningSteps, FailingSessionUpdateRollsBackTheTrialAndTheTask) {
+  database().refuse("tuning_sessions", "UPDATE", "1 = 1");
   const Counts before = counts();
   EXPECT_STORAGE_ERROR(repo_->record_tuning_step(session_, make_tuning_step(axis_, reference_, 0)),
                        StorageError::Kind::kConflict, "refused by test");
-  EXPECT_EQ(counts(), before);
+  Counts after = counts();
+  if (!sqlite()) after.trial_sequence = before.trial_sequence;  // not transactional in PostgreSQL (docs/storage.md)
+  EXPECT_EQ(after, before);
 }
 
-TEST_F(SqliteTuningSteps, OfConcurrentStepsFromOneIterationExactlyOneWins) {
+TEST_P(TuningSteps, OfConcurrentStepsFromOneIterationExactlyOneWins) {
   constexpr int kThreads = 4;
   std::atomic<int> won{0};
   std::atomic<int> conflicts{0};
@@ -426,7 +425,7 @@ TEST_F(SqliteTuningSteps, OfConcurrentStepsFromOneIterationExactlyOneWins) {
   for (std::thread& thread : threads) thread.join();
   EXPECT_EQ(won, 1);
   EXPECT_EQ(conflicts, kThreads - 1);
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("trials"), 1);
   EXPECT_EQ(raw.count("tuning_tasks"), 1);
   EXPECT_EQ(session(session_).iteration, 1);
@@ -434,13 +433,13 @@ TEST_F(SqliteTuningSteps, OfConcurrentStepsFromOneIterationExactlyOneWins) {
 
 // --- delete_axis -----------------------------------------------------------------------------------
 
-TEST_F(SqliteTuningSteps, DeleteAxisWithoutCascadeRefusesWhileOnlyATuningSessionExists) {
+TEST_P(TuningSteps, DeleteAxisWithoutCascadeRefusesWhileOnlyATuningSessionExists) {
   EXPECT_EQ(repo_->delete_axis(axis_, false), DeleteOutcome::kHasDependents);
   EXPECT_TRUE(repo_->get_axis(axis_));
   EXPECT_TRUE(repo_->get_tuning_session(session_));
 }
 
-TEST_F(SqliteTuningSteps, DeleteAxisRefusesThenCascadesToSessionsTasksAndTrials) {
+TEST_P(TuningSteps, DeleteAxisRefusesThenCascadesToSessionsTasksAndTrials) {
   // On axis_: the session with two tasks, a second session, an ILC session and a controller
   // evaluated in one of the tasks' trials (every kind of dependent at once, so the order of the
   // deletes is exercised). On other: a session with a task, which stays.
@@ -477,7 +476,7 @@ TEST_F(SqliteTuningSteps, DeleteAxisRefusesThenCascadesToSessionsTasksAndTrials)
   const std::optional<TrialRecord> trial = repo_->get_trial(kept_trial, true);
   ASSERT_TRUE(trial);
   EXPECT_TRUE(bit_exact(kept_step.trial.signals[0].signal, trial->signals[0].signal));
-  RawDb raw(db_path());
+  RawAccess& raw = database();
   EXPECT_EQ(raw.count("tuning_sessions"), 1);
   EXPECT_EQ(raw.count("tuning_tasks"), 1);
   EXPECT_EQ(raw.count("trials"), 1);
@@ -486,18 +485,21 @@ TEST_F(SqliteTuningSteps, DeleteAxisRefusesThenCascadesToSessionsTasksAndTrials)
   EXPECT_EQ(raw.count("controllers"), 0);
 }
 
-TEST_F(SqliteTuningSteps, StrayDeletesOfASessionAxisOrATaskTrialAreRefusedByTheForeignKeys) {
-  auto connection = sqlite::open_database_file(db_path().string(), std::chrono::milliseconds(1000));
+TEST_P(TuningSteps, StrayDeletesOfASessionAxisOrATaskTrialAreRefusedByTheForeignKeys) {
   // Nothing but the session refers to the axis yet.
-  EXPECT_STORAGE_ERROR(connection->exec(("DELETE FROM axes WHERE id = " + std::to_string(axis_)).c_str()),
-                       StorageError::Kind::kConflict, "FOREIGN KEY");
+  EXPECT_NE(database().error_of("DELETE FROM axes WHERE id = " + std::to_string(axis_)).find("foreign key"),
+            std::string::npos);
   // Nothing but the task refers to the trial (its signals go by ON DELETE CASCADE).
   const Id trial = repo_->record_tuning_step(session_, make_tuning_step(axis_, reference_, 0));
-  EXPECT_STORAGE_ERROR(connection->exec(("DELETE FROM trials WHERE id = " + std::to_string(trial)).c_str()),
-                       StorageError::Kind::kConflict, "FOREIGN KEY");
+  EXPECT_NE(database().error_of("DELETE FROM trials WHERE id = " + std::to_string(trial)).find("foreign key"),
+            std::string::npos);
   EXPECT_EQ(repo_->list_tuning_tasks(session_).size(), 1u);
   EXPECT_TRUE(repo_->get_trial(trial, false));
 }
+
+FFTUNE_ON_EVERY_BACKEND(TuningSessions);
+FFTUNE_ON_EVERY_BACKEND(TuningSessionLists);
+FFTUNE_ON_EVERY_BACKEND(TuningSteps);
 
 }  // namespace
 }  // namespace fftune::storage::testing

@@ -1,0 +1,72 @@
+// PostgresRepository: references.
+#include "storage/postgresql/pg_signal_table.h"
+
+namespace fftune::storage::postgresql {
+
+namespace {
+
+constexpr const char* kReferenceColumns =
+    "id, name, kind, sample_time_s, params_json, length, channels, created_at, created_by";
+
+ReferenceRecord read_reference(const pqxx::row& row) {
+  ReferenceRecord reference;
+  reference.id = int8(row[0]);
+  reference.name = text(row[1]);
+  reference.kind = text(row[2]);
+  reference.sample_time_s = float8(row[3]);
+  reference.params_json = text(row[4]);
+  reference.length = int8(row[5]);
+  reference.channels = static_cast<int>(int8(row[6]));
+  reference.stamp.created_at = text(row[7]);
+  reference.stamp.created_by = text(row[8]);
+  return reference;
+}
+
+}  // namespace
+
+ReferenceRecord PostgresRepository::create_reference(const NewReference& reference) {
+  require_uniform_shape(reference.signals);
+  ReferenceRecord record;
+  record.name = reference.name;
+  record.kind = reference.kind;
+  record.sample_time_s = reference.sample_time_s;
+  record.params_json = reference.params_json;
+  if (!reference.signals.empty()) {
+    record.length = reference.signals.front().signal.length();
+    record.channels = static_cast<int>(reference.signals.front().signal.channels());
+  }
+  record.id = write("create reference", [this, &record, &reference](Transaction& transaction) {
+    record.stamp = Stamp{clock_(), reference.created_by};
+    const Id id = returned_id(transaction.exec_params(
+        "INSERT INTO references_ (name, kind, sample_time_s, params_json, length, channels, created_at, created_by) "
+        "VALUES ($1, $2, $3, $4, $5, $6, $7, $8) RETURNING id",
+        record.name, record.kind, float8_text(record.sample_time_s), record.params_json, record.length,
+        record.channels, record.stamp.created_at, record.stamp.created_by));
+    insert_signals(transaction, SignalOwner::kReference, id, reference.signals);
+    return id;
+  });
+  record.signals = reference.signals;
+  return record;
+}
+
+std::optional<ReferenceRecord> PostgresRepository::get_reference(Id id, bool with_signals) {
+  return read("get reference", [id, with_signals](Transaction& transaction) -> std::optional<ReferenceRecord> {
+    const pqxx::result rows =
+        transaction.exec_params(std::string("SELECT ") + kReferenceColumns + " FROM references_ WHERE id = $1", id);
+    if (rows.empty()) return std::nullopt;
+    ReferenceRecord reference = read_reference(rows[0]);
+    if (with_signals) reference.signals = load_signals(transaction, SignalOwner::kReference, id);
+    return reference;
+  });
+}
+
+Page<ReferenceRecord> PostgresRepository::list_references(const ReferenceQuery& query) {
+  Filter filter;
+  if (query.kind) filter.equals("kind", *query.kind);
+  return read("list references", [&](Transaction& transaction) {
+    return list_page<ReferenceRecord>(transaction, "references_", kReferenceColumns, filter, query.limit,
+                                      query.offset, read_reference);
+  });
+}
+
+}  // namespace fftune::storage::postgresql
