@@ -14,6 +14,7 @@ PACKAGES=(
   nlohmann-json3-dev libsqlite3-dev libopencv-dev fonts-dejavu-core
   libcpp-httplib-dev libspdlog-dev libcli11-dev libmstch-dev
   curl jq chromium
+  postgresql libpqxx-dev  # the PostgreSQL backend, and the throwaway cluster of its tests
 )
 
 log() { printf '[fftune] %s\n' "$*" >&2; }
@@ -52,6 +53,101 @@ build() {
   cmake --build "$dir" -j "$JOBS"
 }
 
+# --- PostgreSQL for the storage tests --------------------------------------------------------------
+# A throwaway cluster: initdb in a fresh directory under /tmp, listening only on a Unix socket in
+# that directory (no TCP port), trust authentication, durability off (fsync). The server binaries
+# come from pg_config --bindir, or the newest /usr/lib/postgresql/*/bin. PostgreSQL refuses to run
+# as root: as root the cluster belongs to the postgres system user (created by Debian's postgresql
+# package). FFTUNE_TEST_POSTGRES holds its URL; tests/storage run their PostgreSQL instances on it
+# (each test in a schema of its own) and skip them without it.
+
+pg_bindir() {
+  local dir
+  dir="$(pg_config --bindir 2>/dev/null || true)"
+  if [ -n "$dir" ] && [ -x "$dir/initdb" ]; then echo "$dir"; return 0; fi
+  for dir in $(ls -d /usr/lib/postgresql/*/bin 2>/dev/null | sort -V -r); do
+    if [ -x "$dir/initdb" ]; then echo "$dir"; return 0; fi
+  done
+  log "no PostgreSQL server binaries (initdb) found: install the postgresql package"
+  return 1
+}
+
+# pg_as_owner CMD...: runs CMD as the owner of the test clusters (postgres when we are root).
+pg_as_owner() {
+  if [ "$(id -u)" -eq 0 ]; then runuser -u postgres -- "$@"; else "$@"; fi
+}
+
+# pg_cluster_start DIR: initializes and starts a cluster in the empty directory DIR, creates the
+# database fftune_test and prints its URL.
+pg_cluster_start() {
+  local dir="$1" bin
+  bin="$(pg_bindir)" || return 1
+  if [ "$(id -u)" -eq 0 ]; then chown postgres:postgres "$dir" || return 1; fi
+  chmod 700 "$dir" || return 1
+  if ! pg_as_owner "$bin/initdb" -D "$dir/data" -U fftune -A trust -E UTF8 --locale=C --no-sync \
+      >"$dir/initdb.log" 2>&1; then
+    log "initdb failed:"; cat "$dir/initdb.log" >&2; return 1
+  fi
+  if ! pg_as_owner "$bin/pg_ctl" -D "$dir/data" -l "$dir/server.log" -w -t 60 \
+      -o "-c listen_addresses= -k $dir -c fsync=off -c synchronous_commit=off -c full_page_writes=off -c max_connections=300" \
+      start >/dev/null 2>&1; then
+    log "the test PostgreSQL did not start:"; cat "$dir/server.log" >&2; return 1
+  fi
+  pg_as_owner "$bin/createdb" -h "$dir" -U fftune fftune_test || return 1
+  echo "postgresql://fftune@/fftune_test?host=$dir"
+}
+
+# pg_cluster_stop DIR: stops the cluster in DIR (if it runs) and removes DIR.
+pg_cluster_stop() {
+  local dir="$1" bin
+  [ -n "$dir" ] && [ -d "$dir" ] || return 0
+  if [ -f "$dir/data/postmaster.pid" ] && bin="$(pg_bindir 2>/dev/null)"; then
+    pg_as_owner "$bin/pg_ctl" -D "$dir/data" -m immediate -w -t 30 stop >/dev/null 2>&1 || true
+  fi
+  rm -rf "$dir"
+}
+
+# start_test_postgres: a cluster for this run of the tests, stopped when the script exits (on
+# success, failure or interrupt); exports FFTUNE_TEST_POSTGRES.
+PG_TEST_DIR=""
+start_test_postgres() {
+  PG_TEST_DIR="$(mktemp -d /tmp/fftune-pg-XXXXXX)"
+  trap 'pg_cluster_stop "$PG_TEST_DIR"' EXIT
+  trap 'exit 130' INT
+  trap 'exit 143' TERM
+  FFTUNE_TEST_POSTGRES="$(pg_cluster_start "$PG_TEST_DIR")"
+  export FFTUNE_TEST_POSTGRES
+  log "PostgreSQL for the storage tests at $FFTUNE_TEST_POSTGRES"
+}
+
+PG_STATE="$ROOT/var/pg-test.dir"
+
+# ./fftune.sh pg-start: a cluster that outlives the script, for running storage_tests by hand.
+cmd_pg_start() {
+  if ! command -v pg_config >/dev/null 2>&1 && ! ls -d /usr/lib/postgresql/*/bin >/dev/null 2>&1; then
+    PACKAGES=(postgresql); ensure_packages
+  fi
+  if [ -f "$PG_STATE" ] && [ -f "$(cat "$PG_STATE")/data/postmaster.pid" ]; then
+    log "the test PostgreSQL is already running"
+  else
+    mkdir -p "$ROOT/var"
+    local dir; dir="$(mktemp -d /tmp/fftune-pg-XXXXXX)"
+    if ! pg_cluster_start "$dir" >/dev/null; then pg_cluster_stop "$dir"; exit 1; fi
+    echo "$dir" >"$PG_STATE"
+  fi
+  echo "export FFTUNE_TEST_POSTGRES='postgresql://fftune@/fftune_test?host=$(cat "$PG_STATE")'"
+}
+
+cmd_pg_stop() {
+  if [ -f "$PG_STATE" ]; then
+    pg_cluster_stop "$(cat "$PG_STATE")"
+    rm -f "$PG_STATE"
+    log "the test PostgreSQL is stopped and removed"
+  else
+    log "no test PostgreSQL is running"
+  fi
+}
+
 cmd_build() {
   ensure_packages
   build build/release Release
@@ -63,6 +159,7 @@ cmd_test() {
   log "Release build and tests"
   # The benchmarks are not tests: ./fftune.sh bench builds and runs them.
   build build/release Release -DFFTUNE_BUILD_BENCH=OFF
+  start_test_postgres
   ctest --test-dir build/release --output-on-failure -j "$JOBS"
   # The numerics also run under the sanitizers. Their build is the costly part of CI (11 min of
   # the 2-core machine's ~27), so CI keeps to core; ./fftune.sh test-sanitizers runs every suite
@@ -211,6 +308,8 @@ usage: ./fftune.sh COMMAND
   test-sanitizers   every suite under ASan/UBSan (slow)
   build   install what is missing and build Release into build/release
   bench   build Release and run the benchmarks (figures in docs/performance.md)
+  pg-start  start a throwaway PostgreSQL for the storage tests (prints the export of FFTUNE_TEST_POSTGRES)
+  pg-stop   stop and remove it
 USAGE
 }
 
@@ -221,6 +320,8 @@ case "${1:-}" in
   test-sanitizers) cmd_test_sanitizers ;;
   build) cmd_build ;;
   bench) cmd_bench ;;
+  pg-start) cmd_pg_start ;;
+  pg-stop) cmd_pg_stop ;;
   -h|--help|help|"") usage ;;
   *) usage; exit 2 ;;
 esac
