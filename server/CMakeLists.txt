@@ -13,6 +13,17 @@ target_link_libraries(fftune_server PUBLIC fftune_core fftune_storage fftune_web
                       spdlog::spdlog PkgConfig::HTTPLIB)
 fftune_set_warnings(fftune_server)
 
+# The OpenAPI document's endpoint descriptions (server/api/openapi_api.cc), embedded in the
+# binary at build time: the daemon reads no files at run time.
+set(FFTUNE_OPENAPI_JSON ${CMAKE_CURRENT_SOURCE_DIR}/api/openapi/paths.json)
+set(FFTUNE_OPENAPI_CC ${CMAKE_CURRENT_BINARY_DIR}/generated/server/openapi_paths.cc)
+add_custom_command(OUTPUT ${FFTUNE_OPENAPI_CC}
+                   COMMAND ${CMAKE_COMMAND} -DINPUT=${FFTUNE_OPENAPI_JSON} -DOUTPUT=${FFTUNE_OPENAPI_CC}
+                           -DFUNCTION=openapi_description_json -P ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
+                   DEPENDS ${FFTUNE_OPENAPI_JSON} ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
+                   COMMENT "Embedding server/api/openapi/paths.json")
+target_sources(fftune_server PRIVATE ${FFTUNE_OPENAPI_CC})
+
 add_executable(fftuned main.cc)
 target_link_libraries(fftuned PRIVATE fftune_server CLI11::CLI11)
 fftune_set_warnings(fftuned)

@@ -60,6 +60,7 @@ void register_all(Router& router, App& app) {
   register_reports(router, app);
   register_ilc_reports(router, app);
   register_ff_reports(router, app);
+  register_openapi_api(router, app);
   register_report_fallbacks(router);  // last: only what no page above matched
 }
 

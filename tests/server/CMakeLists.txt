@@ -1,5 +1,5 @@
 file(GLOB FFTUNE_API_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-add_executable(api_tests ${FFTUNE_API_TESTS} daemon_fixture.cc)
+add_executable(api_tests ${FFTUNE_API_TESTS} daemon_fixture.cc json_schema_check.cc)
 target_link_libraries(api_tests PRIVATE fftune_server GTest::gtest_main SQLite::SQLite3 ${OpenCV_LIBS})
 target_compile_definitions(api_tests PRIVATE FFTUNED_BINARY="$<TARGET_FILE:fftuned>")
 add_dependencies(api_tests fftuned)
