@@ -1,12 +1,16 @@
 #include "tests/server/daemon_fixture.h"
 
+#include "tests/server/json_schema_check.h"
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -54,6 +58,7 @@ Daemon::~Daemon() {
 
 int Daemon::stop() {
   if (pid_ <= 0) return -1;
+  check_stored_jobs();
   kill(pid_, SIGTERM);
   int status = 0;
   waitpid(pid_, &status, 0);
@@ -85,7 +90,89 @@ httplib::Client client(int port) {
 }  // namespace
 
 httplib::Result Daemon::get(const std::string& path, const httplib::Headers& headers) const {
-  return client(port_).Get(path.c_str(), headers);
+  httplib::Result r = client(port_).Get(path.c_str(), headers);
+  static const std::regex job_path("^/api/v1/jobs/[0-9]+(\\?.*)?$");
+  if (r && r->status == 200 && std::regex_match(path, job_path)) {
+    try {
+      check_job(Json::parse(r->body), headers);
+    } catch (const Json::exception& e) {
+      ADD_FAILURE() << "GET " << path << " answered no job: " << e.what();
+    }
+  }
+  return r;
+}
+
+void Daemon::check_job(const Json& job, const httplib::Headers& headers) const {
+  if (!job.is_object() || !job.contains("id") || job.value("status", "") != "succeeded") return;
+  const std::int64_t id = job["id"].get<std::int64_t>();
+  const std::string kind = job.value("kind", "");
+  Json schemas;
+  {
+    std::lock_guard lock(checks_mutex_);
+    if (kinds_.is_null()) {
+      httplib::Client c("127.0.0.1", port_);
+      c.set_read_timeout(10, 0);
+      const auto r = c.Get("/api/v1/jobs/kinds", headers);
+      if (!r || r->status != 200) return;  // e.g. a test without a token on an --auth on daemon
+      kinds_ = Json::object();
+      const Json listed = Json::parse(r->body);
+      for (const auto& k : listed.at("items")) kinds_[k.at("kind").get<std::string>()] = k;
+    }
+    if (!kinds_.contains(kind)) {
+      ADD_FAILURE() << "job " << id << " has kind '" << kind << "', which GET /api/v1/jobs/kinds does not list";
+      return;
+    }
+    schemas = kinds_[kind];
+  }
+  const SchemaCheck check(schemas.at("result_schema"));
+  std::vector<std::string> problems = check.check(job.value("result", Json()), schemas["result_schema"], "result");
+  // Signal names (GET /api/v1/jobs/{id} lists them) against the kind's x-signals, "{…}" a wildcard.
+  for (const auto& name : job.value("signals", Json::array())) {
+    bool known = false;
+    for (const auto& s : schemas["result_schema"].value("x-signals", Json::array())) {
+      std::string re;
+      const std::string pattern = s.at("name");
+      for (std::size_t i = 0; i < pattern.size(); ++i) {
+        if (pattern[i] == '{') {
+          i = pattern.find('}', i);
+          re += ".+";
+        } else {
+          re += std::isalnum(static_cast<unsigned char>(pattern[i])) || pattern[i] == '_' ? std::string(1, pattern[i]) : std::string("\\") + pattern[i];
+        }
+      }
+      known = known || std::regex_match(name.get<std::string>(), std::regex(re));
+    }
+    if (!known) problems.push_back("signals: '" + name.get<std::string>() + "' is not among the kind's x-signals");
+  }
+  {
+    std::lock_guard lock(checks_mutex_);
+    if (!checked_.insert(id).second) return;  // reported once
+  }
+  for (const auto& p : problems) ADD_FAILURE() << "job " << id << " (" << kind << ") against its kind's result_schema: " << p;
+}
+
+void Daemon::check_stored_jobs() const {
+  httplib::Client c("127.0.0.1", port_);
+  c.set_read_timeout(10, 0);
+  for (int offset = 0; offset < 5000; offset += 200) {
+    const auto r = c.Get(("/api/v1/jobs?status=succeeded&limit=200&offset=" + std::to_string(offset)).c_str());
+    if (!r || r->status != 200) return;  // not answering, or asking for a token: nothing to check
+    Json page;
+    try {
+      page = Json::parse(r->body);
+    } catch (const Json::exception&) {
+      return;
+    }
+    for (const auto& job : page.value("items", Json::array())) {
+      bool done = false;
+      {
+        std::lock_guard lock(checks_mutex_);
+        done = checked_.count(job.value("id", std::int64_t{0})) > 0;
+      }
+      if (!done) check_job(job);
+    }
+    if (offset + 200 >= page.value("total", 0)) return;
+  }
 }
 httplib::Result Daemon::post_json(const std::string& path, const Json& body) const {
   return client(port_).Post(path.c_str(), body.dump(), "application/json");

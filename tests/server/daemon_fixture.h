@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 
 namespace fftune::testing {
@@ -31,19 +33,31 @@ class Daemon {
   /// The daemon's combined stdout/stderr so far.
   std::string log() const;
 
+  /// A GET. A job it fetches (GET /api/v1/jobs/{id}) is checked with check_job().
   httplib::Result get(const std::string& path, const httplib::Headers& headers = {}) const;
   httplib::Result post_json(const std::string& path, const Json& body) const;
   httplib::Result post(const std::string& path, const std::string& body, const std::string& content_type) const;
   httplib::Result patch_json(const std::string& path, const Json& body) const;
   httplib::Result del(const std::string& path) const;
 
+  /// Checks a job as the API answers it against its kind's schemas (GET /api/v1/jobs/kinds,
+  /// the ones the OpenAPI document is built from): a succeeded job's result against the kind's
+  /// result_schema, its signal names against the kind's x-signals; fails the test naming each
+  /// difference. get() runs it on every job it fetches and stop() on every succeeded job the
+  /// daemon stored, so every API test checks the schemas against the results it produces.
+  void check_job(const Json& job, const httplib::Headers& headers = {}) const;
+
  private:
+  void check_stored_jobs() const;
   std::string dir_;
   std::string db_path_;
   std::string log_path_;
   int pid_ = -1;
   int port_ = 0;
   bool own_dir_ = true;
+  mutable std::mutex checks_mutex_;
+  mutable Json kinds_;                        // guarded by checks_mutex_: GET /api/v1/jobs/kinds by name
+  mutable std::set<std::int64_t> checked_;    // guarded by checks_mutex_: succeeded jobs already checked
 };
 
 /// The entities mstch writes (&amp; &lt; &gt; &quot; &#39; &#x2F;) decoded.

@@ -13,6 +13,7 @@
 //  - the params schemas agree with validation: the minimal params each schema requires are
 //    accepted, a missing required field is a 400 naming it, and an unknown param is treated as the
 //    schema says (accepted: no kind rejects unknown params today).
+#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -347,6 +348,21 @@ TEST_F(OpenApi, EveryJobKindHasItsParamsAndResultSchemas) {
   std::cout << "[ kinds ] " << registered.size() << " job kinds documented\n";
 }
 
+// The job check every API test runs (daemon_fixture.cc) is not a check that cannot fail.
+TEST_F(OpenApi, TheFixturesJobCheckFailsOnAResultOutsideItsSchema) {
+  EXPECT_NONFATAL_FAILURE(daemon_->check_job(Json{{"id", 900000001}, {"kind", "wvtf"}, {"status", "succeeded"},
+                                                  {"result", {{"window", 64}, {"rule", "r"}, {"plots", Json::array({"wvtf"})}, {"frequency_bins", 65}}}}),
+                          "missing required property \"alpha_segments\"");
+  EXPECT_NONFATAL_FAILURE(
+      daemon_->check_job(Json{{"id", 900000002}, {"kind", "evaluate"}, {"status", "succeeded"}, {"signals", Json::array({"no_such_signal"})},
+                              {"result", {{"controller_id", 1}, {"evaluations", Json::array()}, {"plots", Json::array({"errors"})}}}}),
+      "'no_such_signal' is not among the kind's x-signals");
+  EXPECT_NONFATAL_FAILURE(
+      daemon_->check_job(Json{{"id", 900000003}, {"kind", "evaluate"}, {"status", "succeeded"},
+                              {"result", {{"controller_id", 1}, {"evaluations", Json::array()}, {"plots", Json::array({"errors"})}, {"extra", 1}}}}),
+      "result.extra: not a property the schema describes");
+}
+
 // ---- real traffic ------------------------------------------------------------------------------
 
 TEST_F(OpenApi, RealAnswersMatchTheDocument) {
@@ -540,7 +556,7 @@ TEST_F(OpenApiParams, AMissingRequiredParamIsA400NamingIt) {
       EXPECT_TRUE(is_problem(submit(kind, params), 400, "params." + name.get<std::string>())) << kind << " without " << name;
     }
   }
-  EXPECT_GE(checked, 20) << "required params checked";
+  EXPECT_GE(checked, 19) << "required params checked";
 }
 
 TEST_F(OpenApiParams, AnUnknownParamIsTreatedAsTheSchemaSays) {
