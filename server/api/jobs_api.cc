@@ -3,6 +3,8 @@
 
 #include "server/api/api.h"
 #include "server/http/problem.h"
+#include "server/io/formats.h"
+#include "server/io/mat_trial.h"
 #include "server/jobs/job_runner.h"
 #include "server/json/trial_json.h"
 
@@ -106,23 +108,16 @@ void register_jobs_api(Router& router, App& app) {
     return Response::json(200, dump(job_to_json(require_job(app, id), {})));
   });
 
-  router.get("/api/v1/jobs/{id}/signals/{name}", "a result signal of a job (JSON, or CSV by Accept)", [&app](const Request& req) {
+  router.get("/api/v1/jobs/{id}/signals/{name}", "a result signal of a job (JSON; CSV or MATLAB .mat by ?format= or Accept)",
+             [&app](const Request& req) {
+    const SignalFormat format = download_format(req);
     const std::int64_t id = req.path_id("id");
-    require_job(app, id);
+    const storage::JobRecord job = require_job(app, id);
     const std::string name = req.path_params.at("name");
     const auto s = app.repo.get_job_signal(id, name);
     if (!s) throw ApiError::not_found("job " + std::to_string(id) + " has no signal '" + name + "'");
-    if (req.accepts("text/csv")) {
-      std::string csv = "t";
-      for (Eigen::Index c = 0; c < s->channels(); ++c) csv += "," + name + (s->channels() > 1 ? "_" + std::to_string(c) : "");
-      csv += "\n";
-      for (Eigen::Index k = 0; k < s->length(); ++k) {
-        csv += std::to_string(static_cast<double>(k) * s->sample_time_s());
-        for (Eigen::Index c = 0; c < s->channels(); ++c) csv += "," + dump(Json(s->samples()(k, c)));
-        csv += "\n";
-      }
-      return Response::text(200, "text/csv", csv);
-    }
+    if (format == SignalFormat::kCsv) return Response::text(200, "text/csv", signals_csv({{name, &*s}}, s->sample_time_s()));
+    if (format == SignalFormat::kMat) return mat_response(job_signal_to_mat(job, name, *s), "job-" + std::to_string(id) + "-" + name + ".mat");
     return Response::json(200, dump({{"name", name}, {"sample_time", s->sample_time_s()}, {"length", s->length()}, {"channels", s->channels()},
                                      {"values", channels_to_json(s->samples())}}));
   });

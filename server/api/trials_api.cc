@@ -4,6 +4,8 @@
 #include "core/stage/virtual_stage.h"
 #include "server/api/api.h"
 #include "server/http/problem.h"
+#include "server/io/formats.h"
+#include "server/io/mat_trial.h"
 #include "server/json/reference_json.h"
 #include "server/json/trial_json.h"
 
@@ -24,6 +26,38 @@ Response created_trial(App& app, storage::NewTrial trial) {
   Response r = Response::json(201, dump(trial_to_json(rec)));
   r.headers["Location"] = "/api/v1/trials/" + std::to_string(rec.id);
   return r;
+}
+
+/// The query of a CSV or .mat upload: reference_id, applied (a JSON object), map (.mat only),
+/// format; any other parameter is a 400 (a misspelt ?maps= must not be silently ignored).
+struct UploadQuery {
+  std::optional<std::int64_t> reference_id;
+  Json applied = Json::object();
+  MatVariableMap map;
+};
+
+UploadQuery upload_query(const Request& req, SignalFormat format) {
+  UploadQuery q;
+  std::vector<std::string> maps;
+  for (const auto& [key, value] : req.query) {
+    if (key == "map" && format == SignalFormat::kMat) {
+      maps.push_back(value);
+    } else if (key != "reference_id" && key != "applied" && key != "format") {
+      throw ApiError::bad_request(std::string("unknown query parameter; known: reference_id, applied") +
+                                      (format == SignalFormat::kMat ? ", map" : "") + ", format",
+                                  key.substr(0, 64));
+    }
+  }
+  q.reference_id = id_param(req, "reference_id");
+  if (const auto applied = req.query_value("applied")) {
+    try {
+      q.applied = parse_object(*applied);
+    } catch (const ApiError& e) {
+      throw ApiError::bad_request(std::string("must be a JSON object (URL-encoded): ") + e.what(), "applied");
+    }
+  }
+  q.map = parse_mat_map(maps);
+  return q;
 }
 
 storage::TrialRecord load_trial(App& app, std::int64_t id, bool signals) {
@@ -52,16 +86,17 @@ void register_trials_api(Router& router, App& app) {
     return Response::json(200, dump(page_json(items, page.total, limit, offset)));
   });
 
-  router.post("/api/v1/axes/{id}/trials", "upload a measured trial (JSON, or CSV with ?reference_id=)", [&app](const Request& req) {
+  router.post("/api/v1/axes/{id}/trials", "upload a measured trial (JSON; CSV or MATLAB .mat with ?reference_id=, ?map=)",
+              [&app](const Request& req) {
     const AxisView axis = app.axes.get(app.repo, req.path_id("id"), app.limits);
-    const std::string type = req.header("content-type").value_or("application/json");
-    if (type.find("text/csv") != std::string::npos) {
-      const auto ref = load_reference(app, id_param(req, "reference_id"), "reference_id");
+    const SignalFormat format = upload_format(req);
+    if (format == SignalFormat::kCsv || format == SignalFormat::kMat) {
+      const UploadQuery q = upload_query(req, format);
+      const auto ref = load_reference(app, q.reference_id, "reference_id");
       const TrialContext ctx{axis.record, *axis.model, ref ? &*ref : nullptr, app.limits};
-      return created_trial(app, trial_from_csv(req.body, ctx));
-    }
-    if (type.find("json") == std::string::npos) {
-      throw ApiError(415, "Unsupported Media Type", "send application/json or text/csv (got " + type + ")", "content-type");
+      storage::NewTrial trial = format == SignalFormat::kMat ? trial_from_mat(req.body, ctx, q.map, q.applied)
+                                                             : trial_from_csv(req.body, ctx, q.applied);
+      return created_trial(app, std::move(trial));
     }
     const Json body = parse_object(req.body);
     const auto ref_id = optional_integer(body, "reference_id", "", 1, std::int64_t{1} << 62);
@@ -126,9 +161,14 @@ void register_trials_api(Router& router, App& app) {
     return Response::json(200, dump(trial_to_json(load_trial(app, req.path_id("id"), false))));
   });
 
-  router.get("/api/v1/trials/{id}/signals", "a trial's signals (JSON, or CSV by Accept: text/csv)", [&app](const Request& req) {
+  router.get("/api/v1/trials/{id}/signals", "a trial's signals (JSON; CSV or MATLAB .mat by ?format= or Accept)", [&app](const Request& req) {
+    const SignalFormat format = download_format(req);
     const storage::TrialRecord t = load_trial(app, req.path_id("id"), true);
-    if (req.accepts("text/csv")) return Response::text(200, "text/csv", trial_signals_to_csv(t));
+    if (format == SignalFormat::kCsv) return Response::text(200, "text/csv", trial_signals_to_csv(t));
+    if (format == SignalFormat::kMat) {
+      const auto axis = app.repo.get_axis(t.axis_id);
+      return mat_response(trial_to_mat(t, axis ? axis->name : ""), "trial-" + std::to_string(t.id) + ".mat");
+    }
     return Response::json(200, dump(trial_signals_to_json(t)));
   });
 }

@@ -15,12 +15,6 @@ namespace {
 
 const char* const kOrder[] = {"r", "y", "e", "u_ff", "u_fb"};
 
-int expected_channels(const std::string& name, const TrialContext& c) {
-  if (name == "u_fb") return c.model.plant.inputs();
-  if (name == "u_ff") return c.model.structure == FeedforwardStructure::kParallel ? c.model.plant.inputs() : c.model.plant.outputs();
-  return c.model.plant.outputs();
-}
-
 /// Completes r/y from each other and the reference, checks lengths and channels, builds the record.
 storage::NewTrial assemble(std::map<std::string, Eigen::MatrixXd> signals, const TrialContext& c, const std::string& prefix,
                            Json applied, const std::string& source) {
@@ -112,6 +106,22 @@ std::vector<std::string_view> split_line(std::string_view line) {
 
 }  // namespace
 
+const std::vector<std::string>& trial_signal_names() {
+  static const std::vector<std::string> names(std::begin(kOrder), std::end(kOrder));
+  return names;
+}
+
+int expected_channels(const std::string& name, const TrialContext& c) {
+  if (name == "u_fb") return c.model.plant.inputs();
+  if (name == "u_ff") return c.model.structure == FeedforwardStructure::kParallel ? c.model.plant.inputs() : c.model.plant.outputs();
+  return c.model.plant.outputs();
+}
+
+storage::NewTrial trial_from_upload_signals(std::map<std::string, Eigen::MatrixXd> signals, const TrialContext& context,
+                                            const std::string& field_prefix, const Json& applied) {
+  return assemble(std::move(signals), context, field_prefix, applied, "lab");
+}
+
 storage::NewTrial trial_from_upload_json(const Json& body, const TrialContext& c) {
   const Json& signals_json = require_field(body, "signals", "");
   if (!signals_json.is_object()) throw ApiError::bad_request("must be an object of signals", "signals");
@@ -127,8 +137,10 @@ storage::NewTrial trial_from_upload_json(const Json& body, const TrialContext& c
   return assemble(std::move(signals), c, "signals.", applied, "lab");
 }
 
-storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& c) {
+storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& c, const Json& applied) {
+  if (!applied.is_object()) throw ApiError::bad_request("must be an object", "applied");
   std::string_view text(csv);
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // a UTF-8 byte-order mark (Excel writes one)
   std::vector<std::string_view> lines;
   std::size_t start = 0;
   while (start < text.size()) {
@@ -147,18 +159,34 @@ storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& c) 
   struct Column {
     std::string signal;
     int channel;
+    std::string header;  // as written, for the error texts
   };
   std::vector<Column> columns;
   std::map<std::string, int> channels;
   int time_column = -1;
   const auto header = split_line(lines[0]);
+  if (header.size() == 1 && lines[0].find(';') != std::string_view::npos) {
+    throw ApiError::bad_request("the header row has no commas but semicolons: separate the columns with commas (t,e,y,…)",
+                                "csv.header");
+  }
+  double number = 0.0;
+  if (parse_double(header[0], number)) {
+    throw ApiError::bad_request("the first line must be a header row naming the columns (t, r, y, e, u_ff, u_fb; MIMO e_0, e_1, …); "
+                                "it starts with the number '" + std::string(header[0].substr(0, 40)) + "'",
+                                "csv.header");
+  }
   for (std::size_t i = 0; i < header.size(); ++i) {
     std::string h(header[i]);
-    while (!h.empty() && (h.back() == ' ' || h.back() == '\r')) h.pop_back();
-    while (!h.empty() && h.front() == ' ') h.erase(h.begin());
+    while (!h.empty() && (h.back() == ' ' || h.back() == '\t')) h.pop_back();
+    while (!h.empty() && (h.front() == ' ' || h.front() == '\t')) h.erase(h.begin());
+    if (h.size() >= 2 && h.front() == '"' && h.back() == '"') h = h.substr(1, h.size() - 2);  // "e" as spreadsheets quote it
+    const std::string shown = h.substr(0, 40);
+    if (h.empty()) throw ApiError::bad_request("column " + std::to_string(i + 1) + " of the header row has no name", "csv.header");
     if (h == "t") {
+      if (time_column >= 0) throw ApiError::bad_request("column t is given twice (columns " + std::to_string(time_column + 1) +
+                                                            " and " + std::to_string(i + 1) + ")", "csv.header");
       time_column = static_cast<int>(i);
-      columns.push_back({"t", 0});
+      columns.push_back({"t", 0, h});
       continue;
     }
     std::string name = h;
@@ -166,7 +194,7 @@ storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& c) 
     const std::size_t us = h.rfind('_');
     if (us != std::string::npos && us + 1 < h.size() && std::isdigit(static_cast<unsigned char>(h[us + 1]))) {
       const std::string tail = h.substr(us + 1);
-      bool digits = true;
+      bool digits = tail.size() <= 4;
       for (char ch : tail) digits = digits && std::isdigit(static_cast<unsigned char>(ch));
       if (digits) {
         name = h.substr(0, us);
@@ -175,9 +203,13 @@ storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& c) 
     }
     bool known = false;
     for (const char* k : kOrder) known = known || name == k;
-    if (!known) throw ApiError::bad_request("unknown column '" + h + "'; known: t, r, y, e, u_ff, u_fb (MIMO: e_0, e_1, …)", "csv.header");
-    if (channel >= c.limits.max_channels) throw ApiError::bad_request("channel index too large in '" + h + "'", "csv.header");
-    columns.push_back({name, channel});
+    if (!known) {
+      throw ApiError::bad_request("unknown column '" + shown + "' (column " + std::to_string(i + 1) +
+                                      "); known: t, r, y, e, u_ff, u_fb (MIMO: e_0, e_1, …)",
+                                  "csv.header");
+    }
+    if (channel >= c.limits.max_channels) throw ApiError::bad_request("channel index too large in '" + shown + "'", "csv.header");
+    columns.push_back({name, channel, shown});
     channels[name] = std::max(channels[name], channel + 1);
   }
   const Eigen::Index N = static_cast<Eigen::Index>(lines.size() - 1);
@@ -188,7 +220,7 @@ storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& c) 
     if (col.signal == "t") continue;
     auto& s = seen[col.signal];
     s.resize(static_cast<std::size_t>(channels[col.signal]), false);
-    if (s[static_cast<std::size_t>(col.channel)]) throw ApiError::bad_request("column given twice for " + col.signal, "csv.header");
+    if (s[static_cast<std::size_t>(col.channel)]) throw ApiError::bad_request("column " + col.header + " is given twice", "csv.header");
     s[static_cast<std::size_t>(col.channel)] = true;
   }
   for (const auto& [name, s] : seen) {
@@ -196,19 +228,21 @@ storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& c) 
       if (!s[ch]) throw ApiError::bad_request("missing column " + name + "_" + std::to_string(ch), "csv.header");
     }
   }
+  std::string header_list;
+  for (const auto& col : columns) header_list += (header_list.empty() ? "" : ", ") + col.header;
   Eigen::VectorXd t(time_column >= 0 ? N : 0);
   for (Eigen::Index row = 0; row < N; ++row) {
     const auto cells = split_line(lines[static_cast<std::size_t>(row + 1)]);
     if (cells.size() != columns.size()) {
       throw ApiError::bad_request("line " + std::to_string(row + 2) + " has " + std::to_string(cells.size()) + " cells, the header " +
-                                      std::to_string(columns.size()),
+                                      std::to_string(columns.size()) + " (" + header_list + ")",
                                   "csv");
     }
     for (std::size_t i = 0; i < cells.size(); ++i) {
       double x = 0.0;
       if (!parse_double(cells[i], x)) {
-        throw ApiError::bad_request("line " + std::to_string(row + 2) + ", column " + std::to_string(i + 1) +
-                                        ": not a finite number: '" + std::string(cells[i].substr(0, 40)) + "'",
+        throw ApiError::bad_request("line " + std::to_string(row + 2) + ", column " + std::to_string(i + 1) + " (" + columns[i].header +
+                                        "): not a finite number: '" + std::string(cells[i].substr(0, 40)) + "'",
                                     "csv");
       }
       if (columns[i].signal == "t") {
@@ -228,7 +262,7 @@ storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& c) 
       }
     }
   }
-  return assemble(std::move(signals), c, "csv.", Json::object(), "lab");
+  return assemble(std::move(signals), c, "csv.", applied, "lab");
 }
 
 storage::NewTrial trial_from_simulation(const TrialSignals& s, const TrialContext& c, const Json& applied) {

@@ -9,8 +9,10 @@
 ///  - output: metadata with "metrics" {"rms","max","two_norm"} (numbers for one channel, arrays
 ///    per channel otherwise), signals as JSON or CSV.
 
+#include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/presets/presets.h"
 #include "core/stage/stage.h"
@@ -27,10 +29,23 @@ struct TrialContext {
   const InputLimits& limits;
 };
 
+/// The signals a trial can carry, in storage order: r, y, e, u_ff, u_fb.
+const std::vector<std::string>& trial_signal_names();
+/// How many channels the axis needs for that signal: plant outputs for r, y, e; plant inputs for
+/// u_fb; u_ff as u_fb on a parallel structure, as r on a serial one.
+int expected_channels(const std::string& signal, const TrialContext& context);
+
+/// The one completion and check of every uploaded trial (JSON, CSV, .mat): `signals` by name
+/// (N × channels each, e required); r from the reference, or given, or y + e; y = r − e when
+/// absent; channels and lengths checked. Errors name `field_prefix` + the signal.
+/// @throws ApiError 400.
+storage::NewTrial trial_from_upload_signals(std::map<std::string, Eigen::MatrixXd> signals, const TrialContext& context,
+                                            const std::string& field_prefix, const Json& applied);
 /// @throws ApiError 400 naming the field (lengths, channels, non-finite values, missing e).
 storage::NewTrial trial_from_upload_json(const Json& body, const TrialContext& context);
+/// @param applied stored as the trial's "applied" (an object).
 /// @throws ApiError 400 naming the column or the line.
-storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& context);
+storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& context, const Json& applied = Json::object());
 /// A simulated trial of the virtual stage.
 storage::NewTrial trial_from_simulation(const TrialSignals& signals, const TrialContext& context, const Json& applied);
 
