@@ -4,6 +4,7 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenSSL REQUIRED)
 
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/server/version.h @ONLY)
 
@@ -12,7 +13,7 @@ list(FILTER FFTUNE_SERVER_SOURCES EXCLUDE REGEX "/(main|demo_main)\\.cc$")
 add_library(fftune_server STATIC ${FFTUNE_SERVER_SOURCES})
 target_include_directories(fftune_server PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(fftune_server PUBLIC fftune_core fftune_storage fftune_web nlohmann_json::nlohmann_json
-                      spdlog::spdlog PkgConfig::HTTPLIB PkgConfig::MATIO)
+                      spdlog::spdlog PkgConfig::HTTPLIB PkgConfig::MATIO OpenSSL::Crypto)
 fftune_set_warnings(fftune_server)
 
 # The OpenAPI document's endpoint descriptions (server/api/openapi_api.cc), embedded in the

@@ -1,4 +1,5 @@
-// fftuned: the fftune daemon. Subcommands: serve, migrate, version (DESIGN.md "The command line").
+// fftuned: the fftune daemon. Subcommands: serve, migrate, token create|list|revoke, version
+// (DESIGN.md "The command line").
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -8,10 +9,14 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <optional>
 #include <thread>
+#include <variant>
 
 #include "server/api/api.h"
 #include "server/app/parallel_for.h"
+#include "server/auth/access.h"
+#include "server/auth/token.h"
 #include "server/http/http_server.h"
 #include "server/jobs/ff_jobs.h"
 #include "server/jobs/ilc_jobs.h"
@@ -34,12 +39,48 @@ void keep_large_buffers_in_the_heap() {
   mallopt(M_TRIM_THRESHOLD, 128 << 20);
 }
 
-int serve(const std::string& listen, int port, const std::string& storage_url, int http_threads, int workers, std::int64_t max_samples,
-          std::size_t max_body_mb, const std::string& port_file) {
+struct AuthOptions {
+  std::string mode;               ///< "" (default: off on loopback, tokens elsewhere), off, on, tokens, proxy
+  std::string proxy_user_header;  ///< proxy mode: the header naming the user
+  std::string proxy_role = "write";
+};
+
+/// The authentication of `serve`, or an error message. Off is allowed on loopback only; a proxy
+/// needs the header it sets.
+std::variant<fftune::server::AuthConfig, std::string> auth_config(const AuthOptions& options, const std::string& listen) {
+  using namespace fftune::server;
+  AuthConfig config;
+  if (options.mode.empty()) {
+    config.mode = is_loopback(listen) ? AuthMode::kOff : AuthMode::kTokens;
+  } else if (const auto mode = parse_auth_mode(options.mode)) {
+    config.mode = *mode;
+  } else {
+    return "--auth " + options.mode + ": expected on, off or proxy";
+  }
+  if (config.mode == AuthMode::kOff && !is_loopback(listen)) {
+    return "refusing to listen on " + listen +
+           " without authentication: use --auth on (bearer tokens; fftuned token create), or --auth proxy --proxy-user-header NAME "
+           "behind a reverse proxy that authenticates";
+  }
+  if (config.mode == AuthMode::kProxy) {
+    if (options.proxy_user_header.empty()) return "--auth proxy needs --proxy-user-header NAME (the header the proxy sets to the user name)";
+    config.proxy_user_header = options.proxy_user_header;
+    std::transform(config.proxy_user_header.begin(), config.proxy_user_header.end(), config.proxy_user_header.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
+    const auto role = parse_role(options.proxy_role);
+    if (!role) return "--proxy-role " + options.proxy_role + ": expected read, write or admin";
+    config.proxy_role = *role;
+  }
+  return config;
+}
+
+int serve(const std::string& listen, int port, const std::string& storage_url, int http_threads, int workers, double job_lease_s,
+          std::int64_t max_samples, std::size_t max_body_mb, const std::string& port_file, const AuthOptions& auth_options) {
   using namespace fftune;
   keep_large_buffers_in_the_heap();
-  if (!is_loopback(listen)) {
-    spdlog::error("refusing to listen on {}: without authentication fftuned serves only loopback addresses", listen);
+  const auto auth = auth_config(auth_options, listen);
+  if (const auto* error = std::get_if<std::string>(&auth)) {
+    spdlog::error("{}", *error);
     return 2;
   }
   // Block the stop signals in every thread; one thread waits for them and stops the server.
@@ -52,13 +93,19 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   std::unique_ptr<storage::Repository> repo = storage::open_repository(storage_url);
   server::App app{*repo, server::InputLimits{}, FFTUNE_VERSION_STRING, {}};
   app.limits.max_samples = max_samples;
-  server::JobRunner jobs(*repo, workers, "fftuned-" + std::to_string(getpid()));
+  char host[256] = "host";
+  gethostname(host, sizeof host - 1);
+  server::JobRunner jobs(*repo, workers, std::string(host) + "/fftuned-" + std::to_string(getpid()),
+                         std::chrono::milliseconds(static_cast<std::int64_t>(job_lease_s * 1000)));
   server::register_ilc_jobs(jobs, app);
   server::register_ff_jobs(jobs, app);
   app.jobs = &jobs;
   app.compute_threads = std::max(1, server::hardware_threads() / workers);
+  const server::AccessGuard guard(*repo, std::get<server::AuthConfig>(auth));
+  if (guard.mode() != server::AuthMode::kOff) app.access = &guard;
   server::Router router;
   server::register_all(router, app);
+  router.set_guard([&guard](server::Request& request) { return guard.check(request); });
   server::HttpConfig config;
   config.listen_address = listen;
   config.port = port;
@@ -67,8 +114,8 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   server::HttpServer http(router, config);
   const int bound = http.bind();
   jobs.start();
-  spdlog::info("fftuned {} listening on http://{}:{} (storage {}, schema v{}, {} job worker(s))", FFTUNE_VERSION_STRING, listen, bound,
-               repo->backend(), repo->schema_version(), workers);
+  spdlog::info("fftuned {} listening on http://{}:{} (storage {}, schema v{}, {} job worker(s), auth {})", FFTUNE_VERSION_STRING, listen, bound,
+               repo->backend(), repo->schema_version(), workers, auth_options.mode.empty() ? (guard.mode() == server::AuthMode::kOff ? "off" : "on") : auth_options.mode);
   if (!port_file.empty()) {
     if (FILE* f = std::fopen(port_file.c_str(), "w")) {
       std::fprintf(f, "%d\n", bound);
@@ -91,6 +138,43 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   return 0;
 }
 
+int token_create(const std::string& storage_url, const std::string& user, const std::string& role_text, std::optional<int> valid_days) {
+  using namespace fftune;
+  const auto role = server::parse_role(role_text);
+  if (!role) {
+    spdlog::error("--role {}: expected read, write or admin", role_text);
+    return 2;
+  }
+  auto repo = storage::open_repository(storage_url);
+  const server::IssuedToken issued = server::issue_token(*repo, user, *role, valid_days, "cli");
+  std::printf("token for user %s, role %s, key id %s, %s\n", issued.record.user.c_str(), issued.record.role.c_str(), issued.record.key_id.c_str(),
+              issued.record.expires_at.empty() ? "valid until revoked" : ("expires " + issued.record.expires_at).c_str());
+  std::printf("it is shown only now; keep it secret (send it as Authorization: Bearer <token>):\n%s\n", issued.token.c_str());
+  return 0;
+}
+
+int token_list(const std::string& storage_url) {
+  auto repo = fftune::storage::open_repository(storage_url);
+  const std::string now = fftune::server::utc_now_iso8601();
+  std::printf("%-12s  %-20s  %-5s  %-7s  %-24s  %s\n", "KEY ID", "USER", "ROLE", "STATUS", "CREATED", "EXPIRES");
+  for (const auto& t : repo->list_tokens()) {
+    const char* status = !t.revoked_at.empty() ? "revoked" : (!t.expires_at.empty() && t.expires_at <= now ? "expired" : "active");
+    std::printf("%-12s  %-20s  %-5s  %-7s  %-24s  %s\n", t.key_id.c_str(), t.user.c_str(), t.role.c_str(), status, t.created_at.c_str(),
+                t.expires_at.empty() ? "never" : t.expires_at.c_str());
+  }
+  return 0;
+}
+
+int token_revoke(const std::string& storage_url, const std::string& key_id) {
+  auto repo = fftune::storage::open_repository(storage_url);
+  if (!repo->revoke_token(key_id)) {
+    spdlog::error("no token with key id {} (fftuned token list shows them)", key_id);
+    return 1;
+  }
+  std::printf("token %s revoked\n", key_id.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -103,27 +187,54 @@ int main(int argc, char** argv) {
   int port = 8080;
   int http_threads = 8;
   int workers = 1;
+  double job_lease_s = 30;
   std::int64_t max_samples = 1'000'000;
   std::size_t max_body_mb = 256;
   std::string port_file;
   serve_cmd->add_option("--listen", listen, "address to listen on")->capture_default_str();
   serve_cmd->add_option("--port", port, "port (0: any free port)")->capture_default_str()->check(CLI::Range(0, 65535));
-  serve_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH")->capture_default_str();
+  serve_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://user@host:port/db")->capture_default_str();
   serve_cmd->add_option("--http-threads", http_threads, "HTTP worker threads")->capture_default_str()->check(CLI::Range(1, 256));
   serve_cmd->add_option("--workers", workers, "job worker threads")->capture_default_str()->check(CLI::Range(1, 64));
+  serve_cmd->add_option("--job-lease-s", job_lease_s, "a running job's lease: another daemon retries it this long after its worker stops renewing")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 3600.0));
   serve_cmd->add_option("--max-samples", max_samples, "longest signal accepted (samples per channel)")
       ->capture_default_str()
       ->check(CLI::Range(std::int64_t{2}, std::int64_t{100'000'000}));
   serve_cmd->add_option("--max-body-mb", max_body_mb, "largest request body (MiB)")->capture_default_str()->check(CLI::Range(1, 4096));
   serve_cmd->add_option("--port-file", port_file, "write the bound port to this file (for scripts and tests)");
+  AuthOptions auth;
+  serve_cmd->add_option("--auth", auth.mode, "on (bearer tokens), off (loopback only), proxy; default: off on loopback, on elsewhere");
+  serve_cmd->add_option("--proxy-user-header", auth.proxy_user_header, "--auth proxy: the header the reverse proxy sets to the user name");
+  serve_cmd->add_option("--proxy-role", auth.proxy_role, "--auth proxy: the role of every user the proxy names (read, write, admin)")
+      ->capture_default_str();
 
   auto* migrate_cmd = cli.add_subcommand("migrate", "apply pending schema migrations and exit");
-  migrate_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH")->capture_default_str();
+  migrate_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://user@host:port/db")->capture_default_str();
+  auto* token_cmd = cli.add_subcommand("token", "manage bearer tokens (create prints the token once; the database keeps a salted hash)");
+  token_cmd->require_subcommand(1);
+  token_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://…")->capture_default_str();
+  auto* token_create_cmd = token_cmd->add_subcommand("create", "issue a token for a user with a role");
+  std::string token_user, token_role, token_key;
+  std::optional<int> token_days;
+  token_create_cmd->add_option("--user", token_user, "user name (letters, digits, . _ @ -)")->required();
+  token_create_cmd->add_option("--role", token_role, "read | write | admin")->required();
+  token_create_cmd->add_option("--valid-days", token_days, "expires after this many days (default: valid until revoked)")->check(CLI::Range(1, 36500));
+  token_create_cmd->add_option("--storage", storage_url, "storage URL")->capture_default_str();
+  auto* token_list_cmd = token_cmd->add_subcommand("list", "list tokens (key id, user, role, status)");
+  token_list_cmd->add_option("--storage", storage_url, "storage URL")->capture_default_str();
+  auto* token_revoke_cmd = token_cmd->add_subcommand("revoke", "revoke a token by its key id");
+  token_revoke_cmd->add_option("key_id", token_key, "the key id (fftuned token list)")->required();
+  token_revoke_cmd->add_option("--storage", storage_url, "storage URL")->capture_default_str();
   cli.add_subcommand("version", "print the version");
 
   CLI11_PARSE(cli, argc, argv);
   try {
-    if (serve_cmd->parsed()) return serve(listen, port, storage_url, http_threads, workers, max_samples, max_body_mb, port_file);
+    if (serve_cmd->parsed()) return serve(listen, port, storage_url, http_threads, workers, job_lease_s, max_samples, max_body_mb, port_file, auth);
+    if (token_create_cmd->parsed()) return token_create(storage_url, token_user, token_role, token_days);
+    if (token_list_cmd->parsed()) return token_list(storage_url);
+    if (token_revoke_cmd->parsed()) return token_revoke(storage_url, token_key);
     if (migrate_cmd->parsed()) {
       auto repo = fftune::storage::open_repository(storage_url);
       std::printf("schema version %d (%s)\n", repo->schema_version(), repo->backend().c_str());

@@ -10,6 +10,8 @@
 namespace fftune::server {
 
 void register_health_api(Router& router, App& app);
+/// /login, /logout, /api/v1/me and the admin's /api/v1/tokens.
+void register_auth_api(Router& router, App& app);
 void register_axes_api(Router& router, App& app);
 void register_references_api(Router& router, App& app);
 void register_trials_api(Router& router, App& app);

@@ -56,7 +56,7 @@ void register_axes_api(Router& router, App& app) {
   router.post("/api/v1/axes", "create an axis from a preset or explicit models", [&app](const Request& req) {
     const Json body = parse_object(req.body);
     storage::NewAxis axis = new_axis_from_json(body, app.limits);
-    axis.created_by = "local";
+    axis.created_by = req.user;
     const storage::AxisRecord rec = app.repo.create_axis(axis);
     Response r = Response::json(201, dump(axis_json(app.axes.get(app.repo, rec.id, app.limits), true)));
     r.headers["Location"] = "/api/v1/axes/" + std::to_string(rec.id);

@@ -44,6 +44,7 @@ Json page_json(Json items, std::int64_t total, int limit, int offset) {
 
 void register_all(Router& router, App& app) {
   register_health_api(router, app);
+  register_auth_api(router, app);
   register_axes_api(router, app);
   register_references_api(router, app);
   register_trials_api(router, app);

@@ -40,7 +40,7 @@ void register_ilc_api(Router& router, App& app) {
       throw ApiError::bad_request(e.reason(), e.field());
     }
     storage::NewIlcSession s{axis.record.id, ref_id, parameters.at("stage"), parameters.at("algorithm"), dump(parameters), "waiting_for_trial",
-                             Signal::zeros(ref->length, channels, axis.record.sample_time_s), "local"};
+                             Signal::zeros(ref->length, channels, axis.record.sample_time_s), req.user};
     const storage::IlcSessionRecord rec = app.repo.create_ilc_session(s);
     Response r = Response::json(201, dump(session_json(app, rec)));
     r.headers["Location"] = "/api/v1/ilc-sessions/" + std::to_string(rec.id);
@@ -91,6 +91,7 @@ void register_ilc_api(Router& router, App& app) {
     const std::string type = req.header("content-type").value_or("application/json");
     storage::NewTrial trial = type.find("text/csv") != std::string::npos ? trial_from_csv(req.body, ctx)
                                                                           : trial_from_upload_json(parse_object(req.body), ctx);
+    trial.created_by = req.user;
     if (s.record.algorithm == "tc_inversion") {
       bool has_ufb = false;
       for (const auto& sig : trial.signals) has_ufb = has_ufb || sig.name == "u_fb";
@@ -108,7 +109,7 @@ void register_ilc_api(Router& router, App& app) {
     require_session(app, id);
     const Json body = parse_object(req.body);
     const std::int64_t n = require_integer(body, "iterations", "", 1, 1000);
-    const storage::JobRecord job = app.jobs->submit("ilc_run", {{"session_id", id}, {"iterations", n}}, "local");
+    const storage::JobRecord job = app.jobs->submit("ilc_run", {{"session_id", id}, {"iterations", n}}, req.user);
     Response r = Response::json(202, dump({{"job_id", job.id}, {"status", job.status}, {"href", "/api/v1/jobs/" + std::to_string(job.id)}}));
     r.headers["Location"] = "/api/v1/jobs/" + std::to_string(job.id);
     return r;

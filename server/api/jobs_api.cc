@@ -19,6 +19,8 @@ Json job_to_json(const storage::JobRecord& j, const std::vector<std::string>& si
               {"progress", j.progress},
               {"message", j.message},
               {"attempts", j.attempts},
+              {"worker", j.worker.empty() ? Json(nullptr) : Json(j.worker)},
+              {"lease_expires_at", j.lease_expires_at.empty() ? Json(nullptr) : Json(j.lease_expires_at)},
               {"signals", signals},
               {"created_at", j.stamp.created_at},
               {"created_by", j.stamp.created_by},
@@ -53,7 +55,7 @@ void register_jobs_api(Router& router, App& app) {
     const Json body = parse_object(req.body);
     const std::string kind = require_string(body, "kind", "", 64);
     const Json params = body.contains("params") ? body["params"] : Json::object();
-    const storage::JobRecord job = app.jobs->submit(kind, params, "local");
+    const storage::JobRecord job = app.jobs->submit(kind, params, req.user);
     Response r = Response::json(202, dump(job_to_json(job, {})));
     r.headers["Location"] = "/api/v1/jobs/" + std::to_string(job.id);
     return r;

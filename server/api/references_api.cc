@@ -44,7 +44,7 @@ std::string reference_csv(const storage::ReferenceRecord& rec) {
 void register_references_api(Router& router, App& app) {
   router.post("/api/v1/references", "create a reference (fourth_order, triangle, star, samples)", [&app](const Request& req) {
     storage::NewReference ref = new_reference_from_json(parse_object(req.body), app.limits);
-    ref.created_by = "local";
+    ref.created_by = req.user;
     const storage::ReferenceRecord rec = app.repo.create_reference(ref);
     Response r = Response::json(201, dump(reference_to_json(rec)));
     r.headers["Location"] = "/api/v1/references/" + std::to_string(rec.id);

@@ -20,8 +20,8 @@ std::optional<storage::ReferenceRecord> load_reference(App& app, std::optional<s
   return r;
 }
 
-Response created_trial(App& app, storage::NewTrial trial) {
-  trial.created_by = "local";
+Response created_trial(App& app, storage::NewTrial trial, const std::string& created_by) {
+  trial.created_by = created_by;
   const storage::TrialRecord rec = app.repo.create_trial(trial);
   Response r = Response::json(201, dump(trial_to_json(rec)));
   r.headers["Location"] = "/api/v1/trials/" + std::to_string(rec.id);
@@ -96,13 +96,13 @@ void register_trials_api(Router& router, App& app) {
       const TrialContext ctx{axis.record, *axis.model, ref ? &*ref : nullptr, app.limits};
       storage::NewTrial trial = format == SignalFormat::kMat ? trial_from_mat(req.body, ctx, q.map, q.applied)
                                                              : trial_from_csv(req.body, ctx, q.applied);
-      return created_trial(app, std::move(trial));
+      return created_trial(app, std::move(trial), req.user);
     }
     const Json body = parse_object(req.body);
     const auto ref_id = optional_integer(body, "reference_id", "", 1, std::int64_t{1} << 62);
     const auto ref = load_reference(app, ref_id, "reference_id");
     const TrialContext ctx{axis.record, *axis.model, ref ? &*ref : nullptr, app.limits};
-    return created_trial(app, trial_from_upload_json(body, ctx));
+    return created_trial(app, trial_from_upload_json(body, ctx), req.user);
   });
 
   router.post("/api/v1/axes/{id}/simulate", "run the virtual stage on a reference → a stored trial", [&app](const Request& req) {
@@ -154,7 +154,7 @@ void register_trials_api(Router& router, App& app) {
       }
     }();
     const TrialContext ctx{axis.record, *axis.model, &*ref, app.limits};
-    return created_trial(app, trial_from_simulation(signals, ctx, applied));
+    return created_trial(app, trial_from_simulation(signals, ctx, applied), req.user);
   });
 
   router.get("/api/v1/trials/{id}", "one trial with its metrics", [&app](const Request& req) {

@@ -46,7 +46,7 @@ void register_tuning_api(Router& router, App& app) {
                 }
                 const Eigen::VectorXd& theta = probe->theta();
                 storage::NewTuningSession n{axis.record.id, parameters.at("method"), parameters.at("stage"), dump(parameters),
-                                            dump(std::vector<double>(theta.data(), theta.data() + theta.size())), "waiting_for_trial", "local"};
+                                            dump(std::vector<double>(theta.data(), theta.data() + theta.size())), "waiting_for_trial", req.user};
                 const storage::TuningSessionRecord rec = app.repo.create_tuning_session(n);
                 Response r = Response::json(201, dump(session_json(app, rec)));
                 r.headers["Location"] = "/api/v1/tuning-sessions/" + std::to_string(rec.id);
@@ -97,6 +97,7 @@ void register_tuning_api(Router& router, App& app) {
                 require_reference_fits(ref, s.axis.record, "reference_id");
                 const TrialContext ctx{s.axis.record, *s.axis.model, &ref, app.limits};
                 storage::NewTrial trial = csv ? trial_from_csv(req.body, ctx) : trial_from_upload_json(body, ctx);
+                trial.created_by = req.user;
                 const TrialSignals signals = trial_signals_of(trial, *s.axis.model);  // before trial is moved from
                 const std::int64_t trial_id = learn_from_task(app, s, ref, signals, std::move(trial));
                 Json out = session_json(app, require_tuning(app, s.record.id));
@@ -110,7 +111,7 @@ void register_tuning_api(Router& router, App& app) {
                 require_tuning(app, id);
                 Json params = parse_object(req.body);
                 params["session_id"] = id;
-                const storage::JobRecord job = app.jobs->submit("tuning_run", params, "local");
+                const storage::JobRecord job = app.jobs->submit("tuning_run", params, req.user);
                 Response r = Response::json(202, dump({{"job_id", job.id}, {"status", job.status}, {"href", "/api/v1/jobs/" + std::to_string(job.id)}}));
                 r.headers["Location"] = "/api/v1/jobs/" + std::to_string(job.id);
                 return r;
@@ -125,7 +126,7 @@ void register_tuning_api(Router& router, App& app) {
                 const Json provenance = {{"tuning_session_id", s.record.id}, {"iteration", s.record.iteration}, {"method", s.record.method},
                                          {"stage", s.record.stage}};
                 const storage::ControllerRecord c = app.repo.create_controller(
-                    new_controller(s.tuner->controller(), *s.axis.model, s.axis.record.id, name, provenance, std::nullopt, std::nullopt, "local"));
+                    new_controller(s.tuner->controller(), *s.axis.model, s.axis.record.id, name, provenance, std::nullopt, std::nullopt, req.user));
                 Response r = Response::json(201, dump(controller_to_json(c)));
                 r.headers["Location"] = "/api/v1/controllers/" + std::to_string(c.id);
                 return r;

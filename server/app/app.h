@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/presets/presets.h"
+#include "server/auth/access.h"
 #include "server/json/json_util.h"
 #include "storage/repository.h"
 
@@ -46,6 +47,8 @@ struct App {
   std::string version;
   AxisCache axes;
   JobRunner* jobs = nullptr;  ///< set by main() before serving
+  /// Authentication (main() sets it when --auth is not off; null: off, every caller is "local").
+  const AccessGuard* access = nullptr;
   /// Threads one job may use for a data-parallel kernel (the ΔF search): the cores shared out
   /// between the job workers (main(): cores / workers, at least 1).
   int compute_threads = 1;

@@ -54,7 +54,7 @@ std::int64_t learn_from_trial(App& app, LoadedSession& s, const TrialSignals& si
   applied["ilc_session_id"] = s.record.id;
   applied["iteration"] = iteration;
   trial.applied_json = dump(applied);
-  trial.created_by = "local";
+  if (trial.created_by.empty()) throw std::logic_error("learn_from_trial: the trial's created_by is not set");
   storage::IlcStep step;
   step.expected_iteration = iteration;
   step.metrics_json = dump(ilc_iteration_metrics(s.learner->history().back()));

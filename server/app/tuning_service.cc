@@ -152,7 +152,7 @@ std::int64_t learn_from_task(App& app, LoadedTuning& s, const storage::Reference
   applied["iteration"] = iteration;
   trial.applied_json = dump(applied);
   trial.reference_id = ref.id;
-  trial.created_by = "local";
+  if (trial.created_by.empty()) throw std::logic_error("learn_from_task: the trial's created_by is not set");
   storage::TuningStep step;
   step.expected_iteration = iteration;
   step.trial = std::move(trial);

@@ -18,6 +18,11 @@ struct Request {
   std::map<std::string, std::string> headers;  ///< keys lower-case
   std::string body;
   std::map<std::string, std::string> path_params;  ///< from "{name}" segments of the route
+  /// Who is calling (set by the access guard, server/auth/access.h): the token's user, or
+  /// "local" when authentication is off. Every created record's created_by.
+  std::string user = "local";
+  /// The caller's role: "read" | "write" | "admin" ("admin" when authentication is off).
+  std::string role = "admin";
 
   /// The value of a query parameter, or nullopt.
   std::optional<std::string> query_value(const std::string& name) const;

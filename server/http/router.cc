@@ -50,6 +50,18 @@ void Router::add(std::string method, std::string pattern, std::string summary, H
 }
 
 Response Router::dispatch(Request request) const {
+  if (guard_) {
+    std::optional<Response> refused;
+    try {
+      refused = guard_(request);
+    } catch (...) {
+      refused = problem_from_current_exception(&log_internal);
+    }
+    if (refused) {
+      if (request.method == "HEAD") refused->body.clear();
+      return *refused;
+    }
+  }
   const bool head = request.method == "HEAD";
   const std::string method = head ? "GET" : request.method;
   const std::vector<std::string> path = split_path(request.path);

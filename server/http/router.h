@@ -5,6 +5,7 @@
 /// Dispatch never throws: handler exceptions become problem+json responses.
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,9 @@
 namespace fftune::server {
 
 using Handler = std::function<Response(const Request&)>;
+/// Runs before any endpoint is looked up; returns the response to send instead (e.g. 401), or
+/// nullopt to go on with the (possibly amended) request.
+using Guard = std::function<std::optional<Response>(Request&)>;
 
 struct Route {
   std::string method;
@@ -37,8 +41,12 @@ class Router {
 
   const std::vector<Route>& routes() const noexcept { return routes_; }
 
+  /// Installs the guard every request passes first (before dispatch starts).
+  void set_guard(Guard guard) { guard_ = std::move(guard); }
+
  private:
   std::vector<Route> routes_;
+  Guard guard_;
 };
 
 /// Splits "/a/b/c" into {"a","b","c"} (empty segments dropped).

@@ -678,7 +678,9 @@ JobKind tuning_run_kind(App& app) {
                                          static_cast<std::uint64_t>(s.record.iteration);
               const TrialSignals t = stage.run({ar.ref.position, u, seed});
               const TrialContext tc{ar.axis.record, *ar.axis.model, &ar.reference, app.limits};
-              learn_from_task(app, s, ar.reference, t, trial_from_simulation(t, tc, {{"stage", "sim"}, {"seed", seed}, {"job_id", ctx.job().id}}));
+              storage::NewTrial trial = trial_from_simulation(t, tc, {{"stage", "sim"}, {"seed", seed}, {"job_id", ctx.job().id}});
+              trial.created_by = ctx.job().stamp.created_by;
+              learn_from_task(app, s, ar.reference, t, std::move(trial));
               if (!ctx.progress(static_cast<double>(task + 1) / total, "task " + std::to_string(task + 1))) throw Cancelled();
             }
           }

@@ -105,6 +105,7 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
             const TrialSignals t = stage.run({ref.position, s.learner->feedforward(), seed});
             const TrialContext tc{s.axis.record, *s.axis.model, &s.reference, app.limits};
             storage::NewTrial trial = trial_from_simulation(t, tc, {{"stage", "sim"}, {"seed", seed}, {"job_id", ctx.job().id}});
+            trial.created_by = ctx.job().stamp.created_by;
             learn_from_trial(app, s, t, std::move(trial));
             const double done = static_cast<double>(s.learner->iteration() - start) / std::max(1, until - start);
             if (!ctx.progress(done, "iteration " + std::to_string(s.learner->iteration()))) throw Cancelled();
@@ -283,7 +284,9 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         for (int i = 0; i < n && s.learner->status() == IlcStatus::kWaitingForTrial; ++i) {
           const TrialSignals t = stage.run({ar.ref.position, s.learner->feedforward(), std::nullopt});
           const TrialContext tc{s.axis.record, *s.axis.model, &s.reference, app.limits};
-          learn_from_trial(app, s, t, trial_from_simulation(t, tc, {{"stage", "sim"}, {"job_id", ctx.job().id}}));
+          storage::NewTrial trial = trial_from_simulation(t, tc, {{"stage", "sim"}, {"job_id", ctx.job().id}});
+          trial.created_by = ctx.job().stamp.created_by;
+          learn_from_trial(app, s, t, std::move(trial));
           if (!ctx.progress(static_cast<double>(i + 1) / n, "iteration " + std::to_string(i + 1))) throw Cancelled();
         }
         Json history = Json::array();

@@ -3,6 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <thread>
+#include <stdexcept>
 
 #include "core/common/error.h"
 #include "core/ilc/procedures.h"
@@ -12,11 +14,13 @@ namespace fftune::server {
 
 bool JobContext::progress(double fraction, const std::string& message) {
   const bool cancel = repo_.update_job_progress(job_.id, job_.worker, fraction, message);
-  return !cancel && !stopping_.load();
+  return !cancel && !stopping_.load() && !(lost_ != nullptr && lost_->load());
 }
 
-JobRunner::JobRunner(storage::Repository& repo, int workers, std::string worker_name)
-    : repo_(repo), workers_(std::max(1, workers)), worker_name_(std::move(worker_name)) {}
+JobRunner::JobRunner(storage::Repository& repo, int workers, std::string worker_name, std::chrono::milliseconds lease)
+    : repo_(repo), workers_(std::max(1, workers)), worker_name_(std::move(worker_name)), lease_(lease) {
+  if (lease < std::chrono::milliseconds(100)) throw std::invalid_argument("a job lease must be at least 100 ms (got " + std::to_string(lease.count()) + " ms)");
+}
 
 JobRunner::~JobRunner() { stop(); }
 
@@ -24,20 +28,66 @@ void JobRunner::add_kind(JobKind kind) { kinds_.emplace(kind.name, std::move(kin
 
 void JobRunner::start() {
   const int requeued = repo_.requeue_expired_jobs(kMaxAttempts);
-  if (requeued > 0) spdlog::warn("{} job(s) interrupted by the last shutdown were re-queued or failed", requeued);
+  if (requeued > 0) spdlog::warn("{} job(s) whose worker stopped renewing its lease were re-queued or failed", requeued);
   stopping_ = false;
   for (int i = 0; i < workers_; ++i) threads_.emplace_back([this, i] { work(i); });
+  keeper_ = std::thread([this] { keep_leases(); });
 }
 
 void JobRunner::stop() {
   if (threads_.empty()) return;
   stopping_ = true;
   wake_.notify_all();
+  keeper_wake_.notify_all();
   for (auto& t : threads_) t.join();
   threads_.clear();
-  // Jobs stopped by the shutdown are still "running": queue them again for the next start.
+  keeper_.join();
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));  // past the 1 ms leases run_job left
+  // The jobs the shutdown cut short are still running under a worker of ours, their leases ended
+  // (run_job): take them back now, without counting the interrupted attempt.
   const int requeued = repo_.requeue_expired_jobs(kMaxAttempts + 1);
   if (requeued > 0) spdlog::info("{} running job(s) re-queued for the next start", requeued);
+}
+
+void JobRunner::keep_leases() {
+  const auto renew_every = std::max(std::chrono::milliseconds(20), lease_ / 3);
+  const auto reap_every = std::max(std::chrono::milliseconds(50), lease_ / 2);
+  auto last_reap = std::chrono::steady_clock::now();
+  while (!stopping_) {
+    {
+      std::unique_lock lock(mutex_);
+      keeper_wake_.wait_for(lock, renew_every, [this] { return stopping_.load(); });
+    }
+    if (stopping_) break;
+    std::vector<std::pair<storage::Id, Held>> held;
+    {
+      std::lock_guard lock(held_mutex_);
+      held.assign(held_.begin(), held_.end());
+    }
+    for (const auto& [id, h] : held) {
+      try {
+        if (!repo_.renew_job_lease(id, h.worker, lease_)) {
+          spdlog::warn("job {} is no longer {}'s (its lease was taken back or it was deleted); abandoning it", id, h.worker);
+          h.lost->store(true);
+        }
+      } catch (const std::exception& e) {
+        // The database is away: keep running; if it stays away past the lease, the job is lost.
+        spdlog::error("could not renew the lease of job {}: {}", id, e.what());
+      }
+    }
+    if (std::chrono::steady_clock::now() - last_reap >= reap_every) {
+      last_reap = std::chrono::steady_clock::now();
+      try {
+        const int requeued = repo_.requeue_expired_jobs(kMaxAttempts);
+        if (requeued > 0) {
+          spdlog::warn("took back {} job(s) whose worker stopped renewing its lease", requeued);
+          notify();
+        }
+      } catch (const std::exception& e) {
+        spdlog::error("could not take back expired jobs: {}", e.what());
+      }
+    }
+  }
 }
 
 void JobRunner::notify() {
@@ -68,7 +118,7 @@ void JobRunner::work(int index) {
   while (!stopping_) {
     std::optional<storage::JobRecord> job;
     try {
-      job = repo_.claim_next_job(name, kJobLease);
+      job = repo_.claim_next_job(name, lease_);
     } catch (const std::exception& e) {
       spdlog::error("job queue unavailable: {}", e.what());
     }
@@ -78,41 +128,66 @@ void JobRunner::work(int index) {
       pending_ = false;
       continue;
     }
-    const auto start = std::chrono::steady_clock::now();
-    spdlog::info("job {} ({}) started on {}", job->id, job->kind, name);
-    std::string status = "succeeded", error;
-    JobOutput output;
-    try {
-      const auto it = kinds_.find(job->kind);
-      if (it == kinds_.end()) throw std::runtime_error("this build has no job kind '" + job->kind + "'");
-      JobContext context(repo_, *job, stopping_);
-      output = it->second.run(context);
-    } catch (const Cancelled&) {
-      if (stopping_) {
-        spdlog::info("job {} interrupted by the shutdown; it will be re-queued", job->id);
-        continue;  // left running: stop() re-queues it
-      }
-      status = "cancelled";
-      error = "cancelled on request";
-    } catch (const ApiError& e) {
-      status = "failed";
-      error = e.field().empty() ? e.what() : e.field() + ": " + e.what();
-    } catch (const InvalidArgument& e) {
-      status = "failed";
-      error = e.what();
-    } catch (const std::exception& e) {
-      status = "failed";
-      error = e.what();
-      spdlog::error("job {} failed: {}", job->id, e.what());
+    auto lost = std::make_shared<std::atomic<bool>>(false);
+    {
+      std::lock_guard lock(held_mutex_);
+      held_[job->id] = Held{name, lost};
     }
-    try {
-      repo_.finish_job(job->id, name, status, dump(output.result), error, output.signals);
-    } catch (const std::exception& e) {
-      spdlog::error("could not store the outcome of job {}: {}", job->id, e.what());
-    }
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    spdlog::info("job {} ({}) {} in {:.2f} s{}", job->id, job->kind, status, s, error.empty() ? "" : ": " + error);
+    run_job(*job, name, lost);
+    std::lock_guard lock(held_mutex_);
+    held_.erase(job->id);
   }
+}
+
+void JobRunner::run_job(const storage::JobRecord& job, const std::string& worker, const std::shared_ptr<std::atomic<bool>>& lost) {
+  const auto start = std::chrono::steady_clock::now();
+  spdlog::info("job {} ({}) started on {} (attempt {})", job.id, job.kind, worker, job.attempts);
+  std::string status = "succeeded", error;
+  JobOutput output;
+  try {
+    const auto it = kinds_.find(job.kind);
+    if (it == kinds_.end()) throw std::runtime_error("this build has no job kind '" + job.kind + "'");
+    JobContext context(repo_, job, stopping_, lost.get());
+    output = it->second.run(context);
+  } catch (const Cancelled&) {
+    if (lost->load()) {
+      spdlog::warn("job {} abandoned: its lease went to another worker", job.id);
+      return;
+    }
+    if (stopping_) {
+      // Hand it back: a lease ending now lets stop() re-queue it at once.
+      spdlog::info("job {} interrupted by the shutdown; it will be re-queued", job.id);
+      try {
+        repo_.renew_job_lease(job.id, worker, std::chrono::milliseconds(1));
+      } catch (const std::exception& e) {
+        spdlog::error("could not hand back job {}: {} (it is taken back when its lease expires)", job.id, e.what());
+      }
+      return;
+    }
+    status = "cancelled";
+    error = "cancelled on request";
+  } catch (const ApiError& e) {
+    status = "failed";
+    error = e.field().empty() ? e.what() : e.field() + ": " + e.what();
+  } catch (const InvalidArgument& e) {
+    status = "failed";
+    error = e.what();
+  } catch (const std::exception& e) {
+    status = "failed";
+    error = e.what();
+    spdlog::error("job {} failed: {}", job.id, e.what());
+  }
+  if (lost->load()) {
+    spdlog::warn("job {} finished after its lease went to another worker; its outcome is dropped", job.id);
+    return;
+  }
+  try {
+    repo_.finish_job(job.id, worker, status, dump(output.result), error, output.signals);
+  } catch (const std::exception& e) {
+    spdlog::error("could not store the outcome of job {}: {}", job.id, e.what());
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  spdlog::info("job {} ({}) {} in {:.2f} s{}", job.id, job.kind, status, s, error.empty() ? "" : ": " + error);
 }
 
 }  // namespace fftune::server

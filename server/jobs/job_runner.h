@@ -3,13 +3,21 @@
 /// The job runner: a bounded pool of worker threads that take jobs from the queue in the
 /// database (Repository::claim_next_job), run them through their kind's handler, and store
 /// the outcome. HTTP threads only enqueue (STYLE.md "HTTP threads never run tuning work").
-/// A restart re-queues the jobs a previous process left running.
+///
+/// Several daemons may share one database (PostgreSQL): a worker holds each job it claims under a
+/// lease (kDefaultJobLease, --job-lease-s) that a keeper thread renews every third of it; a job
+/// whose lease another worker took back (its renewal came too late) is abandoned at the next
+/// progress report, without storing an outcome. The keeper also takes back, every half lease, the
+/// jobs whose lease ran out anywhere — their daemon died — so they are retried (or failed after
+/// kMaxAttempts claims) by whichever daemon is up. A clean shutdown hands its running jobs back at
+/// once (they resume after the next start, not counted as an attempt).
 
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -24,12 +32,15 @@ namespace fftune::server {
 /// Given to a handler.
 class JobContext {
  public:
-  JobContext(storage::Repository& repo, const storage::JobRecord& job, const std::atomic<bool>& stopping)
-      : repo_(repo), job_(job), stopping_(stopping), params_(Json::parse(job.params_json)) {}
+  /// `lost`, when given, is set by the runner when the job's lease was taken back.
+  JobContext(storage::Repository& repo, const storage::JobRecord& job, const std::atomic<bool>& stopping,
+             const std::atomic<bool>* lost = nullptr)
+      : repo_(repo), job_(job), stopping_(stopping), lost_(lost), params_(Json::parse(job.params_json)) {}
   const storage::JobRecord& job() const noexcept { return job_; }
   const Json& params() const noexcept { return params_; }
-  /// Stores progress; returns false when the job should stop (cancel requested, or the daemon
-  /// is shutting down). Handlers pass this to core procedures as their progress callback.
+  /// Stores progress; returns false when the job should stop (cancel requested, the daemon is
+  /// shutting down, or the job is no longer this worker's). Handlers pass this to core procedures
+  /// as their progress callback.
   bool progress(double fraction, const std::string& message);
   bool stopping() const noexcept { return stopping_.load(); }
 
@@ -37,6 +48,7 @@ class JobContext {
   storage::Repository& repo_;
   const storage::JobRecord& job_;
   const std::atomic<bool>& stopping_;
+  const std::atomic<bool>* lost_;
   Json params_;
 };
 
@@ -59,7 +71,10 @@ struct JobKind {
 
 class JobRunner {
  public:
-  JobRunner(storage::Repository& repo, int workers, std::string worker_name);
+  /// `lease`: how long a claimed job is held without a renewal before any daemon may take it back.
+  /// @throws std::invalid_argument if lease < 100 ms.
+  JobRunner(storage::Repository& repo, int workers, std::string worker_name,
+            std::chrono::milliseconds lease = kDefaultJobLease);
   ~JobRunner();
   JobRunner(const JobRunner&) = delete;
   JobRunner& operator=(const JobRunner&) = delete;
@@ -68,7 +83,7 @@ class JobRunner {
   void add_kind(JobKind kind);
   const std::map<std::string, JobKind>& kinds() const noexcept { return kinds_; }
 
-  /// Re-queues interrupted jobs, then starts the workers.
+  /// Takes back jobs whose lease expired, then starts the workers and the lease keeper.
   void start();
   /// Asks running jobs to stop at their next progress report and joins the workers; jobs cut
   /// short this way are re-queued (they resume after the next start).
@@ -80,22 +95,35 @@ class JobRunner {
   storage::JobRecord submit(const std::string& kind, const Json& params, const std::string& created_by);
 
   static constexpr int kMaxAttempts = 3;
-  /// How long a claimed job is held without a renewal before any daemon may take it back
-  /// (Repository::requeue_expired_jobs).
-  static constexpr std::chrono::milliseconds kJobLease{30000};
+  static constexpr std::chrono::milliseconds kDefaultJobLease{30000};
 
  private:
+  /// A job a worker of this runner holds: its worker name and the flag set when its lease is lost.
+  struct Held {
+    std::string worker;
+    std::shared_ptr<std::atomic<bool>> lost;
+  };
   void work(int index);
+  /// The keeper thread: renews the leases of held jobs, takes back expired ones.
+  void keep_leases();
+  /// Runs one claimed job to its end and stores the outcome (unless the lease was lost or the
+  /// daemon is stopping).
+  void run_job(const storage::JobRecord& job, const std::string& worker, const std::shared_ptr<std::atomic<bool>>& lost);
 
   storage::Repository& repo_;
   int workers_;
   std::string worker_name_;
   std::map<std::string, JobKind> kinds_;
+  std::chrono::milliseconds lease_;
   std::vector<std::thread> threads_;
+  std::thread keeper_;
+  std::mutex held_mutex_;
+  std::map<storage::Id, Held> held_;  // guarded by held_mutex_
   std::atomic<bool> stopping_{false};
   std::mutex mutex_;
   std::condition_variable wake_;  // guarded by mutex_
   bool pending_ = false;          // guarded by mutex_
+  std::condition_variable keeper_wake_;  // guarded by mutex_ (the keeper sleeps on it)
 };
 
 }  // namespace fftune::server

@@ -30,6 +30,8 @@ class Daemon {
   /// SIGKILL, no chance to clean up (a crash or a power cut as the database sees it); waits.
   void kill_hard();
   bool running() const { return pid_ > 0; }
+  /// The daemon's process id (−1 once stopped).
+  int pid() const { return pid_; }
   /// The daemon's combined stdout/stderr so far.
   std::string log() const;
 

@@ -184,4 +184,10 @@ std::string render_message(const std::string& title, const std::string& message)
   return page(title, mstch::render(templates::kMessage, mstch::map{{"title", title}, {"message", message}}));
 }
 
+std::string render_login(const std::string& next, const std::string& message) {
+  mstch::map context{{"next", next}};
+  if (!message.empty()) context.emplace("message", message);
+  return page("Log in", mstch::render(templates::kLogin, context));
+}
+
 }  // namespace fftune::report

@@ -125,5 +125,8 @@ std::string render_document(const DocumentView& view);
 std::string render_axis(const AxisView& view);
 /// A page for errors (404, 400): title and message.
 std::string render_message(const std::string& title, const std::string& message);
+/// The login form (token in a password field, POST /login); `next` is the page to return to,
+/// `message` an error to show above the form (empty for none).
+std::string render_login(const std::string& next, const std::string& message);
 
 }  // namespace fftune::report

@@ -190,4 +190,16 @@ const char* const kMessage = R"HTML(<h1>{{title}}</h1>
 <p><a href="/reports">Back to the tuning history</a></p>
 )HTML";
 
+const char* const kLogin = R"HTML(<h1>Log in</h1>
+{{#message}}<p class="message" role="alert">{{message}}</p>{{/message}}
+<form method="post" action="/login">
+<p><label for="token">Token</label>
+<input id="token" name="token" type="password" size="60" autocomplete="current-password" required autofocus></p>
+<input type="hidden" name="next" value="{{next}}">
+<p><button type="submit">Log in</button></p>
+</form>
+<p>A token comes from an administrator: <code>fftuned token create --user NAME --role read</code>. In the browser it is good for
+reading the reports; scripts send it as <code>Authorization: Bearer …</code>.</p>
+)HTML";
+
 }  // namespace fftune::report::templates

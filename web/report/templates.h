@@ -5,6 +5,7 @@ extern const char* const kLayout;
 extern const char* const kIndex;
 extern const char* const kAxis;
 extern const char* const kMessage;
+extern const char* const kLogin;
 extern const char* const kTrialsTable;
 extern const char* const kActivitySections;
 extern const char* const kDocument;
