@@ -157,8 +157,6 @@ class MatWriter {
   void add_scalar(const std::string& name, double value);
   /// A 1×n char row vector (UTF-8 text is stored as such; MATLAB reads it as char).
   void add_text(const std::string& name, std::string_view text);
-  /// A 1×n cell array of char row vectors.
-  void add_text_list(const std::string& name, const std::vector<std::string>& texts);
 
   /// Closes the file and returns its bytes. The writer is spent afterwards.
   /// @throws MatError kSystem.
