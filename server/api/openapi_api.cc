@@ -7,8 +7,9 @@
 //  - each operation's summary is its Route::summary;
 //  - the job kinds' params and result schemas come from the job registry (JobKind::schemas):
 //    POST /api/v1/jobs takes a oneOf over the kinds, a Job is a oneOf whose result is its kind's;
-//  - the responses every operation shares (401/403 where a token is required, 413 with a body,
-//    5xx) are added from the data file's "x-common-responses" rules.
+//  - the responses every operation shares (401/403 where a token is required — a 303 to the
+//    login form for a page —, 413 with a body, 5xx) are added from the data file's
+//    "x-common-responses" rules.
 // An endpoint the data file does not describe is missing from the document, and an entry the
 // router does not have has no summary: tests/server/openapi_test.cc walks the router and fails on
 // either, naming the difference.
@@ -138,7 +139,15 @@ Json build_document(const Router& router, const App& app) {
       if (!op.contains("tags")) op["tags"] = {tag_of(pattern)};
       if (!op.contains("responses")) op["responses"] = Json::object();
       const bool secured = op.contains("security") ? !op["security"].empty() : secured_by_default;
-      if (secured && common.contains("secured")) add_responses(op, common["secured"]);
+      bool page = false;  // answers HTML: a browser's page, sent to the login form instead of a 401
+      for (const auto& [status, r] : op["responses"].items()) {
+        const std::string ref = r.value("$ref", "");
+        const std::string prefix = "#/components/responses/";
+        const Json& response = ref.rfind(prefix, 0) == 0 ? doc["components"]["responses"].at(ref.substr(prefix.size())) : r;
+        page = page || response.value("content", Json::object()).contains("text/html");
+      }
+      const char* rule = page ? "secured_page" : "secured";
+      if (secured && common.contains(rule)) add_responses(op, common[rule]);
       if (op.contains("requestBody") && common.contains("with_body")) add_responses(op, common["with_body"]);
       if (common.contains("every")) add_responses(op, common["every"]);
     }

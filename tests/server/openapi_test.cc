@@ -256,8 +256,10 @@ TEST_F(OpenApi, EveryOperationHasItsSuccessAndErrorResponses) {
       EXPECT_TRUE(success || op.value("x-fallback", false)) << where << ": no success response";
       for (const char* status : {"500", "503"}) EXPECT_TRUE(responses.contains(status)) << where << ": no " << status;
       const bool secured = op.contains("security") ? !op["security"].empty() : secured_by_default;
+      bool page = false;
+      for (const auto& [status, r] : responses.items()) page = page || deref(r).value("content", Json::object()).contains("text/html");
       if (secured) {
-        for (const char* status : {"401", "403"}) EXPECT_TRUE(responses.contains(status)) << where << ": secured but no " << status;
+        for (const char* status : {page ? "303" : "401", "403"}) EXPECT_TRUE(responses.contains(status)) << where << ": secured but no " << status;
       }
       if (!path_template_names(pattern).empty()) {
         EXPECT_TRUE(responses.contains("404")) << where << ": a path parameter but no 404";
@@ -370,6 +372,9 @@ TEST_F(OpenApi, RealAnswersMatchTheDocument) {
   expect_documented("GET", "/api/v1/presets", d().get("/api/v1/presets"));
   expect_documented("GET", "/api/v1/jobs/kinds", d().get("/api/v1/jobs/kinds"));
   expect_documented("GET", "/api/v1/me", d().get("/api/v1/me"));
+  const Json token = expect_documented("POST", "/api/v1/tokens", d().post_json("/api/v1/tokens", {{"user", "ada"}, {"role", "read"}, {"valid_days", 30}}));
+  expect_documented("GET", "/api/v1/tokens", d().get("/api/v1/tokens"));
+  expect_documented("DELETE", "/api/v1/tokens/{key_id}", d().del("/api/v1/tokens/" + token.value("key_id", std::string("x"))));
 
   const Json axis = expect_documented("POST", "/api/v1/axes", d().post_json("/api/v1/axes", {{"name", "x"}, {"preset", "dai-double-mass"}}));
   const std::string a = "/api/v1/axes/" + std::to_string(axis["id"].get<int>());
@@ -440,6 +445,53 @@ TEST_F(OpenApi, RealAnswersMatchTheDocument) {
   expect_documented("POST", "/api/v1/axes", d().post_json("/api/v1/axes", Json::object()), "application/problem+json");
   expect_documented("POST", "/api/v1/jobs", d().post_json("/api/v1/jobs", {{"kind", "no_such_kind"}}), "application/problem+json");
   expect_documented("GET", "/api/v1/jobs/{id}", d().get(job + "?wait=-1"), "application/problem+json");
+}
+
+// Every operation, asked without a token of a daemon that wants tokens: a public one (security
+// []) answers as it would anyway, a secured one 401 (a page: 303 to the login form) — each answer
+// one the document lists, a 401 in the document's problem form.
+TEST(OpenApiSecurity, TheDocumentsSecurityIsWhatTheGuardDoes) {
+  Daemon d("--auth on");
+  const Json doc = body_json(d.get("/api/v1/openapi.json"));
+  ASSERT_TRUE(doc.contains("paths"));
+  const SchemaCheck check(doc);
+  const bool secured_by_default = !doc.value("security", Json::array()).empty();
+  httplib::Client c("127.0.0.1", d.port());
+  int asked = 0;
+  for (const auto& [pattern, item] : doc["paths"].items()) {
+    std::string path = pattern;
+    for (std::size_t at = path.find('{'); at != std::string::npos; at = path.find('{')) path.replace(at, path.find('}', at) - at + 1, "1");
+    for (const char* m : kMethods) {
+      if (!item.contains(m)) continue;
+      const Json& op = item[m];
+      const bool secured = op.contains("security") ? !op["security"].empty() : secured_by_default;
+      const std::string method = upper(m);
+      if (!secured && method != "GET") continue;  // a public POST would do something (log in, out)
+      httplib::Result r = method == "GET"      ? c.Get(path.c_str())
+                          : method == "POST"   ? c.Post(path.c_str(), "{}", "application/json")
+                          : method == "PATCH"  ? c.Patch(path.c_str(), "{}", "application/json")
+                                               : c.Delete(path.c_str());
+      ASSERT_TRUE(r) << method << " " << path;
+      ++asked;
+      const std::string status = std::to_string(r->status);
+      EXPECT_TRUE(op["responses"].contains(status)) << method << " " << pattern << " answered " << status << ", which the document does not list";
+      if (!secured) {
+        EXPECT_NE(r->status, 401) << method << " " << pattern << " is public in the document but asked for a token";
+        continue;
+      }
+      const bool page = r->status == 303;
+      if (page) {
+        EXPECT_EQ(r->get_header_value("Location").rfind("/login", 0), 0u) << method << " " << pattern;
+      } else {
+        EXPECT_EQ(r->status, 401) << method << " " << pattern << " is secured in the document but answered without a token";
+        if (r->status == 401) {
+          EXPECT_FALSE(r->get_header_value("WWW-Authenticate").empty()) << method << " " << pattern;
+          for (const auto& p : check.check(Json::parse(r->body), Json{{"$ref", "#/components/schemas/Problem"}})) ADD_FAILURE() << pattern << ": " << p;
+        }
+      }
+    }
+  }
+  EXPECT_GE(asked, 60);
 }
 
 // ---- params schemas against validation ---------------------------------------------------------
