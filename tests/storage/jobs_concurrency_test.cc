@@ -113,7 +113,9 @@ TEST_P(JobConcurrency, WorkersThatDieAreReplacedAndNoJobSucceedsTwice) {
   // Three healthy workers renew and finish; one "dies" holding ten jobs (never renews or
   // finishes them); a reaper takes expired leases back all the while. Every job must end succeeded,
   // exactly one finish_job per job must have been accepted, and no stale finish may pass.
-  constexpr auto kWorkerLease = std::chrono::milliseconds(60);
+  // Long enough that a healthy worker, descheduled between its claim and its renewal on a loaded
+  // machine, rarely loses its job (if it does, the job is claimed again: still finished once).
+  constexpr auto kWorkerLease = std::chrono::milliseconds(200);
   std::mutex mutex;
   std::map<Id, int> accepted;  // successful finish_job calls per job
   std::atomic<int> refused{0};

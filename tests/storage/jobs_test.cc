@@ -406,8 +406,7 @@ TEST_P(Jobs, AnExpiredLeaseIsRequeuedAndTheStaleWorkersFinishIsRefused) {
   repo_->create_job(make_job());
   const Id id = repo_->claim_next_job("stale", kShortLease)->id;
   repo_->update_job_progress(id, "stale", 0.6, "halfway");
-  EXPECT_EQ(repo_->requeue_expired_jobs(3), 0);  // not yet expired
-  sleep_past(kShortLease);
+  sleep_past(kShortLease);  // (that a live lease is left alone: RequeueLeavesLiveLeasesAlone)
   EXPECT_EQ(repo_->requeue_expired_jobs(3), 1);
   const JobRecord requeued = job(id);
   EXPECT_EQ(requeued.status, "queued");

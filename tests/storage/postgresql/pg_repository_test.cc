@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "storage/postgresql/pg_connection.h"
+#include "storage/postgresql/pg_migrations.h"
 #include "storage/postgresql/pg_url.h"
 #include "tests/storage/backend_fixture.h"
 
@@ -186,7 +187,6 @@ TEST_F(Postgres, ADaemonThatDiesMidJobLosesItToAnotherAfterTheLease) {
   ASSERT_EQ(dying->claim_next_job("dying/0", kShortLease)->id, job);
   dying->update_job_progress(job, "dying/0", 0.3, "working");
   dying.reset();  // the process is gone: its sessions end, nobody renews the lease
-  EXPECT_EQ(survivor->requeue_expired_jobs(3), 0);  // not yet expired
   sleep_past(kShortLease);
   EXPECT_EQ(survivor->requeue_expired_jobs(3), 1);
   const std::optional<JobRecord> again = survivor->claim_next_job("survivor/0", kLease);
@@ -246,6 +246,28 @@ TEST_F(Postgres, MigratingConcurrentlyFromTwoDaemonsAppliesEachVersionOnce) {
   EXPECT_EQ(database().text("SELECT count(*) FROM schema_migrations"),
             database().text("SELECT count(DISTINCT version) FROM schema_migrations"));
   EXPECT_EQ(database().count("schema_migrations"), daemons[0]->schema_version());
+}
+
+TEST_F(Postgres, AVersionFourDatabaseWithJobsMigratesToLeasesAndTokensKeepingThem) {
+  // A database as a build before leases left it: migrations 1 to 4, a queued job and one left
+  // running by a daemon that died.
+  {
+    postgresql::Connection connection(database_->url(), postgresql::SessionSettings{});
+    postgresql::apply_migrations(connection, clock_.clock(), postgresql::postgresql_migrations().first(4));
+  }
+  database().exec(
+      "INSERT INTO jobs (kind, params_json, status, created_at, created_by, updated_at) "
+      "VALUES ('bode', '{}', 'queued', 't0', 'local', 't0');"
+      "INSERT INTO jobs (kind, params_json, status, worker, attempts, started_at, created_at, created_by, "
+      "updated_at) VALUES ('fit', '{}', 'running', 'fftuned-7/0', 1, 't1', 't1', 'local', 't1')");
+  const auto repo = open();
+  EXPECT_EQ(repo->schema_version(), postgresql::latest_postgresql_schema_version());
+  EXPECT_EQ(repo->get_job(1)->status, "queued");
+  EXPECT_EQ(repo->get_job(2)->lease_expires_at, "");
+  EXPECT_EQ(repo->requeue_expired_jobs(3), 1);  // no lease: left by a build without leases
+  EXPECT_EQ(repo->get_job(2)->status, "queued");
+  EXPECT_EQ(repo->claim_next_job("new", kLease)->id, 1);
+  EXPECT_EQ(repo->create_token(NewToken{"k1", "alice", "read", "aa", "bb", "", "admin"}).key_id, "k1");
 }
 
 // --- URLs and values -------------------------------------------------------------------------------
