@@ -28,8 +28,9 @@ Daemon::Daemon(const std::string& extra_args, const std::string& database_dir) {
   log_path_ = dir_ + "/fftuned.log";
   const std::string port_file = dir_ + "/port";
   std::remove(port_file.c_str());
-  const std::string command = std::string(FFTUNED_BINARY) + " serve --port 0 --storage sqlite:" + db_path_ + " --port-file " +
-                              port_file + " " + extra_args;
+  // extra_args may name another storage (a PostgreSQL URL); the SQLite file here is the default.
+  const std::string storage = extra_args.find("--storage") == std::string::npos ? " --storage sqlite:" + db_path_ : "";
+  const std::string command = std::string(FFTUNED_BINARY) + " serve --port 0" + storage + " --port-file " + port_file + " " + extra_args;
   pid_ = fork();
   if (pid_ == 0) {
     const int fd = ::open(log_path_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);

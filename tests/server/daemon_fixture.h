@@ -16,7 +16,8 @@ using Json = nlohmann::json;
 /// One running daemon. Started in the constructor, stopped with SIGTERM in the destructor.
 class Daemon {
  public:
-  /// @param extra_args appended to "fftuned serve …".
+  /// @param extra_args appended to "fftuned serve …"; with a --storage of its own it replaces the
+  ///        default SQLite file in database_dir.
   explicit Daemon(const std::string& extra_args = "", const std::string& database_dir = "");
   ~Daemon();
   Daemon(const Daemon&) = delete;

@@ -1,7 +1,8 @@
 // Several fftuned processes on one database share the job queue: every job runs once, a job whose
 // daemon is killed mid-run is retried by another one when its lease expires, and a clean shutdown
 // hands its running job back at once. The daemons share an SQLite file here (WAL, several
-// processes); the same runs against PostgreSQL when the fixture is pointed at one.
+// processes) and, when FFTUNE_TEST_POSTGRES names a server (./fftune.sh test starts one), a fresh
+// schema on PostgreSQL.
 #include <signal.h>
 #include <sqlite3.h>
 
@@ -52,8 +53,20 @@ int worker_pid(const Json& worker_json) {
   return at == std::string::npos ? -1 : std::atoi(worker.c_str() + at + 8);
 }
 
+/// The first line psql prints for a query.
+std::string psql(const std::string& url, const std::string& sql) {
+  std::string out;
+  FILE* pipe = popen(("psql '" + url + "' -v ON_ERROR_STOP=1 -tAc \"" + sql + "\" 2>&1").c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buffer[512];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
+  EXPECT_EQ(pclose(pipe), 0) << out;
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  return out;
+}
+
 /// The iteration an ILC session has stored, read from the SQLite file while no daemon runs.
-int stored_iteration(const std::string& db_path, int session_id) {
+int sqlite_stored_iteration(const std::string& db_path, int session_id) {
   sqlite3* db = nullptr;
   int iteration = -1;
   if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
@@ -68,27 +81,44 @@ int stored_iteration(const std::string& db_path, int session_id) {
   return iteration;
 }
 
-class JobLeaseTest : public ::testing::Test {
+/// GetParam(): "sqlite" (one file, several processes) or "postgresql" (a fresh schema).
+class JobLeaseTest : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
     char tmpl[] = "/tmp/fftune-lease-XXXXXX";
     dir_ = mkdtemp(tmpl);
+    if (GetParam() == "postgresql") {
+      const char* server = std::getenv("FFTUNE_TEST_POSTGRES");
+      if (server == nullptr || *server == '\0') GTEST_SKIP() << "FFTUNE_TEST_POSTGRES is not set (./fftune.sh pg-start prints one)";
+      server_ = server;
+      schema_ = "lease_" + std::to_string(getpid()) + "_" + std::to_string(++counter_);
+      psql(server_, "DROP SCHEMA IF EXISTS " + schema_ + " CASCADE; CREATE SCHEMA " + schema_);
+      const std::string url = server_ + (server_.find('?') == std::string::npos ? "?" : "&") + "options=-csearch_path%3D" + schema_;
+      storage_args_ = " --storage '" + url + "'";
+    }
   }
   void TearDown() override {
     a_.reset();
     b_.reset();
+    if (!schema_.empty()) psql(server_, "DROP SCHEMA " + schema_ + " CASCADE");
     std::system(("rm -rf '" + dir_ + "'").c_str());
   }
+  std::unique_ptr<Daemon> daemon(const std::string& args) { return std::make_unique<Daemon>(args + storage_args_, dir_); }
   void start_both(const std::string& args) {
-    a_ = std::make_unique<Daemon>(args, dir_);
-    b_ = std::make_unique<Daemon>(args, dir_);
+    a_ = daemon(args);
+    b_ = daemon(args);
     ASSERT_TRUE(a_->running() && b_->running());
   }
-  std::string dir_;
+  int stored_iteration(int session_id) {
+    if (schema_.empty()) return sqlite_stored_iteration(dir_ + "/fftune.db", session_id);
+    return std::stoi(psql(server_, "SELECT iteration FROM " + schema_ + ".ilc_sessions WHERE id = " + std::to_string(session_id)));
+  }
+  static inline int counter_ = 0;
+  std::string dir_, server_, schema_, storage_args_;
   std::unique_ptr<Daemon> a_, b_;
 };
 
-TEST_F(JobLeaseTest, TwoDaemonsShareTheQueueAndRunEveryJobOnce) {
+TEST_P(JobLeaseTest, TwoDaemonsShareTheQueueAndRunEveryJobOnce) {
   start_both("--workers 1");
   std::vector<std::int64_t> ids;
   for (int i = 0; i < 20; ++i) ids.push_back(submit(i % 2 == 0 ? *a_ : *b_, search_params(1500, 100u + static_cast<unsigned>(i))));
@@ -113,7 +143,7 @@ TEST_F(JobLeaseTest, TwoDaemonsShareTheQueueAndRunEveryJobOnce) {
   }
 }
 
-TEST_F(JobLeaseTest, AJobWhoseDaemonIsKilledIsRetriedByTheOtherWhenItsLeaseExpires) {
+TEST_P(JobLeaseTest, AJobWhoseDaemonIsKilledIsRetriedByTheOtherWhenItsLeaseExpires) {
   start_both("--workers 1 --job-lease-s 1");
   // The full default search on 6·10⁴ samples: seconds, long enough to be caught running; its result is checked against a run of the same
   // search that nobody interrupted.
@@ -147,8 +177,8 @@ TEST_F(JobLeaseTest, AJobWhoseDaemonIsKilledIsRetriedByTheOtherWhenItsLeaseExpir
   EXPECT_EQ(j["result"], fresh["result"]) << "the retried run computes what an uninterrupted one does";
 }
 
-TEST_F(JobLeaseTest, ACleanShutdownHandsItsRunningJobBackAtOnceAndTheIlcSessionResumesWhereItWas) {
-  a_ = std::make_unique<Daemon>("--workers 1 --job-lease-s 600", dir_);
+TEST_P(JobLeaseTest, ACleanShutdownHandsItsRunningJobBackAtOnceAndTheIlcSessionResumesWhereItWas) {
+  a_ = daemon("--workers 1 --job-lease-s 600");
   const int axis = body_json(a_->post_json("/api/v1/axes", {{"name", "dai"}, {"preset", "dai-double-mass"}}))["id"];
   const int ref = body_json(a_->post_json("/api/v1/references", {{"name", "t1"}, {"sample_time", 2e-4}, {"kind", "fourth_order"}, {"distance", 0.01},
                                                                  {"velocity", 0.2}, {"acceleration", 10}, {"jerk", 1000}, {"snap", 1e6}, {"dwell", 0.01}}))["id"];
@@ -166,12 +196,12 @@ TEST_F(JobLeaseTest, ACleanShutdownHandsItsRunningJobBackAtOnceAndTheIlcSessionR
   ASSERT_EQ(j["status"], "running") << j.dump();
   EXPECT_EQ(a_->stop(), 0);
   EXPECT_NE(a_->log().find("re-queued for the next start"), std::string::npos) << a_->log();
-  const int reached = stored_iteration(dir_ + "/fftune.db", session["id"]);
+  const int reached = stored_iteration(session["id"]);
   ASSERT_GT(reached, 0);
   ASSERT_LT(reached, kIterations) << "the run was over before the shutdown; make it longer";
 
   // With a 10-minute lease, only the hand-back explains a retry within seconds.
-  b_ = std::make_unique<Daemon>("--workers 1 --job-lease-s 600", dir_);
+  b_ = daemon("--workers 1 --job-lease-s 600");
   j = job_state(*b_, id, 60);
   ASSERT_EQ(j["status"], "succeeded") << j.dump();
   EXPECT_EQ(worker_pid(j["worker"]), b_->pid());
@@ -180,6 +210,9 @@ TEST_F(JobLeaseTest, ACleanShutdownHandsItsRunningJobBackAtOnceAndTheIlcSessionR
   const Json trials = body_json(b_->get("/api/v1/axes/" + std::to_string(axis) + "/trials?limit=1"));
   EXPECT_EQ(trials["total"], kIterations);
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, JobLeaseTest, ::testing::Values("sqlite", "postgresql"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 }  // namespace
 }  // namespace fftune::testing
