@@ -14,6 +14,23 @@ namespace fftune::server::io {
 namespace internal {
 
 constexpr bool kLittleEndianHost = std::endian::native == std::endian::little;
+constexpr const char* kV4Text = "the body looks like a MATLAB v4 .mat file, which is not read: save it with -v7 (or -v7.3)";
+
+/// True if the bytes start like a MATLAB v4 file: a 20-byte matrix header (type MOPT, rows,
+/// columns, imaginary flag, name length) then a NUL-terminated printable name.
+bool looks_like_v4(std::string_view bytes) {
+  const auto* u = reinterpret_cast<const unsigned char*>(bytes.data());
+  for (bool swap : {false, true}) {
+    if (bytes.size() < 21) return false;
+    const std::uint32_t type = load_u32(u, swap), imagf = load_u32(u + 12, swap), namlen = load_u32(u + 16, swap);
+    const std::uint32_t m = type / 1000, o = (type / 100) % 10, p = (type / 10) % 10, t = type % 10;
+    if (m > 4 || o != 0 || p > 5 || t > 2 || imagf > 1 || namlen < 2 || namlen > 64 || bytes.size() < 20 + namlen) continue;
+    bool printable = u[20 + namlen - 1] == 0;
+    for (std::uint32_t i = 0; i + 1 < namlen; ++i) printable = printable && u[20 + i] >= 0x21 && u[20 + i] < 0x7f;
+    if (printable) return true;
+  }
+  return false;
+}
 
 /// Header check; returns the version. `swap`: the file's byte order differs from the host's.
 MatVersion check_header(std::string_view bytes, bool& swap) {
@@ -24,6 +41,7 @@ MatVersion check_header(std::string_view bytes, bool& swap) {
       throw MatError(MatErrorKind::kTruncated, "the .mat file is truncated: it ends inside its 128-byte header (" +
                                                    std::to_string(bytes.size()) + " bytes)");
     }
+    if (looks_like_v4(bytes)) throw MatError(MatErrorKind::kNotMat, kV4Text);
     throw MatError(MatErrorKind::kNotMat, "the body is not a MATLAB .mat file (" + std::to_string(bytes.size()) +
                                               " bytes, shorter than a MAT-file header)");
   }
@@ -31,6 +49,7 @@ MatVersion check_header(std::string_view bytes, bool& swap) {
   const bool little_file = u[126] == 'I' && u[127] == 'M';
   const bool big_file = u[126] == 'M' && u[127] == 'I';
   if (!little_file && !big_file) {
+    if (!looks_like_mat && looks_like_v4(bytes)) throw MatError(MatErrorKind::kNotMat, kV4Text);
     throw MatError(MatErrorKind::kNotMat, looks_like_mat
                                               ? "the body is not a MATLAB v5, v7 or v7.3 .mat file (v4 files and other "
                                                 "MAT-file variants are not read; save with -v7)"

@@ -1,5 +1,6 @@
 #include "server/io/mat_trial.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -162,6 +163,18 @@ storage::NewTrial trial_from_mat(std::string_view bytes, const TrialContext& c, 
       std::string text = "variable \"" + variable + "\" is missing";
       if (mapped) text += " (map gives it for " + signal + ")";
       text += "; " + listing(reader);
+      // MATLAB names are case-sensitive: say so when only the case differs ("E" for e).
+      const auto lower = [](std::string s) {
+        for (char& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+        return s;
+      };
+      for (const auto& v : reader.variables()) {
+        if (v.name != variable && lower(v.name) == lower(variable)) {
+          text += " (names are case-sensitive: \"" + shown(v.name) + "\" is not \"" + variable + "\"; ?map=" + signal + ":" +
+                  shown(v.name) + ")";
+          return ApiError::bad_request(text, field_of(variable));
+        }
+      }
       if (!mapped) text += " (name the variable that holds " + signal + " with ?map=" + signal + ":NAME)";
       return ApiError::bad_request(text, field_of(variable));
     };

@@ -370,6 +370,18 @@ TEST_F(MatApi, V73FileIsReadWhenMatioHasHdf5) {
     EXPECT_TRUE(is_problem(bad, 400, "mat")) << "cut at " << cut;
     EXPECT_NE(detail(bad).find("7.3"), std::string::npos) << detail(bad);
   }
+  // Classes and sizes come from the HDF5 objects as MATLAB writes them.
+  for (const auto& [write_e, what] : std::vector<std::pair<std::function<void(MatFile&)>, std::string>>{
+           {[](MatFile& g) { g.text("e", "not a signal"); }, "1×12 char"},
+           {[](MatFile& g) { g.cell("e", kN); }, "1×1 cell"},
+           {[](MatFile& g) { g.structure("e", kN); }, "1×1 struct"},
+           {[](MatFile& g) { g.complex("e", kN); }, "400×1 complex double"},
+           {[](MatFile& g) { g.matrix("e", kN / 2, 2, std::vector<double>(kN, 0.0)); }, "200×2 double; the axis needs a real numeric vector"}}) {
+    MatFile g(dir_, MAT_FT_MAT73);
+    write_e(g);
+    g.column("y", std::vector<double>(kN, 0.0));
+    expect_refused(upload(g.bytes()), "mat.e", "variable \"e\" is " + what);
+  }
   EXPECT_EQ(trial_count(axis_), before + 1);
 }
 
@@ -391,6 +403,8 @@ TEST_F(MatApi, MissingVariableIsNamedWithTheFilesVariables) {
   expect_refused(upload(bytes, "?map=e:err_y"), "mat.err_y", "variable \"err_y\" is missing (map gives it for e); the file has: err_x, pos_x, Ts");
   expect_refused(upload(bytes, "?map=e:err_x,u_ff:uff_x"), "mat.uff_x", "variable \"uff_x\" is missing (map gives it for u_ff)");
   expect_refused(upload(file_with([](MatFile&) {})), "mat.e", "variable \"e\" is missing; the file has no variables");
+  expect_refused(upload(file_with([](MatFile& f) { f.column("E", std::vector<double>(kN, 1e-6)); })), "mat.e",
+                 "variable \"e\" is missing; the file has: E (names are case-sensitive: \"E\" is not \"e\"; ?map=e:E)");
   // No reference and neither r nor y: the reference is unknown.
   expect_refused(upload(file_with([](MatFile& f) { f.column("e", std::vector<double>(kN, 1e-6)); })), "reference_id", "reference is unknown");
   EXPECT_EQ(trial_count(axis_), before);
@@ -548,7 +562,7 @@ TEST_F(MatApi, OtherBodiesAreNotMatFiles) {
   MatFile v4(dir_, MAT_FT_MAT4);
   if (v4.ok()) {
     v4.column("e", std::vector<double>(kN, 0.0));
-    expect_refused(upload(v4.bytes()), "mat", "the body is not a MATLAB .mat file (no MAT-file header)");
+    expect_refused(upload(v4.bytes()), "mat", "the body looks like a MATLAB v4 .mat file, which is not read: save it with -v7");
   }
   EXPECT_EQ(trial_count(axis_), before);
 }
