@@ -72,9 +72,10 @@ pg_bindir() {
   return 1
 }
 
-# pg_as_owner CMD...: runs CMD as the owner of the test clusters (postgres when we are root).
+# pg_as_owner CMD...: runs CMD as the owner of the test clusters (postgres when we are root; from /,
+# since postgres may not enter the checkout's directory).
 pg_as_owner() {
-  if [ "$(id -u)" -eq 0 ]; then runuser -u postgres -- "$@"; else "$@"; fi
+  if [ "$(id -u)" -eq 0 ]; then (cd / && runuser -u postgres -- "$@"); else "$@"; fi
 }
 
 # pg_cluster_start DIR: initializes and starts a cluster in the empty directory DIR, creates the
