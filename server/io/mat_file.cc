@@ -14,12 +14,18 @@ std::mutex& matio_mutex() {
   return m;
 }
 
+ChildState& child_state() {
+  static ChildState state;
+  return state;
+}
+
 namespace {
 
 // matio reports problems through a log function; its default one prints to stderr (and aborts on
 // Mat_Error, which the library itself never calls). Its messages can name the temporary file, so
 // they go to the daemon log only, never into an error a client sees.
 void matio_log(int level, char* message) {
+  if (child_state().in_child) return;
   if (level & (MATIO_LOG_LEVEL_ERROR | MATIO_LOG_LEVEL_CRITICAL | MATIO_LOG_LEVEL_WARNING)) {
     spdlog::debug("matio: {}", message ? message : "");
   }

@@ -7,6 +7,9 @@
 /// mat_capabilities()). v4 files are refused: they carry no header, so any byte string might
 /// parse as one.
 ///
+/// Uploads go through read_mat_file(), which runs MatReader in a forked child process (see
+/// there): HDF5 and matio are not safe on hostile input.
+///
 /// Who does what. matio writes every file and decodes every v5 variable that is read. The
 /// directory of a file (names, classes, sizes) is read without matio, because matio's directory
 /// walk (Mat_VarReadNextInfo, which Mat_VarRead also runs over every variable before the one it
@@ -41,6 +44,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -140,6 +144,38 @@ class MatReader {
   MatVersion version_ = MatVersion::kV5;
   std::vector<MatVariableInfo> variables_;
 };
+
+/// What read_mat_file() found: the directory of a file and the data of the variables asked for.
+class MatContents {
+ public:
+  MatVersion version() const { return version_; }
+  const std::vector<MatVariableInfo>& variables() const { return variables_; }
+  const MatVariableInfo* find(const std::string& name) const;
+  /// As MatReader::read_real_matrix, for a variable read_mat_file() was asked for (the data was
+  /// read then; the error it met, if any, is thrown now).
+  /// @throws MatError as MatReader::read_real_matrix; kCorrupt for a variable not asked for.
+  Eigen::MatrixXd read_real_matrix(const std::string& name, std::size_t max_elements) const;
+
+ private:
+  friend MatContents read_mat_file(std::string_view bytes, const std::map<std::string, std::size_t>& wanted);
+  MatVersion version_ = MatVersion::kV5;
+  std::vector<MatVariableInfo> variables_;
+  std::map<std::string, Eigen::MatrixXd> values_;
+  std::map<std::string, MatError> errors_;
+};
+
+/// Reads a .mat file with MatReader in a child process (fork), so that a library fault on a
+/// damaged or hostile file cannot take the daemon with it: HDF5 1.10 reads freed memory on some
+/// corrupted v7.3 files (found by fuzzing), and matio and HDF5 have long lists of such bugs. The
+/// child has an address-space limit and a deadline (30 s + 1 s per 8 MiB), writes what it read
+/// into a pipe and exits; its temporary files live in a private directory the parent removes.
+/// `wanted`: the variables to read (when present, real numeric, 2-D) with the most elements each
+/// may have; the others are only listed.
+/// @throws MatError as MatReader's constructor; kCorrupt if the child crashed or ran out of time;
+///   kSystem if no child could be started.
+/// Thread safety: any thread; forks while holding the matio lock, so no other thread is inside
+/// matio or HDF5 at that moment (the child's copies of their locks are free).
+MatContents read_mat_file(std::string_view bytes, const std::map<std::string, std::size_t>& wanted);
 
 /// Builds a .mat file in memory: add variables, then bytes().
 class MatWriter {

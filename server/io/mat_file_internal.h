@@ -26,6 +26,13 @@ namespace fftune::server::io::internal {
 
 /// Every matio and HDF5 call runs under this lock (see mat_file.h).
 std::mutex& matio_mutex();
+/// Set in a read_mat_file() child: no logging there (a logger's lock may have been held by
+/// another thread of the parent when it forked), and temporary files in this directory.
+struct ChildState {
+  bool in_child = false;
+  std::string temp_dir;
+};
+ChildState& child_state();
 /// Installs fftuned's matio log function and silences HDF5's stderr error stack on this thread.
 /// Call with matio_mutex() held, before the first matio or HDF5 call of a locked section.
 void prepare_matio_locked();
@@ -35,8 +42,9 @@ class TempFile {
  public:
   TempFile() {
     std::error_code ec;
-    std::filesystem::path dir = std::filesystem::temp_directory_path(ec);
-    if (ec) dir = "/tmp";
+    std::filesystem::path dir = child_state().temp_dir;
+    if (dir.empty()) dir = std::filesystem::temp_directory_path(ec);
+    if (ec || dir.empty()) dir = "/tmp";
     std::string pattern = (dir / "fftune-mat-XXXXXX").string();
     fd_ = ::mkstemp(pattern.data());
     if (fd_ < 0) throw MatError(MatErrorKind::kSystem, "cannot create a temporary file for the .mat data");

@@ -13,7 +13,7 @@ namespace {
 
 using io::MatError;
 using io::MatErrorKind;
-using io::MatReader;
+using io::MatContents;
 using io::MatVariableInfo;
 
 /// A variable name from a file as it may appear in an error text: printable ASCII, at most 63
@@ -28,7 +28,7 @@ std::string shown(std::string_view name) {
 std::string field_of(const std::string& variable) { return "mat." + shown(variable); }
 
 /// "err_x, pos_x, Ts" (file order, at most 30).
-std::string listing(const MatReader& reader) {
+std::string listing(const MatContents& reader) {
   const auto& vars = reader.variables();
   if (vars.empty()) return "the file has no variables";
   std::string s = "the file has: ";
@@ -92,7 +92,7 @@ std::string variable_for(const std::string& signal, const MatVariableMap& map, c
   return signal;
 }
 
-double read_scalar(const MatReader& reader, const MatVariableInfo& v, const std::string& signal) {
+double read_scalar(const MatContents& reader, const MatVariableInfo& v, const std::string& signal) {
   if (!v.real_numeric() || v.dims.size() != 2 || v.numel() != 1) {
     throw ApiError::bad_request(wrong_class_text(v, signal, "a real numeric scalar (the sample time in s)"), field_of(v.name));
   }
@@ -150,9 +150,21 @@ MatVariableMap parse_mat_map(const std::vector<std::string>& parameters) {
 storage::NewTrial trial_from_mat(std::string_view bytes, const TrialContext& c, const MatVariableMap& map, const Json& applied) {
   if (!applied.is_object()) throw ApiError::bad_request("must be an object", "applied");
   try {
-    const MatReader reader(bytes);
     std::set<std::string> mapped_variables;
     for (const auto& [_, v] : map.variables) mapped_variables.insert(v);
+    // What may be read, and how much of it: each signal's variable up to the sample limit times
+    // its channels, Ts and dt one number, t one per sample. The file is read in a child process.
+    std::map<std::string, std::size_t> wanted;
+    const auto max_samples = static_cast<std::size_t>(c.limits.max_samples);
+    for (const std::string& signal : trial_signal_names()) {
+      const std::string variable = variable_for(signal, map, mapped_variables);
+      if (!variable.empty()) wanted[variable] = max_samples * static_cast<std::size_t>(expected_channels(signal, c));
+    }
+    for (const std::string& ts : {variable_for("Ts", map, mapped_variables), std::string("dt")}) {
+      if (!ts.empty() && !wanted.count(ts)) wanted[ts] = 1;
+    }
+    if (const std::string t = variable_for("t", map, mapped_variables); !t.empty() && !wanted.count(t)) wanted[t] = max_samples;
+    const MatContents reader = io::read_mat_file(bytes, wanted);
     const auto missing = [&](const std::string& variable, const std::string& signal) {
       if (variable.empty()) {  // its own name is the map's variable for another signal
         return ApiError::bad_request(signal + " has no variable: the map uses \"" + signal + "\" for another signal; name " + signal +

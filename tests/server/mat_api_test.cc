@@ -512,21 +512,34 @@ TEST_F(MatApi, TruncatedFilesAreRefusedAtEveryCut) {
 }
 
 TEST_F(MatApi, CorruptedFilesNeverCrashTheDaemon) {
-  // Seeded byte flips over a valid compressed file: each answer is a 201 or a 4xx, never a 5xx,
-  // and the daemon stays up.
-  const std::string whole = file_with([](MatFile& f) {
-    f.column("e", awkward(kN, 1e-6, 10)).column("y", awkward(kN, 1e-3, 11)).scalar("Ts", kT);
-  });
-  std::mt19937 rng(42);
-  for (int i = 0; i < 60; ++i) {
-    std::string spoiled = whole;
-    std::uniform_int_distribution<std::size_t> at(i % 2 == 0 ? 120 : 128, spoiled.size() - 1);
-    for (int j = 0; j < 1 + i % 4; ++j) spoiled[at(rng)] = static_cast<char>(rng());
-    const auto r = upload(spoiled);
-    ASSERT_TRUE(r) << "flip set " << i << ": no answer\n" << d().log().substr(0, 2000);
-    EXPECT_TRUE(r->status == 201 || (r->status >= 400 && r->status < 500)) << "flip set " << i << ": " << r->status << " " << r->body;
+  // Seeded byte flips over valid files (compressed v7, uncompressed v6, v7.3): each answer is a
+  // 201 or a 4xx, never a 5xx, and the daemon stays up. (HDF5 1.10 reads freed memory on some of
+  // the v7.3 ones; fftuned reads every file in a child process.)
+  std::vector<std::string> files;
+  for (auto [version, compression] : {std::pair{MAT_FT_MAT5, MAT_COMPRESSION_ZLIB}, std::pair{MAT_FT_MAT5, MAT_COMPRESSION_NONE},
+                                      std::pair{MAT_FT_MAT73, MAT_COMPRESSION_NONE}}) {
+    MatFile f(dir_, version, compression);
+    if (!f.ok()) continue;
+    f.column("e", awkward(kN, 1e-6, 10)).column("y", awkward(kN, 1e-3, 11)).scalar("Ts", kT).cell("notes", 3).structure("meta", 2);
+    files.push_back(f.bytes());
   }
+  std::mt19937 rng(42);
+  int accepted = 0, refused = 0;
+  for (const std::string& whole : files) {
+    for (int i = 0; i < 60; ++i) {
+      std::string spoiled = whole;
+      std::uniform_int_distribution<std::size_t> at(i % 2 == 0 ? 120 : 128, spoiled.size() - 1);
+      for (int j = 0; j < 1 + i % 4; ++j) spoiled[at(rng)] = static_cast<char>(rng());
+      const auto r = upload(spoiled);
+      ASSERT_TRUE(r) << "flip set " << i << ": no answer\n" << d().log().substr(0, 2000);
+      EXPECT_TRUE(r->status == 201 || (r->status >= 400 && r->status < 500)) << "flip set " << i << ": " << r->status << " " << r->body;
+      (r->status == 201 ? accepted : refused) += 1;
+    }
+  }
+  EXPECT_GT(refused, 0);
   EXPECT_EQ(d().get("/api/v1/health")->status, 200);
+  RecordProperty("accepted", accepted);
+  RecordProperty("refused", refused);
 }
 
 TEST_F(MatApi, HostileSizesAreRefusedOrIgnoredWithoutHanging) {
