@@ -58,6 +58,7 @@ TEST(CrashSafety, KillNineDuringUploadsLosesNothingThatWasAnswered) {
     // Upload until killed.
     std::atomic<bool> stop{false};
     std::map<int, std::vector<double>> fresh;
+    std::atomic<int> stored{0};
     std::thread client([&, seed = rng()] {
       std::mt19937 g(seed);
       std::normal_distribution<double> n(0.0, 1e-6);
@@ -66,18 +67,24 @@ TEST(CrashSafety, KillNineDuringUploadsLosesNothingThatWasAnswered) {
         for (double& v : e) v = n(g);
         const auto r = d.post_json("/api/v1/axes/" + std::to_string(axis) + "/trials", {{"signals", {{"e", e}, {"y", e}, {"u_fb", e}}}});
         if (!r) break;  // the daemon is gone
-        if (r->status == 201) fresh[body_json(r)["id"].get<int>()] = std::move(e);
-        else ADD_FAILURE() << r->status << " " << r->body.substr(0, 300);
+        if (r->status == 201) {
+          fresh[body_json(r)["id"].get<int>()] = std::move(e);
+          ++stored;
+        } else {
+          ADD_FAILURE() << r->status << " " << r->body.substr(0, 300);
+        }
       }
     });
-    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(150, 600)(rng)));
+    // At least two answered uploads per round however loaded the machine is, then a random moment.
+    for (int i = 0; i < 3000 && stored.load() < 2; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 450)(rng)));
     d.kill_hard();
     stop = true;
     client.join();
     kills += 1;
     answered.insert(fresh.begin(), fresh.end());
   }
-  EXPECT_GT(answered.size(), 10u) << "the uploads must have run";
+  EXPECT_GE(answered.size(), 2u * (kRounds - 1)) << "the uploads must have run";
   std::printf("%d kills, %zu answered uploads all intact\n", kills, answered.size());
   std::system(("rm -rf '" + dir + "'").c_str());
 }
