@@ -292,6 +292,9 @@ cmd_bench() {
   build build/release Release -DFFTUNE_BUILD_BENCH=ON
   "$ROOT/build/release/bench/deltaf_peer"
   /usr/bin/python3 "$ROOT/bench/api_driver.py" "$ROOT/build/release/server/fftuned"
+  # Scale-out over PostgreSQL: a throwaway cluster, stopped by the trap.
+  start_test_postgres
+  /usr/bin/python3 "$ROOT/bench/scaleout.py" "$ROOT/build/release/server/fftuned" "$FFTUNE_TEST_POSTGRES"
   "$ROOT/build/release/bench/noilc_memory"
   "$ROOT/build/release/bench/noilc_bench" --benchmark_min_time=0.2
   "$ROOT/build/release/bench/deltaf_bench" --benchmark_min_time=0.2

@@ -74,8 +74,8 @@ std::variant<fftune::server::AuthConfig, std::string> auth_config(const AuthOpti
   return config;
 }
 
-int serve(const std::string& listen, int port, const std::string& storage_url, int http_threads, int workers, double job_lease_s,
-          std::int64_t max_samples, std::size_t max_body_mb, const std::string& port_file, const AuthOptions& auth_options) {
+int serve(const std::string& listen, int port, const std::string& storage_url, int http_threads, int workers, int compute_threads,
+          double job_lease_s, std::int64_t max_samples, std::size_t max_body_mb, const std::string& port_file, const AuthOptions& auth_options) {
   using namespace fftune;
   keep_large_buffers_in_the_heap();
   const auto auth = auth_config(auth_options, listen);
@@ -100,7 +100,7 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   server::register_ilc_jobs(jobs, app);
   server::register_ff_jobs(jobs, app);
   app.jobs = &jobs;
-  app.compute_threads = std::max(1, server::hardware_threads() / workers);
+  app.compute_threads = compute_threads > 0 ? compute_threads : std::max(1, server::hardware_threads() / workers);
   const server::AccessGuard guard(*repo, std::get<server::AuthConfig>(auth));
   if (guard.mode() != server::AuthMode::kOff) app.access = &guard;
   server::Router router;
@@ -188,6 +188,7 @@ int main(int argc, char** argv) {
   int http_threads = 8;
   int workers = 1;
   double job_lease_s = 30;
+  int compute_threads = 0;
   std::int64_t max_samples = 1'000'000;
   std::size_t max_body_mb = 256;
   std::string port_file;
@@ -196,6 +197,9 @@ int main(int argc, char** argv) {
   serve_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://user@host:port/db")->capture_default_str();
   serve_cmd->add_option("--http-threads", http_threads, "HTTP worker threads")->capture_default_str()->check(CLI::Range(1, 256));
   serve_cmd->add_option("--workers", workers, "job worker threads")->capture_default_str()->check(CLI::Range(1, 64));
+  serve_cmd->add_option("--compute-threads", compute_threads, "threads one job may use (0: the cores shared out between the workers)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
   serve_cmd->add_option("--job-lease-s", job_lease_s, "a running job's lease: another daemon retries it this long after its worker stops renewing")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 3600.0));
@@ -231,7 +235,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(cli, argc, argv);
   try {
-    if (serve_cmd->parsed()) return serve(listen, port, storage_url, http_threads, workers, job_lease_s, max_samples, max_body_mb, port_file, auth);
+    if (serve_cmd->parsed()) return serve(listen, port, storage_url, http_threads, workers, compute_threads, job_lease_s, max_samples, max_body_mb, port_file, auth);
     if (token_create_cmd->parsed()) return token_create(storage_url, token_user, token_role, token_days);
     if (token_list_cmd->parsed()) return token_list(storage_url);
     if (token_revoke_cmd->parsed()) return token_revoke(storage_url, token_key);
