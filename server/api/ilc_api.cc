@@ -1,5 +1,7 @@
 #include "core/common/error.h"
 #include "server/api/api.h"
+#include "server/io/formats.h"
+#include "server/io/mat_trial.h"
 #include "server/app/ilc_service.h"
 #include "server/http/problem.h"
 #include "server/jobs/job_runner.h"
@@ -88,9 +90,10 @@ void register_ilc_api(Router& router, App& app) {
       throw ApiError::conflict("ILC session " + std::to_string(s.record.id) + " is " + s.record.status + ", not waiting for a trial");
     }
     const TrialContext ctx{s.axis.record, *s.axis.model, &s.reference, app.limits};
-    const std::string type = req.header("content-type").value_or("application/json");
-    storage::NewTrial trial = type.find("text/csv") != std::string::npos ? trial_from_csv(req.body, ctx)
-                                                                          : trial_from_upload_json(parse_object(req.body), ctx);
+    const SignalFormat format = upload_format(req);
+    storage::NewTrial trial = format == SignalFormat::kMat   ? trial_from_mat(req.body, ctx, mat_map_of(req), Json::object())
+                              : format == SignalFormat::kCsv ? trial_from_csv(req.body, ctx)
+                                                             : trial_from_upload_json(parse_object(req.body), ctx);
     trial.created_by = req.user;
     if (s.record.algorithm == "tc_inversion") {
       bool has_ufb = false;

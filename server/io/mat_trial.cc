@@ -333,4 +333,12 @@ std::string job_signal_to_mat(const storage::JobRecord& job, const std::string& 
   return w.bytes();
 }
 
+MatVariableMap mat_map_of(const Request& request) {
+  std::vector<std::string> maps;
+  for (const auto& [key, value] : request.query) {
+    if (key == "map") maps.push_back(value);
+  }
+  return parse_mat_map(maps);
+}
+
 }  // namespace fftune::server

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/signal/signal.h"
+#include "server/http/request.h"
 #include "server/json/trial_json.h"
 #include "storage/records.h"
 
@@ -31,6 +32,8 @@ struct MatVariableMap {
 /// @throws ApiError 400 (field "map") for an unknown signal, a name MATLAB would not accept, a
 ///   signal or a variable given twice.
 MatVariableMap parse_mat_map(const std::vector<std::string>& parameters);
+/// The ?map= parameters of a request, parsed (parse_mat_map). @throws ApiError 400 (field "map").
+MatVariableMap mat_map_of(const Request& request);
 
 /// A trial from the bytes of a .mat file, by the convention above, completed and checked as
 /// every upload is (trial_from_upload_signals). Nothing is stored here.

@@ -718,3 +718,37 @@ TEST_F(MatCsvHeader, ErrorsNameTheColumnAndTheLine) {
 
 }  // namespace
 }  // namespace fftune::testing
+
+namespace fftune::testing {
+namespace {
+
+// The lab-stage session routes take the same files as the trial upload: an ILC iteration and a
+// tuning task uploaded as .mat are learned from, with the lab's own names through ?map=.
+TEST_F(MatApi, LabSessionsLearnFromMatUploads) {
+  const auto e = awkward(kN, 1e-6, 11), y = awkward(kN, 1e-3, 12), ufb = awkward(kN, 5.0, 13);
+  MatFile f(dir_);
+  f.column("err", e).column("pos", y).column("u_fb", ufb).scalar("Ts", kT);
+  const std::string bytes = f.bytes();
+
+  const Json ilc = body_json(d().post_json(axis_path(axis_, "/ilc-sessions"), {{"reference_id", ref_}, {"stage", "lab"}, {"u_limit", 2000.0}}));
+  ASSERT_TRUE(ilc.contains("id")) << ilc.dump();
+  const std::string ilc_path = "/api/v1/ilc-sessions/" + std::to_string(ilc["id"].get<int>());
+  auto r = d().post(ilc_path + "/trials", bytes, "application/x-matlab-data");
+  EXPECT_TRUE(is_problem(r, 400, "mat.e")) << r->body;  // "e" is called "err" in this file
+  EXPECT_EQ(body_json(d().get(ilc_path))["iteration"], 0);
+  r = d().post(ilc_path + "/trials?map=e:err,y:pos", bytes, "application/x-matlab-data");
+  ASSERT_EQ(r->status, 200) << r->body;  // the session after the step, as for JSON and CSV uploads
+  EXPECT_EQ(body_json(d().get(ilc_path))["iteration"], 1);
+
+  const Json tuning = body_json(d().post_json(axis_path(axis_, "/tuning-sessions"), {{"stage", "lab"}, {"u_limit", 2000.0}}));
+  ASSERT_TRUE(tuning.contains("id")) << tuning.dump();
+  const std::string tuning_path = "/api/v1/tuning-sessions/" + std::to_string(tuning["id"].get<int>());
+  r = d().post(tuning_path + "/trials?map=e:err,y:pos", bytes, "application/x-matlab-data");
+  EXPECT_TRUE(is_problem(r, 400, "reference_id")) << r->body;  // the reference is named in the query
+  r = d().post(tuning_path + "/trials?map=e:err,y:pos&reference_id=" + std::to_string(ref_), bytes, "application/x-matlab-data");
+  ASSERT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(body_json(d().get(tuning_path))["iteration"], 1);
+}
+
+}  // namespace
+}  // namespace fftune::testing
