@@ -22,6 +22,7 @@
 #include "server/jobs/ilc_jobs.h"
 #include "server/jobs/job_runner.h"
 #include "server/version.h"
+#include "storage/clock.h"
 #include "storage/repository.h"
 
 namespace {
@@ -155,11 +156,11 @@ int token_create(const std::string& storage_url, const std::string& user, const 
 
 int token_list(const std::string& storage_url) {
   auto repo = fftune::storage::open_repository(storage_url);
-  const std::string now = fftune::server::utc_now_iso8601();
+  const std::string now = fftune::storage::system_clock_utc_iso8601();
   std::printf("%-12s  %-20s  %-5s  %-7s  %-24s  %s\n", "KEY ID", "USER", "ROLE", "STATUS", "CREATED", "EXPIRES");
   for (const auto& t : repo->list_tokens()) {
-    const char* status = !t.revoked_at.empty() ? "revoked" : (!t.expires_at.empty() && t.expires_at <= now ? "expired" : "active");
-    std::printf("%-12s  %-20s  %-5s  %-7s  %-24s  %s\n", t.key_id.c_str(), t.user.c_str(), t.role.c_str(), status, t.created_at.c_str(),
+    const std::string status(fftune::server::token_status(t, now));
+    std::printf("%-12s  %-20s  %-5s  %-7s  %-24s  %s\n", t.key_id.c_str(), t.user.c_str(), t.role.c_str(), status.c_str(), t.created_at.c_str(),
                 t.expires_at.empty() ? "never" : t.expires_at.c_str());
   }
   return 0;

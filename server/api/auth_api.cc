@@ -6,6 +6,7 @@
 #include "server/api/api.h"
 #include "server/auth/token.h"
 #include "server/http/problem.h"
+#include "storage/clock.h"
 #include "web/report/report_pages.h"
 
 namespace fftune::server {
@@ -29,12 +30,6 @@ std::string_view auth_mode_name(const App& app) {
     case AuthMode::kProxy: return "proxy";
   }
   return "off";
-}
-
-std::string token_status(const storage::TokenRecord& t, const std::string& now) {
-  if (!t.revoked_at.empty()) return "revoked";
-  if (!t.expires_at.empty() && t.expires_at <= now) return "expired";
-  return "active";
 }
 
 /// A token as listed: never its salt or hash.
@@ -90,7 +85,7 @@ void register_auth_api(Router& router, App& app) {
   });
 
   router.get("/api/v1/tokens", "admin: every token (key id, user, role, status; never the secret)", [&app](const Request&) {
-    const std::string now = utc_now_iso8601();
+    const std::string now = storage::system_clock_utc_iso8601();
     Json items = Json::array();
     for (const storage::TokenRecord& t : app.repo.list_tokens()) items.push_back(token_json(t, now));
     return Response::json(200, dump({{"items", items}, {"total", items.size()}}));
@@ -109,7 +104,7 @@ void register_auth_api(Router& router, App& app) {
     } catch (const InvalidArgument& e) {
       throw ApiError::bad_request(e.reason(), e.field());
     }
-    Json out = token_json(issued.record, utc_now_iso8601());
+    Json out = token_json(issued.record, storage::system_clock_utc_iso8601());
     out["token"] = issued.token;
     Response r = Response::json(201, dump(out));
     r.headers["Location"] = "/api/v1/tokens/" + issued.record.key_id;
@@ -122,7 +117,7 @@ void register_auth_api(Router& router, App& app) {
     if (!app.repo.revoke_token(key_id)) throw ApiError::not_found("no token with key id \"" + key_id + "\"");
     const std::optional<storage::TokenRecord> t = app.repo.get_token(key_id);
     spdlog::info("token {} of user {} revoked by {}", key_id, t ? t->user : "?", req.user);
-    return Response::json(200, dump(t ? token_json(*t, utc_now_iso8601()) : Json{{"key_id", key_id}, {"status", "revoked"}}));
+    return Response::json(200, dump(t ? token_json(*t, storage::system_clock_utc_iso8601()) : Json{{"key_id", key_id}, {"status", "revoked"}}));
   });
 }
 

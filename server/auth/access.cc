@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "server/http/problem.h"
+#include "storage/clock.h"
 
 namespace fftune::server {
 namespace {
@@ -100,7 +101,7 @@ std::optional<std::string> cookie_value(const std::string& cookie_header, const 
 AccessGuard::AccessGuard(storage::Repository& repo, AuthConfig config) : repo_(repo), config_(std::move(config)) {}
 
 std::optional<Principal> AccessGuard::authenticate_token(const std::string& token) const {
-  const TokenCheck check = verify_token(repo_, token, utc_now_iso8601());
+  const TokenCheck check = verify_token(repo_, token, storage::system_clock_utc_iso8601());
   if (!check.principal) {
     spdlog::warn("token refused at login: {} (key id {})", rejection_reason(check.rejection), check.key_id.empty() ? "-" : check.key_id);
   }
@@ -142,7 +143,7 @@ std::optional<Response> AccessGuard::check(Request& request) const {
     if (from_cookie && request.method != "GET" && request.method != "HEAD") {
       return unauthorized(request, "the login cookie is good for reading only; send " + request.method + " requests with Authorization: Bearer <token>");
     }
-    const TokenCheck check = verify_token(repo_, *token, utc_now_iso8601());
+    const TokenCheck check = verify_token(repo_, *token, storage::system_clock_utc_iso8601());
     if (!check.principal) {
       spdlog::warn("{} {}: token refused: {} (key id {})", request.method, request.path, rejection_reason(check.rejection),
                    check.key_id.empty() ? "-" : check.key_id);

@@ -6,11 +6,10 @@
 
 #include <array>
 #include <chrono>
-#include <cstdio>
-#include <ctime>
 #include <stdexcept>
 
 #include "core/common/error.h"
+#include "storage/clock.h"
 
 namespace fftune::server {
 namespace {
@@ -20,17 +19,21 @@ constexpr std::size_t kKeyIdBytes = 6;
 constexpr std::size_t kSecretBytes = 32;
 constexpr std::size_t kSaltBytes = 16;
 
+std::string to_hex(const unsigned char* bytes, std::size_t count) {
+  static constexpr char kDigits[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(2 * count);
+  for (std::size_t i = 0; i < count; ++i) {
+    out.push_back(kDigits[bytes[i] >> 4]);
+    out.push_back(kDigits[bytes[i] & 15]);
+  }
+  return out;
+}
+
 std::string random_hex(std::size_t bytes) {
   std::vector<unsigned char> buffer(bytes);
   if (RAND_bytes(buffer.data(), static_cast<int>(bytes)) != 1) throw std::runtime_error("OpenSSL RAND_bytes failed: no entropy for a token");
-  static constexpr char kDigits[] = "0123456789abcdef";
-  std::string out;
-  out.reserve(2 * bytes);
-  for (unsigned char b : buffer) {
-    out.push_back(kDigits[b >> 4]);
-    out.push_back(kDigits[b & 15]);
-  }
-  return out;
+  return to_hex(buffer.data(), buffer.size());
 }
 
 bool is_lower_hex(std::string_view text) {
@@ -58,13 +61,7 @@ std::string salted_hash(const std::string& salt_hex, std::string_view secret) {
                   EVP_DigestFinal_ex(ctx, digest.data(), &length) == 1;
   EVP_MD_CTX_free(ctx);
   if (!ok) throw std::runtime_error("OpenSSL SHA-256 failed");
-  static constexpr char kDigits[] = "0123456789abcdef";
-  std::string out;
-  for (unsigned int i = 0; i < length; ++i) {
-    out.push_back(kDigits[digest[i] >> 4]);
-    out.push_back(kDigits[digest[i] & 15]);
-  }
-  return out;
+  return to_hex(digest.data(), length);
 }
 
 struct TokenParts {
@@ -81,16 +78,6 @@ std::optional<TokenParts> split_token(std::string_view token) {
   return parts;
 }
 
-std::string iso8601(std::chrono::system_clock::time_point t) {
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count();
-  const std::time_t seconds = static_cast<std::time_t>(ms / 1000);
-  std::tm tm{};
-  gmtime_r(&seconds, &tm);
-  char text[64];
-  std::snprintf(text, sizeof text, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min,
-                tm.tm_sec, static_cast<int>(ms % 1000));
-  return text;
-}
 
 }  // namespace
 
@@ -119,8 +106,6 @@ bool is_valid_user_name(std::string_view user) {
   return true;
 }
 
-std::string utc_now_iso8601() { return iso8601(std::chrono::system_clock::now()); }
-
 IssuedToken issue_token(storage::Repository& repo, const std::string& user, Role role, std::optional<int> valid_days,
                         const std::string& created_by) {
   FFTUNE_CHECK_ARG(is_valid_user_name(user), "user",
@@ -135,12 +120,18 @@ IssuedToken issue_token(storage::Repository& repo, const std::string& user, Role
   record.salt_hex = random_hex(kSaltBytes);
   const std::string secret = random_hex(kSecretBytes);
   record.hash_hex = salted_hash(record.salt_hex, secret);
-  if (valid_days) record.expires_at = iso8601(std::chrono::system_clock::now() + std::chrono::hours(24) * *valid_days);
+  if (valid_days) record.expires_at = storage::format_utc_iso8601(std::chrono::system_clock::now() + std::chrono::hours(24) * *valid_days);
   record.created_by = created_by;
   IssuedToken issued;
   issued.record = repo.create_token(record);
   issued.token = std::string(kPrefix) + record.key_id + "_" + secret;
   return issued;
+}
+
+std::string_view token_status(const storage::TokenRecord& token, const std::string& now) {
+  if (!token.revoked_at.empty()) return "revoked";
+  if (!token.expires_at.empty() && token.expires_at <= now) return "expired";
+  return "active";
 }
 
 std::string_view rejection_reason(TokenRejection rejection) {
@@ -175,12 +166,8 @@ TokenCheck verify_token(storage::Repository& repo, std::string_view token, const
     check.rejection = TokenRejection::kWrongSecret;
     return check;
   }
-  if (!record->revoked_at.empty()) {
-    check.rejection = TokenRejection::kRevoked;
-    return check;
-  }
-  if (!record->expires_at.empty() && record->expires_at <= now) {
-    check.rejection = TokenRejection::kExpired;
+  if (const std::string_view status = token_status(*record, now); status != "active") {
+    check.rejection = status == "revoked" ? TokenRejection::kRevoked : TokenRejection::kExpired;
     return check;
   }
   const std::optional<Role> role = parse_role(record->role);

@@ -43,14 +43,14 @@ struct IssuedToken {
 /// True for 1 … 64 characters of letters, digits and . _ @ - (token users and proxy-named users).
 bool is_valid_user_name(std::string_view user);
 
-/// The current time as the storage stamps it: ISO 8601 UTC with milliseconds.
-std::string utc_now_iso8601();
-
 /// Issues a token for `user` with `role`, valid for `valid_days` days (nullopt: until revoked).
 /// @throws fftune::InvalidArgument("user") for a user name that is empty, longer than 64 or has
 ///         characters other than letters, digits and . _ @ -; ("valid_days") outside 1 … 36500.
 IssuedToken issue_token(storage::Repository& repo, const std::string& user, Role role, std::optional<int> valid_days,
                         const std::string& created_by);
+
+/// "revoked", "expired" (expires_at ≤ now, an ISO 8601 UTC time) or "active".
+std::string_view token_status(const storage::TokenRecord& token, const std::string& now);
 
 /// Why a presented token was not accepted. The client sees only that it is invalid (never which
 /// of these): the reason goes to the log.
@@ -64,7 +64,7 @@ struct TokenCheck {
 };
 
 /// Checks a presented token against the stored record (one repository read). `now` is an
-/// ISO 8601 UTC time (utc_now_iso8601()) to compare expiry with.
+/// ISO 8601 UTC time (storage::system_clock_utc_iso8601()) to compare expiry with.
 TokenCheck verify_token(storage::Repository& repo, std::string_view token, const std::string& now);
 
 /// The key id of a token text, if it has the token form.

@@ -89,10 +89,7 @@ ControllerRecord PostgresRepository::create_controller(const NewController& cont
 
 std::optional<ControllerRecord> PostgresRepository::get_controller(Id id) {
   return read("get controller", [id](Transaction& transaction) -> std::optional<ControllerRecord> {
-    const pqxx::result rows =
-        transaction.exec_params(std::string("SELECT ") + kControllerColumns + " FROM controllers WHERE id = $1", id);
-    if (rows.empty()) return std::nullopt;
-    return read_controller(rows[0]);
+    return find_by_id<ControllerRecord>(transaction, "controllers", kControllerColumns, id, read_controller);
   });
 }
 

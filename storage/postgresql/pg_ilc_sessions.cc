@@ -55,10 +55,7 @@ IlcSessionRecord PostgresRepository::create_ilc_session(const NewIlcSession& ses
 
 std::optional<IlcSessionRecord> PostgresRepository::get_ilc_session(Id id) {
   return read("get ILC session", [id](Transaction& transaction) -> std::optional<IlcSessionRecord> {
-    const pqxx::result rows =
-        transaction.exec_params(std::string("SELECT ") + kSessionColumns + " FROM ilc_sessions WHERE id = $1", id);
-    if (rows.empty()) return std::nullopt;
-    return read_session(rows[0]);
+    return find_by_id<IlcSessionRecord>(transaction, "ilc_sessions", kSessionColumns, id, read_session);
   });
 }
 

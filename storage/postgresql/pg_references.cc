@@ -51,11 +51,9 @@ ReferenceRecord PostgresRepository::create_reference(const NewReference& referen
 
 std::optional<ReferenceRecord> PostgresRepository::get_reference(Id id, bool with_signals) {
   return read("get reference", [id, with_signals](Transaction& transaction) -> std::optional<ReferenceRecord> {
-    const pqxx::result rows =
-        transaction.exec_params(std::string("SELECT ") + kReferenceColumns + " FROM references_ WHERE id = $1", id);
-    if (rows.empty()) return std::nullopt;
-    ReferenceRecord reference = read_reference(rows[0]);
-    if (with_signals) reference.signals = load_signals(transaction, SignalOwner::kReference, id);
+    std::optional<ReferenceRecord> reference = find_by_id<ReferenceRecord>(transaction, "references_", kReferenceColumns, id, read_reference);
+    if (!reference) return std::nullopt;
+    if (with_signals) reference->signals = load_signals(transaction, SignalOwner::kReference, id);
     return reference;
   });
 }

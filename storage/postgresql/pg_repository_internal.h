@@ -2,6 +2,7 @@
 /// @file
 /// Pieces shared by the files that implement PostgresRepository (one per record type).
 
+#include <optional>
 #include <pqxx/pqxx>
 
 #include <string>
@@ -121,6 +122,15 @@ Page<Record> list_page(Transaction& transaction, const char* table, const char* 
     page.items.push_back(read_row(row));
   }
   return page;
+}
+
+/// "SELECT columns FROM table WHERE id = $1" in the caller's transaction, the row decoded with
+/// read_row(row), or nullopt. table and columns are constants of the caller.
+template <typename Record, typename ReadRow>
+std::optional<Record> find_by_id(Transaction& transaction, const char* table, const char* columns, Id id, ReadRow read_row) {
+  const pqxx::result rows = transaction.exec_params(std::string("SELECT ") + columns + " FROM " + table + " WHERE id = $1", id);
+  if (rows.empty()) return std::nullopt;
+  return read_row(rows[0]);
 }
 
 /// Locks the row of table with this id against deletion (FOR KEY SHARE) until the transaction

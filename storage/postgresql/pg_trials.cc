@@ -57,11 +57,9 @@ TrialRecord PostgresRepository::create_trial(const NewTrial& trial) {
 
 std::optional<TrialRecord> PostgresRepository::get_trial(Id id, bool with_signals) {
   return read("get trial", [id, with_signals](Transaction& transaction) -> std::optional<TrialRecord> {
-    const pqxx::result rows =
-        transaction.exec_params(std::string("SELECT ") + kTrialColumns + " FROM trials WHERE id = $1", id);
-    if (rows.empty()) return std::nullopt;
-    TrialRecord trial = read_trial(rows[0]);
-    if (with_signals) trial.signals = load_signals(transaction, SignalOwner::kTrial, id);
+    std::optional<TrialRecord> trial = find_by_id<TrialRecord>(transaction, "trials", kTrialColumns, id, read_trial);
+    if (!trial) return std::nullopt;
+    if (with_signals) trial->signals = load_signals(transaction, SignalOwner::kTrial, id);
     return trial;
   });
 }

@@ -64,10 +64,7 @@ TuningSessionRecord PostgresRepository::create_tuning_session(const NewTuningSes
 
 std::optional<TuningSessionRecord> PostgresRepository::get_tuning_session(Id id) {
   return read("get tuning session", [id](Transaction& transaction) -> std::optional<TuningSessionRecord> {
-    const pqxx::result rows =
-        transaction.exec_params(std::string("SELECT ") + kSessionColumns + " FROM tuning_sessions WHERE id = $1", id);
-    if (rows.empty()) return std::nullopt;
-    return read_session(rows[0]);
+    return find_by_id<TuningSessionRecord>(transaction, "tuning_sessions", kSessionColumns, id, read_session);
   });
 }
 
