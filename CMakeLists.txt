@@ -15,6 +15,7 @@ option(FFTUNE_BUILD_TESTS "Build the test suites" ON)
 option(FFTUNE_BUILD_BENCH "Build the benchmarks" ON)
 
 include(cmake/warnings.cmake)
+include(cmake/build_speed.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 

@@ -6,5 +6,5 @@ function(fftune_set_warnings target)
     -Wdouble-promotion -Wimplicit-fallthrough
     # GCC 12 false positives in inlined library code: -Wrestrict inside std::string operator+
     # (GCC bug 105329) and -Wuse-after-free inside Eigen's aligned realloc (Memory.h).
-    $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict -Wno-use-after-free>)
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict -Wno-use-after-free -Wno-stringop-overflow -Wno-array-bounds -Wno-stringop-overread>)
 endfunction()

@@ -15,6 +15,7 @@ target_include_directories(fftune_server PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gene
 target_link_libraries(fftune_server PUBLIC fftune_core fftune_storage fftune_web nlohmann_json::nlohmann_json
                       spdlog::spdlog PkgConfig::HTTPLIB PkgConfig::MATIO OpenSSL::Crypto)
 fftune_set_warnings(fftune_server)
+fftune_precompile(fftune_server Eigen/Dense nlohmann/json.hpp httplib.h spdlog/spdlog.h string vector optional)
 
 # The OpenAPI document's endpoint descriptions (server/api/openapi_api.cc), embedded in the
 # binary at build time: the daemon reads no files at run time.

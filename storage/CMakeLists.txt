@@ -8,3 +8,4 @@ file(GLOB_RECURSE FFTUNE_STORAGE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURC
 add_library(fftune_storage STATIC ${FFTUNE_STORAGE_SOURCES})
 target_link_libraries(fftune_storage PUBLIC fftune_core PRIVATE SQLite::SQLite3 PkgConfig::PQXX)
 fftune_set_warnings(fftune_storage)
+fftune_precompile(fftune_storage Eigen/Core pqxx/pqxx string vector optional chrono)

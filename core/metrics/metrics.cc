@@ -18,9 +18,14 @@ ErrorMetrics error_metrics(const Signal& e) {
   m.two_norm.resize(c);
   for (Eigen::Index i = 0; i < c; ++i) {
     const auto col = e.samples().col(i);
-    m.two_norm(i) = col.norm();
-    m.rms(i) = m.two_norm(i) / std::sqrt(static_cast<double>(e.length()));
+    const double n = static_cast<double>(e.length());
     m.max_abs(i) = col.cwiseAbs().maxCoeff();
+    // stableNorm scales as it sums: sqrt(Σ e²) neither underflows to 0 for errors of 1e-300 nor
+    // overflows for 1e200 (col.norm() does both). It is +inf only where the true two-norm
+    // exceeds the largest double; the RMS, scaled by the peak, is finite for every finite e.
+    m.two_norm(i) = col.stableNorm();
+    if (std::isfinite(m.two_norm(i))) m.rms(i) = m.two_norm(i) / std::sqrt(n);
+    else m.rms(i) = m.max_abs(i) * std::sqrt((col / m.max_abs(i)).squaredNorm() / n);
   }
   return m;
 }

@@ -10,7 +10,9 @@
 
 namespace fftune {
 
-/// Per channel: rms = sqrt(Σ e²/N), max = max |e|, two_norm = sqrt(Σ e²).
+/// Per channel: rms = sqrt(Σ e²/N), max = max |e|, two_norm = sqrt(Σ e²), computed without
+/// intermediate overflow or underflow (errors of 1e-300 or 1e200 give their true values).
+/// For finite e, rms and max are finite; two_norm is +inf only if sqrt(Σ e²) > DBL_MAX.
 struct ErrorMetrics {
   Eigen::VectorXd rms;
   Eigen::VectorXd max_abs;

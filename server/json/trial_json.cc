@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 
 #include "core/metrics/metrics.h"
@@ -63,8 +64,21 @@ storage::NewTrial assemble(std::map<std::string, Eigen::MatrixXd> signals, const
   if (!signals.count("r")) {
     throw ApiError::bad_request("give reference_id, signals.r or signals.y so that the reference is known", prefix + "r");
   }
+  // Uploaded values are finite (the parsers check); r = y + e or y = r − e derived from values
+  // near the largest double may not be, and neither may the two-norm of e.
+  for (const auto& [name, m] : signals) {
+    if (!m.allFinite()) {
+      throw ApiError::bad_request("is not finite where derived from the other signals (values near the largest double, " +
+                                      std::to_string(std::numeric_limits<double>::max()) + ")",
+                                  prefix + name);
+    }
+  }
+  const ErrorMetrics metrics = error_metrics(Signal(signals["e"], T));
+  if (!metrics.two_norm.allFinite()) {
+    throw ApiError::bad_request("is too large: its two-norm exceeds the largest double", ep);
+  }
   storage::NewTrial t;
-  t.metrics_json = dump(error_metrics_json(Signal(signals["e"], T)));
+  t.metrics_json = dump(error_metrics_json(metrics));
   t.axis_id = c.axis.id;
   if (c.reference) t.reference_id = c.reference->id;
   t.source = source;
@@ -271,10 +285,13 @@ storage::NewTrial trial_from_simulation(const TrialSignals& s, const TrialContex
   return assemble(std::move(signals), c, "", applied, "sim");
 }
 
+Json error_metrics_json(const ErrorMetrics& m) {
+  return {{"rms", per_channel(m.rms)}, {"max", per_channel(m.max_abs)}, {"two_norm", per_channel(m.two_norm)}};
+}
+
 Json error_metrics_json(const Signal& e) {
   if (e.length() == 0) return Json::object();
-  const ErrorMetrics m = error_metrics(e);
-  return {{"rms", per_channel(m.rms)}, {"max", per_channel(m.max_abs)}, {"two_norm", per_channel(m.two_norm)}};
+  return error_metrics_json(error_metrics(e));
 }
 
 const Signal* find_signal(const storage::TrialRecord& trial, const std::string& name) {

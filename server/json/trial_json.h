@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "core/metrics/metrics.h"
 #include "core/presets/presets.h"
 #include "core/stage/stage.h"
 #include "server/json/json_util.h"
@@ -49,7 +50,8 @@ storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& con
 /// A simulated trial of the virtual stage.
 storage::NewTrial trial_from_simulation(const TrialSignals& signals, const TrialContext& context, const Json& applied);
 
-/// {"rms","max","two_norm"} of the error.
+/// {"rms","max","two_norm"} of the error (numbers for one channel, arrays otherwise).
+Json error_metrics_json(const ErrorMetrics& metrics);
 Json error_metrics_json(const Signal& e);
 Json trial_to_json(const storage::TrialRecord& trial);
 /// {"sample_time","length","r","y","e","u_ff","u_fb"} (the signals present).

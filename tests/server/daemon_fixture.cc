@@ -1,8 +1,7 @@
 #include "tests/server/daemon_fixture.h"
 
-#include "tests/server/json_schema_check.h"
-
 #include <signal.h>
+#include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +12,8 @@
 #include <regex>
 #include <sstream>
 #include <thread>
+
+#include "tests/server/json_schema_check.h"
 
 namespace fftune::testing {
 
@@ -185,6 +186,24 @@ httplib::Result Daemon::patch_json(const std::string& path, const Json& body) co
   return client(port_).Patch(path.c_str(), body.dump(), "application/json");
 }
 httplib::Result Daemon::del(const std::string& path) const { return client(port_).Delete(path.c_str()); }
+
+std::string sqlite_integrity_check(const std::string& db_path) {
+  sqlite3* h = nullptr;
+  if (sqlite3_open_v2(db_path.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(h);
+    return "cannot open " + db_path;
+  }
+  std::string result;
+  sqlite3_exec(
+      h, "PRAGMA integrity_check",
+      [](void* out, int, char** v, char**) {
+        *static_cast<std::string*>(out) += v[0] ? v[0] : "";
+        return 0;
+      },
+      &result, nullptr);
+  sqlite3_close(h);
+  return result;
+}
 
 Json body_json(const httplib::Result& r) {
   if (!r) {

@@ -66,6 +66,9 @@ class Daemon {
 /// The entities mstch writes (&amp; &lt; &gt; &quot; &#39; &#x2F;) decoded.
 std::string html_unescape(std::string s);
 
+/// PRAGMA integrity_check on an SQLite file no daemon has open: "ok", or what SQLite reports.
+std::string sqlite_integrity_check(const std::string& db_path);
+
 /// Parses a response body as JSON (fails the test on error).
 Json body_json(const httplib::Result& r);
 

@@ -9,8 +9,10 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 
 #include "tests/server/daemon_fixture.h"
+#include "tests/server/test_postgres.h"
 
 namespace fftune::testing {
 namespace {
@@ -57,17 +59,34 @@ struct Counts {
   bool operator==(const Counts&) const = default;
 };
 
-class HostileInput : public ::testing::Test {
+/// GetParam(): the backend, "sqlite" or "postgresql" (a fresh schema on the test server).
+class HostileInput : public ::testing::TestWithParam<std::string> {
  protected:
-  Daemon d;
-  std::int64_t total(const std::string& path) { return body_json(d.get(path))["total"].get<std::int64_t>(); }
+  void SetUp() override {
+    std::string storage_args;
+    if (GetParam() == "postgresql") {
+      if (test_postgres_server().empty()) GTEST_SKIP() << "FFTUNE_TEST_POSTGRES is not set (./fftune.sh pg-start prints one)";
+      schema_ = std::make_unique<PostgresSchema>("hostile");
+      storage_args = schema_->storage_args();
+    }
+    daemon_ = std::make_unique<Daemon>(storage_args);
+    ASSERT_TRUE(daemon_->running());
+  }
+  void TearDown() override {
+    daemon_.reset();
+    schema_.reset();
+  }
+  std::int64_t total(const std::string& path) { return body_json(daemon_->get(path))["total"].get<std::int64_t>(); }
   Counts counts(int axis) {
     return {total("/api/v1/axes"), total("/api/v1/references"), total("/api/v1/axes/" + std::to_string(axis) + "/trials"), total("/api/v1/jobs"),
             total("/api/v1/axes/" + std::to_string(axis) + "/ilc-sessions"), total("/api/v1/axes/" + std::to_string(axis) + "/tuning-sessions")};
   }
+  std::unique_ptr<PostgresSchema> schema_;
+  std::unique_ptr<Daemon> daemon_;
 };
 
-TEST_F(HostileInput, EveryRequestIsAnsweredWithoutA5xxAndOnlyAcceptedOnesAreStored) {
+TEST_P(HostileInput, EveryRequestIsAnsweredWithoutA5xxAndOnlyAcceptedOnesAreStored) {
+  const Daemon& d = *daemon_;
   const int axis = body_json(d.post_json("/api/v1/axes", {{"name", "x"}, {"preset", "dai-double-mass"}}))["id"];
   const int ref = body_json(d.post_json("/api/v1/references", {{"name", "t"}, {"sample_time", 2e-4}, {"kind", "fourth_order"}, {"distance", 0.01},
                                                                 {"velocity", 0.2}, {"acceleration", 10}, {"jerk", 1000}, {"snap", 1e6}}))["id"];
@@ -137,6 +156,9 @@ TEST_F(HostileInput, EveryRequestIsAnsweredWithoutA5xxAndOnlyAcceptedOnesAreStor
   RecordProperty("statuses", summary);
   std::printf("%d hostile requests; statuses %s\n", requests, summary.c_str());
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, HostileInput, ::testing::Values("sqlite", "postgresql"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 }  // namespace
 }  // namespace fftune::testing

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "tests/server/daemon_fixture.h"
+#include "tests/server/test_postgres.h"
 
 namespace fftune::testing {
 namespace {
@@ -53,18 +54,6 @@ int worker_pid(const Json& worker_json) {
   return at == std::string::npos ? -1 : std::atoi(worker.c_str() + at + 8);
 }
 
-/// The first line psql prints for a query.
-std::string psql(const std::string& url, const std::string& sql) {
-  std::string out;
-  FILE* pipe = popen(("psql '" + url + "' -v ON_ERROR_STOP=1 -tAc \"" + sql + "\" 2>&1").c_str(), "r");
-  if (pipe == nullptr) return out;
-  char buffer[512];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
-  EXPECT_EQ(pclose(pipe), 0) << out;
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  return out;
-}
-
 /// The iteration an ILC session has stored, read from the SQLite file while no daemon runs.
 int sqlite_stored_iteration(const std::string& db_path, int session_id) {
   sqlite3* db = nullptr;
@@ -88,19 +77,15 @@ class JobLeaseTest : public ::testing::TestWithParam<std::string> {
     char tmpl[] = "/tmp/fftune-lease-XXXXXX";
     dir_ = mkdtemp(tmpl);
     if (GetParam() == "postgresql") {
-      const char* server = std::getenv("FFTUNE_TEST_POSTGRES");
-      if (server == nullptr || *server == '\0') GTEST_SKIP() << "FFTUNE_TEST_POSTGRES is not set (./fftune.sh pg-start prints one)";
-      server_ = server;
-      schema_ = "lease_" + std::to_string(getpid()) + "_" + std::to_string(++counter_);
-      psql(server_, "DROP SCHEMA IF EXISTS " + schema_ + " CASCADE; CREATE SCHEMA " + schema_);
-      const std::string url = server_ + (server_.find('?') == std::string::npos ? "?" : "&") + "options=-csearch_path%3D" + schema_;
-      storage_args_ = " --storage '" + url + "'";
+      if (test_postgres_server().empty()) GTEST_SKIP() << "FFTUNE_TEST_POSTGRES is not set (./fftune.sh pg-start prints one)";
+      schema_ = std::make_unique<PostgresSchema>("lease");
+      storage_args_ = schema_->storage_args();
     }
   }
   void TearDown() override {
     a_.reset();
     b_.reset();
-    if (!schema_.empty()) psql(server_, "DROP SCHEMA " + schema_ + " CASCADE");
+    schema_.reset();
     std::system(("rm -rf '" + dir_ + "'").c_str());
   }
   std::unique_ptr<Daemon> daemon(const std::string& args) { return std::make_unique<Daemon>(args + storage_args_, dir_); }
@@ -110,11 +95,11 @@ class JobLeaseTest : public ::testing::TestWithParam<std::string> {
     ASSERT_TRUE(a_->running() && b_->running());
   }
   int stored_iteration(int session_id) {
-    if (schema_.empty()) return sqlite_stored_iteration(dir_ + "/fftune.db", session_id);
-    return std::stoi(psql(server_, "SELECT iteration FROM " + schema_ + ".ilc_sessions WHERE id = " + std::to_string(session_id)));
+    if (!schema_) return sqlite_stored_iteration(dir_ + "/fftune.db", session_id);
+    return std::stoi(schema_->query("SELECT iteration FROM ilc_sessions WHERE id = " + std::to_string(session_id)));
   }
-  static inline int counter_ = 0;
-  std::string dir_, server_, schema_, storage_args_;
+  std::string dir_, storage_args_;
+  std::unique_ptr<PostgresSchema> schema_;
   std::unique_ptr<Daemon> a_, b_;
 };
 

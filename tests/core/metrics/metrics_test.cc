@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/stage/virtual_stage.h"
@@ -23,6 +25,24 @@ TEST(ErrorMetrics, SineOverWholePeriods) {
   EXPECT_NEAR(m.rms(0), 3.0 / std::sqrt(2.0), 1e-12);
   EXPECT_NEAR(m.max_abs(0), 3.0, 1e-12);
   EXPECT_NEAR(m.two_norm(0), 3.0 / std::sqrt(2.0) * std::sqrt(1000.0), 1e-9);
+}
+
+// Errors at the ends of the double range: sqrt(Σ e²) of e = 1e-300 underflows to 0 and of
+// e = 1e200 overflows to inf when summed plainly; the metrics are the closed forms
+// rms = |a|, two_norm = |a|·sqrt(N) for a constant a.
+TEST(ErrorMetrics, TinyAndHugeErrorsGiveTheirTrueValues) {
+  for (const double a : {1e-300, 4.9e-324, 1e200, -1e300}) {
+    const Eigen::Index N = 400;
+    const ErrorMetrics m = error_metrics(Signal(Eigen::MatrixXd::Constant(N, 1, a), kT));
+    EXPECT_NEAR(m.rms(0), std::abs(a), 1e-14 * std::abs(a)) << a;
+    EXPECT_EQ(m.max_abs(0), std::abs(a)) << a;
+    EXPECT_NEAR(m.two_norm(0), std::abs(a) * 20.0, 1e-14 * std::abs(a) * 20.0) << a;
+  }
+  // Near the largest double the two-norm itself is not representable; the RMS still is.
+  const double big = 0.9 * std::numeric_limits<double>::max();
+  const ErrorMetrics m = error_metrics(Signal(Eigen::MatrixXd::Constant(100, 1, big), kT));
+  EXPECT_TRUE(std::isinf(m.two_norm(0)));
+  EXPECT_NEAR(m.rms(0), big, 1e-14 * big);
 }
 
 TEST(MovingAverageAndStd, EqualBruteForceWindowsIncludingEnds) {
