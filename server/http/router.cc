@@ -83,12 +83,11 @@ Response Router::dispatch(Request request) const {
     if (head) response.body.clear();
     return response;
   }
-  if (!allowed.empty()) {
-    Response r = problem(405, "Method Not Allowed", request.method + " is not allowed on " + request.path + "; allowed: " + allowed);
-    r.headers["Allow"] = allowed;
-    return r;
-  }
-  return problem(404, "Not Found", "no endpoint " + request.path);
+  Response r = allowed.empty() ? problem(404, "Not Found", "no endpoint " + request.path)
+                                : problem(405, "Method Not Allowed", request.method + " is not allowed on " + request.path + "; allowed: " + allowed);
+  if (!allowed.empty()) r.headers["Allow"] = allowed;
+  if (head) r.body.clear();  // HEAD answers have no body, the 404 and 405 ones included (found by fuzz_router)
+  return r;
 }
 
 }  // namespace fftune::server
