@@ -13,12 +13,18 @@ endif()
 option(FFTUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FFTUNE_BUILD_TESTS "Build the test suites" ON)
 option(FFTUNE_BUILD_BENCH "Build the benchmarks" ON)
+option(FFTUNE_FUZZ "Build the libFuzzer targets in fuzz/ (Clang; turns the sanitizers on)" OFF)
+
+if(FFTUNE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "FFTUNE_FUZZ needs Clang for libFuzzer, not ${CMAKE_CXX_COMPILER_ID}: configure a fresh build directory "
+                      "with -DCMAKE_CXX_COMPILER=clang++ (Debian packages clang and libclang-rt-14-dev)")
+endif()
 
 include(cmake/warnings.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
-if(FFTUNE_SANITIZE)
+if(FFTUNE_SANITIZE OR FFTUNE_FUZZ)
   # -O1 keeps the sanitized Debug build (with Eigen's bounds assertions) fast enough to run every test.
   add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -38,6 +44,11 @@ if(FFTUNE_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+
+if(FFTUNE_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()
 
 if(FFTUNE_BUILD_BENCH)
