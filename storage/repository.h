@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "storage/history.h"
 #include "storage/records.h"
 
 namespace fftune::storage {
@@ -170,6 +171,27 @@ class Repository {
   virtual bool set_tuning_session_status(Id session_id, const std::string& status, const std::string& reason) = 0;
   /// Tasks in ascending order of iteration.
   virtual std::vector<TuningTaskRecord> list_tuning_tasks(Id session_id) = 0;
+
+  // Export and import of an axis's history (storage/history.h, docs/export-format.md).
+  /// Reads the axis and everything that hangs off it in one read transaction (one consistent
+  /// snapshot), every list ascending by id, signals included. A weak link (a controller's job, an
+  /// evaluation's trial or job) to a record outside the history is set to null and listed in
+  /// detached_links.
+  /// @return nullopt if there is no such axis.
+  virtual std::optional<AxisHistory> export_axis(Id axis_id) = 0;
+  /// Writes a history in one write transaction keeping every id, stamp, status and signal. A record
+  /// whose id exists in the target with identical content (every field, every signal byte; an ILC
+  /// session with its iterations and signals, a controller with its signals, a tuning session with
+  /// its tasks) is skipped; so re-importing a history is a no-op, and two histories that share a
+  /// reference import one after the other. The id sequences are advanced past the imported ids, so
+  /// that later creates never collide with them.
+  /// @throws fftune::InvalidArgument naming the record and field if the history is not
+  ///         self-contained (a record on another axis, a reference, trial or job named but missing,
+  ///         two records with one id) or a record fails the checks of its create_* (signal lengths,
+  ///         duplicate signal names, a controller's sample time …); StorageError(kConflict) "KIND ID
+  ///         exists in the target with different content (FIELD differs)" for the first record that
+  ///         differs. Nothing is written then.
+  virtual ImportOutcome import_history(const AxisHistory& history) = 0;
 
   // API tokens. The server hashes; storage keeps the record (never the secret).
   /// Stores the token, created_at = clock(), not revoked.

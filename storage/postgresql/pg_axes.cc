@@ -24,14 +24,6 @@ AxisRecord read_axis(const pqxx::row& row) {
   return axis;
 }
 
-/// The axis, locked FOR UPDATE when lock is set (update_axis).
-std::optional<AxisRecord> find_axis(Transaction& transaction, Id id, bool lock) {
-  const pqxx::result rows = transaction.exec_params(
-      std::string("SELECT ") + kAxisColumns + " FROM axes WHERE id = $1" + (lock ? " FOR UPDATE" : ""), id);
-  if (rows.empty()) return std::nullopt;
-  return read_axis(rows[0]);
-}
-
 // What refers to an axis (and blocks delete_axis without cascade), one query per table.
 constexpr const char* kDependents[] = {
     "SELECT 1 FROM trials WHERE axis_id = $1 LIMIT 1",
@@ -56,6 +48,14 @@ bool has_any_field(const AxisUpdate& update) {
 }
 
 }  // namespace
+
+// The axis, locked FOR UPDATE when lock is set (update_axis).
+std::optional<AxisRecord> find_axis(Transaction& transaction, Id id, bool lock) {
+  const pqxx::result rows = transaction.exec_params(
+      std::string("SELECT ") + kAxisColumns + " FROM axes WHERE id = $1" + (lock ? " FOR UPDATE" : ""), id);
+  if (rows.empty()) return std::nullopt;
+  return read_axis(rows[0]);
+}
 
 AxisRecord PostgresRepository::create_axis(const NewAxis& axis) {
   AxisRecord record;

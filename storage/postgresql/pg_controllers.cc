@@ -60,6 +60,26 @@ const char* order_clause(ControllerOrder order) {
 
 }  // namespace
 
+std::optional<ControllerRecord> find_controller(Transaction& transaction, Id id) {
+  return find_by_id<ControllerRecord>(transaction, "controllers", kControllerColumns, id, read_controller);
+}
+
+std::vector<ControllerEvaluationRecord> find_controller_evaluations(Transaction& transaction, Id controller_id) {
+  std::vector<ControllerEvaluationRecord> evaluations;
+  for (const pqxx::row& row : transaction.exec_params(std::string("SELECT ") + kEvaluationColumns +
+                                                          " FROM controller_evaluations WHERE controller_id = $1 "
+                                                          "ORDER BY id",
+                                                      controller_id)) {
+    evaluations.push_back(read_evaluation(row));
+  }
+  return evaluations;
+}
+
+std::optional<ControllerEvaluationRecord> find_evaluation(Transaction& transaction, Id id) {
+  return find_by_id<ControllerEvaluationRecord>(transaction, "controller_evaluations", kEvaluationColumns, id,
+                                                read_evaluation);
+}
+
 ControllerRecord PostgresRepository::create_controller(const NewController& controller) {
   require_valid_controller(controller);
   ControllerRecord record;
@@ -89,7 +109,7 @@ ControllerRecord PostgresRepository::create_controller(const NewController& cont
 
 std::optional<ControllerRecord> PostgresRepository::get_controller(Id id) {
   return read("get controller", [id](Transaction& transaction) -> std::optional<ControllerRecord> {
-    return find_by_id<ControllerRecord>(transaction, "controllers", kControllerColumns, id, read_controller);
+    return find_controller(transaction, id);
   });
 }
 
@@ -154,14 +174,7 @@ ControllerEvaluationRecord PostgresRepository::add_controller_evaluation(const N
 
 std::vector<ControllerEvaluationRecord> PostgresRepository::list_controller_evaluations(Id controller_id) {
   return read("list controller evaluations", [controller_id](Transaction& transaction) {
-    std::vector<ControllerEvaluationRecord> evaluations;
-    for (const pqxx::row& row : transaction.exec_params(std::string("SELECT ") + kEvaluationColumns +
-                                                            " FROM controller_evaluations WHERE controller_id = $1 "
-                                                            "ORDER BY id",
-                                                        controller_id)) {
-      evaluations.push_back(read_evaluation(row));
-    }
-    return evaluations;
+    return find_controller_evaluations(transaction, controller_id);
   });
 }
 

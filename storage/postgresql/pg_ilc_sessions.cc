@@ -28,6 +28,26 @@ IlcSessionRecord read_session(const pqxx::row& row) {
 
 }  // namespace
 
+std::optional<IlcSessionRecord> find_ilc_session(Transaction& transaction, Id id) {
+  return find_by_id<IlcSessionRecord>(transaction, "ilc_sessions", kSessionColumns, id, read_session);
+}
+
+std::vector<IlcIterationRecord> find_ilc_iterations(Transaction& transaction, Id session_id) {
+  std::vector<IlcIterationRecord> iterations;
+  for (const pqxx::row& row : transaction.exec_params(
+           "SELECT iteration, trial_id, metrics_json, created_at FROM ilc_iterations WHERE session_id = $1 "
+           "ORDER BY iteration",
+           session_id)) {
+    IlcIterationRecord iteration;
+    iteration.iteration = static_cast<int>(int8(row[0]));
+    iteration.trial_id = int8(row[1]);
+    iteration.metrics_json = text(row[2]);
+    iteration.created_at = text(row[3]);
+    iterations.push_back(std::move(iteration));
+  }
+  return iterations;
+}
+
 IlcSessionRecord PostgresRepository::create_ilc_session(const NewIlcSession& session) {
   IlcSessionRecord record;
   record.axis_id = session.axis_id;
@@ -55,7 +75,7 @@ IlcSessionRecord PostgresRepository::create_ilc_session(const NewIlcSession& ses
 
 std::optional<IlcSessionRecord> PostgresRepository::get_ilc_session(Id id) {
   return read("get ILC session", [id](Transaction& transaction) -> std::optional<IlcSessionRecord> {
-    return find_by_id<IlcSessionRecord>(transaction, "ilc_sessions", kSessionColumns, id, read_session);
+    return find_ilc_session(transaction, id);
   });
 }
 
@@ -98,21 +118,8 @@ bool PostgresRepository::set_ilc_session_status(Id session_id, const std::string
 }
 
 std::vector<IlcIterationRecord> PostgresRepository::list_ilc_iterations(Id session_id) {
-  return read("list ILC iterations", [session_id](Transaction& transaction) {
-    std::vector<IlcIterationRecord> iterations;
-    for (const pqxx::row& row : transaction.exec_params(
-             "SELECT iteration, trial_id, metrics_json, created_at FROM ilc_iterations WHERE session_id = $1 "
-             "ORDER BY iteration",
-             session_id)) {
-      IlcIterationRecord iteration;
-      iteration.iteration = static_cast<int>(int8(row[0]));
-      iteration.trial_id = int8(row[1]);
-      iteration.metrics_json = text(row[2]);
-      iteration.created_at = text(row[3]);
-      iterations.push_back(std::move(iteration));
-    }
-    return iterations;
-  });
+  return read("list ILC iterations",
+              [session_id](Transaction& transaction) { return find_ilc_iterations(transaction, session_id); });
 }
 
 std::optional<Signal> PostgresRepository::get_ilc_signal(Id session_id, int iteration) {

@@ -51,12 +51,6 @@ JobRecord read_job(const pqxx::row& row) {
   return job;
 }
 
-std::optional<JobRecord> find_job(Transaction& transaction, Id id) {
-  const pqxx::result rows = transaction.exec_params("SELECT " + job_columns() + " FROM jobs WHERE id = $1", id);
-  if (rows.empty()) return std::nullopt;
-  return read_job(rows[0]);
-}
-
 /// Who holds a job, read with the row locked FOR UPDATE until the transaction ends.
 struct JobHolder {
   std::string status;
@@ -72,6 +66,12 @@ std::optional<JobHolder> lock_job(Transaction& transaction, Id id) {
 }
 
 }  // namespace
+
+std::optional<JobRecord> find_job(Transaction& transaction, Id id) {
+  const pqxx::result rows = transaction.exec_params("SELECT " + job_columns() + " FROM jobs WHERE id = $1", id);
+  if (rows.empty()) return std::nullopt;
+  return read_job(rows[0]);
+}
 
 JobRecord PostgresRepository::create_job(const NewJob& job) {
   JobRecord record;

@@ -24,6 +24,13 @@ ReferenceRecord read_reference(const pqxx::row& row) {
 
 }  // namespace
 
+std::optional<ReferenceRecord> find_reference(Transaction& transaction, Id id, bool with_signals) {
+  std::optional<ReferenceRecord> reference =
+      find_by_id<ReferenceRecord>(transaction, "references_", kReferenceColumns, id, read_reference);
+  if (reference && with_signals) reference->signals = load_signals(transaction, SignalOwner::kReference, id);
+  return reference;
+}
+
 ReferenceRecord PostgresRepository::create_reference(const NewReference& reference) {
   require_uniform_shape(reference.signals);
   ReferenceRecord record;
@@ -51,10 +58,7 @@ ReferenceRecord PostgresRepository::create_reference(const NewReference& referen
 
 std::optional<ReferenceRecord> PostgresRepository::get_reference(Id id, bool with_signals) {
   return read("get reference", [id, with_signals](Transaction& transaction) -> std::optional<ReferenceRecord> {
-    std::optional<ReferenceRecord> reference = find_by_id<ReferenceRecord>(transaction, "references_", kReferenceColumns, id, read_reference);
-    if (!reference) return std::nullopt;
-    if (with_signals) reference->signals = load_signals(transaction, SignalOwner::kReference, id);
-    return reference;
+    return find_reference(transaction, id, with_signals);
   });
 }
 

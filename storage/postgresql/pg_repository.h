@@ -128,6 +128,15 @@ class PostgresRepository final : public Repository {
   bool set_tuning_session_status(Id session_id, const std::string& status, const std::string& reason) override;
   std::vector<TuningTaskRecord> list_tuning_tasks(Id session_id) override;
 
+  /// One REPEATABLE READ, READ ONLY transaction (one snapshot).
+  std::optional<AxisHistory> export_axis(Id axis_id) override;
+  /// One READ COMMITTED transaction, serialized with other imports by an advisory lock. Explicit
+  /// ids are inserted with OVERRIDING SYSTEM VALUE; before that, each id sequence is advanced
+  /// (setval, never backwards) past the highest imported id, so that creates running meanwhile
+  /// and later never collide with them. A sequence is not transactional: a refused import leaves
+  /// it advanced (a gap in the ids, as any refused write may).
+  ImportOutcome import_history(const AxisHistory& history) override;
+
   TokenRecord create_token(const NewToken& token) override;
   std::optional<TokenRecord> get_token(const std::string& key_id) override;
   std::vector<TokenRecord> list_tokens() override;

@@ -167,6 +167,25 @@ bool update_session_status(Transaction& transaction, const char* table, Id sessi
 /// axis or reference.
 Id insert_trial(Transaction& transaction, const NewTrial& trial, const std::string& created_at);
 
+// Records by id in the caller's transaction (nullopt if there is none): the public getters and the
+// history export and import (pg_history.cc) read through these. One per record type, each in the
+// file of its type.
+/// The axis, locked FOR UPDATE when lock is set (update_axis).
+std::optional<AxisRecord> find_axis(Transaction& transaction, Id id, bool lock);
+std::optional<ReferenceRecord> find_reference(Transaction& transaction, Id id, bool with_signals);
+std::optional<TrialRecord> find_trial(Transaction& transaction, Id id, bool with_signals);
+std::optional<IlcSessionRecord> find_ilc_session(Transaction& transaction, Id id);
+/// Ascending by iteration; empty for a missing session.
+std::vector<IlcIterationRecord> find_ilc_iterations(Transaction& transaction, Id session_id);
+std::optional<JobRecord> find_job(Transaction& transaction, Id id);
+std::optional<ControllerRecord> find_controller(Transaction& transaction, Id id);
+/// Ascending by id; empty for a missing controller.
+std::vector<ControllerEvaluationRecord> find_controller_evaluations(Transaction& transaction, Id controller_id);
+std::optional<ControllerEvaluationRecord> find_evaluation(Transaction& transaction, Id id);
+std::optional<TuningSessionRecord> find_tuning_session(Transaction& transaction, Id id);
+/// Ascending by iteration; empty for a missing session.
+std::vector<TuningTaskRecord> find_tuning_tasks(Transaction& transaction, Id session_id);
+
 /// In a catch block: rethrows a lost connection as it is (with_connection tries again), anything
 /// else as a StorageError prefixed with context (e.g. "trial 5, signal "e"").
 [[noreturn]] void rethrow_with_context(const std::string& context);

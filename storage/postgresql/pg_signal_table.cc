@@ -84,6 +84,19 @@ void insert_ilc_signal(Transaction& transaction, Id session_id, int iteration, c
              session_id, iteration, signal, describe_ilc_signal(session_id, iteration));
 }
 
+std::vector<IlcSignalRecord> load_ilc_signals(Transaction& transaction, Id session_id) {
+  const pqxx::result rows = transaction.exec_params(
+      std::string("SELECT iteration, ") + kShapeColumns + " FROM ilc_signals WHERE session_id = $1 ORDER BY iteration",
+      session_id);
+  std::vector<IlcSignalRecord> signals;
+  signals.reserve(rows.size());
+  for (const pqxx::row& row : rows) {
+    const int iteration = static_cast<int>(int8(row[0]));
+    signals.push_back(IlcSignalRecord{iteration, read_shape(row, 1, describe_ilc_signal(session_id, iteration))});
+  }
+  return signals;
+}
+
 std::optional<Signal> load_ilc_signal(Transaction& transaction, Id session_id, int iteration) {
   const pqxx::result rows = transaction.exec_params(
       std::string("SELECT ") + kShapeColumns + " FROM ilc_signals WHERE session_id = $1 AND iteration = $2",

@@ -33,6 +33,9 @@ std::optional<Signal> load_signal(Transaction& transaction, SignalOwner owner, I
 /// Inserts the learned signal of one ILC iteration (ilc_signals), in the caller's transaction.
 void insert_ilc_signal(Transaction& transaction, Id session_id, int iteration, const Signal& signal);
 
+/// Every learned signal of a session, ascending by iteration. @throws StorageError(kCorrupt).
+std::vector<IlcSignalRecord> load_ilc_signals(Transaction& transaction, Id session_id);
+
 /// The learned signal of one ILC iteration, or nullopt. @throws StorageError(kCorrupt).
 std::optional<Signal> load_ilc_signal(Transaction& transaction, Id session_id, int iteration);
 

@@ -25,6 +25,12 @@ TrialRecord read_trial(const pqxx::row& row) {
 
 }  // namespace
 
+std::optional<TrialRecord> find_trial(Transaction& transaction, Id id, bool with_signals) {
+  std::optional<TrialRecord> trial = find_by_id<TrialRecord>(transaction, "trials", kTrialColumns, id, read_trial);
+  if (trial && with_signals) trial->signals = load_signals(transaction, SignalOwner::kTrial, id);
+  return trial;
+}
+
 Id insert_trial(Transaction& transaction, const NewTrial& trial, const std::string& created_at) {
   require_row(transaction, "axes", "axis", trial.axis_id, "trial");
   if (trial.reference_id) require_row(transaction, "references_", "reference", *trial.reference_id, "trial");
@@ -57,10 +63,7 @@ TrialRecord PostgresRepository::create_trial(const NewTrial& trial) {
 
 std::optional<TrialRecord> PostgresRepository::get_trial(Id id, bool with_signals) {
   return read("get trial", [id, with_signals](Transaction& transaction) -> std::optional<TrialRecord> {
-    std::optional<TrialRecord> trial = find_by_id<TrialRecord>(transaction, "trials", kTrialColumns, id, read_trial);
-    if (!trial) return std::nullopt;
-    if (with_signals) trial->signals = load_signals(transaction, SignalOwner::kTrial, id);
-    return trial;
+    return find_trial(transaction, id, with_signals);
   });
 }
 

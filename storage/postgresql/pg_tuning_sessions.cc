@@ -39,6 +39,21 @@ TuningTaskRecord read_task(const pqxx::row& row) {
 
 }  // namespace
 
+std::optional<TuningSessionRecord> find_tuning_session(Transaction& transaction, Id id) {
+  return find_by_id<TuningSessionRecord>(transaction, "tuning_sessions", kSessionColumns, id, read_session);
+}
+
+std::vector<TuningTaskRecord> find_tuning_tasks(Transaction& transaction, Id session_id) {
+  std::vector<TuningTaskRecord> tasks;
+  for (const pqxx::row& row : transaction.exec_params(
+           "SELECT iteration, reference_id, trial_id, theta_json, metrics_json, created_at FROM tuning_tasks "
+           "WHERE session_id = $1 ORDER BY iteration",
+           session_id)) {
+    tasks.push_back(read_task(row));
+  }
+  return tasks;
+}
+
 TuningSessionRecord PostgresRepository::create_tuning_session(const NewTuningSession& session) {
   require_valid_tuning_session(session);
   TuningSessionRecord record;
@@ -64,7 +79,7 @@ TuningSessionRecord PostgresRepository::create_tuning_session(const NewTuningSes
 
 std::optional<TuningSessionRecord> PostgresRepository::get_tuning_session(Id id) {
   return read("get tuning session", [id](Transaction& transaction) -> std::optional<TuningSessionRecord> {
-    return find_by_id<TuningSessionRecord>(transaction, "tuning_sessions", kSessionColumns, id, read_session);
+    return find_tuning_session(transaction, id);
   });
 }
 
@@ -109,16 +124,8 @@ bool PostgresRepository::set_tuning_session_status(Id session_id, const std::str
 }
 
 std::vector<TuningTaskRecord> PostgresRepository::list_tuning_tasks(Id session_id) {
-  return read("list tuning tasks", [session_id](Transaction& transaction) {
-    std::vector<TuningTaskRecord> tasks;
-    for (const pqxx::row& row : transaction.exec_params(
-             "SELECT iteration, reference_id, trial_id, theta_json, metrics_json, created_at FROM tuning_tasks "
-             "WHERE session_id = $1 ORDER BY iteration",
-             session_id)) {
-      tasks.push_back(read_task(row));
-    }
-    return tasks;
-  });
+  return read("list tuning tasks",
+              [session_id](Transaction& transaction) { return find_tuning_tasks(transaction, session_id); });
 }
 
 }  // namespace fftune::storage::postgresql

@@ -99,6 +99,18 @@ void insert_ilc_signal(Connection& connection, Id session_id, int iteration, con
   run_insert(*insert, signal, describe_ilc_signal(session_id, iteration));
 }
 
+std::vector<IlcSignalRecord> load_ilc_signals(Connection& connection, Id session_id) {
+  auto select = connection.prepare(std::string("SELECT iteration, ") + kShapeColumns +
+                                   " FROM ilc_signals WHERE session_id = ? ORDER BY iteration");
+  select->bind_int64(1, session_id);
+  std::vector<IlcSignalRecord> signals;
+  while (select->step()) {
+    const int iteration = static_cast<int>(select->column_int64(0));
+    signals.push_back(IlcSignalRecord{iteration, read_shape(*select, 1, describe_ilc_signal(session_id, iteration))});
+  }
+  return signals;
+}
+
 std::optional<Signal> load_ilc_signal(Connection& connection, Id session_id, int iteration) {
   auto select = connection.prepare(std::string("SELECT ") + kShapeColumns +
                                    " FROM ilc_signals WHERE session_id = ? AND iteration = ?");

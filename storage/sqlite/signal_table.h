@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "storage/common/signal_owner.h"
+#include "storage/history.h"
 #include "storage/records.h"
 #include "storage/sqlite/connection.h"
 
@@ -35,6 +36,10 @@ std::optional<Signal> load_signal(Connection& connection, SignalOwner owner, Id 
 /// transaction. @throws StorageError(kConflict) if the iteration already has one or the session is
 ///         missing.
 void insert_ilc_signal(Connection& connection, Id session_id, int iteration, const Signal& signal);
+
+/// Every learned signal of a session, ascending by iteration. @throws StorageError(kCorrupt) as
+///         load_signals.
+std::vector<IlcSignalRecord> load_ilc_signals(Connection& connection, Id session_id);
 
 /// The learned signal of one ILC iteration, or nullopt. @throws StorageError(kCorrupt) as load_signals.
 std::optional<Signal> load_ilc_signal(Connection& connection, Id session_id, int iteration);

@@ -24,13 +24,6 @@ AxisRecord read_axis(const Statement& row) {
   return axis;
 }
 
-std::optional<AxisRecord> find_axis(Connection& connection, Id id) {
-  auto select = connection.prepare(std::string("SELECT ") + kAxisColumns + " FROM axes WHERE id = ?");
-  select->bind_int64(1, id);
-  if (!select->step()) return std::nullopt;
-  return read_axis(*select);
-}
-
 // What refers to an axis (and blocks delete_axis without cascade), one query per table.
 constexpr const char* kDependents[] = {
     "SELECT 1 FROM trials WHERE axis_id = ? LIMIT 1",
@@ -67,6 +60,13 @@ bool has_any_field(const AxisUpdate& update) {
 }
 
 }  // namespace
+
+std::optional<AxisRecord> find_axis(Connection& connection, Id id) {
+  auto select = connection.prepare(std::string("SELECT ") + kAxisColumns + " FROM axes WHERE id = ?");
+  select->bind_int64(1, id);
+  if (!select->step()) return std::nullopt;
+  return read_axis(*select);
+}
 
 AxisRecord SqliteRepository::create_axis(const NewAxis& axis) {
   AxisRecord record;

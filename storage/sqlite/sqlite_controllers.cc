@@ -61,6 +61,30 @@ const char* order_clause(ControllerOrder order) {
 
 }  // namespace
 
+std::optional<ControllerRecord> find_controller(Connection& connection, Id id) {
+  auto select = connection.prepare(std::string("SELECT ") + kControllerColumns + " FROM controllers WHERE id = ?");
+  select->bind_int64(1, id);
+  if (!select->step()) return std::nullopt;
+  return read_controller(*select);
+}
+
+std::vector<ControllerEvaluationRecord> find_controller_evaluations(Connection& connection, Id controller_id) {
+  auto select = connection.prepare(std::string("SELECT ") + kEvaluationColumns +
+                                   " FROM controller_evaluations WHERE controller_id = ? ORDER BY id");
+  select->bind_int64(1, controller_id);
+  std::vector<ControllerEvaluationRecord> evaluations;
+  while (select->step()) evaluations.push_back(read_evaluation(*select));
+  return evaluations;
+}
+
+std::optional<ControllerEvaluationRecord> find_evaluation(Connection& connection, Id id) {
+  auto select =
+      connection.prepare(std::string("SELECT ") + kEvaluationColumns + " FROM controller_evaluations WHERE id = ?");
+  select->bind_int64(1, id);
+  if (!select->step()) return std::nullopt;
+  return read_evaluation(*select);
+}
+
 ControllerRecord SqliteRepository::create_controller(const NewController& controller) {
   require_valid_controller(controller);
   ControllerRecord record;
@@ -100,12 +124,7 @@ ControllerRecord SqliteRepository::create_controller(const NewController& contro
 }
 
 std::optional<ControllerRecord> SqliteRepository::get_controller(Id id) {
-  return read([id](Connection& connection) -> std::optional<ControllerRecord> {
-    auto select = connection.prepare(std::string("SELECT ") + kControllerColumns + " FROM controllers WHERE id = ?");
-    select->bind_int64(1, id);
-    if (!select->step()) return std::nullopt;
-    return read_controller(*select);
-  });
+  return read([id](Connection& connection) { return find_controller(connection, id); });
 }
 
 Page<ControllerRecord> SqliteRepository::list_controllers(const ControllerQuery& query) {
@@ -176,14 +195,7 @@ ControllerEvaluationRecord SqliteRepository::add_controller_evaluation(const New
 }
 
 std::vector<ControllerEvaluationRecord> SqliteRepository::list_controller_evaluations(Id controller_id) {
-  return read([controller_id](Connection& connection) {
-    auto select = connection.prepare(std::string("SELECT ") + kEvaluationColumns +
-                                     " FROM controller_evaluations WHERE controller_id = ? ORDER BY id");
-    select->bind_int64(1, controller_id);
-    std::vector<ControllerEvaluationRecord> evaluations;
-    while (select->step()) evaluations.push_back(read_evaluation(*select));
-    return evaluations;
-  });
+  return read([controller_id](Connection& connection) { return find_controller_evaluations(connection, controller_id); });
 }
 
 std::vector<ControllerEvaluationRecord> SqliteRepository::list_axis_evaluations(Id axis_id, int limit) {

@@ -27,14 +27,31 @@ IlcSessionRecord read_session(const Statement& row) {
   return session;
 }
 
-std::optional<IlcSessionRecord> find_session(Connection& connection, Id id) {
+}  // namespace
+
+std::optional<IlcSessionRecord> find_ilc_session(Connection& connection, Id id) {
   auto select = connection.prepare(std::string("SELECT ") + kSessionColumns + " FROM ilc_sessions WHERE id = ?");
   select->bind_int64(1, id);
   if (!select->step()) return std::nullopt;
   return read_session(*select);
 }
 
-}  // namespace
+std::vector<IlcIterationRecord> find_ilc_iterations(Connection& connection, Id session_id) {
+  auto select = connection.prepare(
+      "SELECT iteration, trial_id, metrics_json, created_at FROM ilc_iterations WHERE session_id = ? "
+      "ORDER BY iteration");
+  select->bind_int64(1, session_id);
+  std::vector<IlcIterationRecord> iterations;
+  while (select->step()) {
+    IlcIterationRecord iteration;
+    iteration.iteration = static_cast<int>(select->column_int64(0));
+    iteration.trial_id = select->column_int64(1);
+    iteration.metrics_json = select->column_text(2);
+    iteration.created_at = select->column_text(3);
+    iterations.push_back(std::move(iteration));
+  }
+  return iterations;
+}
 
 IlcSessionRecord SqliteRepository::create_ilc_session(const NewIlcSession& session) {
   IlcSessionRecord record;
@@ -72,7 +89,7 @@ IlcSessionRecord SqliteRepository::create_ilc_session(const NewIlcSession& sessi
 }
 
 std::optional<IlcSessionRecord> SqliteRepository::get_ilc_session(Id id) {
-  return read([id](Connection& connection) { return find_session(connection, id); });
+  return read([id](Connection& connection) { return find_ilc_session(connection, id); });
 }
 
 Page<IlcSessionRecord> SqliteRepository::list_ilc_sessions(const IlcSessionQuery& query) {
@@ -126,22 +143,7 @@ bool SqliteRepository::set_ilc_session_status(Id session_id, const std::string& 
 }
 
 std::vector<IlcIterationRecord> SqliteRepository::list_ilc_iterations(Id session_id) {
-  return read([session_id](Connection& connection) {
-    auto select = connection.prepare(
-        "SELECT iteration, trial_id, metrics_json, created_at FROM ilc_iterations WHERE session_id = ? "
-        "ORDER BY iteration");
-    select->bind_int64(1, session_id);
-    std::vector<IlcIterationRecord> iterations;
-    while (select->step()) {
-      IlcIterationRecord iteration;
-      iteration.iteration = static_cast<int>(select->column_int64(0));
-      iteration.trial_id = select->column_int64(1);
-      iteration.metrics_json = select->column_text(2);
-      iteration.created_at = select->column_text(3);
-      iterations.push_back(std::move(iteration));
-    }
-    return iterations;
-  });
+  return read([session_id](Connection& connection) { return find_ilc_iterations(connection, session_id); });
 }
 
 std::optional<Signal> SqliteRepository::get_ilc_signal(Id session_id, int iteration) {

@@ -46,13 +46,6 @@ JobRecord read_job(const Statement& row) {
   return job;
 }
 
-std::optional<JobRecord> find_job(Connection& connection, Id id) {
-  auto select = connection.prepare(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?");
-  select->bind_int64(1, id);
-  if (!select->step()) return std::nullopt;
-  return read_job(*select);
-}
-
 /// A running job whose lease has run out.
 struct ExpiredJob {
   Id id = 0;
@@ -88,6 +81,13 @@ std::string lease_deadline(std::chrono::milliseconds lease) {
 }
 
 }  // namespace
+
+std::optional<JobRecord> find_job(Connection& connection, Id id) {
+  auto select = connection.prepare(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?");
+  select->bind_int64(1, id);
+  if (!select->step()) return std::nullopt;
+  return read_job(*select);
+}
 
 JobRecord SqliteRepository::create_job(const NewJob& job) {
   JobRecord record;

@@ -25,6 +25,18 @@ ReferenceRecord read_reference(const Statement& row) {
 
 }  // namespace
 
+std::optional<ReferenceRecord> find_reference(Connection& connection, Id id, bool with_signals) {
+  std::optional<ReferenceRecord> reference;
+  {
+    auto select = connection.prepare(std::string("SELECT ") + kReferenceColumns + " FROM references_ WHERE id = ?");
+    select->bind_int64(1, id);
+    if (!select->step()) return std::nullopt;
+    reference = read_reference(*select);
+  }
+  if (with_signals) reference->signals = load_signals(connection, SignalOwner::kReference, id);
+  return reference;
+}
+
 ReferenceRecord SqliteRepository::create_reference(const NewReference& reference) {
   require_uniform_shape(reference.signals);
   ReferenceRecord record;
@@ -61,17 +73,7 @@ ReferenceRecord SqliteRepository::create_reference(const NewReference& reference
 }
 
 std::optional<ReferenceRecord> SqliteRepository::get_reference(Id id, bool with_signals) {
-  return read([id, with_signals](Connection& connection) -> std::optional<ReferenceRecord> {
-    std::optional<ReferenceRecord> reference;
-    {
-      auto select = connection.prepare(std::string("SELECT ") + kReferenceColumns + " FROM references_ WHERE id = ?");
-      select->bind_int64(1, id);
-      if (!select->step()) return std::nullopt;
-      reference = read_reference(*select);
-    }
-    if (with_signals) reference->signals = load_signals(connection, SignalOwner::kReference, id);
-    return reference;
-  });
+  return read([id, with_signals](Connection& connection) { return find_reference(connection, id, with_signals); });
 }
 
 Page<ReferenceRecord> SqliteRepository::list_references(const ReferenceQuery& query) {

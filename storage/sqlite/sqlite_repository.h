@@ -214,6 +214,12 @@ class SqliteRepository final : public Repository {
   /// Empty for a missing session.
   std::vector<TuningTaskRecord> list_tuning_tasks(Id session_id) override;
 
+  /// One read transaction (one snapshot of the file).
+  std::optional<AxisHistory> export_axis(Id axis_id) override;
+  /// One BEGIN IMMEDIATE transaction. Rows inserted with their own id raise the AUTOINCREMENT
+  /// counter (sqlite_sequence) to at least that id, so later creates get fresh ids.
+  ImportOutcome import_history(const AxisHistory& history) override;
+
   /// Stores the token with created_at = clock(); expires_at "" is stored as NULL.
   /// @throws fftune::InvalidArgument("key_id" / "user" / "salt_hex" / "hash_hex") if empty;
   ///         StorageError(kConflict) "token key_id "K" already exists" (nothing written).

@@ -124,6 +124,24 @@ void require_step_fits_session(Connection& connection, const char* table, const 
 bool update_session_status(Connection& connection, const char* table, Id session_id, const std::string& status,
                            const std::string& reason, const std::string& updated_at);
 
+// Records by id in the caller's transaction (nullopt if there is none): the public getters and the
+// history export and import (sqlite_history.cc) read through these. One per record type, each in
+// the file of its type.
+std::optional<AxisRecord> find_axis(Connection& connection, Id id);
+std::optional<ReferenceRecord> find_reference(Connection& connection, Id id, bool with_signals);
+std::optional<TrialRecord> find_trial(Connection& connection, Id id, bool with_signals);
+std::optional<IlcSessionRecord> find_ilc_session(Connection& connection, Id id);
+/// Ascending by iteration; empty for a missing session.
+std::vector<IlcIterationRecord> find_ilc_iterations(Connection& connection, Id session_id);
+std::optional<JobRecord> find_job(Connection& connection, Id id);
+std::optional<ControllerRecord> find_controller(Connection& connection, Id id);
+/// Ascending by id; empty for a missing controller.
+std::vector<ControllerEvaluationRecord> find_controller_evaluations(Connection& connection, Id controller_id);
+std::optional<ControllerEvaluationRecord> find_evaluation(Connection& connection, Id id);
+std::optional<TuningSessionRecord> find_tuning_session(Connection& connection, Id id);
+/// Ascending by iteration; empty for a missing session.
+std::vector<TuningTaskRecord> find_tuning_tasks(Connection& connection, Id session_id);
+
 /// Inserts a trial (its row and its signals) inside the caller's write transaction, stamped
 /// created_at; create_trial, record_ilc_step and record_tuning_step store trials through this. Call
 /// require_valid_trial (storage/common/record_checks.h) first.

@@ -26,6 +26,18 @@ TrialRecord read_trial(const Statement& row) {
 
 }  // namespace
 
+std::optional<TrialRecord> find_trial(Connection& connection, Id id, bool with_signals) {
+  std::optional<TrialRecord> trial;
+  {
+    auto select = connection.prepare(std::string("SELECT ") + kTrialColumns + " FROM trials WHERE id = ?");
+    select->bind_int64(1, id);
+    if (!select->step()) return std::nullopt;
+    trial = read_trial(*select);
+  }
+  if (with_signals) trial->signals = load_signals(connection, SignalOwner::kTrial, id);
+  return trial;
+}
+
 Id insert_trial(Connection& connection, const NewTrial& trial, const std::string& created_at) {
   require_row(connection, "axes", "axis", trial.axis_id, "trial");
   if (trial.reference_id) require_row(connection, "references_", "reference", *trial.reference_id, "trial");
@@ -68,17 +80,7 @@ TrialRecord SqliteRepository::create_trial(const NewTrial& trial) {
 }
 
 std::optional<TrialRecord> SqliteRepository::get_trial(Id id, bool with_signals) {
-  return read([id, with_signals](Connection& connection) -> std::optional<TrialRecord> {
-    std::optional<TrialRecord> trial;
-    {
-      auto select = connection.prepare(std::string("SELECT ") + kTrialColumns + " FROM trials WHERE id = ?");
-      select->bind_int64(1, id);
-      if (!select->step()) return std::nullopt;
-      trial = read_trial(*select);
-    }
-    if (with_signals) trial->signals = load_signals(connection, SignalOwner::kTrial, id);
-    return trial;
-  });
+  return read([id, with_signals](Connection& connection) { return find_trial(connection, id, with_signals); });
 }
 
 Page<TrialRecord> SqliteRepository::list_trials(const TrialQuery& query) {

@@ -39,6 +39,23 @@ TuningTaskRecord read_task(const Statement& row) {
 
 }  // namespace
 
+std::optional<TuningSessionRecord> find_tuning_session(Connection& connection, Id id) {
+  auto select = connection.prepare(std::string("SELECT ") + kSessionColumns + " FROM tuning_sessions WHERE id = ?");
+  select->bind_int64(1, id);
+  if (!select->step()) return std::nullopt;
+  return read_session(*select);
+}
+
+std::vector<TuningTaskRecord> find_tuning_tasks(Connection& connection, Id session_id) {
+  auto select = connection.prepare(
+      "SELECT iteration, reference_id, trial_id, theta_json, metrics_json, created_at FROM tuning_tasks "
+      "WHERE session_id = ? ORDER BY iteration");
+  select->bind_int64(1, session_id);
+  std::vector<TuningTaskRecord> tasks;
+  while (select->step()) tasks.push_back(read_task(*select));
+  return tasks;
+}
+
 TuningSessionRecord SqliteRepository::create_tuning_session(const NewTuningSession& session) {
   require_valid_tuning_session(session);
   TuningSessionRecord record;
@@ -71,13 +88,7 @@ TuningSessionRecord SqliteRepository::create_tuning_session(const NewTuningSessi
 }
 
 std::optional<TuningSessionRecord> SqliteRepository::get_tuning_session(Id id) {
-  return read([id](Connection& connection) -> std::optional<TuningSessionRecord> {
-    auto select =
-        connection.prepare(std::string("SELECT ") + kSessionColumns + " FROM tuning_sessions WHERE id = ?");
-    select->bind_int64(1, id);
-    if (!select->step()) return std::nullopt;
-    return read_session(*select);
-  });
+  return read([id](Connection& connection) { return find_tuning_session(connection, id); });
 }
 
 Page<TuningSessionRecord> SqliteRepository::list_tuning_sessions(const TuningSessionQuery& query) {
@@ -136,15 +147,7 @@ bool SqliteRepository::set_tuning_session_status(Id session_id, const std::strin
 }
 
 std::vector<TuningTaskRecord> SqliteRepository::list_tuning_tasks(Id session_id) {
-  return read([session_id](Connection& connection) {
-    auto select = connection.prepare(
-        "SELECT iteration, reference_id, trial_id, theta_json, metrics_json, created_at FROM tuning_tasks "
-        "WHERE session_id = ? ORDER BY iteration");
-    select->bind_int64(1, session_id);
-    std::vector<TuningTaskRecord> tasks;
-    while (select->step()) tasks.push_back(read_task(*select));
-    return tasks;
-  });
+  return read([session_id](Connection& connection) { return find_tuning_tasks(connection, session_id); });
 }
 
 }  // namespace fftune::storage::sqlite
