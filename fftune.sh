@@ -12,7 +12,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libsqlite3-dev libopencv-dev fonts-dejavu-core libmatio-dev
-  libcpp-httplib-dev libspdlog-dev libcli11-dev libmstch-dev libssl-dev
+  libcpp-httplib-dev libspdlog-dev libcli11-dev libmstch-dev libssl-dev libarchive-dev
   curl jq chromium
   postgresql libpqxx-dev  # the PostgreSQL backend, and the throwaway cluster of its tests
 )

@@ -2,6 +2,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # MATLAB .mat files (server/io); Debian's matio brings HDF5 (v7.3) and zlib (compressed v7).
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+# fftuned export/import (server/io/history_archive.cc): gzip-compressed tar files.
+pkg_check_modules(LIBARCHIVE REQUIRED IMPORTED_TARGET libarchive)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED)
@@ -13,7 +15,7 @@ list(FILTER FFTUNE_SERVER_SOURCES EXCLUDE REGEX "/(main|demo_main)\\.cc$")
 add_library(fftune_server STATIC ${FFTUNE_SERVER_SOURCES})
 target_include_directories(fftune_server PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(fftune_server PUBLIC fftune_core fftune_storage fftune_web nlohmann_json::nlohmann_json
-                      spdlog::spdlog PkgConfig::HTTPLIB PkgConfig::MATIO OpenSSL::Crypto)
+                      spdlog::spdlog PkgConfig::HTTPLIB PkgConfig::MATIO PkgConfig::LIBARCHIVE OpenSSL::Crypto)
 fftune_set_warnings(fftune_server)
 
 # The OpenAPI document's endpoint descriptions (server/api/openapi_api.cc), embedded in the

@@ -1,4 +1,4 @@
-// fftuned: the fftune daemon. Subcommands: serve, migrate, token create|list|revoke, version
+// fftuned: the fftune daemon. Subcommands: serve, migrate, token create|list|revoke, export, import, version
 // (DESIGN.md "The command line").
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -18,6 +18,7 @@
 #include "server/auth/access.h"
 #include "server/auth/token.h"
 #include "server/http/http_server.h"
+#include "server/io/history_commands.h"
 #include "server/jobs/ff_jobs.h"
 #include "server/jobs/ilc_jobs.h"
 #include "server/jobs/job_runner.h"
@@ -232,6 +233,16 @@ int main(int argc, char** argv) {
   auto* token_revoke_cmd = token_cmd->add_subcommand("revoke", "revoke a token by its key id");
   token_revoke_cmd->add_option("key_id", token_key, "the key id (fftuned token list)")->required();
   token_revoke_cmd->add_option("--storage", storage_url, "storage URL")->capture_default_str();
+  auto* export_cmd = cli.add_subcommand("export", "write an axis's whole history to a file (docs/export-format.md)");
+  std::int64_t export_axis_id = 0;
+  std::string export_output = "-";
+  export_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://…")->capture_default_str();
+  export_cmd->add_option("--axis", export_axis_id, "the axis's id")->required()->check(CLI::PositiveNumber);
+  export_cmd->add_option("--output,-o", export_output, "the file to write (-: standard output)")->capture_default_str();
+  auto* import_cmd = cli.add_subcommand("import", "import a history written by fftuned export, keeping its ids (one transaction)");
+  std::string import_input;
+  import_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://…")->capture_default_str();
+  import_cmd->add_option("file", import_input, "the file to read (-: standard input)")->required();
   cli.add_subcommand("version", "print the version");
 
   CLI11_PARSE(cli, argc, argv);
@@ -240,6 +251,8 @@ int main(int argc, char** argv) {
     if (token_create_cmd->parsed()) return token_create(storage_url, token_user, token_role, token_days);
     if (token_list_cmd->parsed()) return token_list(storage_url);
     if (token_revoke_cmd->parsed()) return token_revoke(storage_url, token_key);
+    if (export_cmd->parsed()) return fftune::server::export_history_command(storage_url, export_axis_id, export_output);
+    if (import_cmd->parsed()) return fftune::server::import_history_command(storage_url, import_input);
     if (migrate_cmd->parsed()) {
       auto repo = fftune::storage::open_repository(storage_url);
       std::printf("schema version %d (%s)\n", repo->schema_version(), repo->backend().c_str());
