@@ -144,9 +144,10 @@ TEST(MdiTest, BadInputNamesTheField) {
   const SmallLoop l = small_loop();
   MdiController c{mdi_model_part(l.plant), Eigen::VectorXd::Zero(4)};
   const Signal r = l.reference.position;
-  for (auto [s, field] : {std::pair{MdiSettings{0, 1, 0, 0}, "taps"}, std::pair{MdiSettings{4, 0, 0, 0}, "we"},
+  // A pair, not a structured binding: lambdas capture bindings only from C++20 on, which Clang 14 lacks.
+  for (const auto& bad : {std::pair{MdiSettings{0, 1, 0, 0}, "taps"}, std::pair{MdiSettings{4, 0, 0, 0}, "we"},
                           std::pair{MdiSettings{4, 1, -1, 0}, "wu"}, std::pair{MdiSettings{4, 1, 0, -1}, "wdu"}})
-    EXPECT_TRUE(throws_invalid([&] { mdi_update(l.feedback, c, r, r, r, s); }, field));
+    EXPECT_TRUE(throws_invalid([&] { mdi_update(l.feedback, c, r, r, r, bad.first); }, bad.second));
   EXPECT_TRUE(throws_invalid([&] { mdi_update(l.feedback, c, r, r, r, MdiSettings{3, 1, 0, 0}); }, "theta"));
   const Signal shorter(r.samples().topRows(r.length() - 1), l.T);
   EXPECT_TRUE(throws_invalid([&] { mdi_update(l.feedback, c, r, shorter, r, MdiSettings{}); }, "y"));
