@@ -76,8 +76,19 @@ std::variant<fftune::server::AuthConfig, std::string> auth_config(const AuthOpti
   return config;
 }
 
+/// The connection limits of `serve` (docs/reliability.md "Slow clients"), as the flags give them.
+struct ConnectionOptions {
+  int max_connections = 512;
+  int max_connections_per_peer = 128;
+  double header_timeout_s = 10;
+  double body_timeout_s = 10;
+  double min_body_rate_kib_s = 64;
+  int keep_alive_s = 5;
+};
+
 int serve(const std::string& listen, int port, const std::string& storage_url, int http_threads, int workers, int compute_threads,
-          double job_lease_s, std::int64_t max_samples, std::size_t max_body_mb, const std::string& port_file, const AuthOptions& auth_options) {
+          double job_lease_s, std::int64_t max_samples, std::size_t max_body_mb, const std::string& port_file, const AuthOptions& auth_options,
+          const ConnectionOptions& connections) {
   using namespace fftune;
   keep_large_buffers_in_the_heap();
   const auto auth = auth_config(auth_options, listen);
@@ -113,6 +124,12 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   config.port = port;
   config.threads = http_threads;
   config.max_body_bytes = max_body_mb << 20;
+  config.max_connections = connections.max_connections;
+  config.max_connections_per_peer = connections.max_connections_per_peer;
+  config.keep_alive_s = connections.keep_alive_s;
+  config.request_limits.header_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(connections.header_timeout_s * 1000));
+  config.request_limits.body_grace = std::chrono::milliseconds(static_cast<std::int64_t>(connections.body_timeout_s * 1000));
+  config.request_limits.min_body_bytes_per_s = connections.min_body_rate_kib_s * 1024.0;
   server::HttpServer http(router, config);
   const int bound = http.bind();
   jobs.start();
@@ -197,7 +214,30 @@ int main(int argc, char** argv) {
   serve_cmd->add_option("--listen", listen, "address to listen on")->capture_default_str();
   serve_cmd->add_option("--port", port, "port (0: any free port)")->capture_default_str()->check(CLI::Range(0, 65535));
   serve_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://user@host:port/db")->capture_default_str();
-  serve_cmd->add_option("--http-threads", http_threads, "HTTP worker threads")->capture_default_str()->check(CLI::Range(1, 256));
+  serve_cmd->add_option("--http-threads", http_threads, "connection threads kept ready (more start on demand, up to --max-connections)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  ConnectionOptions connections;
+  serve_cmd->add_option("--max-connections", connections.max_connections, "connections served at once; further ones are answered 503 at once")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  serve_cmd->add_option("--max-connections-per-peer", connections.max_connections_per_peer,
+                        "connections one client address may hold at once (0: no limit; behind a reverse proxy, 0)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
+  serve_cmd->add_option("--header-timeout-s", connections.header_timeout_s, "a request line and its headers must arrive within this, in all (else 408)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 3600.0));
+  serve_cmd->add_option("--body-timeout-s", connections.body_timeout_s,
+                        "a body's grace: after it, the body must have arrived at --min-body-rate-kib-s on average (else 408)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 3600.0));
+  serve_cmd->add_option("--min-body-rate-kib-s", connections.min_body_rate_kib_s, "slowest average body upload rate accepted after the grace (KiB/s)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 1e7));
+  serve_cmd->add_option("--keep-alive-s", connections.keep_alive_s, "an idle connection waiting for its next request is closed after this")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 3600));
   serve_cmd->add_option("--workers", workers, "job worker threads")->capture_default_str()->check(CLI::Range(1, 64));
   serve_cmd->add_option("--compute-threads", compute_threads, "threads one job may use (0: the cores shared out between the workers)")
       ->capture_default_str()
@@ -247,7 +287,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(cli, argc, argv);
   try {
-    if (serve_cmd->parsed()) return serve(listen, port, storage_url, http_threads, workers, compute_threads, job_lease_s, max_samples, max_body_mb, port_file, auth);
+    if (serve_cmd->parsed()) return serve(listen, port, storage_url, http_threads, workers, compute_threads, job_lease_s, max_samples, max_body_mb, port_file, auth, connections);
     if (token_create_cmd->parsed()) return token_create(storage_url, token_user, token_role, token_days);
     if (token_list_cmd->parsed()) return token_list(storage_url);
     if (token_revoke_cmd->parsed()) return token_revoke(storage_url, token_key);
