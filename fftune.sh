@@ -292,6 +292,8 @@ cmd_bench() {
   build build/release Release -DFFTUNE_BUILD_BENCH=ON
   "$ROOT/build/release/bench/deltaf_peer"
   /usr/bin/python3 "$ROOT/bench/api_driver.py" "$ROOT/build/release/server/fftuned"
+  # Load: 8 clients for 60 s, job workers saturated in the second half (docs/reliability.md "Load").
+  /usr/bin/python3 "$ROOT/bench/loadtest.py" "$ROOT/build/release/server/fftuned" --seconds 60 --clients 8
   # Scale-out over PostgreSQL: a throwaway cluster, stopped by the trap.
   start_test_postgres
   /usr/bin/python3 "$ROOT/bench/scaleout.py" "$ROOT/build/release/server/fftuned" "$FFTUNE_TEST_POSTGRES"
