@@ -14,6 +14,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -231,6 +232,9 @@ TEST_F(SlowClients, StalledConnectionsOfEveryKindNeitherStarveRequestsNorOutlive
   }
   trickling = false;
   trickler.join();
+  std::map<std::string, double> latest_close_s;  // per kind, for the record (docs/reliability.md)
+  for (const Stall& s : stalls) latest_close_s[s.kind] = std::max(latest_close_s[s.kind], s.closed_after_s);
+  for (const auto& [kind, seconds] : latest_close_s) RecordProperty("closed_within_s: " + kind, std::to_string(seconds));
   for (const Stall& s : stalls) {
     if (s.closed_after_s < 0) {
       ADD_FAILURE() << s.kind << ": still open " << seconds_since(s.stalled_at) << " s after it stalled (deadline " << s.close_within_s << " s)";
