@@ -568,8 +568,22 @@ TEST_P(ExportImport, RoundTripsAcrossBackends) {
   EXPECT_EQ(inserted(imported->import_history(history)), 23);
   const AxisHistory back = exported(*imported, s.axis);
   expect_same_history(history, back);
-  // And home again: identical, so nothing to write.
-  EXPECT_EQ(inserted(repo_->import_history(back)), 0);
+  // And back to the first backend: the same history again.
+  const std::unique_ptr<TestDatabase> home = fresh_database(backend());
+  const std::unique_ptr<Repository> again = home->open(FixedClock().clock());
+  EXPECT_EQ(inserted(again->import_history(back)), 23);
+  expect_same_history(history, exported(*again, s.axis));
+  // Into the source itself: the cut links are known to the first file only (the target never
+  // had them), so the second-generation file differs from the source in them and is refused.
+  EXPECT_EQ(inserted(repo_->import_history(history)), 0);
+  try {
+    repo_->import_history(back);
+    ADD_FAILURE() << "the links the target never had were taken as equal";
+  } catch (const StorageError& error) {
+    EXPECT_EQ(std::string(error.what()), "controller " + std::to_string(s.detached_controller) +
+                                             " exists in the target with different content (job_id differs); nothing "
+                                             "was imported");
+  }
 }
 
 FFTUNE_ON_EVERY_BACKEND(ExportImport);
