@@ -72,7 +72,12 @@ class ArchiveWriter {
   ArchiveWriter(const std::string& target, const std::string& shown) : shown_(shown), archive_(archive_write_new()) {
     if (!archive_) throw HistoryArchiveError("cannot write " + shown_ + ": out of memory");
     check(archive_write_add_filter_gzip(archive_.get()), "choosing gzip");
+    // Level 1: float64 samples barely compress better at higher levels, which cost several times
+    // the time (docs/export-format.md "Performance").
+    check(archive_write_set_filter_option(archive_.get(), "gzip", "compression-level", "1"), "setting the gzip level");
     check(archive_write_set_format_pax_restricted(archive_.get()), "choosing the tar format");
+    // No zero padding after the gzip stream (gzip(1) would warn of trailing garbage, tar exit 2).
+    check(archive_write_set_bytes_in_last_block(archive_.get(), 1), "setting the last block");
     check(archive_write_open_filename(archive_.get(), target == "-" ? nullptr : target.c_str()), "opening");
     mtime_ = std::time(nullptr);
   }
@@ -130,6 +135,7 @@ class ArchiveReader {
     }
     const char* name = archive_entry_pathname(entry);
     if (name == nullptr) throw HistoryArchiveError(shown_ + ": an entry has no name" + where());
+    if (archive_entry_filetype(entry) == AE_IFDIR) return next();  // "signals/" of a file repacked by hand
     if (archive_entry_filetype(entry) != AE_IFREG) {
       throw HistoryArchiveError(shown_ + ": entry \"" + std::string(name) + "\" is not a regular file");
     }

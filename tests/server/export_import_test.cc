@@ -26,15 +26,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CommandResult {
   int status = -1;     ///< exit status
   std::string output;  ///< stdout and stderr (stdout only if redirected elsewhere by the command)
 };
 
 /// Runs a shell command, capturing what it prints.
-Run run(const std::string& command) {
-  Run result;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+CommandResult run(const std::string& command) {
+  CommandResult result;
+  FILE* pipe = popen(("(" + command + ") 2>&1").c_str(), "r");
   if (pipe == nullptr) return result;
   char buffer[4096];
   while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) result.output += buffer;
@@ -43,11 +43,11 @@ Run run(const std::string& command) {
   return result;
 }
 
-std::string quoted(const std::string& text) { return "'" + text + "'"; }
+std::string shell_quoted(const std::string& text) { return "'" + text + "'"; }
 
 /// The first line psql prints for a query (fails the test on an error).
 std::string psql(const std::string& url, const std::string& sql) {
-  const Run r = run("psql " + quoted(url) + " -v ON_ERROR_STOP=1 -tAc \"" + sql + "\"");
+  const CommandResult r = run("psql " + shell_quoted(url) + " -v ON_ERROR_STOP=1 -tAc \"" + sql + "\"");
   EXPECT_EQ(r.status, 0) << r.output;
   std::string out = r.output;
   while (!out.empty() && out.back() == '\n') out.pop_back();
@@ -91,9 +91,14 @@ int id_of(const httplib::Result& r) {
   return body.value("id", 0);
 }
 
+/// Waits (up to 4 × 60 s) for a job to end.
 Json wait_job(const Daemon& d, int job) {
-  const Json j = body_json(d.get("/api/v1/jobs/" + std::to_string(job) + "?wait=120"));
-  EXPECT_EQ(j["status"], "succeeded") << j.dump();
+  Json j;
+  for (int round = 0; round < 4; ++round) {
+    j = body_json(d.get("/api/v1/jobs/" + std::to_string(job) + "?wait=60"));
+    if (j.value("status", "") != "queued" && j.value("status", "") != "running") break;
+  }
+  EXPECT_EQ(j.value("status", ""), "succeeded") << j.dump();
   return j;
 }
 
@@ -179,16 +184,17 @@ class ExportImportCli : public ::testing::Test {
     wait_job(d, id_of(d.post_json("/api/v1/jobs", {{"kind", "evaluate"},
                                                    {"params", {{"controller_id", controller}, {"reference_ids", {short_}}}}})));
     // A tuning session one task in.
-    const int tuning = id_of(d.post_json("/api/v1/axes/" + std::to_string(axis_) + "/tuning-sessions", {{"method", "basis"}}));
+    const int tuning = id_of(d.post_json("/api/v1/axes/" + std::to_string(axis_) + "/tuning-sessions",
+                                          {{"method", "basis"}, {"estimator", "least_squares"}}));
     const auto tuned = d.post_json("/api/v1/tuning-sessions/" + std::to_string(tuning) + "/run",
                                    {{"schedule", {{{"reference_id", move_}, {"iterations", 1}}}}});
     EXPECT_EQ(tuned->status, 202) << tuned->body;
-    if (tuned->status == 202) body_json(d.get("/api/v1/jobs/" + std::to_string(body_json(tuned)["job_id"].get<int>()) + "?wait=120"));
+    if (tuned->status == 202) wait_job(d, body_json(tuned)["job_id"].get<int>());
     source_answers_ = new std::map<std::string, Json>(answers(d, axis_, {move_, short_}));
     d.stop();
     archive_ = new std::string(*dir_ + "/axis.tar.gz");
-    const Run exported = run(fftuned() + " export --storage sqlite:" + quoted(*source_dir_ + "/fftune.db") +
-                             " --axis " + std::to_string(axis_) + " > " + quoted(*archive_));
+    const CommandResult exported = run(fftuned() + " export --storage sqlite:" + shell_quoted(*source_dir_ + "/fftune.db") +
+                             " --axis " + std::to_string(axis_) + " > " + shell_quoted(*archive_));
     EXPECT_EQ(exported.status, 0) << exported.output;
     export_output_ = new std::string(exported.output);
   }
@@ -203,9 +209,9 @@ class ExportImportCli : public ::testing::Test {
   }
 
   /// Imports file into the SQLite file of a fresh directory; returns the directory.
-  static std::string import_into_fresh_sqlite(const std::string& file, Run& result) {
+  static std::string import_into_fresh_sqlite(const std::string& file, CommandResult& result) {
     const std::string target = make_temp_dir("import");
-    result = run(fftuned() + " import --storage sqlite:" + quoted(target + "/fftune.db") + " " + quoted(file));
+    result = run(fftuned() + " import --storage sqlite:" + shell_quoted(target + "/fftune.db") + " " + shell_quoted(file));
     return target;
   }
 
@@ -219,12 +225,12 @@ class ExportImportCli : public ::testing::Test {
 
 TEST_F(ExportImportCli, ExportWritesAGzipTarWithTheManifestFirst) {
   EXPECT_NE(export_output_->find("exported axis " + std::to_string(axis_)), std::string::npos) << *export_output_;
-  const Run listing = run("tar -tzf " + quoted(*archive_));
+  const CommandResult listing = run("tar -tzf " + shell_quoted(*archive_));
   ASSERT_EQ(listing.status, 0) << listing.output;
   EXPECT_EQ(listing.output.rfind("manifest.json\n", 0), 0U) << listing.output;
   EXPECT_NE(listing.output.find("signals/000001.f64"), std::string::npos);
   // The manifest is plain JSON a lab can read with standard tools.
-  const Run manifest = run("tar -xzOf " + quoted(*archive_) + " manifest.json");
+  const CommandResult manifest = run("tar -xzOf " + shell_quoted(*archive_) + " manifest.json");
   const Json m = Json::parse(manifest.output);
   EXPECT_EQ(m["format"], "fftune-axis-history");
   EXPECT_EQ(m["format_version"], "1.0");
@@ -236,12 +242,12 @@ TEST_F(ExportImportCli, ExportWritesAGzipTarWithTheManifestFirst) {
   EXPECT_GE(m["records"]["jobs"].size(), 3U);
   // A signal file is the samples as little-endian float64: the first trial's e, checked by hand.
   const Json& e = m["records"]["trials"][0]["signals"][0];
-  const Run bytes = run("tar -xzOf " + quoted(*archive_) + " " + e["file"].get<std::string>() + " | wc -c");
+  const CommandResult bytes = run("tar -xzOf " + shell_quoted(*archive_) + " " + e["file"].get<std::string>() + " | wc -c");
   EXPECT_EQ(std::stoll(bytes.output), e["length"].get<long long>() * e["channels"].get<long long>() * 8);
 }
 
 TEST_F(ExportImportCli, ImportIntoAnotherSqliteFileGivesTheSameAnswers) {
-  Run imported;
+  CommandResult imported;
   const std::string target = import_into_fresh_sqlite(*archive_, imported);
   ASSERT_EQ(imported.status, 0) << imported.output;
   EXPECT_NE(imported.output.find("1 axis (1 new, 0 already there)"), std::string::npos) << imported.output;
@@ -255,7 +261,7 @@ TEST_F(ExportImportCli, ImportIntoAnotherSqliteFileGivesTheSameAnswers) {
   }
   // Importing the same file again writes nothing.
   const std::int64_t trials = sqlite_count(target + "/fftune.db", "trials");
-  const Run again = run(fftuned() + " import --storage sqlite:" + quoted(target + "/fftune.db") + " - < " + quoted(*archive_));
+  const CommandResult again = run(fftuned() + " import --storage sqlite:" + shell_quoted(target + "/fftune.db") + " - < " + shell_quoted(*archive_));
   EXPECT_EQ(again.status, 0) << again.output;
   EXPECT_NE(again.output.find("0 new"), std::string::npos) << again.output;
   EXPECT_EQ(again.output.find(" 1 new"), std::string::npos) << again.output;
@@ -270,21 +276,21 @@ TEST_F(ExportImportCli, ImportIntoPostgresqlGivesTheSameAnswers) {
   psql(server, "DROP SCHEMA IF EXISTS " + schema + " CASCADE; CREATE SCHEMA " + schema);
   const std::string url = std::string(server) + (std::string(server).find('?') == std::string::npos ? "?" : "&") +
                           "options=-csearch_path%3D" + schema;
-  const Run imported = run(fftuned() + " import --storage " + quoted(url) + " " + quoted(*archive_));
+  const CommandResult imported = run(fftuned() + " import --storage " + shell_quoted(url) + " " + shell_quoted(*archive_));
   ASSERT_EQ(imported.status, 0) << imported.output;
   const std::string dir = make_temp_dir("pg-import");
   {
-    Daemon d("--storage " + quoted(url), dir);
+    Daemon d("--storage " + shell_quoted(url), dir);
     expect_same_answers(*source_answers_, answers(d, axis_, {move_, short_}), "postgresql target");
     EXPECT_GT(id_of(d.post_json("/api/v1/axes", {{"name", "new"}, {"preset", "dai-double-mass"}})), axis_);
     d.stop();
   }
   // And back from PostgreSQL to SQLite: the same answers again.
   const std::string again = dir + "/from-pg.tar.gz";
-  const Run exported = run(fftuned() + " export --storage " + quoted(url) + " --axis " + std::to_string(axis_) +
-                           " --output " + quoted(again));
+  const CommandResult exported = run(fftuned() + " export --storage " + shell_quoted(url) + " --axis " + std::to_string(axis_) +
+                           " --output " + shell_quoted(again));
   ASSERT_EQ(exported.status, 0) << exported.output;
-  Run back;
+  CommandResult back;
   const std::string target = import_into_fresh_sqlite(again, back);
   ASSERT_EQ(back.status, 0) << back.output;
   {
@@ -298,8 +304,8 @@ TEST_F(ExportImportCli, ImportIntoPostgresqlGivesTheSameAnswers) {
 }
 
 TEST_F(ExportImportCli, UnknownAxisIsAnError) {
-  const Run r = run(fftuned() + " export --storage sqlite:" + quoted(*source_dir_ + "/fftune.db") +
-                    " --axis 98765 --output " + quoted(*dir_ + "/none.tar.gz"));
+  const CommandResult r = run(fftuned() + " export --storage sqlite:" + shell_quoted(*source_dir_ + "/fftune.db") +
+                    " --axis 98765 --output " + shell_quoted(*dir_ + "/none.tar.gz"));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("there is no axis 98765"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(*dir_ + "/none.tar.gz"));
@@ -310,11 +316,11 @@ std::string repacked(const std::string& archive, const std::string& dir, const s
                      const std::string& edit) {
   const std::string unpacked = dir + "/" + name;
   fs::create_directories(unpacked);
-  EXPECT_EQ(run("tar -xzf " + quoted(archive) + " -C " + quoted(unpacked)).status, 0);
-  const Run edited = run("cd " + quoted(unpacked) + " && " + edit);
+  EXPECT_EQ(run("tar -xzf " + shell_quoted(archive) + " -C " + shell_quoted(unpacked)).status, 0);
+  const CommandResult edited = run("cd " + shell_quoted(unpacked) + " && " + edit);
   EXPECT_EQ(edited.status, 0) << edited.output;
   const std::string out = dir + "/" + name + ".tar.gz";
-  const Run packed = run("tar -czf " + quoted(out) + " -C " + quoted(unpacked) + " manifest.json signals");
+  const CommandResult packed = run("tar -czf " + shell_quoted(out) + " -C " + shell_quoted(unpacked) + " manifest.json signals");
   EXPECT_EQ(packed.status, 0) << packed.output;
   return out;
 }
@@ -353,7 +359,7 @@ TEST_F(ExportImportCli, HostileFilesAreRefusedNamingWhatIsWrongAndWriteNothing) 
   cases.emplace_back(repacked(*archive_, dir, "badfield", "sed -i '0,/\"length\": [0-9]*/s//\"length\": \"many\"/' manifest.json"),
                      "].length: expected an integer, got string");
   for (const auto& [file, words] : cases) {
-    Run result;
+    CommandResult result;
     const std::string target = import_into_fresh_sqlite(file, result);
     EXPECT_EQ(result.status, 1) << file << ": " << result.output;
     EXPECT_NE(result.output.find(words), std::string::npos) << file << ": expected \"" << words << "\" in: " << result.output;
@@ -372,7 +378,7 @@ TEST_F(ExportImportCli, AConflictingTargetIsRefusedAndKeptAsItWas) {
     d.stop();
   }
   ASSERT_EQ(axis_, 1);
-  const Run r = run(fftuned() + " import --storage sqlite:" + quoted(target + "/fftune.db") + " " + quoted(*archive_));
+  const CommandResult r = run(fftuned() + " import --storage sqlite:" + shell_quoted(target + "/fftune.db") + " " + shell_quoted(*archive_));
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("axis 1 exists in the target with different content (name differs); nothing was imported"),
             std::string::npos)
