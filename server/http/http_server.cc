@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <httplib.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <spdlog/spdlog.h>
 #include <sys/resource.h>
@@ -289,6 +290,11 @@ class GuardedServer final : public httplib::Server {
       spdlog::warn("{}:{} refused: the address holds {} connections (--max-connections-per-peer)", peer, peer_port, peers_.limit());
       return false;
     }
+    // cpp-httplib writes a response's head and body with separate sends; with Nagle's algorithm
+    // the body then waits for the ACK of the head, which a keep-alive client delays by up to
+    // 40 ms (measured: GET /health p50 52 ms on reused connections before this).
+    const int one = 1;
+    ::setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     RequestBudget budget(config_.request_limits);
     BudgetStream stream(sock, budget, config_, [this] { return stopping(); });
     t_budget = &budget;
