@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <numbers>
 
 #include "tests/core/test_util.h"
@@ -81,7 +82,7 @@ TEST(StateSpace, RejectsInconsistentShapes) {
 
 TEST(StateSpace, RejectsNonFiniteEntries) {
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(1, 1);
-  A(0, 0) = NAN;
+  A(0, 0) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_TRUE(throws_invalid(
       [&] { StateSpace::discrete(A, Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Zero(1, 1), 1e-3); },
       "A", "not finite"));

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <numbers>
 
 #include "core/lti/zpk.h"
@@ -51,7 +52,7 @@ TEST(TransferFunction, RejectsLeadingZeroDenominator) {
 
 TEST(TransferFunction, RejectsNonFiniteCoefficients) {
   EXPECT_TRUE(throws_invalid(
-      [] { TransferFunction::discrete(Eigen::Vector2d(1, INFINITY), Eigen::Vector2d(1, 1), 0.01); }, "num", "not finite"));
+      [] { TransferFunction::discrete(Eigen::Vector2d(1, std::numeric_limits<double>::infinity()), Eigen::Vector2d(1, 1), 0.01); }, "num", "not finite"));
 }
 
 TEST(TransferFunction, RejectsBadSampleTimeAndEmptyVectors) {

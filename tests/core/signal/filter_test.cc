@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "core/lti/conversions.h"
 #include "core/stage/virtual_stage.h"
 #include "tests/core/test_util.h"
@@ -87,7 +89,7 @@ TEST(Filter, RejectsMismatchedSignals) {
   const StateSpace G = mimo_system();
   EXPECT_TRUE(throws_invalid([&] { filter_causal(G, noise(10, 3, 1)); }, "signal", "channels"));
   EXPECT_TRUE(throws_invalid([&] { filter_causal(G, Signal(Eigen::MatrixXd::Zero(10, 2), 2e-3)); }, "signal", "sample time"));
-  EXPECT_TRUE(throws_invalid([] { Signal(Eigen::MatrixXd::Constant(3, 1, NAN), kT); }, "samples", "not finite"));
+  EXPECT_TRUE(throws_invalid([] { Signal(Eigen::MatrixXd::Constant(3, 1, std::numeric_limits<double>::quiet_NaN()), kT); }, "samples", "not finite"));
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "tests/core/test_util.h"
 
 namespace fftune {
@@ -79,7 +81,7 @@ TEST(FourthOrder, ShortMoveIsSnapLimited) {
 TEST(FourthOrder, RejectsBadSpecs) {
   EXPECT_TRUE(throws_invalid([] { plan_fourth_order({0.0, 1, 1, 1, 1}, 1e-3); }, "distance"));
   EXPECT_TRUE(throws_invalid([] { plan_fourth_order({1.0, -1, 1, 1, 1}, 1e-3); }, "velocity"));
-  EXPECT_TRUE(throws_invalid([] { plan_fourth_order({1.0, 1, NAN, 1, 1}, 1e-3); }, "acceleration"));
+  EXPECT_TRUE(throws_invalid([] { plan_fourth_order({1.0, 1, std::numeric_limits<double>::quiet_NaN(), 1, 1}, 1e-3); }, "acceleration"));
   EXPECT_TRUE(throws_invalid([] { plan_fourth_order({1.0, 1, 1, 1, 1}, 0.0); }, "sample_time_s"));
   EXPECT_TRUE(throws_invalid([] { plan_fourth_order({1e6, 1e-3, 1, 1, 1}, 1e-4); }, "distance", "10^7"));
 }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "core/trajectory/fourth_order.h"
 #include "core/trajectory/star.h"
 #include "core/trajectory/triangle.h"
@@ -24,7 +26,7 @@ TEST(ReferenceFromSamples, SampledPlannedProfileReproducesItsDerivatives) {
 
 TEST(ReferenceFromSamples, RejectsTooShortOrNonFinite) {
   EXPECT_TRUE(testing::throws_invalid([] { reference_from_samples(Eigen::MatrixXd::Zero(1, 1), 1e-3); }, "position", "2 samples"));
-  EXPECT_TRUE(testing::throws_invalid([] { reference_from_samples(Eigen::MatrixXd::Constant(3, 1, INFINITY), 1e-3); }, "samples"));
+  EXPECT_TRUE(testing::throws_invalid([] { reference_from_samples(Eigen::MatrixXd::Constant(3, 1, std::numeric_limits<double>::infinity()), 1e-3); }, "samples"));
 }
 
 TEST(Triangle, RangeSlopeAndDelayAsSpecified) {
