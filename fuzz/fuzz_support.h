@@ -30,9 +30,11 @@ namespace fftune::fuzz {
   }
 }
 
-/// True if every number in `j` (recursively) is finite. nlohmann keeps NaN and ±Inf in a value
-/// and writes them as null, so a non-finite number in a response would reach a client as null.
+/// True if every number in `j` (recursively) is finite and no value is null. nlohmann keeps NaN
+/// and ±Inf in a value and writes them as null, so a non-finite number in a response or a stored
+/// document reaches a client, or the database, as null.
 inline bool all_finite(const nlohmann::json& j) {
+  if (j.is_null()) return false;
   if (j.is_number_float()) return std::isfinite(j.get<double>());
   if (j.is_structured()) {
     for (const auto& v : j) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 
+#include "core/common/format.h"
 #include "core/metrics/metrics.h"
 #include "server/http/problem.h"
 #include "server/json/axis_json.h"
@@ -58,13 +59,33 @@ storage::NewTrial assemble(std::map<std::string, Eigen::MatrixXd> signals, const
       throw ApiError::bad_request("has " + std::to_string(m.rows()) + " samples but e has " + std::to_string(N), prefix + name);
     }
   }
-  if (!signals.count("r") && signals.count("y")) signals["r"] = signals["y"] + signals["e"];
-  if (!signals.count("y") && signals.count("r")) signals["y"] = signals["r"] - signals["e"];
+  // Finite samples can still give non-finite results (found by fuzz_trial_csv): r = y + e and
+  // y = r − e overflow near ±1.8e308, the 2-norm of the metrics from |e| ≈ 1.3e154 on. Nothing
+  // non-finite is stored: such trials are refused naming the signal.
+  const auto completed = [&](const std::string& name, const char* how) {
+    if (!signals[name].allFinite()) {
+      throw ApiError::bad_request("overflows when completed as " + std::string(how) + ": the values are too large", prefix + name);
+    }
+  };
+  if (!signals.count("r") && signals.count("y")) {
+    signals["r"] = signals["y"] + signals["e"];
+    completed("r", "y + e");
+  }
+  if (!signals.count("y") && signals.count("r")) {
+    signals["y"] = signals["r"] - signals["e"];
+    completed("y", "r − e");
+  }
   if (!signals.count("r")) {
     throw ApiError::bad_request("give reference_id, signals.r or signals.y so that the reference is known", prefix + "r");
   }
+  const Signal e(signals["e"], T);
+  if (N > 0 && !error_metrics(e).two_norm.allFinite()) {
+    throw ApiError::bad_request("is too large for its error metrics (the 2-norm overflows; |e| is up to " +
+                                    format_number(e.samples().cwiseAbs().maxCoeff()) + ")",
+                                ep);
+  }
   storage::NewTrial t;
-  t.metrics_json = dump(error_metrics_json(Signal(signals["e"], T)));
+  t.metrics_json = dump(error_metrics_json(e));
   t.axis_id = c.axis.id;
   if (c.reference) t.reference_id = c.reference->id;
   t.source = source;
