@@ -8,7 +8,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <functional>
 #include <limits>
 #include <random>
@@ -540,6 +542,30 @@ TEST_F(MatApi, CorruptedFilesNeverCrashTheDaemon) {
   EXPECT_EQ(d().get("/api/v1/health")->status, 200);
   RecordProperty("accepted", accepted);
   RecordProperty("refused", refused);
+}
+
+TEST_F(MatApi, FilesTheFuzzersFoundAreRefusedWithA400) {
+  // The inputs fuzz_mat and fuzz_mat_v73 (fuzz/mat_fuzz.cc) stopped on, one file each under
+  // fuzz/regressions/: the v7.3 ones make HDF5 1.10 read out of bounds or leak (AddressSanitizer
+  // in the fuzzer); the child process the daemon reads them in isolates that, and the upload is a
+  // 400 naming the file like any other damaged one. The trial count stays as it was.
+  const std::filesystem::path root = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "fuzz" / "regressions";
+  const int before = trial_count(axis_);
+  int files = 0;
+  for (const char* target : {"mat", "mat_v73"}) {
+    if (!std::filesystem::is_directory(root / target)) continue;
+    for (const auto& entry : std::filesystem::directory_iterator(root / target)) {
+      std::ifstream in(entry.path(), std::ios::binary);
+      const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      const auto r = upload(bytes);
+      ASSERT_TRUE(r) << entry.path() << ": no answer\n" << d().log().substr(0, 2000);
+      EXPECT_EQ(r->status, 400) << entry.path() << ": " << r->body;
+      EXPECT_EQ(d().get("/api/v1/health")->status, 200) << entry.path();
+      ++files;
+    }
+  }
+  EXPECT_GE(files, 2);
+  EXPECT_EQ(trial_count(axis_), before);
 }
 
 TEST_F(MatApi, HostileSizesAreRefusedOrIgnoredWithoutHanging) {
