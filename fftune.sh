@@ -15,6 +15,7 @@ PACKAGES=(
   libcpp-httplib-dev libspdlog-dev libcli11-dev libmstch-dev libssl-dev libarchive-dev
   curl jq chromium
   postgresql libpqxx-dev  # the PostgreSQL backend, and the throwaway cluster of its tests
+  clang libclang-rt-14-dev  # ./fftune.sh fuzz (libclang-rt-14-dev ships libFuzzer)
 )
 
 log() { printf '[fftune] %s\n' "$*" >&2; }
@@ -224,6 +225,45 @@ sanitizer_tests() {
     ctest --test-dir build/asan --output-on-failure -j "$JOBS" "${args[@]}"
 }
 
+SANITIZER_ENV=(ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1)
+
+# fuzz_build: the libFuzzer targets of fuzz/ (FFTUNE_FUZZ: Clang, ASan/UBSan, Debug -g1) in
+# build/fuzz, and only they (target fuzzers) with the fftune_core they instrument. There,
+# `ctest --test-dir build/fuzz -L fuzz -j 2` is the bounded run: each CI fuzzer for a minute.
+fuzz_build() {
+  cmake -S "$ROOT" -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DCMAKE_CXX_COMPILER=clang++ \
+    -DFFTUNE_FUZZ=ON -DFFTUNE_BUILD_BENCH=OFF >/dev/null
+  cmake --build build/fuzz -j "$JOBS" --target fuzzers
+}
+
+# ./fftune.sh fuzz [SECONDS]: every fuzzer of fuzz/ for SECONDS (default 600) each, two at a time;
+# the corpora grow in build/fuzz/fuzz/<target>/corpus, findings land in …/artifacts/ and fail
+# the command. Then fuzz_mat_v73: HDF5's faults on damaged v7.3 files are known and isolated by
+# the daemon's child process, so it runs in fork mode past them and collects each input (each
+# owes a test that the daemon answers 400: MatApi.FilesTheFuzzersFoundAreRefusedWithA400).
+cmd_fuzz() {
+  local seconds="${1:-600}" out="$ROOT/build/fuzz/fuzz"
+  ensure_packages
+  fuzz_build
+  local failed=()
+  run_pair() {
+    local pids=() names=() i
+    for name in "$@"; do
+      env "${SANITIZER_ENV[@]}" "$ROOT/fuzz/run_fuzzer.sh" "$out/fuzz_$name" "$ROOT/fuzz/corpus/$name" "$out/$name" "$seconds" &
+      pids+=($!); names+=("$name")
+    done
+    for i in "${!pids[@]}"; do wait "${pids[$i]}" || failed+=("${names[$i]}"); done
+  }
+  log "fuzzing: $seconds s per target, two at a time"
+  run_pair model_json trial_csv
+  run_pair router mat
+  env "${SANITIZER_ENV[@]}" "$ROOT/fuzz/run_fuzzer.sh" "$out/fuzz_mat_v73" "$ROOT/fuzz/corpus/mat" "$out/mat_v73" "$seconds" \
+    -fork=2 -ignore_crashes=1 -ignore_ooms=1 -ignore_timeouts=1 -detect_leaks=0 || true
+  log "fuzz_mat_v73 (HDF5, isolated by the child process): $(ls "$out/mat_v73/artifacts" | wc -l) inputs in $out/mat_v73/artifacts/"
+  if [ ${#failed[@]} -gt 0 ]; then log "findings in: ${failed[*]} ($out/<target>/artifacts/)"; exit 1; fi
+  log "no findings"
+}
+
 cmd_test_sanitizers() {
   ensure_packages
   ensure_node_modules
@@ -312,6 +352,7 @@ usage: ./fftune.sh COMMAND
   test    install what is missing, build and run every test suite (Release), and the core
           suite again under ASan/UBSan
   test-sanitizers   every suite under ASan/UBSan (slow)
+  fuzz [SECONDS]    build the libFuzzer targets of fuzz/ (Clang) and run each for SECONDS (default 600)
   build   install what is missing and build Release into build/release
   bench   build Release and run the benchmarks (figures in docs/performance.md)
   pg-start  start a throwaway PostgreSQL for the storage tests (prints the export of FFTUNE_TEST_POSTGRES)
@@ -324,6 +365,7 @@ case "${1:-}" in
   stop) cmd_stop ;;
   test) cmd_test ;;
   test-sanitizers) cmd_test_sanitizers ;;
+  fuzz) cmd_fuzz "${2:-600}" ;;
   build) cmd_build ;;
   bench) cmd_bench ;;
   pg-start) cmd_pg_start ;;

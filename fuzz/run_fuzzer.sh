@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
-# run_fuzzer.sh FUZZER SEEDS WORKDIR SECONDS: runs a libFuzzer target for SECONDS on the seed
+# run_fuzzer.sh FUZZER SEEDS WORKDIR SECONDS [FLAG…]: runs a libFuzzer target for SECONDS on the seed
 # corpus SEEDS (read only) and its own corpus WORKDIR/corpus (kept between runs), with the
 # dictionary fuzz/dict/<name>.dict when there is one. Exits non-zero on a finding; the input is
-# then in WORKDIR/artifacts/ and the log in WORKDIR/last.log. Prints one summary line.
+# then in WORKDIR/artifacts/ and the log in WORKDIR/last.log. FLAGs go to libFuzzer as they are.
+# Prints one summary line.
 set -euo pipefail
 fuzzer="$1" seeds="$2" work="$3" seconds="$4"
+shift 4
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 name="$(basename "$seeds")"
 mkdir -p "$work/corpus" "$work/artifacts"
 args=(-max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -max_len=16384 -print_final_stats=1
       -artifact_prefix="$work/artifacts/")
 if [ -f "$here/dict/$name.dict" ]; then args+=(-dict="$here/dict/$name.dict"); fi
+args+=("$@")
 rc=0
 "$fuzzer" "${args[@]}" "$work/corpus" "$seeds" >"$work/last.log" 2>&1 || rc=$?
 # The last status line (#N … cov: … ft: … corp: …) and the final stats.
