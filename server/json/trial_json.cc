@@ -4,9 +4,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <map>
 
+#include "core/common/format.h"
 #include "core/metrics/metrics.h"
 #include "server/http/problem.h"
 #include "server/json/axis_json.h"
@@ -59,26 +59,38 @@ storage::NewTrial assemble(std::map<std::string, Eigen::MatrixXd> signals, const
       throw ApiError::bad_request("has " + std::to_string(m.rows()) + " samples but e has " + std::to_string(N), prefix + name);
     }
   }
-  if (!signals.count("r") && signals.count("y")) signals["r"] = signals["y"] + signals["e"];
-  if (!signals.count("y") && signals.count("r")) signals["y"] = signals["r"] - signals["e"];
+  // Finite samples can still give non-finite results (found by fuzz_trial_csv): r = y + e and
+  // y = r − e overflow near ±1.8e308, and so does the 2-norm of e when sqrt(Σ e²) itself exceeds
+  // the largest double (the metrics sum without intermediate overflow). Nothing non-finite is
+  // stored: such trials are refused naming the signal.
+  const auto completed = [&](const std::string& name, const char* how) {
+    if (!signals[name].allFinite()) {
+      throw ApiError::bad_request("overflows when completed as " + std::string(how) + ": the values are too large", prefix + name);
+    }
+  };
+  if (!signals.count("r") && signals.count("y")) {
+    signals["r"] = signals["y"] + signals["e"];
+    completed("r", "y + e");
+  }
+  if (!signals.count("y") && signals.count("r")) {
+    signals["y"] = signals["r"] - signals["e"];
+    completed("y", "r − e");
+  }
   if (!signals.count("r")) {
     throw ApiError::bad_request("give reference_id, signals.r or signals.y so that the reference is known", prefix + "r");
   }
-  // Uploaded values are finite (the parsers check); r = y + e or y = r − e derived from values
-  // near the largest double may not be, and neither may the two-norm of e.
-  for (const auto& [name, m] : signals) {
-    if (!m.allFinite()) {
-      throw ApiError::bad_request("is not finite where derived from the other signals (values near the largest double, " +
-                                      std::to_string(std::numeric_limits<double>::max()) + ")",
-                                  prefix + name);
-    }
-  }
-  const ErrorMetrics metrics = error_metrics(Signal(signals["e"], T));
-  if (!metrics.two_norm.allFinite()) {
-    throw ApiError::bad_request("is too large: its two-norm exceeds the largest double", ep);
-  }
   storage::NewTrial t;
-  t.metrics_json = dump(error_metrics_json(metrics));
+  if (N > 0) {
+    const ErrorMetrics metrics = error_metrics(Signal(signals["e"], T));
+    if (!metrics.two_norm.allFinite()) {
+      throw ApiError::bad_request("is too large for its error metrics (the 2-norm overflows; |e| is up to " +
+                                      format_number(metrics.max_abs.maxCoeff()) + ")",
+                                  ep);
+    }
+    t.metrics_json = dump(error_metrics_json(metrics));
+  } else {
+    t.metrics_json = "{}";
+  }
   t.axis_id = c.axis.id;
   if (c.reference) t.reference_id = c.reference->id;
   t.source = source;
