@@ -20,6 +20,7 @@
 #include <map>
 
 #include "tests/server/daemon_fixture.h"
+#include "tests/server/test_postgres.h"
 
 namespace fftune::testing {
 namespace {
@@ -44,15 +45,6 @@ CommandResult run(const std::string& command) {
 }
 
 std::string shell_quoted(const std::string& text) { return "'" + text + "'"; }
-
-/// The first line psql prints for a query (fails the test on an error).
-std::string psql(const std::string& url, const std::string& sql) {
-  const CommandResult r = run("psql " + shell_quoted(url) + " -v ON_ERROR_STOP=1 -tAc \"" + sql + "\"");
-  EXPECT_EQ(r.status, 0) << r.output;
-  std::string out = r.output;
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  return out;
-}
 
 /// count(*) of a table in an SQLite file, outside any daemon (-1 if it cannot be read).
 std::int64_t sqlite_count(const std::string& path, const std::string& table) {
@@ -270,12 +262,9 @@ TEST_F(ExportImportCli, ImportIntoAnotherSqliteFileGivesTheSameAnswers) {
 }
 
 TEST_F(ExportImportCli, ImportIntoPostgresqlGivesTheSameAnswers) {
-  const char* server = std::getenv("FFTUNE_TEST_POSTGRES");
-  if (server == nullptr || *server == '\0') GTEST_SKIP() << "FFTUNE_TEST_POSTGRES is not set (./fftune.sh pg-start prints one)";
-  const std::string schema = "export_" + std::to_string(getpid());
-  psql(server, "DROP SCHEMA IF EXISTS " + schema + " CASCADE; CREATE SCHEMA " + schema);
-  const std::string url = std::string(server) + (std::string(server).find('?') == std::string::npos ? "?" : "&") +
-                          "options=-csearch_path%3D" + schema;
+  if (test_postgres_server().empty()) GTEST_SKIP() << "FFTUNE_TEST_POSTGRES is not set (./fftune.sh pg-start prints one)";
+  const PostgresSchema schema("export");
+  const std::string url = schema.storage_url();
   const CommandResult imported = run(fftuned() + " import --storage " + shell_quoted(url) + " " + shell_quoted(*archive_));
   ASSERT_EQ(imported.status, 0) << imported.output;
   const std::string dir = make_temp_dir("pg-import");
@@ -298,7 +287,6 @@ TEST_F(ExportImportCli, ImportIntoPostgresqlGivesTheSameAnswers) {
     expect_same_answers(*source_answers_, answers(d, axis_, {move_, short_}), "sqlite via postgresql");
     d.stop();
   }
-  psql(server, "DROP SCHEMA " + schema + " CASCADE");
   fs::remove_all(dir);
   fs::remove_all(target);
 }
