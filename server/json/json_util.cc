@@ -129,7 +129,9 @@ Eigen::MatrixXd as_matrix(const Json& value, const std::string& path, std::int64
     if (static_cast<std::size_t>(row.size()) != cols) {
       throw ApiError::bad_request("has " + std::to_string(row.size()) + " entries but row 0 has " + std::to_string(cols), rp);
     }
-    M.row(static_cast<Eigen::Index>(i)) = row.transpose();
+    // Rows of no entries: nothing to copy (and M.row(i) of an n × 0 matrix would offset a null
+    // pointer, found by fuzz_model_json under UBSan).
+    if (cols > 0) M.row(static_cast<Eigen::Index>(i)) = row.transpose();
   }
   return M;
 }
