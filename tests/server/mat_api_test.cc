@@ -546,9 +546,10 @@ TEST_F(MatApi, CorruptedFilesNeverCrashTheDaemon) {
 
 TEST_F(MatApi, FilesTheFuzzersFoundAreRefusedWithA400) {
   // The inputs fuzz_mat and fuzz_mat_v73 (fuzz/mat_fuzz.cc) stopped on, one file each under
-  // fuzz/regressions/: the v7.3 ones make HDF5 1.10 read out of bounds or leak (AddressSanitizer
-  // in the fuzzer); the child process the daemon reads them in isolates that, and the upload is a
-  // 400 naming the file like any other damaged one. The trial count stays as it was.
+  // fuzz/regressions/: the v7.3 ones make HDF5 1.10 read out of bounds or freed memory, follow
+  // wild or null pointers, ask for allocations of exabytes, or leak (AddressSanitizer in the
+  // fuzzer); the child process the daemon reads them in isolates that, and the upload is a 400
+  // like that of any other damaged file. The trial count stays as it was.
   const std::filesystem::path root = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "fuzz" / "regressions";
   const int before = trial_count(axis_);
   int files = 0;
