@@ -2,7 +2,7 @@
 // would save small trials: v7 (compressed), v6 (uncompressed) and v7.3 (HDF5) files holding what
 // an upload reads (e, y, u_fb, Ts as double, single and int16) and what it must refuse or skip
 // (char, logical, complex, a cell, a struct, a 3-D array). Run by hand after changing it:
-//   build/asan/fuzz/fuzz_make_mat_seeds fuzz/corpus/mat
+//   ninja -C build/fuzz fuzz_make_mat_seeds && build/fuzz/fuzz/fuzz_make_mat_seeds fuzz/corpus/mat
 #include <matio.h>
 
 #include <cstdint>

@@ -6,11 +6,11 @@
 // Two executables from this file, because their findings belong to different code:
 //  - fuzz_mat: v5/v7 files (the header check, fftune's own directory walk and zlib check, then
 //    matio decoding one validated variable); inputs whose header says v7.3 end the run. Its
-//    findings are fftune's (or matio's v5 decoder's behind fftune's checks); it runs in CI.
+//    findings are fftune's (or matio's v5 decoder's behind fftune's checks); a ctest test (fuzz.mat).
 //  - fuzz_mat_v73 (FFTUNE_FUZZ_MAT_V73): only v7.3 files, read through HDF5. HDF5 1.10 is known
 //    to read freed memory and overflow heap buffers on damaged files (commit 49cba1d); the child
 //    process isolates those, so its findings are HDF5's, and what fftune owes for each is a 400
-//    from the daemon (tests/server/mat_api_test.cc). Not run in CI; ./fftune.sh fuzz runs it.
+//    from the daemon (tests/server/mat_api_test.cc). No ctest test; ./fftune.sh fuzz runs it.
 //
 // Expected: a directory and matrices, or MatError. A finding: any other exception (std::bad_alloc
 // included: the child would die of it at its address-space limit, the harness has no limit below
