@@ -37,6 +37,19 @@ Json axis_json(const AxisView& view, bool with_models) {
   return j;
 }
 
+/// The full answer an axis will get (display models and loop analysis), computed from its
+/// definition before anything is stored. A model that parses but cannot be shown — fuzz_model_json
+/// found a tf (a pole near 3·10⁴ and a 7-sample delay) whose computed zeros do not pair up — is
+/// refused then; it was refused after the axis had been written.
+void check_presentable(const std::string& name, const std::string& definition_json, const InputLimits& limits) {
+  AxisView view;
+  view.record.name = name;
+  view.record.definition_json = definition_json;
+  view.model = std::make_shared<const AxisModel>(axis_model_from_definition(name, Json::parse(definition_json), limits));
+  view.loop = loop_summary(*view.model);
+  axis_json(view, true);
+}
+
 }  // namespace
 
 void register_axes_api(Router& router, App& app) {
@@ -57,6 +70,7 @@ void register_axes_api(Router& router, App& app) {
     const Json body = parse_object(req.body);
     storage::NewAxis axis = new_axis_from_json(body, app.limits);
     axis.created_by = req.user;
+    check_presentable(axis.name, axis.definition_json, app.limits);
     const storage::AxisRecord rec = app.repo.create_axis(axis);
     Response r = Response::json(201, dump(axis_json(app.axes.get(app.repo, rec.id, app.limits), true)));
     r.headers["Location"] = "/api/v1/axes/" + std::to_string(rec.id);
@@ -86,6 +100,7 @@ void register_axes_api(Router& router, App& app) {
     const auto current = app.repo.get_axis(id);
     if (!current) throw ApiError::not_found("axis " + std::to_string(id) + " does not exist");
     const storage::AxisUpdate update = axis_update_from_json(*current, patch, app.limits);
+    check_presentable(update.name.value_or(current->name), update.definition_json.value_or(current->definition_json), app.limits);
     if (!app.repo.update_axis(id, update)) throw ApiError::not_found("axis " + std::to_string(id) + " does not exist");
     app.axes.forget(id);
     return Response::json(200, dump(axis_json(app.axes.get(app.repo, id, app.limits), true)));

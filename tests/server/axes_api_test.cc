@@ -110,6 +110,29 @@ TEST_F(AxesApi, PatchRenamesAndChangesTheSimulatorButRejectsBadValues) {
   EXPECT_EQ(body_json(d().get(path))["definition"]["plant"]["den"][0], 2.0);
 }
 
+// fuzz_model_json's input (fuzz/open/model_json/): a plant that parses but whose display form
+// cannot be computed (its zeros do not pair up). The axis was refused with 400 after it had been
+// stored; now nothing is stored, on create or on patch.
+TEST_F(AxesApi, AModelThatCannotBeShownIsRefusedBeforeAnythingIsStored) {
+  const Json plant = {{"type", "tf"}, {"num", {0.1, 0.05}}, {"den", {1.0, -31000.5, 0.7}}, {"delay_samples", 7}};
+  const std::int64_t before = body_json(d().get("/api/v1/axes"))["total"];
+  Json body = explicit_axis("unshowable");
+  body["sample_time"] = 2e-4;
+  body["plant"] = plant;
+  const auto created = d().post_json("/api/v1/axes", body);
+  ASSERT_TRUE(created);
+  EXPECT_GE(created->status, 400);
+  EXPECT_LT(created->status, 500) << created->body;
+  EXPECT_EQ(body_json(d().get("/api/v1/axes"))["total"], before) << "a refused axis was stored";
+  const Json a = body_json(d().post_json("/api/v1/axes", explicit_axis("patched unshowable")));
+  const std::string path = "/api/v1/axes/" + std::to_string(a["id"].get<int>());
+  const auto patched = d().patch_json(path, {{"plant", plant}});
+  ASSERT_TRUE(patched);
+  EXPECT_GE(patched->status, 400);
+  EXPECT_LT(patched->status, 500) << patched->body;
+  EXPECT_EQ(body_json(d().get(path))["definition"]["plant"]["den"][0], 2.0) << "a refused patch changed the axis";
+}
+
 TEST_F(AxesApi, DeleteRefusesWithTrialsUnlessCascade) {
   const Json a = body_json(d().post_json("/api/v1/axes", {{"name", "delete me"}, {"preset", "boeren-two-mass"}}));
   const std::string path = "/api/v1/axes/" + std::to_string(a["id"].get<int>());
