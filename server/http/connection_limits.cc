@@ -17,6 +17,7 @@ ConnectionPool::ConnectionPool(std::size_t min_threads, std::size_t max_tasks, s
   for (std::size_t i = 0; i < min_threads_; ++i) {
     auto self = threads_.emplace(threads_.end());
     *self = std::thread([this, self] { run(self); });  // run() takes mutex_ before it reads *self
+    ++idle_;
   }
 }
 
@@ -28,12 +29,14 @@ bool ConnectionPool::try_submit(std::function<void()> task) {
     std::lock_guard lock(mutex_);
     if (stopping_ || tasks_.size() + running_ >= max_tasks_) return false;
     tasks_.push_back(std::move(task));
-    // A thread woken by an earlier submit still counts as idle until it takes its task, so
-    // compare with every queued task, not just this one.
+    // A thread counts as idle from its start until it takes a task (a thread still starting, or
+    // woken by an earlier submit, will take one), so compare with every queued task, not just
+    // this one: exactly one thread per task beyond the idle ones, never more.
     if (idle_ < tasks_.size()) {
       auto self = threads_.emplace(threads_.end());
       try {
         *self = std::thread([this, self] { run(self); });
+        ++idle_;
       } catch (const std::system_error& e) {
         // Out of threads: the task waits for a running thread to take it.
         threads_.erase(self);
@@ -50,10 +53,13 @@ bool ConnectionPool::try_submit(std::function<void()> task) {
 
 void ConnectionPool::run(std::list<std::thread>::iterator self) {
   std::unique_lock lock(mutex_);
+  // Counted in idle_ since it was started (constructor, try_submit) until it exits, except while
+  // it runs a task.
   for (;;) {
     if (!tasks_.empty()) {
       std::function<void()> task = std::move(tasks_.front());
       tasks_.pop_front();
+      --idle_;
       ++running_;
       lock.unlock();
       try {
@@ -66,14 +72,14 @@ void ConnectionPool::run(std::list<std::thread>::iterator self) {
       task = nullptr;  // its captures are released outside the lock
       lock.lock();
       --running_;
+      ++idle_;
       continue;
     }
     if (stopping_) break;
-    ++idle_;
     const bool woken = work_.wait_for(lock, idle_exit_, [this] { return !tasks_.empty() || stopping_; });
-    --idle_;
     if (!woken && threads_.size() > min_threads_) break;
   }
+  --idle_;
   finished_.push_back(std::move(*self));
   threads_.erase(self);
   exited_.notify_all();

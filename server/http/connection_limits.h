@@ -61,7 +61,7 @@ class ConnectionPool {
   std::deque<std::function<void()>> tasks_;     // guarded by mutex_
   std::list<std::thread> threads_;              // guarded by mutex_: threads alive
   std::vector<std::thread> finished_;           // guarded by mutex_: ended, not yet joined
-  std::size_t idle_ = 0;                        // guarded by mutex_: threads waiting for a task
+  std::size_t idle_ = 0;                        // guarded by mutex_: threads alive and not running a task (waiting or still starting)
   std::size_t running_ = 0;                     // guarded by mutex_: tasks being run
   bool stopping_ = false;                       // guarded by mutex_
 };
