@@ -2,13 +2,15 @@
 // trial uploads fill up. Uploads that no longer fit are refused with 507 and a problem+json body
 // that says so; nothing is half-stored; the daemon stays up and keeps serving what it has; once
 // space is freed it stores again without a restart; after it stops, SQLite's integrity check
-// passes and every upload answered 201 is there bit-exact. Mounting needs root (CI runs as root);
-// elsewhere the test is skipped.
+// passes and every upload answered 201 is there bit-exact. Mounting needs root with CAP_SYS_ADMIN
+// (CI here runs as root); elsewhere the test is skipped, saying why.
 #include <gtest/gtest.h>
 #include <sys/mount.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <random>
@@ -25,6 +27,7 @@ class SmallDisk {
     char tmpl[] = "/tmp/fftune-full-XXXXXX";
     dir_ = mkdtemp(tmpl);
     mounted_ = ::mount("tmpfs", dir_.c_str(), "tmpfs", 0, ("size=" + size).c_str()) == 0;
+    if (!mounted_) error_ = std::strerror(errno);
   }
   ~SmallDisk() {
     if (mounted_) ::umount2(dir_.c_str(), MNT_DETACH);
@@ -32,9 +35,10 @@ class SmallDisk {
   }
   bool mounted() const { return mounted_; }
   const std::string& dir() const { return dir_; }
+  const std::string& error() const { return error_; }
 
  private:
-  std::string dir_;
+  std::string dir_, error_;
   bool mounted_ = false;
 };
 
@@ -48,7 +52,8 @@ std::vector<double> noise(std::mt19937& g, int n) {
 TEST(DiskFull, WritesAreRefusedWith507NothingIsCorruptedAndTheDaemonRecovers) {
   if (geteuid() != 0) GTEST_SKIP() << "mounting a size-limited tmpfs needs root";
   SmallDisk disk("24m");
-  ASSERT_TRUE(disk.mounted()) << "cannot mount a tmpfs on " << disk.dir();
+  // Root without CAP_SYS_ADMIN (some containers) cannot mount either: skipped, saying why.
+  if (!disk.mounted()) GTEST_SKIP() << "cannot mount a tmpfs on " << disk.dir() << ": " << disk.error();
   // A filler file that takes a third of the disk, removed later to free space.
   const std::string filler = disk.dir() + "/filler";
   {
