@@ -164,7 +164,7 @@ cmd_test() {
   start_test_postgres
   ctest --test-dir build/release --output-on-failure -j "$JOBS"
   # The numerics also run under the sanitizers. Their build is the costly part of CI (11 min of
-  # the 2-core machine's ~27), so CI keeps to core; ./fftune.sh test-sanitizers runs every suite
+  # the 2-core machine's 28.6 on 2026-12-15), so CI keeps to core; ./fftune.sh test-sanitizers runs every suite
   # (storage and the daemon's included) and is run before a change to those lands.
   log "AddressSanitizer + UndefinedBehaviorSanitizer: core suite"
   sanitizer_tests core_tests -L core
