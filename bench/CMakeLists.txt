@@ -26,3 +26,16 @@ fftune_set_warnings(deltaf_peer)
 add_executable(kernels_bench kernels_bench.cc)
 target_link_libraries(kernels_bench PRIVATE fftune_core benchmark::benchmark)
 fftune_set_warnings(kernels_bench)
+
+# Time and peak memory of every kernel against N (10³ … 10⁶), fitted exponents, and the two
+# log–log plots of docs/performance.md drawn with fftune's plotting module.
+add_executable(scaling scaling.cc)
+target_link_libraries(scaling PRIVATE fftune_core fftune_web)
+target_compile_definitions(scaling PRIVATE FFTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+fftune_set_warnings(scaling)
+
+# Filtering, stable inversion and norm-optimal ILC side by side with the GNU Octave peers (bench/peers/).
+add_executable(kernels_peer kernels_peer.cc)
+target_link_libraries(kernels_peer PRIVATE fftune_core nlohmann_json::nlohmann_json)
+target_compile_definitions(kernels_peer PRIVATE FFTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+fftune_set_warnings(kernels_peer)

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "bench/kernels_data.h"
 #include "core/ilc/wigner_ville.h"
 #include "core/inversion/stable_inversion.h"
 #include "core/lti/conversions.h"
@@ -21,31 +22,8 @@ namespace {
 
 using namespace fftune;
 
-constexpr double kT = 1e-4;
-
-// Five lightly damped pole pairs (50 … 2 kHz) and five zero pairs, one of them outside the unit
-// circle (|z| = 1.3): a 10th-order, stable, non-minimum-phase plant.
-const Zpk& plant() {
-  static const Zpk p = [] {
-    Eigen::VectorXcd zeros(10), poles(10);
-    const double fz[5] = {80, 300, 700, 1500, 2500}, fp[5] = {50, 200, 500, 1000, 2000};
-    for (int i = 0; i < 5; ++i) {
-      const double rz = i == 2 ? 1.3 : 0.98, rp = 0.995 - 0.01 * i;
-      zeros(2 * i) = std::polar(rz, 2 * M_PI * fz[i] * kT);
-      zeros(2 * i + 1) = std::conj(zeros(2 * i));
-      poles(2 * i) = std::polar(rp, 2 * M_PI * fp[i] * kT);
-      poles(2 * i + 1) = std::conj(poles(2 * i));
-    }
-    return Zpk(zeros, poles, 1.0, TimeBase::discrete(kT));
-  }();
-  return p;
-}
-
-Signal input(Eigen::Index N) {
-  Eigen::VectorXd u(N);
-  for (Eigen::Index k = 0; k < N; ++k) u(k) = std::sin(0.001 * static_cast<double>(k)) + 0.1 * std::sin(0.37 * static_cast<double>(k));
-  return Signal(u, kT);
-}
+const Zpk& plant() { return bench::kernel_plant(); }
+Signal input(Eigen::Index N) { return bench::kernel_input(N); }
 
 void BM_FilterTransferFunction(benchmark::State& state) {
   const TransferFunction tf = to_transfer_function(plant());
