@@ -327,10 +327,14 @@ cmd_demo() {
 }
 
 cmd_bench() {
-  PACKAGES+=(python3-numpy python3-scipy)  # the numpy/scipy peers in bench/peers/
+  # The peers in bench/peers/: numpy/scipy, and GNU Octave with its control and signal packages.
+  PACKAGES+=(python3-numpy python3-scipy octave octave-control octave-signal)
   ensure_packages
   build build/release Release -DFFTUNE_BUILD_BENCH=ON
   "$ROOT/build/release/bench/deltaf_peer"
+  "$ROOT/build/release/bench/kernels_peer"
+  # Time and peak memory against N for every kernel; the plots go to docs/img/.
+  "$ROOT/build/release/bench/scaling"
   /usr/bin/python3 "$ROOT/bench/api_driver.py" "$ROOT/build/release/server/fftuned"
   # Load: 8 clients for 60 s, job workers saturated in the second half (docs/reliability.md "Load").
   /usr/bin/python3 "$ROOT/bench/loadtest.py" "$ROOT/build/release/server/fftuned" --seconds 60 --clients 8
