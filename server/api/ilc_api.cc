@@ -93,7 +93,7 @@ void register_ilc_api(Router& router, App& app) {
     const SignalFormat format = upload_format(req);
     storage::NewTrial trial = format == SignalFormat::kMat   ? trial_from_mat(req.body, ctx, mat_map_of(req), Json::object())
                               : format == SignalFormat::kCsv ? trial_from_csv(req.body, ctx)
-                                                             : trial_from_upload_json(parse_object(req.body), ctx);
+                                                             : trial_from_upload(read_trial_upload(req.body, app.limits), ctx);
     trial.created_by = req.user;
     if (s.record.algorithm == "tc_inversion") {
       bool has_ufb = false;

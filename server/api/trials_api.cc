@@ -98,11 +98,11 @@ void register_trials_api(Router& router, App& app) {
                                                              : trial_from_csv(req.body, ctx, q.applied);
       return created_trial(app, std::move(trial), req.user);
     }
-    const Json body = parse_object(req.body);
-    const auto ref_id = optional_integer(body, "reference_id", "", 1, std::int64_t{1} << 62);
+    TrialUploadBody upload = read_trial_upload(req.body, app.limits);
+    const auto ref_id = optional_integer(upload.body, "reference_id", "", 1, std::int64_t{1} << 62);
     const auto ref = load_reference(app, ref_id, "reference_id");
     const TrialContext ctx{axis.record, *axis.model, ref ? &*ref : nullptr, app.limits};
-    return created_trial(app, trial_from_upload_json(body, ctx), req.user);
+    return created_trial(app, trial_from_upload(std::move(upload), ctx), req.user);
   });
 
   router.post("/api/v1/axes/{id}/simulate", "run the virtual stage on a reference → a stored trial", [&app](const Request& req) {

@@ -93,14 +93,15 @@ void register_tuning_api(Router& router, App& app) {
                   throw ApiError::conflict("tuning session " + std::to_string(s.record.id) + " is " + s.record.status + ", not waiting for a trial");
                 const SignalFormat format = upload_format(req);
                 const bool json = format == SignalFormat::kJson;  // CSV and .mat name the reference in the query
-                const Json body = json ? parse_object(req.body) : Json::object();
-                const std::optional<std::int64_t> ref_id = json ? optional_integer(body, "reference_id", "", 1, kMaxId) : id_param(req, "reference_id");
+                TrialUploadBody upload = json ? read_trial_upload(req.body, app.limits) : TrialUploadBody{Json::object(), std::nullopt};
+                const std::optional<std::int64_t> ref_id =
+                    json ? optional_integer(upload.body, "reference_id", "", 1, kMaxId) : id_param(req, "reference_id");
                 const storage::ReferenceRecord ref = require_reference(app, ref_id, "reference_id");
                 require_reference_fits(ref, s.axis.record, "reference_id");
                 const TrialContext ctx{s.axis.record, *s.axis.model, &ref, app.limits};
                 storage::NewTrial trial = format == SignalFormat::kMat   ? trial_from_mat(req.body, ctx, mat_map_of(req), Json::object())
                                           : format == SignalFormat::kCsv ? trial_from_csv(req.body, ctx)
-                                                                         : trial_from_upload_json(body, ctx);
+                                                                         : trial_from_upload(std::move(upload), ctx);
                 trial.created_by = req.user;
                 const TrialSignals signals = trial_signals_of(trial, *s.axis.model);  // before trial is moved from
                 const std::int64_t trial_id = learn_from_task(app, s, ref, signals, std::move(trial));

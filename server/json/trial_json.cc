@@ -104,6 +104,13 @@ storage::NewTrial assemble(std::map<std::string, Eigen::MatrixXd> signals, const
   return t;
 }
 
+/// The "applied" object of an upload body ({} when absent).
+Json upload_applied(const Json& body) {
+  Json applied = body.contains("applied") ? body["applied"] : Json::object();
+  if (!applied.is_object()) throw ApiError::bad_request("must be an object", "applied");
+  return applied;
+}
+
 Json per_channel(const Eigen::VectorXd& v) {
   if (v.size() == 1) return v(0);
   return std::vector<double>(v.data(), v.data() + v.size());
@@ -118,8 +125,9 @@ bool parse_double(std::string_view s, double& out) {
   return ec == std::errc() && end == s.data() + s.size() && std::isfinite(out);
 }
 
-std::vector<std::string_view> split_line(std::string_view line) {
-  std::vector<std::string_view> cells;
+/// The comma-separated cells of a line into `cells` (its storage reused from line to line).
+void split_line(std::string_view line, std::vector<std::string_view>& cells) {
+  cells.clear();
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
@@ -127,6 +135,11 @@ std::vector<std::string_view> split_line(std::string_view line) {
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
+}
+
+std::vector<std::string_view> split_line(std::string_view line) {
+  std::vector<std::string_view> cells;
+  split_line(line, cells);
   return cells;
 }
 
@@ -158,9 +171,12 @@ storage::NewTrial trial_from_upload_json(const Json& body, const TrialContext& c
     if (!known) throw ApiError::bad_request("unknown signal; known: r, y, e, u_ff, u_fb", "signals." + name);
     signals[name] = as_channels(value, "signals." + name, c.limits);
   }
-  Json applied = body.contains("applied") ? body["applied"] : Json::object();
-  if (!applied.is_object()) throw ApiError::bad_request("must be an object", "applied");
-  return assemble(std::move(signals), c, "signals.", applied, "lab");
+  return assemble(std::move(signals), c, "signals.", upload_applied(body), "lab");
+}
+
+storage::NewTrial trial_from_upload(TrialUploadBody upload, const TrialContext& c) {
+  if (!upload.signals) return trial_from_upload_json(upload.body, c);
+  return assemble(std::move(*upload.signals), c, "signals.", upload_applied(upload.body), "lab");
 }
 
 storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& c, const Json& applied) {
@@ -257,8 +273,12 @@ storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& c, 
   std::string header_list;
   for (const auto& col : columns) header_list += (header_list.empty() ? "" : ", ") + col.header;
   Eigen::VectorXd t(time_column >= 0 ? N : 0);
+  // Where each column's values go: its signal's channel, or t (no map look-up per cell).
+  std::vector<double*> into;
+  for (const auto& col : columns) into.push_back(col.signal == "t" ? t.data() : signals[col.signal].col(col.channel).data());
+  std::vector<std::string_view> cells;
   for (Eigen::Index row = 0; row < N; ++row) {
-    const auto cells = split_line(lines[static_cast<std::size_t>(row + 1)]);
+    split_line(lines[static_cast<std::size_t>(row + 1)], cells);
     if (cells.size() != columns.size()) {
       throw ApiError::bad_request("line " + std::to_string(row + 2) + " has " + std::to_string(cells.size()) + " cells, the header " +
                                       std::to_string(columns.size()) + " (" + header_list + ")",
@@ -271,11 +291,7 @@ storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& c, 
                                         "): not a finite number: '" + std::string(cells[i].substr(0, 40)) + "'",
                                     "csv");
       }
-      if (columns[i].signal == "t") {
-        t(row) = x;
-      } else {
-        signals[columns[i].signal](row, columns[i].channel) = x;
-      }
+      into[i][row] = x;
     }
   }
   if (time_column >= 0 && N >= 2) {

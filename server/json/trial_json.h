@@ -18,6 +18,7 @@
 #include "core/presets/presets.h"
 #include "core/stage/stage.h"
 #include "server/json/json_util.h"
+#include "server/json/trial_upload_reader.h"
 #include "storage/records.h"
 
 namespace fftune::server {
@@ -44,6 +45,10 @@ storage::NewTrial trial_from_upload_signals(std::map<std::string, Eigen::MatrixX
                                             const std::string& field_prefix, const Json& applied);
 /// @throws ApiError 400 naming the field (lengths, channels, non-finite values, missing e).
 storage::NewTrial trial_from_upload_json(const Json& body, const TrialContext& context);
+/// The same for a body read by read_trial_upload: its signals as read there, or, for a body
+/// that went the DOM route, trial_from_upload_json. Same trial, same refusals.
+/// @throws ApiError 400 as trial_from_upload_json.
+storage::NewTrial trial_from_upload(TrialUploadBody upload, const TrialContext& context);
 /// @param applied stored as the trial's "applied" (an object).
 /// @throws ApiError 400 naming the column or the line.
 storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& context, const Json& applied = Json::object());
