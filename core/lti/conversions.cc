@@ -3,9 +3,11 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "core/common/error.h"
+#include "core/common/format.h"
 #include "core/lti/interconnect.h"
 #include "core/lti/polynomial.h"
 #include "core/lti/transmission_zeros.h"
@@ -168,6 +170,34 @@ Zpk to_zpk(const TransferFunction& tf) {
   return Zpk(tf.zeros(), tf.poles(), gain, tf.time_base());
 }
 
+namespace {
+
+/// Frequencies (Hz) at which to_zpk compares the factored form with the state space: 16 points
+/// across (0, Nyquist) off both ends (poles at z = ±1 are common), or, in continuous time, a
+/// log grid over four decades around the geometric mean of the nonzero pole magnitudes.
+Eigen::VectorXd check_frequencies(const StateSpace& ss, const Eigen::VectorXcd& poles) {
+  constexpr int kPoints = 16;
+  Eigen::VectorXd f(kPoints);
+  if (ss.time_base().is_discrete()) {
+    const double nyquist = 0.5 / ss.time_base().sample_time_s();
+    for (int k = 0; k < kPoints; ++k) f(k) = nyquist * (k + 0.5) / kPoints;
+    return f;
+  }
+  double log_sum = 0.0;
+  int counted = 0;
+  for (Eigen::Index i = 0; i < poles.size(); ++i) {
+    if (std::abs(poles(i)) > 0.0) {
+      log_sum += std::log(std::abs(poles(i)));
+      ++counted;
+    }
+  }
+  const double center_rad_s = counted > 0 ? std::exp(log_sum / counted) : 1.0;
+  for (int k = 0; k < kPoints; ++k) f(k) = center_rad_s * std::pow(10.0, -2.0 + 4.0 * k / (kPoints - 1)) / (2.0 * std::numbers::pi);
+  return f;
+}
+
+}  // namespace
+
 Zpk to_zpk(const StateSpace& ss) {
   FFTUNE_CHECK_ARG(ss.is_siso(), "system", "to_zpk needs a SISO system");
   const Eigen::VectorXcd poles = ss.poles();
@@ -176,15 +206,29 @@ Zpk to_zpk(const StateSpace& ss) {
   const double gain = ss.markov_parameter(r)(0, 0);
   Eigen::VectorXcd zeros = transmission_zeros(ss);
   const Eigen::Index expected = ss.states() - r;
-  if (zeros.size() > expected) {
-    // Keep the `expected` smallest in magnitude; the rest are numerically finite images of
-    // infinite zeros.
-    std::vector<std::complex<double>> v(zeros.data(), zeros.data() + zeros.size());
-    std::sort(v.begin(), v.end(), [](auto a, auto b) { return std::abs(a) < std::abs(b); });
-    zeros.resize(expected);
-    for (Eigen::Index i = 0; i < expected; ++i) zeros(i) = v[static_cast<std::size_t>(i)];
+  // More finite zeros than n − r: the extra ones are numerically finite images of infinite zeros.
+  if (zeros.size() > expected) zeros = smallest_conjugate_closed(zeros, expected);
+  Zpk zpk(zeros, poles, gain, ss.time_base());
+  // The relative degree (first Markov parameter above rounding) and the finite zeros (QZ) can
+  // both be wrong for a badly scaled system — e.g. a pole far outside the unit circle behind a
+  // delay, where C A^{k−1} B of the true zero coefficients is a residue against the norm of
+  // A^{k−1} B. The factored form must reproduce the state space's own frequency response (a
+  // well-conditioned solve per frequency); where it does not, there is no reliable zpk form.
+  const Eigen::VectorXd f = check_frequencies(ss, poles);
+  const Eigen::VectorXcd reference = ss.frequency_response_siso(f);
+  const Eigen::VectorXcd factored = zpk.frequency_response(f);
+  const double scale = reference.cwiseAbs().maxCoeff();
+  for (Eigen::Index k = 0; k < f.size(); ++k) {
+    const double size = std::abs(reference(k));
+    if (!std::isfinite(size) || size <= 1e-12 * scale) continue;  // at a pole, or a zero on the grid
+    const double error = std::abs(factored(k) - reference(k)) / size;
+    if (!(error <= kZpkCheckTolerance)) {
+      throw NumericalFailure("the factored (zpk) form does not reproduce the state-space model: relative error " +
+                             format_number(error) + " at " + format_number(f(k)) +
+                             " Hz (the model is too badly scaled for its zeros and gain to be computed)");
+    }
   }
-  return Zpk(zeros, poles, gain, ss.time_base());
+  return zpk;
 }
 
 TransferFunction to_transfer_function(const Zpk& zpk) {

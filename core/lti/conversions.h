@@ -28,7 +28,15 @@ StateSpace to_state_space(const Zpk& zpk);
 /// Factored form of a transfer function (roots of num and den, gain num[0]/den[0]).
 /// @throws InvalidArgument if the transfer function carries an input delay.
 Zpk to_zpk(const TransferFunction& tf);
-/// SISO state space to zpk. @throws InvalidArgument("system") if not SISO.
+/// Relative error allowed between the frequency responses of to_zpk's result and its state space.
+inline constexpr double kZpkCheckTolerance = 1e-6;
+
+/// SISO state space to zpk: poles = eigenvalues of A, zeros = the n − r smallest finite
+/// transmission zeros (conjugate pairs kept whole), gain = the first nonzero Markov parameter
+/// C A^{r−1} B. The result is checked against the state space's frequency response at 16
+/// frequencies (relative error ≤ kZpkCheckTolerance where the response is not ~0 or infinite).
+/// @throws InvalidArgument("system") if not SISO; NumericalFailure if the check fails (a model
+///         too badly scaled for its relative degree or zeros to be computed).
 Zpk to_zpk(const StateSpace& ss);
 
 /// Expanded polynomials of a zpk.

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
+
+#include "core/lti/interconnect.h"
+#include "core/lti/minimal_realization.h"
 #include "tests/core/test_util.h"
 
 namespace fftune {
@@ -48,6 +52,50 @@ TEST(Conversions, ZpkTransferFunctionRoundTrip) {
   const TransferFunction back = to_transfer_function(z);
   EXPECT_LT((back.num() - G.num()).cwiseAbs().maxCoeff(), 1e-14);
   EXPECT_LT((back.den() - G.den()).cwiseAbs().maxCoeff(), 1e-14);
+}
+
+// tf (0.1 z + 0.05)/(z² − (p + 0.5) z + 0.7) behind a shift register of k samples, reduced by
+// minimal_realization (its orthogonal transformations fill in the structural zeros), as the JSON
+// model reader builds a delayed model, for poles p up to 3·10⁴ (fuzz_model_json's finding 5 was
+// p = 31 000, k = 7). to_zpk either returns a factored form whose frequency response is the
+// state space's (an independent evaluation, (zI − A)⁻¹ per frequency) or throws
+// NumericalFailure; a well-scaled model (|p| ≤ 2) is always factored, with its one zero −0.5.
+// (Refused on 2026-12-15: 5 of the 20, those where p^k ≥ 10¹⁷ — p = 10, k = 24; p = 300 and
+// 31 000 with k = 7 and 24: the growth of A^k B buries the Markov parameters in rounding.)
+TEST(Conversions, BadlyScaledDelayedModelIsFactoredCorrectlyOrRefused) {
+  const double T = 2e-4;
+  Eigen::VectorXd f(7);
+  f << 1, 10, 100, 500, 1000, 2000, 2400;
+  int refused = 0, cases = 0;
+  for (double p : {0.3, 2.0, 10.0, 300.0, 31000.0}) {
+    for (int k : {0, 1, 7, 24}) {
+      SCOPED_TRACE("p = " + std::to_string(p) + ", k = " + std::to_string(k));
+      StateSpace G = to_state_space(TransferFunction::discrete(Eigen::Vector2d(0.1, 0.05), Eigen::Vector3d(1, -(p + 0.5), 0.7), T));
+      if (k > 0) {
+        Eigen::MatrixXd A = Eigen::MatrixXd::Zero(k, k), B = Eigen::MatrixXd::Zero(k, 1), C = Eigen::MatrixXd::Zero(1, k);
+        B(0, 0) = 1.0;
+        for (int i = 1; i < k; ++i) A(i, i - 1) = 1.0;
+        C(0, k - 1) = 1.0;
+        G = series(StateSpace::discrete(A, B, C, Eigen::MatrixXd::Zero(1, 1), T), G);
+      }
+      G = minimal_realization(G);
+      ++cases;
+      try {
+        const Zpk z = to_zpk(G);
+        const Eigen::VectorXcd reference = G.frequency_response_siso(f);
+        EXPECT_LT(((z.frequency_response(f) - reference).array() / reference.array()).abs().maxCoeff(), 1e-6);
+        if (p <= 2.0) {
+          EXPECT_TRUE(same_roots(z.zeros(), Eigen::VectorXcd::Constant(1, -0.5), 1e-8));
+        }
+      } catch (const NumericalFailure& e) {
+        ++refused;
+        std::cout << "refused: p = " << p << ", k = " << k << "\n";
+        EXPECT_GT(p, 2.0) << e.what();
+      }
+    }
+  }
+  RecordProperty("refused", refused);
+  std::cout << refused << " of " << cases << " badly scaled delayed models refused\n";
 }
 
 TEST(Conversions, ImproperTransferFunctionHasNoStateSpace) {

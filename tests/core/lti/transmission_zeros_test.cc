@@ -61,6 +61,85 @@ TEST(TransmissionZeros, MimoZerosInvariantUnderInputOutputTransformations) {
   EXPECT_TRUE(same_roots(transmission_zeros(mixed), expected, 1e-9));
 }
 
+// Every root of `kept` has its conjugate in `kept` (as many times).
+bool conjugate_closed(const Eigen::VectorXcd& kept) {
+  for (Eigen::Index i = 0; i < kept.size(); ++i) {
+    Eigen::Index same = 0, conj = 0;
+    for (Eigen::Index j = 0; j < kept.size(); ++j) {
+      same += kept(j) == kept(i);
+      conj += kept(j) == std::conj(kept(i));
+    }
+    if (same != conj) return false;
+  }
+  return true;
+}
+
+std::complex<double> polar(double r, double angle) { return std::polar(r, angle); }
+
+TEST(SmallestConjugateClosed, KeepsTheSmallestWhenThePairsFit) {
+  Eigen::VectorXcd z(5);
+  z << 3e6, std::complex<double>(0.5, 0.6), -0.5, std::complex<double>(0.5, -0.6), 2e6;
+  Eigen::VectorXcd expected(3);
+  expected << -0.5, std::complex<double>(0.5, 0.6), std::complex<double>(0.5, -0.6);
+  EXPECT_TRUE(same_roots(smallest_conjugate_closed(z, 3), expected, 0.0));
+}
+
+// The pair at |z| ≈ 1.00e5 no longer fits in one remaining place: it is passed over for the next
+// real root. Cutting the magnitude-sorted list would keep one half of the pair.
+TEST(SmallestConjugateClosed, PassesOverAPairThatStraddlesTheCount) {
+  Eigen::VectorXcd z(4);
+  z << -0.5, std::complex<double>(1e5, 1e3), std::complex<double>(1e5, -1e3), 2e5;
+  const Eigen::VectorXcd kept = smallest_conjugate_closed(z, 2);
+  Eigen::VectorXcd expected(2);
+  expected << -0.5, 2e5;
+  EXPECT_TRUE(same_roots(kept, expected, 0.0));
+}
+
+// Spurious zeros on a ring (the numerical images of a multiple infinite zero): two pairs of one
+// magnitude, listed interleaved. A magnitude sort may order them p, conj q, conj p, q; any cut
+// inside must still take pairs whole.
+TEST(SmallestConjugateClosed, EqualMagnitudePairsOnARingAreTakenWhole) {
+  const double R = 4.2e4;
+  Eigen::VectorXcd z(6);
+  z << polar(R, 0.7), std::conj(polar(R, 2.1)), -0.25, std::conj(polar(R, 0.7)), polar(R, 2.1), -R;
+  for (Eigen::Index count = 0; count <= 6; ++count) {
+    SCOPED_TRACE(count);
+    const Eigen::VectorXcd kept = smallest_conjugate_closed(z, count);
+    ASSERT_EQ(kept.size(), count);
+    EXPECT_TRUE(conjugate_closed(kept));
+    if (count >= 1) {
+      EXPECT_TRUE((kept.array() == std::complex<double>(-0.25, 0.0)).any());
+    }
+  }
+}
+
+TEST(SmallestConjugateClosed, AnOddCountWithOnlyPairsLeftIsANumericalFailure) {
+  Eigen::VectorXcd z(4);
+  z << std::complex<double>(0.5, 0.6), std::complex<double>(0.5, -0.6), std::complex<double>(9, 1),
+      std::complex<double>(9, -1);
+  EXPECT_THROW(smallest_conjugate_closed(z, 3), NumericalFailure);
+  EXPECT_THROW(smallest_conjugate_closed(z, 5), InvalidArgument);
+  EXPECT_THROW(smallest_conjugate_closed(z, -1), InvalidArgument);
+}
+
+TEST(SmallestConjugateClosed, ASetNotClosedUnderConjugationIsRefused) {
+  Eigen::VectorXcd z(2);
+  z << std::complex<double>(0.5, 0.6), std::complex<double>(0.3, -0.6);
+  EXPECT_THROW(smallest_conjugate_closed(z, 2), InvalidArgument);
+}
+
+// A PD realized with A = 0 (one state, the delayed input): its zero 0.95 was lost when B and C
+// were scaled to the size of A and bs·cs·D underflowed to 0.
+TEST(TransmissionZeros, ZeroOfAStaticStateRealizationIsFound) {
+  const auto pd = TransferFunction::discrete(Eigen::Vector2d(40000, -38000), Eigen::Vector2d(1, 0), 1e-3);
+  const StateSpace G = to_state_space(pd);
+  ASSERT_EQ(G.A().norm(), 0.0);
+  EXPECT_TRUE(same_roots(transmission_zeros(G), Eigen::VectorXcd::Constant(1, 0.95), 1e-12));
+  const Zpk z = to_zpk(G);
+  EXPECT_TRUE(same_roots(z.zeros(), Eigen::VectorXcd::Constant(1, 0.95), 1e-12));
+  EXPECT_NEAR(z.gain(), 40000.0, 1e-9);
+}
+
 TEST(TransmissionZeros, NonSquareIsRejected) {
   const auto G = StateSpace::discrete(Eigen::MatrixXd::Identity(2, 2) * 0.5, Eigen::MatrixXd::Ones(2, 1),
                                       Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Zero(2, 1), 1e-3);
