@@ -1,6 +1,7 @@
 #include "core/signal/filter.h"
 
 #include <cmath>
+#include <utility>
 
 #include "core/common/checks.h"
 #include "core/common/error.h"
@@ -20,29 +21,53 @@ void require_filterable(const StateSpace& sys, const Signal& u) {
 
 /// Runs x ← A x + B u, y = C x + D u over the samples (rows) of `in` (N × m) in the order given
 /// by `forward`, into a new N × p signal. Works on the signal's own storage: no transposed copies
-/// (at N = 10⁶ each extra 8 MB buffer costs more in page faults than the recursion itself).
+/// (at N = 10⁶ each extra 8 MB buffer costs more in page faults than the recursion itself). The
+/// per-sample products are plain loops over the column-major matrices: for the small systems
+/// filtered here (1–10 states per channel) Eigen's dynamic-size matrix–vector products spend
+/// more in their dispatch than in the arithmetic (A/B in docs/performance.md: 1.2–1.3× at 10
+/// states, 2.5× at 2; at 20 states Eigen's blocked product is 10 % faster).
+/// x_next = A x + B u for column-major A (n × n) and B (n × m); x_next shares no memory with
+/// the others.
+void step_state(const double* __restrict A, const double* __restrict B, const double* __restrict x,
+                const double* __restrict u, double* __restrict x_next, Eigen::Index n, Eigen::Index m) {
+  for (Eigen::Index i = 0; i < n; ++i) x_next[i] = m > 0 ? B[i] * u[0] : 0.0;
+  for (Eigen::Index j = 1; j < m; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) x_next[i] += B[i + j * n] * u[j];
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double xj = x[j];
+    for (Eigen::Index i = 0; i < n; ++i) x_next[i] += A[i + j * n] * xj;
+  }
+}
+
 Signal filter_state_space(const StateSpace& sys, const Signal& u, bool forward) {
   require_filterable(sys, u);
   const Eigen::MatrixXd& in = u.samples();
   const Eigen::Index N = in.rows();
-  const int n = sys.states(), m = sys.inputs(), p = sys.outputs();
+  const Eigen::Index n = sys.states(), m = sys.inputs(), p = sys.outputs();
   Eigen::MatrixXd out(N, p);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(n), x_next(n), uk(m), yk(p);
-  const Eigen::MatrixXd& A = sys.A();
-  const Eigen::MatrixXd& B = sys.B();
-  const Eigen::MatrixXd& C = sys.C();
-  const Eigen::MatrixXd& D = sys.D();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n), x_next(n), uk(m);
+  const double* A = sys.A().data();
+  const double* B = sys.B().data();
+  const double* C = sys.C().data();
+  const double* D = sys.D().data();
+  const double* u_in = in.data();
+  double* y_out = out.data();
+  double* xs = x.data();
+  double* xn = x_next.data();
+  double* us = uk.data();
   for (Eigen::Index step = 0; step < N; ++step) {
     const Eigen::Index k = forward ? step : N - 1 - step;
-    uk = in.row(k).transpose();
-    yk.noalias() = D * uk;
-    if (n > 0) {
-      yk.noalias() += C * x;
-      x_next.noalias() = A * x;
-      x_next.noalias() += B * uk;
-      x.swap(x_next);
+    for (Eigen::Index j = 0; j < m; ++j) us[j] = u_in[k + j * N];
+    for (Eigen::Index i = 0; i < p; ++i) {
+      double y = 0.0;
+      for (Eigen::Index j = 0; j < m; ++j) y += D[i + j * p] * us[j];
+      for (Eigen::Index j = 0; j < n; ++j) y += C[i + j * p] * xs[j];
+      y_out[k + i * N] = y;
     }
-    out.row(k) = yk.transpose();
+    if (n == 0) continue;
+    step_state(A, B, xs, us, xn, n, m);
+    std::swap(xs, xn);
   }
   return Signal(std::move(out), u.sample_time_s());
 }

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <limits>
+#include <vector>
 
 #include "core/lti/conversions.h"
 #include "core/stage/virtual_stage.h"
@@ -47,6 +50,37 @@ TEST(FilterCausal, TransferFunctionEqualsItsStateSpace) {
   Eigen::MatrixXd b(200, 2);
   for (int c = 0; c < 2; ++c) b.col(c) = filter_causal(to_state_space(G), Signal(u.samples().col(c), kT)).samples().col(0);
   EXPECT_LT((a.samples() - b).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+// A 10th-order SISO system (a random stable A of spectral radius 0.95, no structure the loops
+// could lean on) against the convolution with its Markov parameters at samples across 2 000.
+TEST(FilterCausal, TenthOrderSisoEqualsConvolutionWithMarkovParameters) {
+  const Eigen::MatrixXd R = seeded_normal(10, 10, 21);
+  const Eigen::MatrixXd A = 0.95 * R / R.eigenvalues().cwiseAbs().maxCoeff();
+  const StateSpace G = StateSpace::discrete(A, seeded_normal(10, 1, 22), seeded_normal(1, 10, 23), Eigen::MatrixXd::Constant(1, 1, 0.4), kT);
+  const Signal u = noise(2000, 1, 24);
+  const Signal y = filter_causal(G, u);
+  const Signal back = filter_anticausal(G, u);
+  std::vector<double> markov{0.4};  // M_0 = D, M_i = C A^{i−1} B
+  Eigen::VectorXd AkB = G.B();
+  for (int i = 1; i < 2000; ++i, AkB = A * AkB) markov.push_back((G.C() * AkB)(0, 0));
+  for (Eigen::Index k : {0, 1, 9, 10, 11, 500, 1999}) {
+    double expected = 0.0, expected_back = 0.0;
+    for (Eigen::Index i = 0; i <= k; ++i) expected += markov[static_cast<std::size_t>(i)] * u.samples()(k - i, 0);
+    // Anticausal: y[k] = Σ_{i=0}^{N−1−k} M_i u[k + i].
+    const Eigen::Index kb = 1999 - k;
+    for (Eigen::Index i = 0; kb + i < 2000; ++i) expected_back += markov[static_cast<std::size_t>(i)] * u.samples()(kb + i, 0);
+    EXPECT_NEAR(y.samples()(k, 0), expected, 1e-11) << k;
+    EXPECT_NEAR(back.samples()(kb, 0), expected_back, 1e-11) << kb;
+  }
+}
+
+TEST(FilterCausal, StaticGainHasNoStates) {
+  Eigen::Matrix2d D;
+  D << 2, -1, 0.5, 3;
+  const StateSpace G = StateSpace::discrete(Eigen::MatrixXd(0, 0), Eigen::MatrixXd(0, 2), Eigen::MatrixXd(2, 0), D, kT);
+  const Signal u = noise(30, 2, 4);
+  EXPECT_LT((filter_causal(G, u).samples() - u.samples() * D.transpose()).cwiseAbs().maxCoeff(), 1e-15);
 }
 
 TEST(FilterAnticausal, EqualsReversedCausalFilteringOfReversedSignal) {
