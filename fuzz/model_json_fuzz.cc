@@ -5,9 +5,10 @@
 // then the model, at the sample time of the dai-double-mass preset and the default InputLimits.
 //
 // Expected: a StateSpace, or ApiError (the 400/422 the API answers) or core's InvalidArgument
-// (a 400 through the router). A finding: any other exception, a crash, a sanitizer report, a
-// non-finite entry in the returned model or in its display form (model_to_json, what GET
-// /axes/{id} shows).
+// (a 400 through the router); from the display form (model_to_json, what GET /axes/{id} shows)
+// a JSON object or NumericalFailure (to_zpk's check: no reliable factored form; the API's 422).
+// A finding: any other exception, a crash, a sanitizer report, a non-finite entry in the
+// returned model or in its display form.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -59,6 +60,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const Json shown = model_to_json(sys);
     if (!fftune::fuzz::all_finite(shown)) finding("model_to_json of an accepted model has a non-finite number: " + shown.dump());
+  } catch (const fftune::NumericalFailure&) {
+    return 0;  // no reliable factored form: the API's 422 naming the model, before anything is stored
   } catch (...) {
     fftune::fuzz::unexpected_exception("model_to_json of an accepted model");
   }

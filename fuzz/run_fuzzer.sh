@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # run_fuzzer.sh FUZZER SEEDS WORKDIR SECONDS [FLAG…]: runs a libFuzzer target for SECONDS on the seed
 # corpus SEEDS (read only) and its own corpus WORKDIR/corpus (kept between runs), with the
-# dictionary fuzz/dict/<name>.dict when there is one. Exits non-zero on a finding; the input is
+# dictionary fuzz/dict/<name>.dict when there is one, and the inputs that found something before
+# (fuzz/regressions/<name>/, read only) so that each run re-checks them first. Exits non-zero on a finding; the input is
 # then in WORKDIR/artifacts/ and the log in WORKDIR/last.log. FLAGs go to libFuzzer as they are.
 # Prints one summary line.
 set -euo pipefail
@@ -15,7 +16,9 @@ args=(-max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -max_len=16384 -
 if [ -f "$here/dict/$name.dict" ]; then args+=(-dict="$here/dict/$name.dict"); fi
 args+=("$@")
 rc=0
-"$fuzzer" "${args[@]}" "$work/corpus" "$seeds" >"$work/last.log" 2>&1 || rc=$?
+inputs=("$work/corpus" "$seeds")
+if [ -d "$here/regressions/$name" ]; then inputs+=("$here/regressions/$name"); fi
+"$fuzzer" "${args[@]}" "${inputs[@]}" >"$work/last.log" 2>&1 || rc=$?
 # The last status line (#N … cov: … ft: … corp: …) and the final stats.
 status="$(grep -E '^#[0-9]+' "$work/last.log" | tail -1 || true)"
 execs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/last.log" | tail -1)"

@@ -1,3 +1,4 @@
+#include "core/common/error.h"
 #include "core/presets/presets.h"
 #include "server/api/api.h"
 #include "server/http/problem.h"
@@ -25,9 +26,17 @@ Json axis_json(const AxisView& view, bool with_models) {
             {"updated_at", r.updated_at}};
   if (with_models) {
     j["description"] = view.model->description;
-    j["models"] = {{"plant", model_to_json(view.model->plant)},
-                   {"feedback", model_to_json(view.model->feedback)},
-                   {"simulator_plant", model_to_json(view.model->simulator.plant)}};
+    // A model without a reliable factored form is a 422 naming it (its definition's field).
+    const auto shown = [](const StateSpace& sys, const char* field) {
+      try {
+        return model_to_json(sys);
+      } catch (const NumericalFailure& e) {
+        throw ApiError::unprocessable(std::string("numerical failure: ") + e.what(), field);
+      }
+    };
+    j["models"] = {{"plant", shown(view.model->plant, "plant")},
+                   {"feedback", shown(view.model->feedback, "feedback")},
+                   {"simulator_plant", shown(view.model->simulator.plant, "simulator.plant")}};
     const auto& sigma = view.model->simulator.noise_std;
     j["simulator"] = {{"noise_std", std::vector<double>(sigma.data(), sigma.data() + sigma.size())},
                       {"seed", view.model->simulator.seed},
@@ -35,19 +44,6 @@ Json axis_json(const AxisView& view, bool with_models) {
                                                view.model->simulator.plant.C() == view.model->plant.C())}};
   }
   return j;
-}
-
-/// The full answer an axis will get (display models and loop analysis), computed from its
-/// definition before anything is stored. A model that parses but cannot be shown — fuzz_model_json
-/// found a tf (a pole near 3·10⁴ and a 7-sample delay) whose computed zeros do not pair up — is
-/// refused then; it was refused after the axis had been written.
-void check_presentable(const std::string& name, const std::string& definition_json, const InputLimits& limits) {
-  AxisView view;
-  view.record.name = name;
-  view.record.definition_json = definition_json;
-  view.model = std::make_shared<const AxisModel>(axis_model_from_definition(name, Json::parse(definition_json), limits));
-  view.loop = loop_summary(*view.model);
-  axis_json(view, true);
 }
 
 }  // namespace
@@ -68,12 +64,19 @@ void register_axes_api(Router& router, App& app) {
 
   router.post("/api/v1/axes", "create an axis from a preset or explicit models", [&app](const Request& req) {
     const Json body = parse_object(req.body);
-    storage::NewAxis axis = new_axis_from_json(body, app.limits);
-    axis.created_by = req.user;
-    check_presentable(axis.name, axis.definition_json, app.limits);
-    const storage::AxisRecord rec = app.repo.create_axis(axis);
-    Response r = Response::json(201, dump(axis_json(app.axes.get(app.repo, rec.id, app.limits), true)));
-    r.headers["Location"] = "/api/v1/axes/" + std::to_string(rec.id);
+    NewAxisFromJson parsed = new_axis_from_json(body, app.limits);
+    parsed.axis.created_by = req.user;
+    // The whole answer (display models, loop analysis) is computed before anything is stored: a
+    // model that parses but cannot be shown is refused with nothing written.
+    storage::AxisRecord draft;
+    draft.name = parsed.axis.name;
+    draft.definition_json = parsed.axis.definition_json;
+    AxisView view = view_of(std::move(draft), std::make_shared<const AxisModel>(std::move(parsed.model)));
+    axis_json(view, true);
+    view.record = app.repo.create_axis(parsed.axis);
+    app.axes.put(view);
+    Response r = Response::json(201, dump(axis_json(view, true)));
+    r.headers["Location"] = "/api/v1/axes/" + std::to_string(view.record.id);
     return r;
   });
 
@@ -99,9 +102,14 @@ void register_axes_api(Router& router, App& app) {
     const Json patch = parse_object(req.body);
     const auto current = app.repo.get_axis(id);
     if (!current) throw ApiError::not_found("axis " + std::to_string(id) + " does not exist");
-    const storage::AxisUpdate update = axis_update_from_json(*current, patch, app.limits);
-    check_presentable(update.name.value_or(current->name), update.definition_json.value_or(current->definition_json), app.limits);
-    if (!app.repo.update_axis(id, update)) throw ApiError::not_found("axis " + std::to_string(id) + " does not exist");
+    AxisUpdateFromJson parsed = axis_update_from_json(*current, patch, app.limits);
+    // As for a create: the answer is computed from the patched axis before the change is stored.
+    storage::AxisRecord draft = *current;
+    draft.name = parsed.update.name.value_or(current->name);
+    draft.definition_json = parsed.update.definition_json.value_or(current->definition_json);
+    // (The answer is then read back: another PATCH may have landed in between.)
+    axis_json(view_of(std::move(draft), std::make_shared<const AxisModel>(std::move(parsed.model))), true);
+    if (!app.repo.update_axis(id, parsed.update)) throw ApiError::not_found("axis " + std::to_string(id) + " does not exist");
     app.axes.forget(id);
     return Response::json(200, dump(axis_json(app.axes.get(app.repo, id, app.limits), true)));
   });

@@ -34,6 +34,11 @@ Json loop_summary(const AxisModel& model) {
           {"margins_kind", model.plant.is_siso() ? "siso" : "loop-at-a-time"}};
 }
 
+AxisView view_of(storage::AxisRecord record, std::shared_ptr<const AxisModel> model) {
+  Json loop = loop_summary(*model);
+  return {std::move(record), std::move(model), std::move(loop)};
+}
+
 AxisView AxisCache::get(storage::Repository& repo, std::int64_t id, const InputLimits& limits) {
   auto record = repo.get_axis(id);
   if (!record) throw ApiError::not_found("axis " + std::to_string(id) + " does not exist");
@@ -43,10 +48,14 @@ AxisView AxisCache::get(storage::Repository& repo, std::int64_t id, const InputL
     if (it != entries_.end() && it->second.updated_at == record->updated_at) return {*record, it->second.model, it->second.loop};
   }
   auto model = std::make_shared<const AxisModel>(axis_model_from_definition(record->name, Json::parse(record->definition_json), limits));
-  Json loop = loop_summary(*model);
+  AxisView view = view_of(std::move(*record), std::move(model));
+  put(view);
+  return view;
+}
+
+void AxisCache::put(const AxisView& view) {
   std::lock_guard<std::mutex> lock(mutex_);
-  entries_[id] = Entry{record->updated_at, model, loop};
-  return {*record, model, loop};
+  entries_[view.record.id] = Entry{view.record.updated_at, view.model, view.loop};
 }
 
 void AxisCache::forget(std::int64_t id) {

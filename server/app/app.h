@@ -22,11 +22,18 @@ struct AxisView {
   Json loop;  ///< {"stable", "spectral_radius", "peak_sensitivity_db", "channels": [{crossover_hz, …}]}
 };
 
+/// The view of an axis record with its built model: the loop summary computed (the one place
+/// that pairs a model with its analysis).
+AxisView view_of(storage::AxisRecord record, std::shared_ptr<const AxisModel> model);
+
 /// Thread-safe cache of AxisModel + loop summary keyed by axis id and updated_at.
 class AxisCache {
  public:
   /// @throws ApiError 404 if the axis does not exist.
   AxisView get(storage::Repository& repo, std::int64_t id, const InputLimits& limits);
+  /// Keeps a view just built from a stored record (after a create or update), so that the next
+  /// get() does not build the model again.
+  void put(const AxisView& view);
   void forget(std::int64_t id);
 
  private:

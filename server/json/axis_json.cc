@@ -131,23 +131,22 @@ AxisModel axis_model_from_definition(const std::string& name, const Json& def, c
   return axis;
 }
 
-storage::NewAxis new_axis_from_json(const Json& body, const InputLimits& limits) {
+NewAxisFromJson new_axis_from_json(const Json& body, const InputLimits& limits) {
   const std::string name = require_string(body, "name", "", 200);
   Json def = body;
   def.erase("name");
-  const AxisModel axis = axis_model_from_definition(name, def, limits);
-  storage::NewAxis out;
-  out.name = name;
-  out.preset = def.value("preset", std::string());
-  out.sample_time_s = axis.sample_time_s;
-  out.inputs = axis.plant.inputs();
-  out.outputs = axis.plant.outputs();
-  out.structure = structure_name(axis.structure);
-  out.definition_json = dump(def);
+  NewAxisFromJson out{{}, axis_model_from_definition(name, def, limits)};
+  out.axis.name = name;
+  out.axis.preset = def.value("preset", std::string());
+  out.axis.sample_time_s = out.model.sample_time_s;
+  out.axis.inputs = out.model.plant.inputs();
+  out.axis.outputs = out.model.plant.outputs();
+  out.axis.structure = structure_name(out.model.structure);
+  out.axis.definition_json = dump(def);
   return out;
 }
 
-storage::AxisUpdate axis_update_from_json(const storage::AxisRecord& current, const Json& patch, const InputLimits& limits) {
+AxisUpdateFromJson axis_update_from_json(const storage::AxisRecord& current, const Json& patch, const InputLimits& limits) {
   storage::AxisUpdate update;
   Json def = Json::parse(current.definition_json);
   Json changes = patch;
@@ -160,15 +159,15 @@ storage::AxisUpdate axis_update_from_json(const storage::AxisRecord& current, co
   if (changes.contains("preset") && !def.contains("preset")) {
     throw ApiError::bad_request("an explicit axis cannot become a preset; create a new axis", "preset");
   }
+  if (!changes.empty()) def.merge_patch(changes);
+  AxisUpdateFromJson out{std::move(update), axis_model_from_definition(name, def, limits)};
   if (!changes.empty()) {
-    def.merge_patch(changes);
-    const AxisModel axis = axis_model_from_definition(name, def, limits);
-    update.definition_json = dump(def);
-    update.structure = structure_name(axis.structure);
-    update.inputs = axis.plant.inputs();
-    update.outputs = axis.plant.outputs();
+    out.update.definition_json = dump(def);
+    out.update.structure = structure_name(out.model.structure);
+    out.update.inputs = out.model.plant.inputs();
+    out.update.outputs = out.model.plant.outputs();
   }
-  return update;
+  return out;
 }
 
 }  // namespace fftune::server

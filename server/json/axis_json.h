@@ -16,13 +16,25 @@
 
 namespace fftune::server {
 
-/// Validates a POST /axes body completely (builds the models) and returns what to store.
+/// A POST /axes body, validated: what to store, and the core model built from it.
+struct NewAxisFromJson {
+  storage::NewAxis axis;
+  AxisModel model;
+};
+
+/// Validates a POST /axes body completely (builds the models).
 /// @throws ApiError 400 naming the field.
-storage::NewAxis new_axis_from_json(const Json& body, const InputLimits& limits);
+NewAxisFromJson new_axis_from_json(const Json& body, const InputLimits& limits);
+
+/// A PATCH applied: the changes to store, and the core model of the axis after them.
+struct AxisUpdateFromJson {
+  storage::AxisUpdate update;
+  AxisModel model;
+};
 
 /// Applies a PATCH body (JSON merge patch of the definition; "name" renames) to a stored axis
 /// and validates the result. @throws ApiError 400 naming the field.
-storage::AxisUpdate axis_update_from_json(const storage::AxisRecord& current, const Json& patch, const InputLimits& limits);
+AxisUpdateFromJson axis_update_from_json(const storage::AxisRecord& current, const Json& patch, const InputLimits& limits);
 
 /// The core model of a stored definition. @throws ApiError 400/500 if it no longer builds.
 AxisModel axis_model_from_definition(const std::string& name, const Json& definition, const InputLimits& limits);

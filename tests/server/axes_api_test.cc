@@ -113,6 +113,12 @@ TEST_F(AxesApi, PatchRenamesAndChangesTheSimulatorButRejectsBadValues) {
 // fuzz_model_json's input (fuzz/open/model_json/): a plant that parses but whose display form
 // cannot be computed (its zeros do not pair up). The axis was refused with 400 after it had been
 // stored; now nothing is stored, on create or on patch.
+// fuzz_model_json's finding 5 (docs/reliability.md): a badly scaled tf with a 7-sample delay
+// (poles 31 000.5 and 2.3·10⁻⁵, the zero −0.5, relative degree 8). Its Markov parameters are
+// residues against the growth of A^k B, so its relative degree and zeros cannot be computed from
+// the state space: the display form (zpk) does not reproduce the model's frequency response.
+// It was stored and then failed to show; it is refused with a 422 naming the plant, nothing
+// stored, and a PATCH to it leaves the axis as it was.
 TEST_F(AxesApi, AModelThatCannotBeShownIsRefusedBeforeAnythingIsStored) {
   const Json plant = {{"type", "tf"}, {"num", {0.1, 0.05}}, {"den", {1.0, -31000.5, 0.7}}, {"delay_samples", 7}};
   const std::int64_t before = body_json(d().get("/api/v1/axes"))["total"];
@@ -121,15 +127,18 @@ TEST_F(AxesApi, AModelThatCannotBeShownIsRefusedBeforeAnythingIsStored) {
   body["plant"] = plant;
   const auto created = d().post_json("/api/v1/axes", body);
   ASSERT_TRUE(created);
-  EXPECT_GE(created->status, 400);
-  EXPECT_LT(created->status, 500) << created->body;
+  EXPECT_TRUE(is_problem(created, 422, "plant")) << created->body;
+  EXPECT_NE(created->body.find("does not reproduce"), std::string::npos) << created->body;
   EXPECT_EQ(body_json(d().get("/api/v1/axes"))["total"], before) << "a refused axis was stored";
   const Json a = body_json(d().post_json("/api/v1/axes", explicit_axis("patched unshowable")));
   const std::string path = "/api/v1/axes/" + std::to_string(a["id"].get<int>());
-  const auto patched = d().patch_json(path, {{"plant", plant}});
+  // A merge patch: the discrete plant replaces the continuous one's domain and delay.
+  Json plant_patch = plant;
+  plant_patch["domain"] = "z";
+  plant_patch["delay_s"] = nullptr;
+  const auto patched = d().patch_json(path, {{"plant", plant_patch}, {"sample_time", 2e-4}});
   ASSERT_TRUE(patched);
-  EXPECT_GE(patched->status, 400);
-  EXPECT_LT(patched->status, 500) << patched->body;
+  EXPECT_TRUE(is_problem(patched, 422, "plant")) << patched->body;
   EXPECT_EQ(body_json(d().get(path))["definition"]["plant"]["den"][0], 2.0) << "a refused patch changed the axis";
 }
 

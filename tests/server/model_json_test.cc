@@ -4,6 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/common/error.h"
 #include "server/http/problem.h"
 
 namespace fftune::server {
@@ -31,6 +37,48 @@ TEST(ModelJson, MatrixWithEmptyRowsThenAFullOneIsRefusedNamingTheRow) {
 TEST(ModelJson, MatrixOfEmptyRowsIsReadAsNoColumns) {
   // C as 2 × 0 against A's 2 states: refused by the state-space check, not by the reader.
   EXPECT_EQ(refusal(R"({"type":"ss","A":[[0.5,0],[0,0.5]],"B":[[1],[1]],"C":[[],[]],"D":[[0],[0]]})").rfind("400 plant.C", 0), 0u);
+}
+
+bool all_finite(const Json& j) {
+  if (j.is_number_float()) return std::isfinite(j.get<double>());
+  if (j.is_array() || j.is_object()) {
+    for (const auto& item : j) {
+      if (!all_finite(item)) return false;
+    }
+  }
+  return true;
+}
+
+// Every input in fuzz/regressions/model_json/ goes the fuzzer's way (model_from_json, then the
+// display form GET /axes/{id} shows): refused with a 4xx, accepted and shown with finite
+// numbers, or accepted with no reliable factored form (NumericalFailure: a 422). The two
+// tf_*zeros_not_conjugate inputs (a pole near 3·10⁴ behind a delay) threw InvalidArgument out of
+// to_zpk: a wrong relative degree, and a conjugate pair of spurious zeros cut in half.
+TEST(ModelJson, EveryFuzzRegressionIsRefusedOrShownFinite) {
+  const auto dir = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "fuzz" / "regressions" / "model_json";
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    SCOPED_TRACE(entry.path().filename().string());
+    std::ifstream in(entry.path(), std::ios::binary);
+    std::stringstream body;
+    body << in.rdbuf();
+    ++files;
+    StateSpace sys = StateSpace::gain(Eigen::MatrixXd::Ones(1, 1), TimeBase::discrete(kT));
+    try {
+      sys = model_from_json(Json::parse(body.str()), kT, "plant", InputLimits{});
+    } catch (const ApiError& e) {
+      EXPECT_TRUE(e.status() == 400 || e.status() == 422) << e.status() << " " << e.what();
+      continue;
+    }
+    try {
+      const Json shown = model_to_json(sys);
+      EXPECT_TRUE(all_finite(shown)) << shown.dump();
+    } catch (const NumericalFailure&) {
+      // No reliable factored form: POST/PATCH /axes answer 422 naming the model, nothing stored
+      // (AxesApi.AModelThatCannotBeShownIsRefusedBeforeAnythingIsStored).
+    }
+  }
+  EXPECT_GE(files, 3);
 }
 
 }  // namespace
