@@ -39,9 +39,101 @@ std::pair<Eigen::Index, Eigen::Index> window_at(Eigen::Index k, int W, Eigen::In
   return {begin, end};
 }
 
+/// Mean and variance of a sliding window, O(1) per step. The window's samples enter as
+/// deviations d = x − c from a centre c near their mean, whose sums S1 = Σ d and S2 = Σ d² are
+/// updated as samples enter and leave: mean = c + S1/n, variance = S2/n − (S1/n)².
+///
+/// Why not running sums of x and x² (the textbook O(1) update): on nanometre noise over a metre
+/// offset, Σ x² is about n·1 m² and its rounding (1e-16 of it per step) is larger than the n·1e-18 m²
+/// of spread it is meant to hold, so the variance comes out as noise or negative. With the centre
+/// near the mean, S2 is of the size of the spread itself. Rounding errors still accumulate as
+/// samples come and go (a step or spike leaves its rounding behind in S1 and S2 after it has left
+/// the window): every update adds its rounding bound (2⁻⁵³ of the new partial sum) to a running
+/// bound, and when the bound exceeds 2⁻³² of the mean's or the variance's own size, the window is
+/// summed afresh around its present mean. Smooth data never triggers that; each step or spike does
+/// once or twice, at O(W) each.
+class SlidingMoments {
+ public:
+  explicit SlidingMoments(const double* x) : x_(x) {}
+
+  /// Moves to the window [begin, end); windows only move forward.
+  void move_to(Eigen::Index begin, Eigen::Index end) {
+    if (end_ == 0 || begin >= end_) {
+      recentre(begin, end);
+      return;
+    }
+    for (; end_ < end; ++end_) add(x_[end_], 1.0);
+    for (; begin_ < begin; ++begin_) add(x_[begin_], -1.0);
+    if (!accurate()) recentre(begin, end);
+  }
+  double mean() const { return centre_ + s1_ / n(); }
+  double variance() const { return std::max(0.0, s2_ / n() - (s1_ / n()) * (s1_ / n())); }
+
+ private:
+  static constexpr double kUnitRoundoff = 0x1p-53;
+  static constexpr double kTolerance = 0x1p-32;
+
+  double n() const { return static_cast<double>(end_ - begin_); }
+
+  void add(double x, double sign) {
+    const double d = x - centre_;  // the same value when x leaves as when it came in
+    s1_ += sign * d;
+    s2_ += sign * (d * d);
+    bound1_ += std::abs(s1_);
+    bound2_ += std::abs(s2_);
+  }
+  /// Whether the rounding bounds are within kTolerance of the mean's or the spread's size (for
+  /// the mean) and of the variance (for the variance); in sums over n, without divisions:
+  /// B = n² var = n S2 − S1², u·bound1 ≤ tol·|n c + S1| or (u·bound1)² ≤ tol²·B, and
+  /// u·(n bound2 + 2 |S1| bound1 + 3 n S2) ≤ tol·B.
+  bool accurate() const {
+    const double n = this->n();
+    const double spread = n * s2_ - s1_ * s1_;
+    const double mean_error = kUnitRoundoff * bound1_;
+    const bool mean_ok = mean_error <= kTolerance * std::abs(n * centre_ + s1_) || mean_error * mean_error <= kTolerance * kTolerance * spread;
+    const double var_error = kUnitRoundoff * (n * bound2_ + 2.0 * std::abs(s1_) * bound1_ + 3.0 * n * std::abs(s2_));
+    return mean_ok && var_error <= kTolerance * spread;
+  }
+  void recentre(Eigen::Index begin, Eigen::Index end) {
+    begin_ = begin;
+    end_ = end;
+    double sum = 0.0;
+    for (Eigen::Index i = begin; i < end; ++i) sum += x_[i];
+    centre_ = sum / n();
+    s1_ = s2_ = bound1_ = bound2_ = 0.0;
+    for (Eigen::Index i = begin; i < end; ++i) add(x_[i], 1.0);
+  }
+
+  const double* x_;
+  Eigen::Index begin_ = 0, end_ = 0;
+  double centre_ = 0.0;
+  double s1_ = 0.0, s2_ = 0.0;          // Σ d, Σ d² over the window
+  double bound1_ = 0.0, bound2_ = 0.0;  // Σ of |partial sums| since the last recentre
+};
+
+/// MA (want_std false) or MSD of every channel through SlidingMoments.
+Signal sliding(const Signal& e, int window, bool want_std) {
+  FFTUNE_CHECK_ARG(window >= 1, "window", "must be >= 1, got " + std::to_string(window));
+  const Eigen::Index N = e.length();
+  Eigen::MatrixXd out(N, e.channels());
+  for (Eigen::Index c = 0; c < e.channels(); ++c) {
+    SlidingMoments m(e.samples().col(c).data());
+    for (Eigen::Index k = 0; k < N; ++k) {
+      const auto [b, en] = window_at(k, window, N);
+      m.move_to(b, en);
+      out(k, c) = want_std ? std::sqrt(m.variance()) : m.mean();
+    }
+  }
+  return Signal(std::move(out), e.sample_time_s());
+}
+
 }  // namespace
 
-Signal moving_average(const Signal& e, int window) {
+Signal moving_average(const Signal& e, int window) { return sliding(e, window, false); }
+
+Signal moving_std(const Signal& e, int window) { return sliding(e, window, true); }
+
+Signal moving_average_direct(const Signal& e, int window) {
   FFTUNE_CHECK_ARG(window >= 1, "window", "must be >= 1, got " + std::to_string(window));
   const Eigen::Index N = e.length();
   Eigen::MatrixXd out(N, e.channels());
@@ -55,7 +147,7 @@ Signal moving_average(const Signal& e, int window) {
   return Signal(std::move(out), e.sample_time_s());
 }
 
-Signal moving_std(const Signal& e, int window) {
+Signal moving_std_two_pass(const Signal& e, int window) {
   FFTUNE_CHECK_ARG(window >= 1, "window", "must be >= 1, got " + std::to_string(window));
   const Eigen::Index N = e.length();
   Eigen::MatrixXd out(N, e.channels());

@@ -26,13 +26,27 @@ ErrorMetrics error_metrics(const Signal& e);
 ///   MA[k] = (1/|w_k|) Σ_{i ∈ w_k} e[i],  w_k = [k − ⌊W/2⌋, k − ⌊W/2⌋ + W − 1] ∩ [0, N),
 /// i.e. exactly W samples away from the ends (the paper's sum from k − N/2 to k + N/2 has W + 1
 /// terms over a divisor W; we use W terms), truncated and renormalized at the ends.
+/// O(N) whatever W: the window's sums are updated as it slides, as deviations from a centre near
+/// the mean with a rounding bound that re-sums the window when it grows (metrics.cc). Equals
+/// moving_average_direct to within 2⁻³² of max(|MA|, MSD) at every sample (in practice to a few
+/// units in the last place; `MovingAverageAndStd.*` in tests/core/metrics/metrics_test.cc).
 /// @throws InvalidArgument("window") unless 1 ≤ W.
 Signal moving_average(const Signal& e, int window);
 
 /// Moving standard deviation over the same windows, seed 000 eq. 18:
 ///   MSD[k] = sqrt((1/|w_k|) Σ_{i ∈ w_k} (e[i] − MA[k])²)
-/// computed in two passes per window (no cancellation at nanometre errors on metre offsets).
+/// O(N) like moving_average, and like it free of the cancellation of running sums of e and e²
+/// (nanometre errors on metre offsets keep their spread): equals moving_std_two_pass to within
+/// 2⁻³² of MSD (plus the two-pass form's own rounding, ≈ 2⁻⁵³ of |MA|).
+/// @throws InvalidArgument("window") unless 1 ≤ W.
 Signal moving_std(const Signal& e, int window);
+
+/// moving_average as the definition reads, each window summed on its own: O(N·W). The oracle
+/// of moving_average.
+Signal moving_average_direct(const Signal& e, int window);
+/// moving_std as the definition reads, two passes per window (mean, then the squared
+/// deviations from it): O(N·W). The oracle of moving_std.
+Signal moving_std_two_pass(const Signal& e, int window);
 
 /// One-sided cumulative power spectrum of each channel: C(f_k) = Σ_{j ≤ k} P_j with P_j the
 /// periodogram power at f_j = j/(N T), j = 0 … ⌊N/2⌋, normalized so that C at the Nyquist

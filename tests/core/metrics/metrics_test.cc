@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 
 #include "core/stage/virtual_stage.h"
 #include "tests/core/test_util.h"
@@ -62,6 +63,74 @@ TEST(MovingAverageAndStd, EqualBruteForceWindowsIncludingEnds) {
     }
   }
   EXPECT_TRUE(testing::throws_invalid([&] { moving_average(e, 0); }, "window"));
+}
+
+/// The largest deviation of the sliding forms from their oracles, each relative to the stated
+/// tolerance: MA to 1e-13 of |MA| + MSD, MSD to 1e-9 of MSD plus 1e-15 of |MA| (the two-pass
+/// form's own rounding of the mean, 2⁻⁵³ of |MA| a few times over). ≤ 1 passes.
+double worst_vs_oracle(const Signal& ma, const Signal& msd, const Signal& e, int W) {
+  const Signal ma_o = moving_average_direct(e, W), msd_o = moving_std_two_pass(e, W);
+  double worst = 0.0;
+  for (Eigen::Index c = 0; c < e.channels(); ++c) {
+    for (Eigen::Index k = 0; k < e.length(); ++k) {
+      const double m = ma_o.samples()(k, c), s = msd_o.samples()(k, c);
+      worst = std::max(worst, std::abs(ma.samples()(k, c) - m) / (1e-13 * (std::abs(m) + s) + 1e-300));
+      worst = std::max(worst, std::abs(msd.samples()(k, c) - s) / (1e-9 * s + 1e-15 * std::abs(m) + 1e-300));
+    }
+  }
+  return worst;
+}
+
+/// The textbook O(1) update the sliding forms must not be: running sums of e and e², the
+/// variance as Σe²/n − (Σe/n)².
+std::pair<Signal, Signal> running_sums_of_squares(const Signal& e, int W) {
+  const Eigen::Index N = e.length();
+  Eigen::MatrixXd ma(N, 1), msd(N, 1);
+  const auto x = e.samples().col(0);
+  double s1 = 0.0, s2 = 0.0;
+  Eigen::Index b = 0, en = 0;
+  for (Eigen::Index k = 0; k < N; ++k) {
+    const Eigen::Index nb = std::max<Eigen::Index>(0, k - W / 2), ne = std::min<Eigen::Index>(N, k - W / 2 + W);
+    for (; en < ne; ++en) s1 += x(en), s2 += x(en) * x(en);
+    for (; b < nb; ++b) s1 -= x(b), s2 -= x(b) * x(b);
+    const double n = static_cast<double>(en - b);
+    ma(k, 0) = s1 / n;
+    msd(k, 0) = std::sqrt(std::max(0.0, s2 / n - (s1 / n) * (s1 / n)));
+  }
+  return {Signal(ma, e.sample_time_s()), Signal(msd, e.sample_time_s())};
+}
+
+TEST(MovingAverageAndStd, SlidingFormsEqualTheDirectOraclesOnRandomSignals) {
+  std::mt19937_64 rng(17);
+  for (int trial = 0; trial < 60; ++trial) {
+    const Eigen::Index N = 1 + static_cast<Eigen::Index>(rng() % 3000);
+    Eigen::MatrixXd x = seeded_normal(N, 2, rng());
+    switch (trial % 6) {
+      case 0: break;
+      case 1: x = (x.array() * 1e-9 + 0.5).matrix(); break;                  // nm noise on a large offset
+      case 2: x.bottomRows(N / 2).array() += 1e3; break;                       // a step
+      case 3: x.array() *= 1e-12; x(N / 2, 0) = 1e6; break;                    // a spike that then leaves
+      case 4: for (Eigen::Index k = 0; k < N; ++k) x.row(k).array() = 1e6 + 1e-3 * static_cast<double>(k) + 1e-6 * x.row(k).array(); break;
+      default: x.topRows(N / 3).setZero(); x(N - 1, 1) = -4.0; break;         // exact zeros, then noise
+    }
+    const Signal e(x, kT);
+    for (const int W : {1, 2, 3, 21, 210, 5000}) {
+      EXPECT_LE(worst_vs_oracle(moving_average(e, W), moving_std(e, W), e, W), 1.0) << "trial " << trial << " N " << N << " W " << W;
+    }
+  }
+}
+
+TEST(MovingAverageAndStd, SlidingStdKeepsMicrometreNoiseOnAMegaOffsetWhereRunningSumsOfSquaresLoseIt) {
+  // 1e6 + 1e-6·noise (a micrometre on a thousand kilometres, or the ratio of nanometre errors to
+  // a millimetre-scaled position in µm): Σ e² over 210 samples is 2e14 and its rounding alone is
+  // 0.03 per update, 1e10 times the spread the window holds.
+  const Eigen::Index N = 20000;
+  const int W = 210;
+  const Signal e((1e6 + 1e-6 * seeded_normal(N, 1, 5).array()).matrix(), kT);
+  EXPECT_LE(worst_vs_oracle(moving_average(e, W), moving_std(e, W), e, W), 1.0);
+  // The same check fails the textbook update by many orders of magnitude: it can tell.
+  const auto [naive_ma, naive_msd] = running_sums_of_squares(e, W);
+  EXPECT_GT(worst_vs_oracle(naive_ma, naive_msd, e, W), 1e3);
 }
 
 TEST(CumulativePowerSpectrum, EndsAtTheMeanSquareAndStepsAtTheSineFrequency) {
