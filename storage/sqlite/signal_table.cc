@@ -58,15 +58,16 @@ void insert_signals(Connection& connection, SignalOwner owner, Id owner_id, cons
 }
 
 std::vector<NamedSignal> load_signals(Connection& connection, SignalOwner owner, Id owner_id) {
-  const SignalTable& table = signal_table(owner);
-  auto select = connection.prepare(std::string("SELECT name, ") + kShapeColumns + " FROM " + table.table + " WHERE " +
-                                   table.owner_column + " = ? ORDER BY id");
-  select->bind_int64(1, owner_id);
+  // The names in insertion order first, then each BLOB through the (owner, name) index: one SELECT
+  // of the BLOBs ORDER BY id had SQLite sort the rows, BLOBs and all, through a temporary file
+  // (4 MB written and read back for a 10⁵-sample trial of five signals).
   std::vector<NamedSignal> signals;
-  while (select->step()) {
-    std::string name = select->column_text(0);
-    Signal signal = read_shape(*select, 1, describe_signal(owner, owner_id, name));
-    signals.push_back(NamedSignal{std::move(name), std::move(signal)});
+  for (std::string& name : load_signal_names(connection, owner, owner_id)) {
+    std::optional<Signal> signal = load_signal(connection, owner, owner_id, name);
+    if (!signal) {  // the caller's transaction keeps the rows; a vanished one is a broken database
+      throw StorageError(StorageError::Kind::kCorrupt, describe_signal(owner, owner_id, name) + ": listed but not found");
+    }
+    signals.push_back(NamedSignal{std::move(name), std::move(*signal)});
   }
   return signals;
 }
