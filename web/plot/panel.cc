@@ -43,17 +43,19 @@ std::vector<Polyline> band_polygons(const Band& b, const PanelGeometry& g) {
   std::vector<Polyline> polygons;
   Eigen::Index k = 0;
   const Eigen::Index n = b.x.size();
-  auto valid = [&](Eigen::Index i) {
-    return std::isfinite(g.x.to_px(b.x[i])) && std::isfinite(g.y.to_px(b.lower[i])) && std::isfinite(g.y.to_px(b.upper[i]));
-  };
   while (k < n) {
-    while (k < n && !valid(k)) ++k;
     MinMaxDecimator upper;
     MinMaxDecimator lower;
-    for (; k < n && valid(k); ++k) {
-      const double px = g.x.to_px(b.x[k]) - g.plot.x;
-      upper.add({px, g.y.to_px(b.upper[k]) - g.plot.y});
-      lower.add({px, g.y.to_px(b.lower[k]) - g.plot.y});
+    for (; k < n; ++k) {  // a run of representable samples, each mapped once
+      const double x = g.x.to_px(b.x[k]), up = g.y.to_px(b.upper[k]), low = g.y.to_px(b.lower[k]);
+      if (!std::isfinite(x) || !std::isfinite(up) || !std::isfinite(low)) break;
+      const double px = x - g.plot.x;
+      upper.add({px, up - g.plot.y});
+      lower.add({px, low - g.plot.y});
+    }
+    if (upper.empty()) {
+      ++k;  // not representable
+      continue;
     }
     Polyline poly = upper.take();
     const Polyline low = lower.take();
@@ -64,10 +66,38 @@ std::vector<Polyline> band_polygons(const Band& b, const PanelGeometry& g) {
   return polygons;
 }
 
-void draw_series(cv::Mat& roi, const Series& s, Color color, const PanelGeometry& g, const Style& st, bool mask) {
+bool same_mapping(const AxisModel& a, const AxisModel& b) {
+  return a.scale == b.scale && a.limits.min == b.limits.min && a.limits.max == b.limits.max && a.px_lo == b.px_lo && a.px_hi == b.px_hi;
+}
+
+}  // namespace
+
+struct PreparedPanel::Lines {
+  cv::Rect plot;
+  AxisModel x, y;
+  std::vector<std::vector<Polyline>> series;  // sample_runs of each series
+  std::vector<std::vector<Polyline>> bands;   // band_polygons of each band
+};
+
+namespace {
+
+const PreparedPanel::Lines& lines_for(const PreparedPanel& prep, const PanelGeometry& g) {
+  const PreparedPanel::Lines* cached = prep.lines.get();
+  if (cached != nullptr && cached->plot == g.plot && same_mapping(cached->x, g.x) && same_mapping(cached->y, g.y)) return *cached;
+  auto lines = std::make_shared<PreparedPanel::Lines>();
+  lines->plot = g.plot;
+  lines->x = g.x;
+  lines->y = g.y;
+  for (const Series& s : prep.panel->series) lines->series.push_back(sample_runs(s.x, s.y, g));
+  for (const Band& b : prep.panel->bands) lines->bands.push_back(band_polygons(b, g));
+  prep.lines = lines;
+  return *lines;
+}
+
+void draw_series(cv::Mat& roi, const Series& s, const std::vector<Polyline>& runs, Color color, const PanelGeometry& g, const Style& st,
+                 bool mask) {
   const double width = st.line_px(s.line_width) + (mask ? 2.0 : 0.0);
   const cv::Scalar ink = mask ? cv::Scalar::all(255) : to_bgr(color);
-  const std::vector<Polyline> runs = sample_runs(s.x, s.y, g);
   std::vector<Polyline> lines;
   Polyline isolated;  // a run of one sample would be invisible as a line: draw it as a dot
   for (const Polyline& r : runs) (r.size() == 1 ? isolated.push_back(r.front()) : lines.push_back(r));
@@ -211,11 +241,12 @@ void draw_rectangles(cv::Mat& roi, const PreparedPanel& prep, const PanelGeometr
 void draw_data(cv::Mat& roi, const PreparedPanel& prep, const PanelGeometry& g, const Style& st, bool mask,
                TextRenderer& text) {
   const Panel& p = *prep.panel;
+  const PreparedPanel::Lines& lines = lines_for(prep, g);
   for (std::size_t i = 0; i < p.bands.size(); ++i) {
     const double alpha = mask ? 1.0 : std::clamp(p.bands[i].alpha, 0.0, 1.0);
-    fill_polygons(roi, band_polygons(p.bands[i], g), mask ? cv::Scalar::all(255) : to_bgr(prep.band_colors[i]), alpha);
+    fill_polygons(roi, lines.bands[i], mask ? cv::Scalar::all(255) : to_bgr(prep.band_colors[i]), alpha);
   }
-  for (std::size_t i = 0; i < p.series.size(); ++i) draw_series(roi, p.series[i], prep.series_colors[i], g, st, mask);
+  for (std::size_t i = 0; i < p.series.size(); ++i) draw_series(roi, p.series[i], lines.series[i], prep.series_colors[i], g, st, mask);
   for (const Marker& m : p.markers) draw_marker_line(roi, m, g, st, mask);
   draw_rectangles(roi, prep, g, st, mask, text);
 }

@@ -4,6 +4,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,6 +38,10 @@ struct PreparedPanel {
   TickRule y_rule = TickRule::plain;
   Limits color_range;                   // heat map colour limits (if heat map)
   std::vector<LegendEntry> legend_entries;
+  // The series' and bands' decimated pixel polylines (panel.cc), made on first use and kept for
+  // the geometry they were made for: the occupancy mask and the panel draw the same data.
+  struct Lines;
+  mutable std::shared_ptr<const Lines> lines;
 };
 
 // Resolves colours (palette cycle for unset ones), data extents and tick rules.
