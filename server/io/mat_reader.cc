@@ -244,7 +244,9 @@ MatClass class_from_id(std::uint32_t id, bool logical) {
 
 /// Parses flags, dimensions and name from the first bytes of an array's data (MAT-File Format,
 /// "miMATRIX Format"). Opaque arrays (MATLAB objects such as string or datetime) have no
-/// dimensions subelement; they count as 1×1.
+/// dimensions subelement; they count as 1×1. Any other class without one is corrupt: matio reads
+/// the subelement after the flags as the dimensions whatever its type (fuzz_mat: an miINT8 there
+/// read as 1 × 2³¹ made matio allocate 2 GiB for a 368-byte file that fftune had taken as 1×1).
 bool parse_array_header(const unsigned char* p, std::size_t n, bool swap, V5ArrayHeader& out) {
   SubElement flags, next;
   if (!read_subelement(p, n, 0, swap, flags) || flags.type != 6 /*miUINT32*/ || flags.size != 8) return false;
@@ -261,8 +263,10 @@ bool parse_array_header(const unsigned char* p, std::size_t n, bool swap, V5Arra
       out.dims.push_back(static_cast<std::size_t>(d));
     }
     if (!read_subelement(p, n, next.next, swap, next)) return false;
-  } else {
+  } else if (out.klass == MatClass::kOpaque) {
     out.dims = {1, 1};
+  } else {
+    return false;
   }
   if (next.type != 1 /*miINT8*/ && next.type != 16 /*miUTF8*/) return false;
   out.name.assign(reinterpret_cast<const char*>(p + next.data), next.size);
