@@ -93,11 +93,20 @@ cv::Rect corner_box(LegendPlacement corner, const cv::Rect& plot, cv::Size size,
   return {x, y, size.width, size.height};
 }
 
+namespace {
+constexpr std::array<LegendPlacement, 6> kOrder{LegendPlacement::upper_right,  LegendPlacement::upper_left,
+                                                LegendPlacement::lower_left,   LegendPlacement::lower_right,
+                                                LegendPlacement::upper_center, LegendPlacement::lower_center};
+}  // namespace
+
+std::vector<cv::Rect> corner_candidates(const cv::Rect& plot, cv::Size size, const Style& st) {
+  std::vector<cv::Rect> boxes;
+  for (LegendPlacement corner : kOrder) boxes.push_back(corner_box(corner, plot, size, st) - plot.tl());
+  return boxes;
+}
+
 LegendPlacement choose_corner(const cv::Mat& occupancy, const cv::Rect& plot, cv::Size size, const Style& st,
                               bool allow_outside) {
-  constexpr std::array<LegendPlacement, 6> kOrder{LegendPlacement::upper_right,  LegendPlacement::upper_left,
-                                                  LegendPlacement::lower_left,   LegendPlacement::lower_right,
-                                                  LegendPlacement::upper_center, LegendPlacement::lower_center};
   const int inset = st.pad + st.frame;
   const bool fits = size.width + 2 * inset <= plot.width && size.height + 2 * inset <= plot.height;
   if (!fits) return allow_outside ? LegendPlacement::outside_below : LegendPlacement::upper_right;

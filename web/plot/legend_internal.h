@@ -18,6 +18,9 @@ int legend_flow_height(const std::vector<LegendEntry>& entries, int width, const
 // The legend box at an inside position (a corner or top/bottom centre; image coordinates), inset from the frame.
 cv::Rect corner_box(LegendPlacement corner, const cv::Rect& plot, cv::Size size, const Style& style);
 
+// The boxes choose_corner looks at, relative to the plot's top-left corner (as the occupancy mask).
+std::vector<cv::Rect> corner_candidates(const cv::Rect& plot, cv::Size size, const Style& style);
+
 // The inside position whose box covers the fewest data pixels of `occupancy` (plot-sized mask); ties
 // go to upper right, upper left, lower left, lower right, upper centre, lower centre. Covering less
 // than 0.3 % of the box counts as free. Returns outside_below if allow_outside and every position

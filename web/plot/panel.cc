@@ -94,14 +94,15 @@ const PreparedPanel::Lines& lines_for(const PreparedPanel& prep, const PanelGeom
   return *lines;
 }
 
+// only_in: see stroke (masks only).
 void draw_series(cv::Mat& roi, const Series& s, const std::vector<Polyline>& runs, Color color, const PanelGeometry& g, const Style& st,
-                 bool mask) {
+                 bool mask, const std::vector<cv::Rect>* only_in) {
   const double width = st.line_px(s.line_width) + (mask ? 2.0 : 0.0);
   const cv::Scalar ink = mask ? cv::Scalar::all(255) : to_bgr(color);
   std::vector<Polyline> lines;
   Polyline isolated;  // a run of one sample would be invisible as a line: draw it as a dot
   for (const Polyline& r : runs) (r.size() == 1 ? isolated.push_back(r.front()) : lines.push_back(r));
-  stroke_clipped(roi, lines, ink, width, s.style);
+  stroke_clipped(roi, lines, ink, width, s.style, only_in);
   dots(roi, isolated, ink, std::max(1.0, 0.8 * width));
   if (!s.markers) return;
   const double radius = marker_radius(width);
@@ -237,16 +238,17 @@ void draw_rectangles(cv::Mat& roi, const PreparedPanel& prep, const PanelGeometr
   }
 }
 
-// Data layers in drawing order; `mask` draws everything in 255 on a 1-channel plot-sized image.
+// Data layers in drawing order; `mask` draws everything in 255 on a 1-channel plot-sized image
+// (the series' lines only where they can reach `only_in`, if given: see stroke).
 void draw_data(cv::Mat& roi, const PreparedPanel& prep, const PanelGeometry& g, const Style& st, bool mask,
-               TextRenderer& text) {
+               TextRenderer& text, const std::vector<cv::Rect>* only_in = nullptr) {
   const Panel& p = *prep.panel;
   const PreparedPanel::Lines& lines = lines_for(prep, g);
   for (std::size_t i = 0; i < p.bands.size(); ++i) {
     const double alpha = mask ? 1.0 : std::clamp(p.bands[i].alpha, 0.0, 1.0);
     fill_polygons(roi, lines.bands[i], mask ? cv::Scalar::all(255) : to_bgr(prep.band_colors[i]), alpha);
   }
-  for (std::size_t i = 0; i < p.series.size(); ++i) draw_series(roi, p.series[i], lines.series[i], prep.series_colors[i], g, st, mask);
+  for (std::size_t i = 0; i < p.series.size(); ++i) draw_series(roi, p.series[i], lines.series[i], prep.series_colors[i], g, st, mask, only_in);
   for (const Marker& m : p.markers) draw_marker_line(roi, m, g, st, mask);
   draw_rectangles(roi, prep, g, st, mask, text);
 }
@@ -393,13 +395,14 @@ PreparedPanel prepare_panel(const Panel& panel, const Style& st, const std::opti
   return prep;
 }
 
-cv::Mat occupancy_mask(const PreparedPanel& prep, const PanelGeometry& g, const Style& st, TextRenderer& text) {
+cv::Mat occupancy_mask(const PreparedPanel& prep, const PanelGeometry& g, const Style& st, TextRenderer& text,
+                       const std::vector<cv::Rect>& boxes) {
   cv::Mat mask(g.plot.height + 1, g.plot.width + 1, CV_8UC1, cv::Scalar::all(0));
   if (prep.panel->heat_map && prep.panel->heat_map->values.size() > 0) {
     mask.setTo(255);  // a legend on a heat map would hide part of it
     return mask;
   }
-  draw_data(mask, prep, g, st, true, text);
+  draw_data(mask, prep, g, st, true, text, &boxes);
   for (const PlacedLabel& l : marker_labels(*prep.panel, g, st, text))
     cv::rectangle(mask, l.box - g.plot.tl(), cv::Scalar::all(255), cv::FILLED);
   return mask;

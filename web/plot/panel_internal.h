@@ -73,7 +73,10 @@ void draw_panel(cv::Mat& img, const PreparedPanel& prep, const PanelGeometry& ge
                 TextRenderer& text);
 
 // Plot-area-sized 8-bit mask of what the data covers (lines, bands, marker labels, rectangles,
-// heat map), for legend placement.
-cv::Mat occupancy_mask(const PreparedPanel& prep, const PanelGeometry& geo, const Style& style, TextRenderer& text);
+// heat map), for legend placement: which pixels are covered is exact inside `boxes` (plot-local,
+// the legend's candidate positions); outside them the series' lines may be left out (a 10⁵-point
+// series is drawn only where it can reach a box, see stroke).
+cv::Mat occupancy_mask(const PreparedPanel& prep, const PanelGeometry& geo, const Style& style, TextRenderer& text,
+                       const std::vector<cv::Rect>& boxes);
 
 }  // namespace fftune::plot::internal

@@ -135,8 +135,9 @@ cv::Mat render(const Figure& f, FigureLayout* layout) {
     legend_size[i] = legend_box_size(prep[i].legend_entries, st, text);
     placement[i] = p.legend;
     if (p.legend == LegendPlacement::automatic)
-      placement[i] = choose_corner(occupancy_mask(prep[i], geo.panels[i], st, text), geo.panels[i].plot,
-                                   legend_size[i], st, true);
+      placement[i] = choose_corner(
+          occupancy_mask(prep[i], geo.panels[i], st, text, corner_candidates(geo.panels[i].plot, legend_size[i], st)),
+          geo.panels[i].plot, legend_size[i], st, true);
     if (placement[i] == LegendPlacement::outside_below) {
       below[i] = legend_flow_height(prep[i].legend_entries, geo.panels[i].plot.width, st, text);
       relayout = true;
@@ -147,7 +148,8 @@ cv::Mat render(const Figure& f, FigureLayout* layout) {
     PanelGeometry& g = geo.panels[i];
     if (relayout && f.panels[i].legend == LegendPlacement::automatic && placement[i] != LegendPlacement::hidden &&
         placement[i] != LegendPlacement::outside_below)  // the plot area changed: choose the corner again
-      placement[i] = choose_corner(occupancy_mask(prep[i], g, st, text), g.plot, legend_size[i], st, false);
+      placement[i] = choose_corner(occupancy_mask(prep[i], g, st, text, corner_candidates(g.plot, legend_size[i], st)), g.plot,
+                                   legend_size[i], st, false);
     g.legend = placement[i];
     if (g.legend != LegendPlacement::hidden && g.legend != LegendPlacement::outside_below)
       g.legend_box = corner_box(g.legend, g.plot, legend_size[i], st);

@@ -142,15 +142,50 @@ std::vector<std::vector<cv::Point>> fixed_lines(const std::vector<Polyline>& lin
   return pts;
 }
 
-void draw_passes(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& color, const PenPasses& pen) {
+// Every pixel a pass draws lies within this distance of its segment (pen offsets ≤ 3.1 px,
+// thickness ≤ 2, antialiasing); draw_passes' region relies on it too.
+constexpr double kPenReach = 8.0;
+
+// The runs of segments of `lines` that come within kPenReach of a rectangle of `only_in`.
+std::vector<Polyline> segments_near(const std::vector<Polyline>& lines, const std::vector<cv::Rect>& only_in) {
+  std::vector<Polyline> kept;
+  for (const Polyline& line : lines) {
+    Polyline run;
+    for (std::size_t k = 1; k < line.size(); ++k) {
+      const cv::Point2d& a = line[k - 1];
+      const cv::Point2d& b = line[k];
+      const double x0 = std::min(a.x, b.x) - kPenReach, x1 = std::max(a.x, b.x) + kPenReach;
+      const double y0 = std::min(a.y, b.y) - kPenReach, y1 = std::max(a.y, b.y) + kPenReach;
+      bool near = false;
+      for (const cv::Rect& r : only_in) near = near || (x1 >= r.x && x0 <= r.x + r.width && y1 >= r.y && y0 <= r.y + r.height);
+      if (near) {
+        if (run.empty()) run.push_back(a);
+        run.push_back(b);
+      } else if (!run.empty()) {
+        kept.push_back(std::move(run));
+        run.clear();
+      }
+    }
+    if (!run.empty()) kept.push_back(std::move(run));
+  }
+  return kept;
+}
+
+void draw_passes(cv::Mat& img, const std::vector<Polyline>& all_lines, const cv::Scalar& color, const PenPasses& pen,
+                 const std::vector<cv::Rect>* only_in) {
+  if (all_lines.empty()) return;
+  std::vector<Polyline> near;
+  if (only_in != nullptr) near = segments_near(all_lines, *only_in);
+  const std::vector<Polyline>& lines = only_in != nullptr ? near : all_lines;
   if (lines.empty()) return;
   if (pen.offsets.size() == 1) {
     cv::polylines(img, fixed_lines(lines, pen.offsets.front()), false, color, pen.thickness, cv::LINE_AA, kShift);
     return;
   }
   // Several passes: take their union as coverage (max), then blend the colour in once.
+  // The region (and so every pass's origin) is that of all the lines, drawn or not.
   cv::Rect region;
-  for (const Polyline& l : lines)
+  for (const Polyline& l : all_lines)
     for (const cv::Point2d& p : l) {
       const cv::Rect px(static_cast<int>(std::floor(p.x)) - 8, static_cast<int>(std::floor(p.y)) - 8, 17, 17);
       region = region.empty() ? px : (region | px);
@@ -183,10 +218,11 @@ void draw_passes(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Sca
 
 }  // namespace
 
-void stroke(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& color, double width_px, LineStyle style) {
+void stroke(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& color, double width_px, LineStyle style,
+            const std::vector<cv::Rect>* only_in) {
   const PenPasses pen = pen_passes(width_px);
   if (style == LineStyle::solid) {
-    draw_passes(img, lines, color, pen);
+    draw_passes(img, lines, color, pen, only_in);
     return;
   }
   // Walk the arc length: "on" stretches become dashes (or dot centres), "off" stretches are skipped.
@@ -233,17 +269,17 @@ void stroke(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& 
     }
     flush();
   }
-  draw_passes(img, dashes, color, pen);
+  draw_passes(img, dashes, color, pen, only_in);
   dots(img, dots_at, color, std::max(0.6, 0.5 * width_px));
 }
 
 void stroke_clipped(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& color, double width_px,
-                    LineStyle style) {
+                    LineStyle style, const std::vector<cv::Rect>* only_in) {
   const cv::Rect2d box = image_box(img, width_px + 2.0);
   std::vector<Polyline> clipped;
   for (const Polyline& l : lines)
     for (Polyline& piece : clip_polyline(l, box)) clipped.push_back(std::move(piece));
-  stroke(img, clipped, color, width_px, style);
+  stroke(img, clipped, color, width_px, style, only_in);
 }
 
 void fill_polygons(cv::Mat& img, const std::vector<Polyline>& polygons, const cv::Scalar& color, double alpha) {

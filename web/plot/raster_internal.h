@@ -28,11 +28,17 @@ std::vector<Polyline> clip_polyline(const Polyline& line, const cv::Rect2d& box)
 // (thickness 1 → 1.35 px, 2 → 3.5 px, 3 and 4 → 5.5 px), too coarse for 1.5…4 px plot lines. We
 // draw a few thickness-1 (or, for wide pens, thickness-2) antialiased passes offset by a fraction of a
 // pixel instead, which gives any width in between.
-void stroke(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& color, double width_px, LineStyle style);
+//
+// only_in: if given, segments whose pen cannot reach any of these rectangles (image coordinates)
+// are left out. Every pass blends towards the colour, so a pixel that some segment touches stays
+// touched whatever else is drawn: inside the rectangles, which pixels are touched (≠ background
+// on a mask of 0s) is exactly as with every segment drawn; their shades may differ. For masks only.
+void stroke(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& color, double width_px, LineStyle style,
+            const std::vector<cv::Rect>* only_in = nullptr);
 
 // Clips each polyline to the image (with a margin for the pen) and strokes it.
 void stroke_clipped(cv::Mat& img, const std::vector<Polyline>& lines, const cv::Scalar& color, double width_px,
-                    LineStyle style);
+                    LineStyle style, const std::vector<cv::Rect>* only_in = nullptr);
 
 // Fills polygons (antialiased edges) blended with opacity alpha ∈ [0, 1].
 void fill_polygons(cv::Mat& img, const std::vector<Polyline>& polygons, const cv::Scalar& color, double alpha);
