@@ -58,8 +58,11 @@ class Scanner {
       const char c = *p_;
       if (c == '"') {
         ++p_;
-        while (p_ < end_ && *p_ != '"') p_ += *p_ == '\\' ? 2 : 1;
-        if (p_ >= end_) return false;
+        while (p_ != end_ && *p_ != '"') {
+          if (*p_ == '\\' && ++p_ == end_) return false;  // a backslash escapes the next character
+          ++p_;
+        }
+        if (p_ == end_) return false;
         ++p_;
       } else if (c == '{' || c == '[') {
         ++depth;
