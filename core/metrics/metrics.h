@@ -27,17 +27,18 @@ ErrorMetrics error_metrics(const Signal& e);
 /// i.e. exactly W samples away from the ends (the paper's sum from k − N/2 to k + N/2 has W + 1
 /// terms over a divisor W; we use W terms), truncated and renormalized at the ends.
 /// O(N) whatever W: the window's sums are updated as it slides, as deviations from a centre near
-/// the mean with a rounding bound that re-sums the window when it grows (metrics.cc). Equals
-/// moving_average_direct to within 2⁻³² of max(|MA|, MSD) at every sample (in practice to a few
-/// units in the last place; `MovingAverageAndStd.*` in tests/core/metrics/metrics_test.cc).
+/// the mean with a rounding bound that re-sums the window before its own error passes 2⁻³² of
+/// max(|MA|, MSD) (metrics.cc). Agrees with moving_average_direct, which has rounding of its own,
+/// to 1e-13 of |MA| + MSD on the test signals (`MovingAverageAndStd.*`, tests/core/metrics).
 /// @throws InvalidArgument("window") unless 1 ≤ W.
 Signal moving_average(const Signal& e, int window);
 
 /// Moving standard deviation over the same windows, seed 000 eq. 18:
 ///   MSD[k] = sqrt((1/|w_k|) Σ_{i ∈ w_k} (e[i] − MA[k])²)
 /// O(N) like moving_average, and like it free of the cancellation of running sums of e and e²
-/// (nanometre errors on metre offsets keep their spread): equals moving_std_two_pass to within
-/// 2⁻³² of MSD (plus the two-pass form's own rounding, ≈ 2⁻⁵³ of |MA|).
+/// (nanometre errors on metre offsets keep their spread); its own rounding is kept below 2⁻³² of
+/// MSD. Agrees with moving_std_two_pass to 1e-9 of MSD plus 1e-15 of |MA| (the two-pass form's
+/// rounding of the mean) on the test signals.
 /// @throws InvalidArgument("window") unless 1 ≤ W.
 Signal moving_std(const Signal& e, int window);
 
