@@ -163,11 +163,16 @@ cmd_test() {
   build build/release Release -DFFTUNE_BUILD_BENCH=OFF
   start_test_postgres
   ctest --test-dir build/release --output-on-failure -j "$JOBS"
-  # The numerics also run under the sanitizers. Their build is the costly part of CI (11 min of
-  # the 2-core machine's 28.6 on 2026-12-15), so CI keeps to core; ./fftune.sh test-sanitizers runs every suite
-  # (storage and the daemon's included) and is run before a change to those lands.
-  log "AddressSanitizer + UndefinedBehaviorSanitizer: core suite"
-  sanitizer_tests core_tests -L core
+  # The bounded fuzz run: a Clang build under AddressSanitizer + UBSan (build/fuzz) of the
+  # fuzzers and the fftune_core they instrument, then each CI fuzzer for a minute on its seeds
+  # and its past findings (fuzz/regressions/), two at a time, with a fixed seed. It replaced the
+  # GCC sanitizer build of the core suite in CI: with both, CI took 27.5 min of the 30 on this
+  # 2-core machine (2026-12-15). ./fftune.sh test-sanitizers runs every suite under the
+  # sanitizers (core, storage, the daemon's) and is run before a change to the numerics or the
+  # storage lands.
+  log "Clang + AddressSanitizer + UndefinedBehaviorSanitizer: each fuzzer for a minute"
+  fuzz_build
+  env "${SANITIZER_ENV[@]}" ctest --test-dir build/fuzz --output-on-failure -j "$JOBS" -L '^fuzz$'
   log "all tests passed"
 }
 
@@ -227,13 +232,14 @@ sanitizer_tests() {
 
 SANITIZER_ENV=(ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1)
 
-# fuzz_build: the libFuzzer targets of fuzz/ (FFTUNE_FUZZ: Clang, ASan/UBSan, Debug -g1) in
-# build/fuzz, and only they (target fuzzers) with the fftune_core they instrument. There,
-# `ctest --test-dir build/fuzz -L fuzz -j 2` is the bounded run: each CI fuzzer for a minute.
+# fuzz_build [TARGET…]: the libFuzzer targets of fuzz/ (FFTUNE_FUZZ: Clang, ASan/UBSan, Debug -g1)
+# in build/fuzz, and only they (target fuzzers) with the fftune_core they instrument, plus
+# TARGETs of the same build (core_tests builds there too). There, `ctest --test-dir build/fuzz
+# -L fuzz -j 2` is the bounded run: each CI fuzzer for a minute.
 fuzz_build() {
   cmake -S "$ROOT" -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DCMAKE_CXX_COMPILER=clang++ \
     -DFFTUNE_FUZZ=ON -DFFTUNE_BUILD_BENCH=OFF >/dev/null
-  cmake --build build/fuzz -j "$JOBS" --target fuzzers
+  cmake --build build/fuzz -j "$JOBS" --target fuzzers "$@"
 }
 
 # ./fftune.sh fuzz [SECONDS]: every fuzzer of fuzz/ for SECONDS (default 600) each, two at a time;

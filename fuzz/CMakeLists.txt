@@ -8,6 +8,10 @@
 # fails the test and leaves the input in <build>/fuzz/<target>/artifacts/.
 
 set(FFTUNE_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzzer runs in its ctest test (label fuzz)")
+# One fixed seed for the ctest runs: a machine slower than the last one runs a prefix of the same
+# input sequence, so CI does not fail on a finding nobody can reproduce. ./fftune.sh fuzz runs
+# with random seeds to explore.
+set(FFTUNE_FUZZ_SEED 1 CACHE STRING "libFuzzer -seed of the ctest runs (label fuzz)")
 
 target_compile_options(fftune_core PRIVATE -fsanitize=fuzzer-no-link)
 
@@ -45,7 +49,7 @@ function(fftune_fuzzer name source)
   if(arg_CI)
     add_test(NAME fuzz.${name}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh $<TARGET_FILE:fuzz_${name}> ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${arg_CORPUS}
-                     ${CMAKE_CURRENT_BINARY_DIR}/${name} ${FFTUNE_FUZZ_SECONDS})
+                     ${CMAKE_CURRENT_BINARY_DIR}/${name} ${FFTUNE_FUZZ_SECONDS} -seed=${FFTUNE_FUZZ_SEED})
     set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT 600)
   endif()
 endfunction()

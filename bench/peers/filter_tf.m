@@ -9,17 +9,7 @@
 % Octave's start-up and the file reads are not counted), repetitions.
 1;
 
-function v = read_doubles(path)
-  f = fopen(path, 'r', 'ieee-le');
-  v = fread(f, Inf, 'double');
-  fclose(f);
-end
-
-function write_doubles(path, v)
-  f = fopen(path, 'w', 'ieee-le');
-  fwrite(f, v, 'double');
-  fclose(f);
-end
+addpath(fileparts(mfilename('fullpath')));  % read_doubles.m, write_doubles.m
 
 args = argv();
 dir = args{1};

@@ -12,17 +12,7 @@
 % products and the solve: Octave's start-up and the file reads are not counted), blas.
 1;
 
-function v = read_doubles(path)
-  f = fopen(path, 'r', 'ieee-le');
-  v = fread(f, Inf, 'double');
-  fclose(f);
-end
-
-function write_doubles(path, v)
-  f = fopen(path, 'w', 'ieee-le');
-  fwrite(f, v, 'double');
-  fclose(f);
-end
+addpath(fileparts(mfilename('fullpath')));  % read_doubles.m, write_doubles.m
 
 function u_next = noilc_lifted(A, B, C, D, u, e, we, wu, wdu, r)
   N = numel(u);

@@ -16,17 +16,7 @@
 % anticausal (the number of poles of 1/P outside the unit circle).
 1;
 
-function v = read_doubles(path)
-  f = fopen(path, 'r', 'ieee-le');
-  v = fread(f, Inf, 'double');
-  fclose(f);
-end
-
-function write_doubles(path, v)
-  f = fopen(path, 'w', 'ieee-le');
-  fwrite(f, v, 'double');
-  fclose(f);
-end
+addpath(fileparts(mfilename('fullpath')));  % read_doubles.m, write_doubles.m
 
 function [y, anticausal] = stable_inverse(num, den, u)
   [r, p, k] = residuez(den, num);   % 1/P; same degree: the z⁻¹ coefficients are the same vectors
