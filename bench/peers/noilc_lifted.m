@@ -14,7 +14,7 @@
 
 addpath(fileparts(mfilename('fullpath')));  % read_doubles.m, write_doubles.m
 
-function u_next = noilc_lifted(A, B, C, D, u, e, we, wu, wdu, r)
+function u_next = lifted_update(A, B, C, D, u, e, we, wu, wdu, r)
   N = numel(u);
   h = zeros(N + r, 1);                % Markov parameters D, CB, CAB, …
   h(1) = D;
@@ -46,7 +46,7 @@ for i = 2:numel(args)
   u = read_doubles(fullfile(dir, sprintf('u_%d.bin', N)));
   e = read_doubles(fullfile(dir, sprintf('e_%d.bin', N)));
   tic;
-  u_next = noilc_lifted(A, B, C, D, u, e, we, wu, wdu, r);
+  u_next = lifted_update(A, B, C, D, u, e, we, wu, wdu, r);
   seconds = toc;
   write_doubles(fullfile(dir, sprintf('y_%d.bin', N)), u_next);
   printf('{"N": %d, "seconds": %.9g, "repetitions": 1}\n', N, seconds);

@@ -18,7 +18,7 @@
 
 addpath(fileparts(mfilename('fullpath')));  % read_doubles.m, write_doubles.m
 
-function [y, anticausal] = stable_inverse(num, den, u)
+function [y, anticausal] = invert_stably(num, den, u)
   [r, p, k] = residuez(den, num);   % 1/P; same degree: the z⁻¹ coefficients are the same vectors
   y = k(1) * u;
   anticausal = 0;
@@ -46,7 +46,7 @@ for i = 3:numel(args)
   t = zeros(R, 1);
   for rep = 1:R
     tic;
-    [y, anticausal] = stable_inverse(num, den, u);
+    [y, anticausal] = invert_stably(num, den, u);
     t(rep) = toc;
   end
   write_doubles(fullfile(dir, sprintf('y_%d.bin', N)), y);
