@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -87,10 +88,24 @@ void register_jobs_api(Router& router, App& app) {
         throw ApiError::bad_request("wait must be a number of seconds between 0 and 60", "wait");
       }
     }
-    storage::JobRecord job = require_job(app, id);
+    // Between reads of the job, wait for one of this daemon's workers to finish a job (then read
+    // at once) or for the poll interval (a job another daemon runs). Each read fetches the whole
+    // record, parameters included (400 KB for a 10⁴-sample explicit ΔF search): polling every
+    // 50 ms took CPU from the searches (bench/scaleout.py, docs/performance.md).
+    constexpr auto kPoll = std::chrono::milliseconds(250);
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
-    while (!terminal(job.status) && std::chrono::steady_clock::now() < deadline) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::uint64_t seen = app.jobs ? app.jobs->finished_count() : 0;
+    storage::JobRecord job = require_job(app, id);
+    while (!terminal(job.status)) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now >= deadline) break;
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now) + std::chrono::milliseconds(1);
+      if (app.jobs) {
+        app.jobs->wait_for_finish(seen, std::min(kPoll, left));
+        seen = app.jobs->finished_count();
+      } else {
+        std::this_thread::sleep_for(std::min(kPoll, left));
+      }
       job = require_job(app, id);
     }
     return Response::json(200, dump(job_to_json(job, app.repo.list_job_signal_names(id))));

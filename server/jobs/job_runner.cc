@@ -98,6 +98,16 @@ void JobRunner::notify() {
   wake_.notify_one();
 }
 
+std::uint64_t JobRunner::finished_count() {
+  std::lock_guard lock(mutex_);
+  return finished_count_;
+}
+
+void JobRunner::wait_for_finish(std::uint64_t seen, std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  finished_.wait_for(lock, timeout, [&] { return finished_count_ != seen; });
+}
+
 storage::JobRecord JobRunner::submit(const std::string& kind, const Json& params, const std::string& created_by) {
   const auto it = kinds_.find(kind);
   if (it == kinds_.end()) {
@@ -186,6 +196,11 @@ void JobRunner::run_job(const storage::JobRecord& job, const std::string& worker
   } catch (const std::exception& e) {
     spdlog::error("could not store the outcome of job {}: {}", job.id, e.what());
   }
+  {
+    std::lock_guard lock(mutex_);
+    ++finished_count_;
+  }
+  finished_.notify_all();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   spdlog::info("job {} ({}) {} in {:.2f} s{}", job.id, job.kind, status, s, error.empty() ? "" : ": " + error);
 }

@@ -14,6 +14,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <condition_variable>
 #include <functional>
 #include <map>
@@ -94,6 +95,14 @@ class JobRunner {
   /// Validates and enqueues. @throws ApiError 400 (unknown kind or bad parameters).
   storage::JobRecord submit(const std::string& kind, const Json& params, const std::string& created_by);
 
+  /// How many jobs this runner's workers have finished (outcome stored); for wait_for_finish.
+  std::uint64_t finished_count();
+  /// Blocks until a worker of this runner stores a job's outcome after `seen` were counted (as
+  /// finished_count returned) or `timeout` passes. The long poll of
+  /// GET /jobs/{id}?wait= waits here between reads of the job: a job run by this daemon answers
+  /// at once, one run by another daemon on the same database at the next poll.
+  void wait_for_finish(std::uint64_t seen, std::chrono::milliseconds timeout);
+
   static constexpr int kMaxAttempts = 3;
   static constexpr std::chrono::milliseconds kDefaultJobLease{30000};
 
@@ -124,6 +133,8 @@ class JobRunner {
   std::condition_variable wake_;  // guarded by mutex_
   bool pending_ = false;          // guarded by mutex_
   std::condition_variable keeper_wake_;  // guarded by mutex_ (the keeper sleeps on it)
+  std::condition_variable finished_;     // guarded by mutex_: notified after each stored outcome
+  std::uint64_t finished_count_ = 0;     // guarded by mutex_
 };
 
 }  // namespace fftune::server
