@@ -21,27 +21,17 @@
 #include <vector>
 
 #include "bench/deltaf_data.h"
+#include "bench/timing.h"
 #include "core/ff/deltaf.h"
 #include "server/app/parallel_for.h"
 
 namespace {
 
 using namespace fftune;
-using Clock = std::chrono::steady_clock;
+using fftune::bench::Clock;
+using fftune::bench::median_seconds;
+using fftune::bench::seconds_since;
 
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-template <typename F>
-double median_seconds(int repetitions, F&& f) {
-  std::vector<double> t;
-  for (int i = 0; i < repetitions; ++i) {
-    const auto start = Clock::now();
-    f();
-    t.push_back(seconds_since(start));
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
 
 std::string selection(const DeltaFCandidate& c) {
   char b[96];

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "bench/kernels_data.h"
+#include "bench/timing.h"
 #include "core/ilc/noilc.h"
 #include "core/inversion/stable_inversion.h"
 #include "core/lti/conversions.h"
@@ -37,22 +38,13 @@
 namespace {
 
 using namespace fftune;
-using Clock = std::chrono::steady_clock;
+using fftune::bench::Clock;
+using fftune::bench::median_seconds;
+using fftune::bench::seconds_since;
 namespace fs = std::filesystem;
 
 constexpr const char* kOctave = "/usr/bin/octave-cli";
 
-template <typename F>
-double median_seconds(int repetitions, F&& f) {
-  std::vector<double> t;
-  for (int i = 0; i < repetitions; ++i) {
-    const auto start = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(Clock::now() - start).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
 
 void write_doubles(const fs::path& path, const Eigen::Ref<const Eigen::VectorXd>& v) {
   std::ofstream f(path, std::ios::binary);
