@@ -135,22 +135,19 @@ int main(int argc, char** argv) {
   const std::string dir_arg = "'" + dir.string() + "'";
   std::printf("| figure | N | fftune | Octave | ratio | max difference / max |fftune| |\n| --- | --- | --- | --- | --- | --- |\n");
 
-  const PeerTimes filter_peer = run_octave("filter_tf.m", dir_arg + " " + std::to_string(repetitions) + size_args, dir);
-  for (const Eigen::Index N : sizes) {
-    const Signal u = bench::kernel_input(N);
-    Signal y = Signal::zeros(0, 1, bench::kKernelT);
-    const double t = median_seconds(repetitions, [&] { y = filter_causal(tf, u); });
-    row("`filter_causal` (transfer function) vs `filter(b, a, u)`", N, t, filter_peer, dir / ("y_" + std::to_string(N) + ".bin"),
-        y.channel(0));
-  }
-  const PeerTimes inverse_peer = run_octave("stable_inverse.m", dir_arg + " " + std::to_string(repetitions) + size_args, dir);
-  for (const Eigen::Index N : sizes) {
-    const Signal u = bench::kernel_input(N);
-    Signal y = Signal::zeros(0, 1, bench::kKernelT);
-    const double t = median_seconds(repetitions, [&] { y = apply_stable_inverse(inv, u); });
-    row("`apply_stable_inverse` vs `residuez` + causal/anticausal `filter`", N, t, inverse_peer, dir / ("y_" + std::to_string(N) + ".bin"),
-        y.channel(0));
-  }
+  // One row per size: fftune's kernel on the input of N samples against the Octave script's run.
+  const auto compare = [&](const char* script, const char* figure, const auto& kernel) {
+    const PeerTimes peer = run_octave(script, dir_arg + " " + std::to_string(repetitions) + size_args, dir);
+    for (const Eigen::Index N : sizes) {
+      const Signal u = bench::kernel_input(N);
+      Signal y = Signal::zeros(0, 1, bench::kKernelT);
+      const double t = median_seconds(repetitions, [&] { y = kernel(u); });
+      row(figure, N, t, peer, dir / ("y_" + std::to_string(N) + ".bin"), y.channel(0));
+    }
+  };
+  compare("filter_tf.m", "`filter_causal` (transfer function) vs `filter(b, a, u)`", [&](const Signal& u) { return filter_causal(tf, u); });
+  compare("stable_inverse.m", "`apply_stable_inverse` vs `residuez` + causal/anticausal `filter`",
+          [&](const Signal& u) { return apply_stable_inverse(inv, u); });
 
   // Norm-optimal ILC: S G of dai-double-mass (9 states), as noilc_bench.
   const AxisModel axis = dai_double_mass();

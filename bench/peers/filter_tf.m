@@ -9,7 +9,7 @@
 % Octave's start-up and the file reads are not counted), repetitions.
 1;
 
-addpath(fileparts(mfilename('fullpath')));  % read_doubles.m, write_doubles.m
+addpath(fileparts(mfilename('fullpath')));  % read_doubles.m, write_doubles.m, median_time.m
 
 args = argv();
 dir = args{1};
@@ -19,12 +19,7 @@ a = read_doubles(fullfile(dir, 'den.bin'));
 for i = 3:numel(args)
   N = str2double(args{i});
   u = read_doubles(fullfile(dir, sprintf('u_%d.bin', N)));
-  t = zeros(R, 1);
-  for rep = 1:R
-    tic;
-    y = filter(b, a, u);
-    t(rep) = toc;
-  end
+  [seconds, y] = median_time(R, @() filter(b, a, u));
   write_doubles(fullfile(dir, sprintf('y_%d.bin', N)), y);
-  printf('{"N": %d, "seconds": %.9g, "repetitions": %d}\n', N, median(t), R);
+  printf('{"N": %d, "seconds": %.9g, "repetitions": %d}\n', N, seconds, R);
 end

@@ -16,7 +16,7 @@
 % anticausal (the number of poles of 1/P outside the unit circle).
 1;
 
-addpath(fileparts(mfilename('fullpath')));  % read_doubles.m, write_doubles.m
+addpath(fileparts(mfilename('fullpath')));  % read_doubles.m, write_doubles.m, median_time.m
 
 function [y, anticausal] = invert_stably(num, den, u)
   [r, p, k] = residuez(den, num);   % 1/P; same degree: the z⁻¹ coefficients are the same vectors
@@ -43,12 +43,7 @@ den = read_doubles(fullfile(dir, 'den.bin'));
 for i = 3:numel(args)
   N = str2double(args{i});
   u = read_doubles(fullfile(dir, sprintf('u_%d.bin', N)));
-  t = zeros(R, 1);
-  for rep = 1:R
-    tic;
-    [y, anticausal] = invert_stably(num, den, u);
-    t(rep) = toc;
-  end
+  [seconds, y, anticausal] = median_time(R, @() invert_stably(num, den, u));
   write_doubles(fullfile(dir, sprintf('y_%d.bin', N)), y);
-  printf('{"N": %d, "seconds": %.9g, "repetitions": %d, "anticausal": %d}\n', N, median(t), R, anticausal);
+  printf('{"N": %d, "seconds": %.9g, "repetitions": %d, "anticausal": %d}\n', N, seconds, R, anticausal);
 end

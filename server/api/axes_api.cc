@@ -8,7 +8,32 @@
 namespace fftune::server {
 namespace {
 
-Json axis_json(const AxisView& view, bool with_models) {
+/// The display part of an axis (description, its models in factored form, the simulator): the
+/// costly part of the answer, computed from the model alone. A model without a reliable factored
+/// form is a 422 naming it (its definition's field).
+Json axis_models_json(const AxisModel& model) {
+  const auto shown = [](const StateSpace& sys, const char* field) {
+    try {
+      return model_to_json(sys);
+    } catch (const NumericalFailure& e) {
+      throw ApiError::unprocessable(std::string("numerical failure: ") + e.what(), field);
+    }
+  };
+  const auto& sigma = model.simulator.noise_std;
+  return {{"description", model.description},
+          {"models",
+           {{"plant", shown(model.plant, "plant")},
+            {"feedback", shown(model.feedback, "feedback")},
+            {"simulator_plant", shown(model.simulator.plant, "simulator.plant")}}},
+          {"simulator",
+           {{"noise_std", std::vector<double>(sigma.data(), sigma.data() + sigma.size())},
+            {"seed", model.simulator.seed},
+            {"true_plant_differs", !(model.simulator.plant.A() == model.plant.A() && model.simulator.plant.C() == model.plant.C())}}}};
+}
+
+/// An axis as the API shows it: its record and loop summary, with `models` (axis_models_json)
+/// merged in when given.
+Json axis_json(const AxisView& view, const Json* models = nullptr) {
   const storage::AxisRecord& r = view.record;
   Json j = {{"id", r.id},
             {"name", r.name},
@@ -24,26 +49,14 @@ Json axis_json(const AxisView& view, bool with_models) {
             {"created_at", r.stamp.created_at},
             {"created_by", r.stamp.created_by},
             {"updated_at", r.updated_at}};
-  if (with_models) {
-    j["description"] = view.model->description;
-    // A model without a reliable factored form is a 422 naming it (its definition's field).
-    const auto shown = [](const StateSpace& sys, const char* field) {
-      try {
-        return model_to_json(sys);
-      } catch (const NumericalFailure& e) {
-        throw ApiError::unprocessable(std::string("numerical failure: ") + e.what(), field);
-      }
-    };
-    j["models"] = {{"plant", shown(view.model->plant, "plant")},
-                   {"feedback", shown(view.model->feedback, "feedback")},
-                   {"simulator_plant", shown(view.model->simulator.plant, "simulator.plant")}};
-    const auto& sigma = view.model->simulator.noise_std;
-    j["simulator"] = {{"noise_std", std::vector<double>(sigma.data(), sigma.data() + sigma.size())},
-                      {"seed", view.model->simulator.seed},
-                      {"true_plant_differs", !(view.model->simulator.plant.A() == view.model->plant.A() &&
-                                               view.model->simulator.plant.C() == view.model->plant.C())}};
-  }
+  if (models) j.update(*models);
   return j;
+}
+
+/// axis_json with the models.
+Json full_axis_json(const AxisView& view) {
+  const Json models = axis_models_json(*view.model);
+  return axis_json(view, &models);
 }
 
 }  // namespace
@@ -66,16 +79,16 @@ void register_axes_api(Router& router, App& app) {
     const Json body = parse_object(req.body);
     NewAxisFromJson parsed = new_axis_from_json(body, app.limits);
     parsed.axis.created_by = req.user;
-    // The whole answer (display models, loop analysis) is computed before anything is stored: a
-    // model that parses but cannot be shown is refused with nothing written.
+    // The costly part of the answer (display models, loop analysis) is computed before anything is
+    // stored: a model that parses but cannot be shown is refused with nothing written.
     storage::AxisRecord draft;
     draft.name = parsed.axis.name;
     draft.definition_json = parsed.axis.definition_json;
     AxisView view = view_of(std::move(draft), std::make_shared<const AxisModel>(std::move(parsed.model)));
-    axis_json(view, true);
+    const Json models = axis_models_json(*view.model);
     view.record = app.repo.create_axis(parsed.axis);
     app.axes.put(view);
-    Response r = Response::json(201, dump(axis_json(view, true)));
+    Response r = Response::json(201, dump(axis_json(view, &models)));
     r.headers["Location"] = "/api/v1/axes/" + std::to_string(view.record.id);
     return r;
   });
@@ -89,12 +102,12 @@ void register_axes_api(Router& router, App& app) {
     q.preset = req.query_value("preset");
     const auto page = app.repo.list_axes(q);
     Json items = Json::array();
-    for (const auto& rec : page.items) items.push_back(axis_json(app.axes.get(app.repo, rec.id, app.limits), false));
+    for (const auto& rec : page.items) items.push_back(axis_json(app.axes.get(app.repo, rec.id, app.limits)));
     return Response::json(200, dump(page_json(items, page.total, limit, offset)));
   });
 
   router.get("/api/v1/axes/{id}", "one axis with its models and loop analysis", [&app](const Request& req) {
-    return Response::json(200, dump(axis_json(app.axes.get(app.repo, req.path_id("id"), app.limits), true)));
+    return Response::json(200, dump(full_axis_json(app.axes.get(app.repo, req.path_id("id"), app.limits))));
   });
 
   router.patch("/api/v1/axes/{id}", "rename or change an axis (JSON merge patch of its definition)", [&app](const Request& req) {
@@ -102,16 +115,14 @@ void register_axes_api(Router& router, App& app) {
     const Json patch = parse_object(req.body);
     const auto current = app.repo.get_axis(id);
     if (!current) throw ApiError::not_found("axis " + std::to_string(id) + " does not exist");
-    AxisUpdateFromJson parsed = axis_update_from_json(*current, patch, app.limits);
-    // As for a create: the answer is computed from the patched axis before the change is stored.
-    storage::AxisRecord draft = *current;
-    draft.name = parsed.update.name.value_or(current->name);
-    draft.definition_json = parsed.update.definition_json.value_or(current->definition_json);
-    // (The answer is then read back: another PATCH may have landed in between.)
-    axis_json(view_of(std::move(draft), std::make_shared<const AxisModel>(std::move(parsed.model))), true);
+    const AxisUpdateFromJson parsed = axis_update_from_json(*current, patch, app.limits);
+    // As for a create, the costly part of the answer is computed from the patched model before the
+    // change is stored; the answer itself is read back (another PATCH may land in between).
+    loop_summary(parsed.model);
+    axis_models_json(parsed.model);
     if (!app.repo.update_axis(id, parsed.update)) throw ApiError::not_found("axis " + std::to_string(id) + " does not exist");
     app.axes.forget(id);
-    return Response::json(200, dump(axis_json(app.axes.get(app.repo, id, app.limits), true)));
+    return Response::json(200, dump(full_axis_json(app.axes.get(app.repo, id, app.limits))));
   });
 
   router.del("/api/v1/axes/{id}", "delete an axis (?cascade=true also deletes its trials)", [&app](const Request& req) {

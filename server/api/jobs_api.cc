@@ -101,8 +101,7 @@ void register_jobs_api(Router& router, App& app) {
       if (now >= deadline) break;
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now) + std::chrono::milliseconds(1);
       if (app.jobs) {
-        app.jobs->wait_for_finish(seen, std::min(kPoll, left));
-        seen = app.jobs->finished_count();
+        seen = app.jobs->wait_for_finish(seen, std::min(kPoll, left));
       } else {
         std::this_thread::sleep_for(std::min(kPoll, left));
       }

@@ -103,9 +103,10 @@ std::uint64_t JobRunner::finished_count() {
   return finished_count_;
 }
 
-void JobRunner::wait_for_finish(std::uint64_t seen, std::chrono::milliseconds timeout) {
+std::uint64_t JobRunner::wait_for_finish(std::uint64_t seen, std::chrono::milliseconds timeout) {
   std::unique_lock lock(mutex_);
   finished_.wait_for(lock, timeout, [&] { return finished_count_ != seen; });
+  return finished_count_;
 }
 
 storage::JobRecord JobRunner::submit(const std::string& kind, const Json& params, const std::string& created_by) {

@@ -98,10 +98,10 @@ class JobRunner {
   /// How many jobs this runner's workers have finished (outcome stored); for wait_for_finish.
   std::uint64_t finished_count();
   /// Blocks until a worker of this runner stores a job's outcome after `seen` were counted (as
-  /// finished_count returned) or `timeout` passes. The long poll of
+  /// finished_count or the previous call returned) or `timeout` passes; returns the count then. The long poll of
   /// GET /jobs/{id}?wait= waits here between reads of the job: a job run by this daemon answers
   /// at once, one run by another daemon on the same database at the next poll.
-  void wait_for_finish(std::uint64_t seen, std::chrono::milliseconds timeout);
+  std::uint64_t wait_for_finish(std::uint64_t seen, std::chrono::milliseconds timeout);
 
   static constexpr int kMaxAttempts = 3;
   static constexpr std::chrono::milliseconds kDefaultJobLease{30000};
