@@ -8,6 +8,7 @@
 
 #include "core/common/error.h"
 #include "core/common/format.h"
+#include "core/lti/delay.h"
 #include "core/lti/interconnect.h"
 #include "core/lti/polynomial.h"
 #include "core/lti/transmission_zeros.h"
@@ -198,8 +199,10 @@ Eigen::VectorXd check_frequencies(const StateSpace& ss, const Eigen::VectorXcd& 
 
 }  // namespace
 
-Zpk to_zpk(const StateSpace& ss) {
-  FFTUNE_CHECK_ARG(ss.is_siso(), "system", "to_zpk needs a SISO system");
+namespace {
+
+/// to_zpk of a system without a structural delay (see to_zpk(StateSpace)).
+Zpk undelayed_zpk(const StateSpace& ss) {
   const Eigen::VectorXcd poles = ss.poles();
   const int r = ss.relative_degree();
   if (r < 0) return Zpk(Eigen::VectorXcd(0), poles, 0.0, ss.time_base());  // zero system
@@ -229,6 +232,20 @@ Zpk to_zpk(const StateSpace& ss) {
     }
   }
   return zpk;
+}
+
+}  // namespace
+
+Zpk to_zpk(const StateSpace& ss) {
+  FFTUNE_CHECK_ARG(ss.is_siso(), "system", "to_zpk needs a SISO system");
+  if (!ss.time_base().is_discrete()) return undelayed_zpk(ss);
+  // z^{-k} · rest: the k poles at z = 0 exactly, rest's own factored form (lti/delay.h).
+  const DelayFactor delay = factor_delay(ss);
+  const Zpk rest = undelayed_zpk(delay.rest);
+  if (delay.samples == 0) return rest;
+  Eigen::VectorXcd poles(rest.poles().size() + delay.samples);
+  poles << rest.poles(), Eigen::VectorXcd::Zero(delay.samples);
+  return Zpk(rest.zeros(), poles, rest.gain(), ss.time_base());
 }
 
 TransferFunction to_transfer_function(const Zpk& zpk) {

@@ -31,9 +31,10 @@ Zpk to_zpk(const TransferFunction& tf);
 /// Relative error allowed between the frequency responses of to_zpk's result and its state space.
 inline constexpr double kZpkCheckTolerance = 1e-6;
 
-/// SISO state space to zpk: poles = eigenvalues of A, zeros = the n − r smallest finite
-/// transmission zeros (conjugate pairs kept whole), gain = the first nonzero Markov parameter
-/// C A^{r−1} B. The result is checked against the state space's frequency response at 16
+/// SISO state space to zpk. A discrete system's structural delay z^{-k} (lti/delay.h
+/// factor_delay) gives k poles at exactly z = 0. Of the rest: poles = eigenvalues of A, zeros =
+/// the n − r smallest finite transmission zeros (conjugate pairs kept whole), gain = the first
+/// nonzero Markov parameter C A^{r−1} B. The rest's form is checked against its state space's frequency response at 16
 /// frequencies (relative error ≤ kZpkCheckTolerance where the response is not ~0 or infinite).
 /// @throws InvalidArgument("system") if not SISO; NumericalFailure if the check fails (a model
 ///         too badly scaled for its relative degree or zeros to be computed).

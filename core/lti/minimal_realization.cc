@@ -3,6 +3,9 @@
 #include <Eigen/SVD>
 #include <algorithm>
 
+#include "core/lti/delay.h"
+#include "core/lti/interconnect.h"
+
 namespace fftune {
 namespace {
 
@@ -33,9 +36,7 @@ StateSpace project(const StateSpace& sys, const Eigen::MatrixXd& V) {
   return StateSpace(V.transpose() * sys.A() * V, V.transpose() * sys.B(), sys.C() * V, sys.D(), sys.time_base());
 }
 
-}  // namespace
-
-StateSpace minimal_realization(const StateSpace& sys, double tol) {
+StateSpace minimal_by_projection(const StateSpace& sys, double tol) {
   if (sys.states() == 0) return sys;
   const double scale = std::max({sys.A().norm(), sys.B().norm(), sys.C().norm(), 1.0});
   const double threshold = tol * scale;
@@ -44,6 +45,23 @@ StateSpace minimal_realization(const StateSpace& sys, double tol) {
   const Eigen::MatrixXd W = reachable_basis(controllable.A().transpose(), controllable.C().transpose(), threshold);
   if (W.cols() == 0) return StateSpace::gain(sys.D(), sys.time_base());
   return project(controllable, W);
+}
+
+}  // namespace
+
+StateSpace minimal_realization(const StateSpace& sys, double tol) {
+  if (!sys.is_siso() || !sys.time_base().is_discrete()) return minimal_by_projection(sys, tol);
+  // z^{-k} · rest: the delay stays an exact shift chain, only rest is projected. A zero of rest at
+  // z = 0 cancels one delay pole; each is absorbed into rest (rest · z^{-1} one state smaller).
+  auto [samples, rest] = factor_delay(sys);
+  rest = minimal_by_projection(rest, tol);
+  while (samples > 0) {
+    StateSpace shifted = minimal_by_projection(series(delay_chain(1, 1, sys.time_base()), rest), tol);
+    if (shifted.states() > rest.states()) break;
+    rest = std::move(shifted);
+    --samples;
+  }
+  return samples == 0 ? rest : series(delay_chain(samples, 1, sys.time_base()), rest);
 }
 
 }  // namespace fftune

@@ -13,6 +13,9 @@ namespace fftune {
 /// tol · max(‖A‖, ‖B‖, ‖C‖, 1) count as zero.
 /// The input-decoupling and output-decoupling zeros of the original (its removed modes) are
 /// gone, so transmission zeros and inverses of the result are the system's own.
+/// A discrete SISO system's pure delay (lti/delay.h factor_delay) is kept out of the projections:
+/// the result is series(delay_chain(k, 1, T), rest) with rest minimal and exact shift states,
+/// so its poles at z = 0 stay at 0 (and the O(n³) work is on rest alone).
 StateSpace minimal_realization(const StateSpace& sys, double tol = 1e-10);
 
 }  // namespace fftune

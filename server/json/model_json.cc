@@ -2,6 +2,7 @@
 
 #include "core/common/error.h"
 #include "core/lti/conversions.h"
+#include "core/lti/delay.h"
 #include "core/lti/discretize.h"
 #include "core/lti/interconnect.h"
 #include "core/lti/minimal_realization.h"
@@ -22,20 +23,6 @@ auto at_path(const std::string& path, F&& f) -> decltype(f()) {
   }
 }
 
-
-StateSpace delay_samples(int k, int channels, double T) {
-  // z^{-k} on each channel: a shift register of k states per channel.
-  const int n = k * channels;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n), B = Eigen::MatrixXd::Zero(n, channels), C = Eigen::MatrixXd::Zero(channels, n);
-  for (int c = 0; c < channels; ++c) {
-    const int o = c * k;
-    B(o, c) = 1.0;
-    for (int i = 1; i < k; ++i) A(o + i, o + i - 1) = 1.0;
-    C(c, o + k - 1) = 1.0;
-  }
-  return StateSpace::discrete(A, B, C, Eigen::MatrixXd::Zero(channels, channels), T);
-}
-
 StateSpace entry_from_json(const Json& model, double T, const std::string& path, const InputLimits& limits);
 
 StateSpace tf_matrix_from_json(const Json& model, double T, const std::string& path, const InputLimits& limits) {
@@ -49,6 +36,7 @@ StateSpace tf_matrix_from_json(const Json& model, double T, const std::string& p
     throw ApiError::bad_request("more than " + std::to_string(limits.max_channels) + " rows or columns", ep);
   }
   std::vector<StateSpace> blocks;
+  Eigen::Index realized = 0;  // states of the entry-by-entry realization, before it is made minimal
   for (std::size_t i = 0; i < p; ++i) {
     if (!entries[i].is_array() || entries[i].size() != m) {
       throw ApiError::bad_request("row has " + std::to_string(entries[i].size()) + " entries, row 0 has " + std::to_string(m),
@@ -58,6 +46,13 @@ StateSpace tf_matrix_from_json(const Json& model, double T, const std::string& p
       const std::string pp = ep + "[" + std::to_string(i) + "][" + std::to_string(j) + "]";
       StateSpace e = entry_from_json(entries[i][j], T, pp, limits);
       if (!e.is_siso()) throw ApiError::bad_request("each entry of a tf_matrix must be SISO", pp);
+      realized += e.states();
+      if (realized > limits.max_model_order) {
+        throw ApiError::bad_request("the entries up to this one realize to " + std::to_string(realized) +
+                                        " states (their orders and delay_samples summed); at most " +
+                                        std::to_string(limits.max_model_order) + " (give a MIMO model of higher order as \"ss\")",
+                                    pp);
+      }
       blocks.push_back(std::move(e));
     }
   }
@@ -83,7 +78,7 @@ StateSpace entry_from_json(const Json& model, double T, const std::string& path,
   const bool continuous = domain == "s";
   const double delay_s = optional_number(model, "delay_s", path).value_or(0.0);
   const int pade_order = static_cast<int>(optional_integer(model, "pade_order", path, 1, 10).value_or(2));
-  const int delay_k = static_cast<int>(optional_integer(model, "delay_samples", path, 0, 1000).value_or(0));
+  const int delay_k = static_cast<int>(optional_integer(model, "delay_samples", path, 0, limits.max_model_order).value_or(0));
   if (delay_s != 0.0 && !continuous) {
     throw ApiError::bad_request("delay_s needs \"domain\":\"s\"; a discrete model takes delay_samples", join_path(path, "delay_s"));
   }
@@ -131,7 +126,16 @@ StateSpace entry_from_json(const Json& model, double T, const std::string& path,
     }
     sys = at_path(path, [&] { return discretize_zoh(sys, T); });
   } else if (delay_k > 0) {
-    sys = series(delay_samples(delay_k, sys.inputs(), T), sys);
+    // Each delayed sample is a state per input; the order limit bounds the realization the
+    // minimal-realization step works on (O(n³)), delays included.
+    const Eigen::Index total = sys.states() + static_cast<Eigen::Index>(delay_k) * sys.inputs();
+    if (total > limits.max_model_order) {
+      throw ApiError::bad_request("the model with its delay has " + std::to_string(total) + " states (" +
+                                      std::to_string(sys.states()) + " + " + std::to_string(delay_k) + " per input); at most " +
+                                      std::to_string(limits.max_model_order),
+                                  join_path(path, "delay_samples"));
+    }
+    sys = series(delay_chain(delay_k, sys.inputs(), tb), sys);
   }
   return sys;
 }

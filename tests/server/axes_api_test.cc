@@ -1,6 +1,9 @@
 // API tests of /health, /presets and /axes against a real fftuned on loopback.
 #include <gtest/gtest.h>
 
+#include "core/lti/conversions.h"
+#include "core/lti/delay.h"
+#include "core/lti/interconnect.h"
 #include "tests/server/daemon_fixture.h"
 
 namespace fftune::testing {
@@ -110,17 +113,52 @@ TEST_F(AxesApi, PatchRenamesAndChangesTheSimulatorButRejectsBadValues) {
   EXPECT_EQ(body_json(d().get(path))["definition"]["plant"]["den"][0], 2.0);
 }
 
-// fuzz_model_json's input (fuzz/open/model_json/): a plant that parses but whose display form
-// cannot be computed (its zeros do not pair up). The axis was refused with 400 after it had been
-// stored; now nothing is stored, on create or on patch.
-// fuzz_model_json's finding 5 (docs/reliability.md): a badly scaled tf with a 7-sample delay
-// (poles 31 000.5 and 2.3·10⁻⁵, the zero −0.5, relative degree 8). Its Markov parameters are
-// residues against the growth of A^k B, so its relative degree and zeros cannot be computed from
-// the state space: the display form (zpk) does not reproduce the model's frequency response.
-// It was stored and then failed to show; it is refused with a 422 naming the plant, nothing
-// stored, and a PATCH to it leaves the axis as it was.
+/// A realization as the API's "ss" model.
+Json ss_json(const StateSpace& sys) {
+  const auto matrix = [](const Eigen::MatrixXd& M) {
+    Json rows = Json::array();
+    for (Eigen::Index i = 0; i < M.rows(); ++i) {
+      Json row = Json::array();
+      for (Eigen::Index j = 0; j < M.cols(); ++j) row.push_back(M(i, j));
+      rows.push_back(row);
+    }
+    return rows;
+  };
+  return {{"type", "ss"}, {"A", matrix(sys.A())}, {"B", matrix(sys.B())}, {"C", matrix(sys.C())}, {"D", matrix(sys.D())}};
+}
+
+// fuzz_model_json's finding 5 (docs/reliability.md): a badly scaled tf (poles 31 000.5 and
+// 2.3·10⁻⁵, the zero −0.5) behind a 7-sample delay. It was refused with a 422 while its delay went
+// through the eigen- and zero solves; the delay is now kept as structure (core/lti/delay.h), so
+// the plant is shown: 7 poles at exactly 0, the zero, the gain.
+TEST_F(AxesApi, ADelayedBadlyScaledPlantIsShownWithItsDelayPolesAtTheOrigin) {
+  Json body = explicit_axis("delayed, badly scaled");
+  body["sample_time"] = 2e-4;
+  body["plant"] = {{"type", "tf"}, {"num", {0.1, 0.05}}, {"den", {1.0, -31000.5, 0.7}}, {"delay_samples", 7}};
+  const auto created = d().post_json("/api/v1/axes", body);
+  ASSERT_TRUE(created);
+  ASSERT_EQ(created->status, 201) << created->body;
+  const Json shown = body_json(created)["models"]["plant"];
+  int at_origin = 0;
+  for (const auto& p : shown["poles"]) at_origin += (p[0] == 0.0 && p[1] == 0.0) ? 1 : 0;
+  EXPECT_EQ(at_origin, 7) << shown.dump();
+  ASSERT_EQ(shown["zeros"].size(), 1u);
+  EXPECT_NEAR(shown["zeros"][0][0].get<double>(), -0.5, 1e-9);
+  EXPECT_NEAR(shown["gain"].get<double>(), 0.1, 1e-12);
+}
+
+// The same plant with its delay mixed into the dynamics (an orthogonal change of coordinates of
+// the whole realization, sent as "ss"): no state is a pure shift any more, its Markov parameters
+// are residues against the growth of A^k B, and the factored form does not reproduce its
+// frequency response. It is refused with a 422 naming the plant, nothing stored, and a PATCH to
+// it leaves the axis as it was.
 TEST_F(AxesApi, AModelThatCannotBeShownIsRefusedBeforeAnythingIsStored) {
-  const Json plant = {{"type", "tf"}, {"num", {0.1, 0.05}}, {"den", {1.0, -31000.5, 0.7}}, {"delay_samples", 7}};
+  const TimeBase tb = TimeBase::discrete(2e-4);
+  const StateSpace tf = to_state_space(TransferFunction::discrete(Eigen::Vector2d(0.1, 0.05), Eigen::Vector3d(1.0, -31000.5, 0.7), 2e-4));
+  const StateSpace G = series(delay_chain(7, 1, tb), tf);
+  const Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(G.states(), 1.0, 2.0).normalized();
+  const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(G.states(), G.states()) - 2.0 * v * v.transpose();
+  const Json plant = ss_json(StateSpace(H * G.A() * H, H * G.B(), G.C() * H, G.D(), tb));
   const std::int64_t before = body_json(d().get("/api/v1/axes"))["total"];
   Json body = explicit_axis("unshowable");
   body["sample_time"] = 2e-4;
@@ -132,10 +170,9 @@ TEST_F(AxesApi, AModelThatCannotBeShownIsRefusedBeforeAnythingIsStored) {
   EXPECT_EQ(body_json(d().get("/api/v1/axes"))["total"], before) << "a refused axis was stored";
   const Json a = body_json(d().post_json("/api/v1/axes", explicit_axis("patched unshowable")));
   const std::string path = "/api/v1/axes/" + std::to_string(a["id"].get<int>());
-  // A merge patch: the discrete plant replaces the continuous one's domain and delay.
+  // A merge patch: the "ss" plant replaces the continuous tf; its fields are cleared.
   Json plant_patch = plant;
-  plant_patch["domain"] = "z";
-  plant_patch["delay_s"] = nullptr;
+  for (const char* key : {"num", "den", "domain", "delay_s"}) plant_patch[key] = nullptr;
   const auto patched = d().patch_json(path, {{"plant", plant_patch}, {"sample_time", 2e-4}});
   ASSERT_TRUE(patched);
   EXPECT_TRUE(is_problem(patched, 422, "plant")) << patched->body;

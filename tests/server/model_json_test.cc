@@ -39,6 +39,32 @@ TEST(ModelJson, MatrixOfEmptyRowsIsReadAsNoColumns) {
   EXPECT_EQ(refusal(R"({"type":"ss","A":[[0.5,0],[0,0.5]],"B":[[1],[1]],"C":[[],[]],"D":[[0],[0]]})").rfind("400 plant.C", 0), 0u);
 }
 
+// fuzz_model_json's timeout (fuzz/regressions/model_json/tf_delay_674_samples.json): a third-order
+// tf behind 674 samples of delay realized to 677 states, and making that minimal (O(n³)) took
+// 0.74 s in Release and over two minutes in the sanitized fuzz build; 1000 samples took 2.9 s.
+// The order limit now counts the states the delays add.
+TEST(ModelJson, DelaysCountTowardsTheModelOrderLimit) {
+  EXPECT_EQ(refusal(R"({"type":"tf","num":[0.2,2.05],"den":[1,-11000.5,0,7],"delay_samples":674})").rfind("400 plant.delay_samples: ", 0), 0u);
+  EXPECT_EQ(refusal(R"({"type":"tf","num":[0.2,2.05],"den":[1,-1.9,0.905,0],"delay_samples":198})"),
+            "400 plant.delay_samples: the model with its delay has 201 states (3 + 198 per input); at most 200");
+  EXPECT_EQ(refusal(R"({"type":"tf","num":[0.2,2.05],"den":[1,-1.9,0.905,0],"delay_samples":197})"), "accepted");
+  // Two inputs: each delayed sample is one state per input.
+  EXPECT_EQ(refusal(R"({"type":"ss","A":[[0.5]],"B":[[1,1]],"C":[[1]],"D":[[0,0]],"delay_samples":100})"),
+            "400 plant.delay_samples: the model with its delay has 201 states (1 + 100 per input); at most 200");
+}
+
+// A tf_matrix is realized entry by entry before it is made minimal: the limit is on the sum.
+TEST(ModelJson, ATfMatrixIsLimitedByTheStatesOfItsEntriesSummed) {
+  const std::string e = R"({"type":"tf","num":[1],"den":[1,-0.5],"delay_samples":60})";  // 61 states
+  const std::string row = "[" + e + "," + e + "]";
+  EXPECT_EQ(refusal(R"({"type":"tf_matrix","entries":[)" + row + "," + row + "]}"),
+            "400 plant.entries[1][1]: the entries up to this one realize to 244 states (their orders and delay_samples summed); at "
+            "most 200 (give a MIMO model of higher order as \"ss\")");
+  const std::string small = R"({"type":"tf","num":[1],"den":[1,-0.5],"delay_samples":40})";  // 41 states
+  const std::string small_row = "[" + small + "," + small + "]";
+  EXPECT_EQ(refusal(R"({"type":"tf_matrix","entries":[)" + small_row + "," + small_row + "]}"), "accepted");
+}
+
 bool all_finite(const Json& j) {
   if (j.is_number_float()) return std::isfinite(j.get<double>());
   if (j.is_array() || j.is_object()) {

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <numbers>
 
+#include "core/lti/delay.h"
 #include "core/lti/interconnect.h"
 #include "core/lti/minimal_realization.h"
 #include "tests/core/test_util.h"
@@ -62,6 +64,12 @@ TEST(Conversions, ZpkTransferFunctionRoundTrip) {
 // NumericalFailure; a well-scaled model (|p| ≤ 2) is always factored, with its one zero −0.5.
 // (Refused on 2026-12-15: 5 of the 20, those where p^k ≥ 10¹⁷ — p = 10, k = 24; p = 300 and
 // 31 000 with k = 7 and 24: the growth of A^k B buries the Markov parameters in rounding.)
+// A pole far outside the unit circle behind a delay (fuzz/regressions/model_json/tf_*): the
+// delay is structural (series with a shift chain, as model_from_json builds it), so to_zpk peels
+// it and factors the second-order rest — every case factored, with the zero at −0.5.
+// Rotated by an orthogonal change of coordinates the delay is no longer visible as structure;
+// then the form must reproduce the response or be refused (7 of the 20 are, all with an unstable
+// pole: p ≥ 2 behind 7 or 24 samples).
 TEST(Conversions, BadlyScaledDelayedModelIsFactoredCorrectlyOrRefused) {
   const double T = 2e-4;
   Eigen::VectorXd f(7);
@@ -70,32 +78,39 @@ TEST(Conversions, BadlyScaledDelayedModelIsFactoredCorrectlyOrRefused) {
   for (double p : {0.3, 2.0, 10.0, 300.0, 31000.0}) {
     for (int k : {0, 1, 7, 24}) {
       SCOPED_TRACE("p = " + std::to_string(p) + ", k = " + std::to_string(k));
-      StateSpace G = to_state_space(TransferFunction::discrete(Eigen::Vector2d(0.1, 0.05), Eigen::Vector3d(1, -(p + 0.5), 0.7), T));
-      if (k > 0) {
-        Eigen::MatrixXd A = Eigen::MatrixXd::Zero(k, k), B = Eigen::MatrixXd::Zero(k, 1), C = Eigen::MatrixXd::Zero(1, k);
-        B(0, 0) = 1.0;
-        for (int i = 1; i < k; ++i) A(i, i - 1) = 1.0;
-        C(0, k - 1) = 1.0;
-        G = series(StateSpace::discrete(A, B, C, Eigen::MatrixXd::Zero(1, 1), T), G);
+      const StateSpace plant = to_state_space(TransferFunction::discrete(Eigen::Vector2d(0.1, 0.05), Eigen::Vector3d(1, -(p + 0.5), 0.7), T));
+      const StateSpace G = minimal_realization(series(delay_chain(k, 1, TimeBase::discrete(T)), plant));
+      const Zpk structural = to_zpk(G);
+      EXPECT_TRUE(same_roots(structural.zeros(), Eigen::VectorXcd::Constant(1, -0.5), 1e-8));
+      EXPECT_EQ((structural.poles().array() == 0.0).count(), k);
+      // The truth: z^{-k} · plant's own polynomials.
+      const auto truth = TransferFunction::discrete(Eigen::Vector2d(0.1, 0.05), Eigen::Vector3d(1, -(p + 0.5), 0.7), T).frequency_response(f);
+      for (Eigen::Index i = 0; i < f.size(); ++i) {
+        const std::complex<double> expected = truth(i) * std::polar(1.0, -2.0 * std::numbers::pi * f(i) * k * T);
+        EXPECT_LT(std::abs(structural.frequency_response(f)(i) - expected), 1e-9 * std::abs(expected)) << f(i) << " Hz";
       }
-      G = minimal_realization(G);
+      // Rotated: a Householder reflection of all states.
+      const int n = G.states();
+      const Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(n, 1.0, 2.0).normalized();
+      const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(n, n) - 2.0 * v * v.transpose();
+      const StateSpace rotated(H * G.A() * H, H * G.B(), G.C() * H, G.D(), G.time_base());
       ++cases;
       try {
-        const Zpk z = to_zpk(G);
-        const Eigen::VectorXcd reference = G.frequency_response_siso(f);
+        const Zpk z = to_zpk(rotated);
+        const Eigen::VectorXcd reference = rotated.frequency_response_siso(f);
         EXPECT_LT(((z.frequency_response(f) - reference).array() / reference.array()).abs().maxCoeff(), 1e-6);
         if (p <= 2.0) {
           EXPECT_TRUE(same_roots(z.zeros(), Eigen::VectorXcd::Constant(1, -0.5), 1e-8));
         }
       } catch (const NumericalFailure& e) {
         ++refused;
-        std::cout << "refused: p = " << p << ", k = " << k << "\n";
-        EXPECT_GT(p, 2.0) << e.what();
+        std::cout << "rotated, refused: p = " << p << ", k = " << k << "\n";
+        EXPECT_GT(p, 1.0) << e.what();  // only an unstable plant (A^k B growing) may be refused
       }
     }
   }
   RecordProperty("refused", refused);
-  std::cout << refused << " of " << cases << " badly scaled delayed models refused\n";
+  std::cout << refused << " of " << cases << " badly scaled delayed models refused once rotated\n";
 }
 
 TEST(Conversions, ImproperTransferFunctionHasNoStateSpace) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/lti/conversions.h"
+#include "core/lti/delay.h"
 #include "core/lti/interconnect.h"
 #include "core/lti/transmission_zeros.h"
 #include "tests/core/test_util.h"
@@ -37,6 +38,42 @@ TEST(MinimalRealization, RemovesAHiddenUnstableModeAndItsFakeZero) {
   EXPECT_EQ(m.states(), 1);
   EXPECT_NEAR(m.poles()(0).real(), 0.3, 1e-10);
   EXPECT_EQ(transmission_zeros(m).size(), 0);
+}
+
+// The delay is kept out of the projections: its poles stay at exactly 0 and no state is lost.
+// Before, a second-order plant behind 197 samples of delay came back with 198 of its 199 states
+// (a rank decision in the Krylov basis) and to_zpk of it had lost the zero at −0.9; behind 50
+// samples the "poles at 0" came out on a ring of radius 0.45 (ε^{1/50}).
+TEST(MinimalRealization, KeepsALongDelayExact) {
+  const TimeBase tb = TimeBase::discrete(2e-4);
+  const StateSpace plant = to_state_space(TransferFunction::discrete(Eigen::Vector2d(0.02, 0.018), Eigen::Vector3d(1, -1.9, 0.905), tb.sample_time_s()));
+  for (int k : {1, 7, 50, 197}) {
+    SCOPED_TRACE("k = " + std::to_string(k));
+    const StateSpace m = minimal_realization(series(delay_chain(k, 1, tb), plant));
+    ASSERT_EQ(m.states(), k + 2);
+    const Zpk z = to_zpk(m);
+    int at_origin = 0;
+    for (Eigen::Index i = 0; i < z.poles().size(); ++i) at_origin += z.poles()(i) == 0.0 ? 1 : 0;
+    EXPECT_EQ(at_origin, k);
+    ASSERT_EQ(z.zeros().size(), 1);
+    EXPECT_NEAR(z.zeros()(0).real(), -0.9, 1e-12);
+    EXPECT_NEAR(z.gain(), 0.02, 1e-15);
+  }
+}
+
+// A zero of the plant at z = 0 cancels one delay pole: z/(z − 0.5) · z^{-3} = 1/(z²(z − 0.5)).
+TEST(MinimalRealization, AZeroAtTheOriginCancelsOneDelayPole) {
+  const TimeBase tb = TimeBase::discrete(1e-3);
+  const StateSpace plant = to_state_space(TransferFunction::discrete(Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(1.0, -0.5), 1e-3));
+  const StateSpace delayed = series(delay_chain(3, 1, tb), plant);
+  ASSERT_EQ(delayed.states(), 4);
+  const StateSpace m = minimal_realization(delayed);
+  EXPECT_EQ(m.states(), 3);
+  for (std::complex<double> z : {std::complex<double>(0.1, 0.9), std::complex<double>(2.0, 0.0), std::complex<double>(-0.7, 0.2)}) {
+    const std::complex<double> expected = 1.0 / (z * z * (z - 0.5));
+    EXPECT_LT(std::abs(m.evaluate(z)(0, 0) - expected), 1e-12 * std::abs(expected));
+  }
+  EXPECT_EQ(factor_delay(m).samples, 2);
 }
 
 }  // namespace
