@@ -11,7 +11,10 @@ shift 4
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 name="$(basename "$seeds")"
 mkdir -p "$work/corpus" "$work/artifacts"
-args=(-max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -max_len=16384 -print_final_stats=1
+# -timeout: one input may take 30 s. The largest legal model (a 200th-order tf, the order limit)
+# is 0.2 s in Release and 7.9 s in this sanitized -O1 build (its display form: QZ, eigenvalues,
+# 16 complex solves), so 10 s was too close; past 30 s is a hang or a cost that grows unbounded.
+args=(-max_total_time="$seconds" -rss_limit_mb=2048 -timeout=30 -max_len=16384 -print_final_stats=1
       -artifact_prefix="$work/artifacts/")
 if [ -f "$here/dict/$name.dict" ]; then args+=(-dict="$here/dict/$name.dict"); fi
 args+=("$@")

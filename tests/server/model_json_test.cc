@@ -53,6 +53,22 @@ TEST(ModelJson, DelaysCountTowardsTheModelOrderLimit) {
             "400 plant.delay_samples: the model with its delay has 201 states (1 + 100 per input); at most 200");
 }
 
+// The limit's edge: a 200th-order tf is accepted and shown; 201st order is refused. The poles of
+// 1/(z²⁰⁰ + 0.5) are the 200 roots of −0.5, all of magnitude 0.5^{1/200}.
+TEST(ModelJson, TheLargestModelTheLimitAllowsIsAcceptedAndShown) {
+  Json model = {{"type", "tf"}, {"num", {1.0}}, {"den", Json::array()}};
+  model["den"].push_back(1.0);
+  for (int i = 0; i < 199; ++i) model["den"].push_back(0.0);
+  model["den"].push_back(0.5);
+  const StateSpace sys = model_from_json(model, kT, "plant", InputLimits{});
+  ASSERT_EQ(sys.states(), 200);
+  const Json shown = model_to_json(sys);
+  ASSERT_EQ(shown["poles"].size(), 200u);
+  for (const auto& p : shown["poles"]) EXPECT_NEAR(std::hypot(p[0].get<double>(), p[1].get<double>()), std::pow(0.5, 1.0 / 200), 1e-9);
+  model["den"].push_back(0.0);
+  EXPECT_EQ(refusal(model.dump()).rfind("400 plant.den", 0), 0u) << refusal(model.dump());
+}
+
 // A tf_matrix is realized entry by entry before it is made minimal: the limit is on the sum.
 TEST(ModelJson, ATfMatrixIsLimitedByTheStatesOfItsEntriesSummed) {
   const std::string e = R"({"type":"tf","num":[1],"den":[1,-0.5],"delay_samples":60})";  // 61 states
