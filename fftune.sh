@@ -337,21 +337,41 @@ cmd_bench() {
   PACKAGES+=(python3-numpy python3-scipy octave octave-control octave-signal)
   ensure_packages
   build build/release Release -DFFTUNE_BUILD_BENCH=ON
-  "$ROOT/build/release/bench/deltaf_peer"
-  "$ROOT/build/release/bench/kernels_peer"
+  # Every driver appends its figures to one rows file (bench/summary_row.h, .py); their own
+  # tables and the Google Benchmark output go to the log; bench/summary.py prints the one table.
+  local out="$ROOT/build/release/bench" bin="$ROOT/build/release"
+  export FFTUNE_BENCH_ROWS="$out/rows.jsonl"
+  local log="$out/bench.log"
+  : >"$FFTUNE_BENCH_ROWS"
+  : >"$log"
+  run_bench() {
+    echo "bench: $*" | tee -a "$log" >&2
+    if ! "$@" >>"$log" 2>&1; then
+      echo "bench: $1 failed; the end of $log:" >&2
+      tail -30 "$log" >&2
+      return 1
+    fi
+  }
+  # The kernels first, on a machine with nothing else running (no daemon, no PostgreSQL yet).
+  run_bench "$bin/bench/deltaf_peer"
+  run_bench "$bin/bench/kernels_peer"
   # Time and peak memory against N for every kernel; the plots go to docs/img/.
-  "$ROOT/build/release/bench/scaling"
-  /usr/bin/python3 "$ROOT/bench/api_driver.py" "$ROOT/build/release/server/fftuned"
+  run_bench "$bin/bench/scaling"
+  run_bench "$bin/bench/noilc_memory"
+  run_bench "$bin/bench/noilc_bench" --benchmark_min_time=0.2
+  run_bench "$bin/bench/deltaf_bench" --benchmark_min_time=0.2
+  run_bench "$bin/bench/mdi_bench" --benchmark_min_time=0.2
+  run_bench "$bin/bench/kernels_bench" --benchmark_min_time=0.2
+  run_bench /usr/bin/python3 "$ROOT/bench/api_driver.py" "$bin/server/fftuned"
   # Load: 8 clients for 60 s, job workers saturated in the second half (docs/reliability.md "Load").
-  /usr/bin/python3 "$ROOT/bench/loadtest.py" "$ROOT/build/release/server/fftuned" --seconds 60 --clients 8
+  run_bench /usr/bin/python3 "$ROOT/bench/loadtest.py" "$bin/server/fftuned" --seconds 60 --clients 8
   # Scale-out over PostgreSQL: a throwaway cluster, stopped by the trap.
   start_test_postgres
-  /usr/bin/python3 "$ROOT/bench/scaleout.py" "$ROOT/build/release/server/fftuned" "$FFTUNE_TEST_POSTGRES"
-  "$ROOT/build/release/bench/noilc_memory"
-  "$ROOT/build/release/bench/noilc_bench" --benchmark_min_time=0.2
-  "$ROOT/build/release/bench/deltaf_bench" --benchmark_min_time=0.2
-  "$ROOT/build/release/bench/mdi_bench" --benchmark_min_time=0.2
-  "$ROOT/build/release/bench/kernels_bench" --benchmark_min_time=0.2
+  run_bench /usr/bin/python3 "$ROOT/bench/scaleout.py" "$bin/server/fftuned" "$FFTUNE_TEST_POSTGRES"
+  local machine
+  machine="$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), load $(cut -d' ' -f1 /proc/loadavg), $(date -u '+%Y-%m-%d %H:%M UTC')"
+  /usr/bin/python3 "$ROOT/bench/summary.py" "$FFTUNE_BENCH_ROWS" --machine "$machine" | tee "$out/summary.md"
+  echo "(each driver's own tables: $log; this table: $out/summary.md)"
 }
 
 usage() {

@@ -23,6 +23,8 @@ import tempfile
 import time
 import urllib.request
 
+from summary_row import summary_row
+
 
 def request(base, method, path, body=None, content_type="application/json"):
     data = None
@@ -63,6 +65,7 @@ def main():
     print("| --- | --- | --- | --- |")
     for name, seconds, target in rows:
         print("| %s | %.1f ms | ≤ %g ms | %s |" % (name, 1e3 * seconds, 1e3 * target, "yes" if seconds <= target else "NO"))
+        summary_row(name + ", through the API", seconds, "target", target, "met" if seconds <= target else "NOT met")
 
 
 def measure(base, repetitions):

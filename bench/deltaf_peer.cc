@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "bench/deltaf_data.h"
+#include "bench/summary_row.h"
 #include "bench/timing.h"
 #include "core/ff/deltaf.h"
 #include "server/app/parallel_for.h"
@@ -31,6 +32,7 @@ using namespace fftune;
 using fftune::bench::Clock;
 using fftune::bench::median_seconds;
 using fftune::bench::seconds_since;
+using fftune::bench::summary_row;
 
 
 std::string selection(const DeltaFCandidate& c) {
@@ -70,7 +72,9 @@ Peer run_peer(bool available, const std::string& command, const std::filesystem:
   return p;
 }
 
-void print_peer_row(const std::string& name, const Peer& p, double t_fast, const std::string& missing) {
+void print_peer_row(const std::string& figure, const std::string& name, const Peer& p, double t_fast, const std::string& missing) {
+  summary_row(figure, t_fast, name, p.ran ? p.seconds : std::nan(""),
+              !p.ran ? "no " + missing : p.same ? "same selection (1e-6)" : "OTHER selection: " + p.selection);
   if (p.ran) {
     std::printf("| search, 1 core, vs %s | %.1f ms | %.0f ms | %.1f× | %s |\n", name.c_str(), 1e3 * t_fast, 1e3 * p.seconds,
                 p.seconds / t_fast, p.same ? "yes (1e-6)" : ("NO: " + p.selection).c_str());
@@ -129,9 +133,15 @@ int main(int argc, char** argv) {
   std::printf("| figure | fftune | comparison | ratio | same selection |\n| --- | --- | --- | --- | --- |\n");
   std::printf("| search, 1 core, vs independent-solve oracle (1 core) | %.1f ms | %.0f ms | %.1f× | %s |\n", 1e3 * t_fast, 1e3 * t_oracle,
               t_oracle / t_fast, oracle_same ? "yes (1e-9)" : ("NO: " + selection(oracle.best)).c_str());
-  print_peer_row("numpy/scipy peer", numpy, t_fast, python_peer + " or " + kPython + " with numpy, scipy");
-  print_peer_row("GNU Octave peer", octave, t_fast, octave_peer + " or " + kOctave);
+  const std::string figure = "ΔF search, N = " + std::to_string(data.target.length()) + ", " + std::to_string(fast.candidates.size()) +
+                             " candidates, 1 core";
+  summary_row(figure, t_fast, "independent-solve oracle (1 core)", t_oracle,
+              oracle_same ? "same selection (1e-9)" : "OTHER selection: " + selection(oracle.best));
+  print_peer_row(figure, "numpy/scipy peer", numpy, t_fast, python_peer + " or " + kPython + " with numpy, scipy");
+  print_peer_row(figure, "GNU Octave peer", octave, t_fast, octave_peer + " or " + kOctave);
   std::printf("| search, 2 cores, vs 1 core | %.1f ms | %.1f ms | %.2f× | %s |\n", 1e3 * t_fast2, 1e3 * t_fast, t_fast / t_fast2,
               two_same ? "yes (bit for bit)" : "NO");
+  summary_row("ΔF search, 2 cores", t_fast2, "the same search on 1 core", t_fast, two_same ? "same selection (bit for bit)" : "OTHER selection");
+  summary_row(figure, t_fast, "target", 0.1, t_fast <= 0.1 ? "met" : "NOT met");
   return oracle_same && two_same && (!numpy.ran || numpy.same) && (!octave.ran || octave.same) ? 0 : 1;
 }

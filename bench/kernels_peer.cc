@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "bench/kernels_data.h"
+#include "bench/summary_row.h"
 #include "bench/timing.h"
 #include "core/ilc/noilc.h"
 #include "core/inversion/stable_inversion.h"
@@ -40,6 +41,7 @@ namespace {
 using namespace fftune;
 using fftune::bench::Clock;
 using fftune::bench::median_seconds;
+using fftune::bench::summary_row;
 using fftune::bench::seconds_since;
 namespace fs = std::filesystem;
 
@@ -96,16 +98,26 @@ std::string ms(double seconds) {
   return b;
 }
 
+std::string difference_text(double relative) {
+  char b[64];
+  std::snprintf(b, sizeof b, "max difference %.1e of max |fftune|", relative);
+  return b;
+}
+
+/// One row of this driver's table; `summarize`: also a row of the run's one table (bench/summary.py).
 void row(const std::string& figure, Eigen::Index N, double fftune_s, const PeerTimes& peer, const fs::path& result,
-         const Eigen::VectorXd& fftune_result) {
+         const Eigen::VectorXd& fftune_result, bool summarize) {
   const auto it = peer.find(N);
+  const std::string at_n = figure + ", N = " + size_text(N);
   if (it == peer.end()) {
     std::printf("| %s | %s | %s | not run | — | — |\n", figure.c_str(), size_text(N).c_str(), ms(fftune_s).c_str());
+    if (summarize) summary_row(at_n, fftune_s, "GNU Octave", std::nan(""), "Octave not installed");
     return;
   }
   const double diff = relative_difference(fftune_result, read_doubles(result));
   std::printf("| %s | %s | %s | %s | %.1f× | %.1e |\n", figure.c_str(), size_text(N).c_str(), ms(fftune_s).c_str(), ms(it->second).c_str(),
               it->second / fftune_s, diff);
+  if (summarize) summary_row(at_n, fftune_s, "GNU Octave", it->second, difference_text(diff));
 }
 
 }  // namespace
@@ -142,7 +154,7 @@ int main(int argc, char** argv) {
       const Signal u = bench::kernel_input(N);
       Signal y = Signal::zeros(0, 1, bench::kKernelT);
       const double t = median_seconds(repetitions, [&] { y = kernel(u); });
-      row(figure, N, t, peer, dir / ("y_" + std::to_string(N) + ".bin"), y.channel(0));
+      row(figure, N, t, peer, dir / ("y_" + std::to_string(N) + ".bin"), y.channel(0), N == sizes.back());
     }
   };
   compare("filter_tf.m", "`filter_causal` (transfer function) vs `filter(b, a, u)`", [&](const Signal& u) { return filter_causal(tf, u); });
@@ -177,8 +189,13 @@ int main(int argc, char** argv) {
     const double t = median_seconds(repetitions, [&] { next = noilc_update(sg, u, e, w); });
     const double t_lifted = median_seconds(1, [&] { lifted = noilc_update_lifted(sg, u, e, w); });
     const fs::path result = dir / ("y_" + std::to_string(N) + ".bin");
-    row("`noilc_update` (Riccati) vs Octave lifted form", N, t, noilc_peer, result, next.channel(0));
-    row("`noilc_update_lifted` (fftune's oracle) vs Octave lifted form", N, t_lifted, noilc_peer, result, lifted.channel(0));
+    const bool last = N == noilc_sizes.back();
+    row("`noilc_update` (Riccati) vs Octave lifted form", N, t, noilc_peer, result, next.channel(0), last);
+    row("`noilc_update_lifted` (fftune's oracle) vs Octave lifted form", N, t_lifted, noilc_peer, result, lifted.channel(0), false);
+    if (last) {
+      summary_row("`noilc_update` (Riccati), N = " + size_text(N), t, "lifted N×N oracle `noilc_update_lifted`", t_lifted,
+                  difference_text(relative_difference(next.channel(0), lifted.channel(0))));
+    }
   }
   std::printf("\nOctave: %s (its own time, tic/toc inside the script); the plant: 10th order, 2 anticausal modes; S G: %d states, "
               "relative degree %d\n",

@@ -17,6 +17,8 @@ import tempfile
 import time
 import urllib.request
 
+from summary_row import summary_row
+
 JOBS = 20
 SAMPLES = 10_000
 
@@ -103,6 +105,8 @@ def main():
     print("| --- | --- | --- | --- |")
     print("| %d deltaf_search jobs, %d samples, 7 056 candidates, 1 core per daemon (median of %d) | %.2f s | %.2f s | %.2f× |"
           % (JOBS, SAMPLES, repetitions, m1, m2, m1 / m2))
+    summary_row("%d deltaf_search jobs on two fftuned sharing one PostgreSQL (1 core each)" % JOBS, m2, "the same batch on one fftuned", m1,
+                "same selections, every job run once; target about 2× (taken as ≥ 1.8×): %s" % ("met" if m1 / m2 >= 1.8 else "NOT met"))
 
 
 if __name__ == "__main__":

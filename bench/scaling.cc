@@ -42,6 +42,7 @@
 
 #include "bench/deltaf_data.h"
 #include "bench/kernels_data.h"
+#include "bench/summary_row.h"
 #include "core/ff/deltaf.h"
 #include "core/ff/mdi.h"
 #include "core/ilc/noilc.h"
@@ -67,11 +68,19 @@ struct Prepared {
   std::function<void()> call;
 };
 
+// Issue 8's target for a kernel: at N samples, at most `seconds` (and `mib` of peak memory).
+struct Target {
+  Eigen::Index samples = 0;  // 0: no target
+  double seconds = NAN;
+  double mib = NAN;  // NaN: no memory target
+};
+
 struct Kernel {
   std::string name;      // as in the table
   std::string label;     // legend text
   std::vector<Eigen::Index> sizes;
   std::function<Prepared(Eigen::Index)> prepare;
+  Target target = {};
 };
 
 struct Point {
@@ -157,6 +166,17 @@ std::vector<Kernel> kernels() {
                                    (void)s;
                                  }};
                }});
+  // Issue 8's targets.
+  const auto set_target = [&k](const std::string& label, Target t) {
+    for (Kernel& kernel : k) {
+      if (kernel.label == label) kernel.target = t;
+    }
+  };
+  set_target("filter_causal TF", {1000000, 0.05});
+  set_target("filter_causal SS", {1000000, 0.05});
+  set_target("apply_stable_inverse", {1000000, 0.05});
+  set_target("noilc_update", {100000, 0.1, 64.0});
+  set_target("wigner_ville", {10000, 0.2});
   return k;
 }
 
@@ -278,6 +298,23 @@ std::string size_text(Eigen::Index n) {
 
 }  // namespace
 
+// The kernel's target as a row of the run's one table (bench/summary.py), with the fitted time
+// exponent: issue 8 asks for these kernels to be linear in N.
+void summarize_target(const Kernel& k, const std::vector<Point>& pts) {
+  if (k.target.samples == 0) return;
+  const auto at = std::find_if(pts.begin(), pts.end(), [&](const Point& p) { return p.samples == k.target.samples; });
+  if (at == pts.end()) return;
+  const double mib = at->peak_kib / 1024.0;
+  const bool met = at->seconds <= k.target.seconds && !(mib > k.target.mib);
+  std::string agreement = std::string(met ? "met" : "NOT met") + "; time ∝ N^" + exponent_text(fitted_exponent(pts, false, 0.0));
+  if (!std::isnan(k.target.mib)) {
+    char b[96];
+    std::snprintf(b, sizeof b, "; peak memory %.1f MiB (target ≤ %.0f MiB)", mib, k.target.mib);
+    agreement += b;
+  }
+  bench::summary_row(k.name + ", N = " + size_text(at->samples), at->seconds, "target", k.target.seconds, agreement);
+}
+
 int main(int argc, char** argv) {
   std::filesystem::path out = std::filesystem::path(FFTUNE_SOURCE_DIR) / "docs" / "img";
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -306,6 +343,7 @@ int main(int argc, char** argv) {
       results[i].push_back(p);
     }
   }
+  for (std::size_t i = 0; i < ks.size(); ++i) summarize_target(ks[i], results[i]);
   double end_load[3] = {NAN, NAN, NAN};
   getloadavg(end_load, 3);
   const double total_s = std::chrono::duration<double>(Clock::now() - start).count();
