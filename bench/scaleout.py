@@ -1,10 +1,19 @@
 #!/usr/bin/python3
-"""Scale-out over PostgreSQL (issue 8): a batch of 20 `deltaf_search` jobs (explicit target and
-input, 10 000 samples, the default 7 056 candidates) submitted at once, timed from the first
-submission to the last job finished, on ONE fftuned and then on TWO fftuned sharing one PostgreSQL
-schema — each daemon with one job worker and one compute thread (a 2-core machine: one core per
-daemon, as two single-core hosts would be). Checks that every job ran once (attempts 1) and that
-both daemons took jobs. Prints one markdown table. Python's standard library only; psql on PATH.
+"""Scale-out over PostgreSQL (issue 8): a batch of 20 `deltaf_search` jobs (10 000 samples, the
+default 7 056 candidates) submitted at once, timed from the first submission to the last job
+finished, on ONE fftuned and then on TWO fftuned sharing one PostgreSQL schema — each daemon with
+one job worker and one compute thread (a 2-core machine: one core per daemon, as two single-core
+hosts would be). Two sources of the jobs' data:
+
+  - explicit: each job carries its target and input arrays (2 × 10 000 values, 415 KB of JSON);
+  - stored ILC signals: each job names an ILC session (ilc_session_id) whose learned signal is
+    in the database, as in a lab that searches ΔF for the ILC results it has; the 20 sessions
+    (references of 9 900–10 000 samples on dai-double-mass, 2 learning iterations each) are made
+    before the clock starts.
+
+Checks that every job ran once (attempts 1), that both daemons took jobs, and that one and two
+daemons selected the same ΔF for every job. Prints one markdown table. Python's standard library
+only; psql on PATH.
 usage: scaleout.py FFTUNED POSTGRES_SERVER_URL [--repetitions R]   (default R = 3)
 """
 import json
@@ -53,14 +62,37 @@ def start(fftuned, storage, tmp, name):
     raise SystemExit("fftuned did not start")
 
 
-def params(seed):
-    rng = random.Random(seed)
-    x = [rng.gauss(0.0, 1.0) for _ in range(SAMPLES)]
-    target = [0.0, 0.0] + [0.5 * x[k] - 0.2 * x[k - 1] + 0.1 * x[k - 2] for k in range(2, SAMPLES)]
-    return {"target": target, "input": x, "sample_time": 2e-4}
+def explicit_jobs(base):
+    """20 explicit deltaf_search bodies (the data differ per job)."""
+    bodies = []
+    for seed in range(100, 100 + JOBS):
+        rng = random.Random(seed)
+        x = [rng.gauss(0.0, 1.0) for _ in range(SAMPLES)]
+        target = [0.0, 0.0] + [0.5 * x[k] - 0.2 * x[k - 1] + 0.1 * x[k - 2] for k in range(2, SAMPLES)]
+        bodies.append({"kind": "deltaf_search", "params": {"target": target, "input": x, "sample_time": 2e-4}})
+    return bodies
 
 
-def batch(fftuned, server, daemons, bodies):
+def stored_ilc_jobs(base):
+    """20 ILC sessions learned on the virtual stage (not timed); the bodies name them."""
+    axis = request(base, "POST", "/axes", {"name": "scale-out", "preset": "dai-double-mass"})["id"]
+    bodies = []
+    for i in range(JOBS):
+        # 10 000 samples at 0.2 ms: a move, then the dwell; each reference a little faster.
+        ref = request(base, "POST", "/references", {"name": "move %d" % i, "sample_time": 2e-4, "kind": "fourth_order", "distance": 0.06,
+                                                     "velocity": 0.6 + 0.005 * i, "acceleration": 30, "jerk": 2000, "snap": 6e6,
+                                                     "lead_in": 0.01, "dwell": 1.853})
+        if abs(ref["length"] - SAMPLES) > SAMPLES // 100:
+            raise SystemExit("reference %d has %d samples, not about %d" % (i, ref["length"], SAMPLES))
+        session = request(base, "POST", "/axes/%d/ilc-sessions" % axis, {"reference_id": ref["id"]})["id"]
+        job = wait(base, request(base, "POST", "/ilc-sessions/%d/run" % session, {"iterations": 2})["job_id"])
+        if job["status"] != "succeeded":
+            raise SystemExit("ILC session %d: %s" % (session, job.get("error")))
+        bodies.append({"kind": "deltaf_search", "params": {"ilc_session_id": session}})
+    return bodies
+
+
+def batch(fftuned, server, daemons, make_jobs):
     schema = "scaleout_%d_%d" % (os.getpid(), daemons)
     psql(server, "DROP SCHEMA IF EXISTS %s CASCADE; CREATE SCHEMA %s" % (schema, schema))
     storage = server + ("&" if "?" in server else "?") + "options=-csearch_path%3D" + schema
@@ -68,8 +100,9 @@ def batch(fftuned, server, daemons, bodies):
         procs = [start(fftuned, storage, tmp, "d%d" % i) for i in range(daemons)]
         try:
             bases = [b for _, b in procs]
+            bodies = make_jobs(bases[0])
             t0 = time.perf_counter()
-            ids = [request(bases[i % daemons], "POST", "/jobs", {"kind": "deltaf_search", "params": p})["id"] for i, p in enumerate(bodies)]
+            ids = [request(bases[i % daemons], "POST", "/jobs", body)["id"] for i, body in enumerate(bodies)]
             jobs = [wait(bases[0], i) for i in ids]
             elapsed = time.perf_counter() - t0
         finally:
@@ -89,24 +122,24 @@ def main():
         raise SystemExit(__doc__)
     fftuned, server = sys.argv[1], sys.argv[2]
     repetitions = int(sys.argv[sys.argv.index("--repetitions") + 1]) if "--repetitions" in sys.argv else 3
-    bodies = [params(100 + i) for i in range(JOBS)]
-    one, two = [], []
-    for _ in range(repetitions):
-        t, _, best_one = batch(fftuned, server, 1, bodies)
-        one.append(t)
-        t, daemons_used, best_two = batch(fftuned, server, 2, bodies)
-        two.append(t)
-        if best_one != best_two:
-            raise SystemExit("two daemons selected other ΔF than one")
-        if daemons_used != 2:
-            raise SystemExit("only %d daemon took jobs" % daemons_used)
-    m1, m2 = statistics.median(one), statistics.median(two)
-    print("| figure | one fftuned | two fftuned (one PostgreSQL) | speed-up |")
+    print("| figure (median of %d) | one fftuned | two fftuned (one PostgreSQL) | speed-up |" % repetitions)
     print("| --- | --- | --- | --- |")
-    print("| %d deltaf_search jobs, %d samples, 7 056 candidates, 1 core per daemon (median of %d) | %.2f s | %.2f s | %.2f× |"
-          % (JOBS, SAMPLES, repetitions, m1, m2, m1 / m2))
-    summary_row("%d deltaf_search jobs on two fftuned sharing one PostgreSQL (1 core each)" % JOBS, m2, "the same batch on one fftuned", m1,
-                "same selections, every job run once; target about 2× (taken as ≥ 1.8×): %s" % ("met" if m1 / m2 >= 1.8 else "NOT met"))
+    for source, make_jobs in (("explicit arrays in each job (415 KB)", explicit_jobs), ("stored ILC signals (ilc_session_id)", stored_ilc_jobs)):
+        one, two = [], []
+        for _ in range(repetitions):
+            t, _, best_one = batch(fftuned, server, 1, make_jobs)
+            one.append(t)
+            t, daemons_used, best_two = batch(fftuned, server, 2, make_jobs)
+            two.append(t)
+            if best_one != best_two:
+                raise SystemExit("two daemons selected other ΔF than one (%s)" % source)
+            if daemons_used != 2:
+                raise SystemExit("only %d daemon took jobs (%s)" % (daemons_used, source))
+        m1, m2 = statistics.median(one), statistics.median(two)
+        figure = "%d deltaf_search jobs, about %d samples, 7 056 candidates, 1 core per daemon; data: %s" % (JOBS, SAMPLES, source)
+        print("| %s | %.2f s | %.2f s | %.2f× |" % (figure, m1, m2, m1 / m2))
+        summary_row(figure + "; two fftuned on one PostgreSQL", m2, "the same batch on one fftuned", m1,
+                    "same selections, every job run once; target about 2× (taken as ≥ 1.8×): %s" % ("met" if m1 / m2 >= 1.8 else "NOT met"))
 
 
 if __name__ == "__main__":

@@ -106,6 +106,9 @@ class Repository {
   // PostgreSQL the database server's clock_timestamp(), so that daemons on several hosts agree.
   virtual JobRecord create_job(const NewJob& job) = 0;
   virtual std::optional<JobRecord> get_job(Id id) = 0;
+  /// The job's status alone, without its parameters or result (a long poll's cheap read between
+  /// full ones), or nullopt if there is no such job.
+  virtual std::optional<std::string> get_job_status(Id id) = 0;
   virtual Page<JobRecord> list_jobs(const JobQuery& query) = 0;
   /// Claims the oldest queued job for worker: status running, worker, attempts + 1, started_at,
   /// lease_expires_at = now + lease. Atomic: no two callers (threads, processes, hosts) get one job.

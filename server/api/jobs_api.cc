@@ -88,24 +88,33 @@ void register_jobs_api(Router& router, App& app) {
         throw ApiError::bad_request("wait must be a number of seconds between 0 and 60", "wait");
       }
     }
-    // Between reads of the job, wait for one of this daemon's workers to finish a job (then read
-    // at once) or for the poll interval (a job another daemon runs). Each read fetches the whole
-    // record, parameters included (400 KB for a 10⁴-sample explicit ΔF search): polling every
-    // 50 ms took CPU from the searches (bench/scaleout.py, docs/performance.md).
-    constexpr auto kPoll = std::chrono::milliseconds(250);
+    // Between reads, wait for one of this daemon's workers to finish a job (then look at once) or
+    // for the poll interval (a job another daemon runs). Each look reads the status alone; the
+    // whole record (parameters included: 400 KB for a 10⁴-sample explicit ΔF search) is read
+    // once more when it is terminal. Re-reading the record every 50 ms took CPU from the searches,
+    // and polling it every 250 ms instead made a job another daemon finished known up to 250 ms
+    // late (bench/scaleout.py, docs/performance.md).
+    constexpr auto kPoll = std::chrono::milliseconds(40);
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
     std::uint64_t seen = app.jobs ? app.jobs->finished_count() : 0;
     storage::JobRecord job = require_job(app, id);
-    while (!terminal(job.status)) {
+    bool waited = false;
+    for (std::string status = job.status; !terminal(status); waited = true) {
       const auto now = std::chrono::steady_clock::now();
-      if (now >= deadline) break;
+      if (now >= deadline) {
+        if (waited) job = require_job(app, id);  // its progress as of now
+        break;
+      }
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now) + std::chrono::milliseconds(1);
       if (app.jobs) {
         seen = app.jobs->wait_for_finish(seen, std::min(kPoll, left));
       } else {
         std::this_thread::sleep_for(std::min(kPoll, left));
       }
-      job = require_job(app, id);
+      const auto now_status = app.repo.get_job_status(id);
+      if (!now_status) throw ApiError::not_found("job " + std::to_string(id) + " does not exist");
+      status = *now_status;
+      if (terminal(status)) job = require_job(app, id);
     }
     return Response::json(200, dump(job_to_json(job, app.repo.list_job_signal_names(id))));
   });

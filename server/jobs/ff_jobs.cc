@@ -205,13 +205,12 @@ Json normalize_target(App& app, const Json& p) {
     n["iteration"] = iteration;
     n["axis_id"] = s->axis_id;
     n["reference_id"] = s->reference_id;
-    const AxisAndReference ar = load_axis_and_reference(app, s->axis_id, s->reference_id);
-    require_siso_parallel(ar.axis, false);
+    require_siso_parallel(check_axis_and_reference(app, s->axis_id, s->reference_id).first, false);
     return n;
   }
-  const auto [axis, ref] = axis_reference_ids(app, p);
-  const AxisAndReference ar = load_axis_and_reference(app, axis, ref);
-  require_siso_parallel(ar.axis, false);
+  const auto [axis_id, ref_id] = axis_reference_ids(app, p);
+  const auto [axis, reference] = check_axis_and_reference(app, axis_id, ref_id);
+  require_siso_parallel(axis, false);
   if (!p.contains("target")) throw ApiError::bad_request("give ilc_session_id, or axis_id, reference_id and target", "params.target");
   if (p.contains("input"))
     throw ApiError::bad_request("explicit input arrays are not supported: the input is the planned snap or acceleration (input_kind) of "
@@ -219,11 +218,11 @@ Json normalize_target(App& app, const Json& p) {
                                 "params.input");
   const Eigen::MatrixXd t = as_channels(p["target"], "params.target", app.limits);
   if (t.cols() != 1) throw ApiError::bad_request("one channel expected", "params.target");
-  if (t.rows() != ar.ref.length())
-    throw ApiError::bad_request("has " + std::to_string(t.rows()) + " samples, the reference " + std::to_string(ar.ref.length()), "params.target");
+  if (t.rows() != reference.length)
+    throw ApiError::bad_request("has " + std::to_string(t.rows()) + " samples, the reference " + std::to_string(reference.length), "params.target");
   if (t.cwiseAbs().maxCoeff() == 0.0) throw ApiError::bad_request("is identically zero: nothing to fit", "params.target");
-  if (auto T = optional_number(p, "sample_time", "params"); T && std::abs(*T - ar.axis.record.sample_time_s) > 1e-12 * *T)
-    throw ApiError::bad_request("differs from the axis's sample time " + std::to_string(ar.axis.record.sample_time_s) + " s", "params.sample_time");
+  if (auto T = optional_number(p, "sample_time", "params"); T && std::abs(*T - axis.record.sample_time_s) > 1e-12 * *T)
+    throw ApiError::bad_request("differs from the axis's sample time " + std::to_string(axis.record.sample_time_s) + " s", "params.sample_time");
   return n;
 }
 

@@ -25,6 +25,11 @@ struct AxisAndReference {
 AxisAndReference load_axis_and_reference(App& app, std::int64_t axis_id, std::int64_t reference_id,
                                          const std::string& field = "params.reference_id");
 
+/// What a job's validation needs: the axis, and the reference's record (no signals) after
+/// checking that it exists and fits the axis. Same errors as load_axis_and_reference.
+std::pair<AxisView, storage::ReferenceRecord> check_axis_and_reference(App& app, std::int64_t axis_id, std::int64_t reference_id,
+                                                                       const std::string& field = "params.reference_id");
+
 /// axis_id + reference_id of a job's params, validated (existence included).
 std::pair<std::int64_t, std::int64_t> axis_reference_ids(App& app, const Json& params);
 

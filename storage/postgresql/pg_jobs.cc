@@ -97,6 +97,14 @@ std::optional<JobRecord> PostgresRepository::get_job(Id id) {
   return read("get job", [id](Transaction& transaction) { return find_job(transaction, id); });
 }
 
+std::optional<std::string> PostgresRepository::get_job_status(Id id) {
+  return read("get job status", [id](Transaction& transaction) -> std::optional<std::string> {
+    const pqxx::result rows = transaction.exec_params("SELECT status FROM jobs WHERE id = $1", id);
+    if (rows.empty()) return std::nullopt;
+    return rows[0][0].as<std::string>();
+  });
+}
+
 Page<JobRecord> PostgresRepository::list_jobs(const JobQuery& query) {
   Filter filter;
   if (query.kind) filter.equals("kind", *query.kind);

@@ -101,6 +101,7 @@ class PostgresRepository final : public Repository {
 
   JobRecord create_job(const NewJob& job) override;
   std::optional<JobRecord> get_job(Id id) override;
+  std::optional<std::string> get_job_status(Id id) override;
   Page<JobRecord> list_jobs(const JobQuery& query) override;
   std::optional<JobRecord> claim_next_job(const std::string& worker, std::chrono::milliseconds lease) override;
   bool renew_job_lease(Id id, const std::string& worker, std::chrono::milliseconds lease) override;

@@ -122,6 +122,15 @@ std::optional<JobRecord> SqliteRepository::get_job(Id id) {
   return read([id](Connection& connection) { return find_job(connection, id); });
 }
 
+std::optional<std::string> SqliteRepository::get_job_status(Id id) {
+  return read([id](Connection& connection) -> std::optional<std::string> {
+    auto select = connection.prepare("SELECT status FROM jobs WHERE id = ?");
+    select->bind_int64(1, id);
+    if (!select->step()) return std::nullopt;
+    return select->column_text(0);
+  });
+}
+
 Page<JobRecord> SqliteRepository::list_jobs(const JobQuery& query) {
   Filter filter;
   if (query.kind) filter.add("kind = ?", *query.kind);

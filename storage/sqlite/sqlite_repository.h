@@ -121,6 +121,7 @@ class SqliteRepository final : public Repository {
   /// @throws StorageError(kConflict) naming the id if job.axis_id is set and the axis is missing.
   JobRecord create_job(const NewJob& job) override;
   std::optional<JobRecord> get_job(Id id) override;
+  std::optional<std::string> get_job_status(Id id) override;
   /// Filters kind, status and axis_id are exact matches; limit and offset as list_axes.
   Page<JobRecord> list_jobs(const JobQuery& query) override;
   /// In one BEGIN IMMEDIATE transaction (so neither another thread nor another process on the same

@@ -64,6 +64,18 @@ TEST_P(Jobs, MissingAxisIsAConflictNamingTheIdAndWritesNothing) {
 
 TEST_P(Jobs, GetMissingIsNullopt) { EXPECT_FALSE(repo_->get_job(12)); }
 
+// The long poll's cheap read: the status as get_job has it, through the job's life.
+TEST_P(Jobs, StatusAloneFollowsTheJobThroughItsLife) {
+  EXPECT_FALSE(repo_->get_job_status(12));
+  const Id id = repo_->create_job(make_job()).id;
+  EXPECT_EQ(repo_->get_job_status(id), "queued");
+  ASSERT_TRUE(repo_->claim_next_job("w1", kLease));
+  EXPECT_EQ(repo_->get_job_status(id), "running");
+  repo_->finish_job(id, "w1", "failed", "{}", "diverged", {});
+  EXPECT_EQ(repo_->get_job_status(id), "failed");
+  EXPECT_EQ(repo_->get_job_status(id), job(id).status);
+}
+
 TEST_P(Jobs, ListsNewestFirstWithFilters) {
   const Id axis = repo_->create_axis(make_axis("x")).id;
   const Id a = repo_->create_job(make_job("simulate", axis)).id;
