@@ -10,7 +10,6 @@
 // Times: fftune's the median of R runs; the oracle's and each peer's one run each (seconds long).
 // A peer's time is its own, measured inside the script around the search (perf_counter, tic/toc):
 // the interpreter's start-up and the CSV read are not in it.
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -29,9 +28,7 @@
 namespace {
 
 using namespace fftune;
-using fftune::bench::Clock;
 using fftune::bench::median_seconds;
-using fftune::bench::seconds_since;
 using fftune::bench::summary_row;
 
 
@@ -103,9 +100,9 @@ int main(int argc, char** argv) {
   DeltaFSearchResult fast, fast2, oracle;
   const double t_fast = median_seconds(repetitions, [&] { fast = search_deltaf(data.target, data.snap, DeltaFInput::kSnap, spec); });
   const double t_fast2 = median_seconds(repetitions, [&] { fast2 = search_deltaf(data.target, data.snap, DeltaFInput::kSnap, two); });
-  const auto start = Clock::now();
-  oracle = search_deltaf_independent(data.target, data.snap, DeltaFInput::kSnap, spec);
-  const double t_oracle = seconds_since(start);
+  // The oracle as fftune: the median of several runs (3: it takes about a second each).
+  const double t_oracle = median_seconds(std::min(repetitions, 3),
+                                         [&] { oracle = search_deltaf_independent(data.target, data.snap, DeltaFInput::kSnap, spec); });
 
   // The peers read the same data file.
   const auto dir = std::filesystem::temp_directory_path() / ("fftune-deltaf-peer-" + std::to_string(::getpid()));
