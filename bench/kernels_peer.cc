@@ -100,7 +100,7 @@ std::string ms(double seconds) {
 
 std::string difference_text(double relative) {
   char b[64];
-  std::snprintf(b, sizeof b, "max difference %.1e of max |fftune|", relative);
+  std::snprintf(b, sizeof b, "max abs difference / max abs fftune: %.1e", relative);
   return b;
 }
 
