@@ -173,20 +173,25 @@ Json roots_to_json(const Eigen::VectorXcd& r) {
   return a;
 }
 
+Json matrix_to_json(const Eigen::MatrixXd& M) {
+  Json rows = Json::array();
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    Json row = Json::array();
+    for (Eigen::Index j = 0; j < M.cols(); ++j) row.push_back(M(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 Json model_to_json(const StateSpace& sys) {
   const double T = sys.time_base().sample_time_s();
-  auto matrix = [](const Eigen::MatrixXd& M) {
-    Json rows = Json::array();
-    for (Eigen::Index i = 0; i < M.rows(); ++i) {
-      Json row = Json::array();
-      for (Eigen::Index j = 0; j < M.cols(); ++j) row.push_back(M(i, j));
-      rows.push_back(row);
-    }
-    return rows;
-  };
   if (!sys.is_siso()) {
-    return {{"type", "ss"}, {"sample_time", T}, {"A", matrix(sys.A())}, {"B", matrix(sys.B())}, {"C", matrix(sys.C())},
-            {"D", matrix(sys.D())}};
+    return {{"type", "ss"},
+            {"sample_time", T},
+            {"A", matrix_to_json(sys.A())},
+            {"B", matrix_to_json(sys.B())},
+            {"C", matrix_to_json(sys.C())},
+            {"D", matrix_to_json(sys.D())}};
   }
   const auto roots = roots_to_json;
   const Zpk zpk = to_zpk(sys);

@@ -21,6 +21,9 @@ namespace fftune::server {
 ///         "feedback.entries[1][0].poles[2]").
 StateSpace model_from_json(const Json& model, double sample_time_s, const std::string& path, const InputLimits& limits);
 
+/// A matrix as rows of numbers, [[a₁₁, a₁₂, …], …]: the "ss" form's A, B, C and D.
+Json matrix_to_json(const Eigen::MatrixXd& M);
+
 /// A display form: SISO → {"type":"zpk", zeros, poles, gain} together with "tf" {num, den};
 /// MIMO → {"type":"ss", A, B, C, D}. Discrete, with "sample_time".
 Json model_to_json(const StateSpace& sys);

@@ -4,6 +4,7 @@
 #include "core/lti/conversions.h"
 #include "core/lti/delay.h"
 #include "core/lti/interconnect.h"
+#include "server/json/model_json.h"
 #include "tests/server/daemon_fixture.h"
 
 namespace fftune::testing {
@@ -115,16 +116,8 @@ TEST_F(AxesApi, PatchRenamesAndChangesTheSimulatorButRejectsBadValues) {
 
 /// A realization as the API's "ss" model.
 Json ss_json(const StateSpace& sys) {
-  const auto matrix = [](const Eigen::MatrixXd& M) {
-    Json rows = Json::array();
-    for (Eigen::Index i = 0; i < M.rows(); ++i) {
-      Json row = Json::array();
-      for (Eigen::Index j = 0; j < M.cols(); ++j) row.push_back(M(i, j));
-      rows.push_back(row);
-    }
-    return rows;
-  };
-  return {{"type", "ss"}, {"A", matrix(sys.A())}, {"B", matrix(sys.B())}, {"C", matrix(sys.C())}, {"D", matrix(sys.D())}};
+  using server::matrix_to_json;
+  return {{"type", "ss"}, {"A", matrix_to_json(sys.A())}, {"B", matrix_to_json(sys.B())}, {"C", matrix_to_json(sys.C())}, {"D", matrix_to_json(sys.D())}};
 }
 
 // fuzz_model_json's finding 5 (docs/reliability.md): a badly scaled tf (poles 31 000.5 and
