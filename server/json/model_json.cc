@@ -118,6 +118,15 @@ StateSpace entry_from_json(const Json& model, double T, const std::string& path,
   if (sys.states() > limits.max_model_order) {
     throw ApiError::bad_request("model order " + std::to_string(sys.states()) + " exceeds " + std::to_string(limits.max_model_order), path);
   }
+  // Each delay adds states per input (k for z^{-k}, pade_order for a Padé e^{-sτ}); the order limit
+  // bounds the realization the minimal-realization step works on (O(n³)), delays included.
+  const int delay_states = continuous ? (delay_s > 0.0 ? pade_order : 0) : delay_k;
+  if (const Eigen::Index total = sys.states() + static_cast<Eigen::Index>(delay_states) * sys.inputs(); total > limits.max_model_order) {
+    throw ApiError::bad_request("the model with its delay has " + std::to_string(total) + " states (" + std::to_string(sys.states()) +
+                                    " + " + std::to_string(delay_states) + " per input); at most " +
+                                    std::to_string(limits.max_model_order),
+                                join_path(path, continuous ? "delay_s" : "delay_samples"));
+  }
   if (continuous) {
     if (delay_s > 0.0) {
       const StateSpace d = at_path(join_path(path, "delay_s"), [&] { return to_state_space(pade(delay_s, pade_order)); });
@@ -126,15 +135,6 @@ StateSpace entry_from_json(const Json& model, double T, const std::string& path,
     }
     sys = at_path(path, [&] { return discretize_zoh(sys, T); });
   } else if (delay_k > 0) {
-    // Each delayed sample is a state per input; the order limit bounds the realization the
-    // minimal-realization step works on (O(n³)), delays included.
-    const Eigen::Index total = sys.states() + static_cast<Eigen::Index>(delay_k) * sys.inputs();
-    if (total > limits.max_model_order) {
-      throw ApiError::bad_request("the model with its delay has " + std::to_string(total) + " states (" +
-                                      std::to_string(sys.states()) + " + " + std::to_string(delay_k) + " per input); at most " +
-                                      std::to_string(limits.max_model_order),
-                                  join_path(path, "delay_samples"));
-    }
     sys = series(delay_chain(delay_k, sys.inputs(), tb), sys);
   }
   return sys;

@@ -5,8 +5,9 @@
 /// approximated by Padé of "pade_order" (default 2), discretized by zero-order hold.
 /// Discrete models may carry "delay_samples": an integer input delay z^{-k}.
 /// Size: a model realizes to at most InputLimits::max_model_order states before it is made
-/// minimal — its polynomial degrees or state count, plus delay_samples per input, summed over
-/// the entries of a tf_matrix (the minimal-realization step is O(n³) in that count).
+/// minimal — its polynomial degrees or state count, plus delay_samples (or, for delay_s, the
+/// pade_order) per input, summed over the entries of a tf_matrix (the minimal-realization step is
+/// O(n³) in that count).
 
 #include <nlohmann/json.hpp>
 #include <string>

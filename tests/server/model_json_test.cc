@@ -48,6 +48,13 @@ TEST(ModelJson, DelaysCountTowardsTheModelOrderLimit) {
   EXPECT_EQ(refusal(R"({"type":"tf","num":[0.2,2.05],"den":[1,-1.9,0.905,0],"delay_samples":198})"),
             "400 plant.delay_samples: the model with its delay has 201 states (3 + 198 per input); at most 200");
   EXPECT_EQ(refusal(R"({"type":"tf","num":[0.2,2.05],"den":[1,-1.9,0.905,0],"delay_samples":197})"), "accepted");
+  // A continuous delay adds its Padé order's states.
+  EXPECT_EQ(refusal(R"({"type":"tf","domain":"s","num":[1],"den":[1,0,0],"delay_s":0.001,"pade_order":10})"), "accepted");
+  Json den = Json::array({1.0});
+  for (int i = 0; i < 195; ++i) den.push_back(0.0);
+  den.push_back(1.0);  // order 196
+  EXPECT_EQ(refusal(Json({{"type", "tf"}, {"domain", "s"}, {"num", {1.0}}, {"den", den}, {"delay_s", 1e-3}, {"pade_order", 5}}).dump()),
+            "400 plant.delay_s: the model with its delay has 201 states (196 + 5 per input); at most 200");
   // Two inputs: each delayed sample is one state per input.
   EXPECT_EQ(refusal(R"({"type":"ss","A":[[0.5]],"B":[[1,1]],"C":[[1]],"D":[[0,0]],"delay_samples":100})"),
             "400 plant.delay_samples: the model with its delay has 201 states (1 + 100 per input); at most 200");
