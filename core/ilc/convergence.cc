@@ -7,6 +7,7 @@
 #include <unsupported/Eigen/FFT>
 
 #include "core/common/error.h"
+#include "core/lti/frequency_evaluator.h"
 #include "core/lti/interconnect.h"
 #include "core/lti/loop_analysis.h"
 
@@ -74,10 +75,11 @@ Signal predicted_asymptotic_error(const AxisModel& axis, double gamma, const QFi
     fft.fwd(R[static_cast<std::size_t>(c)], x);
   }
   std::vector<std::vector<std::complex<double>>> E(static_cast<std::size_t>(p), std::vector<std::complex<double>>(static_cast<std::size_t>(M)));
+  const FrequencyEvaluator truth_at(truth), nominal_at(nominal), S_at(S);  // N + 1 points each
   for (Eigen::Index b = 0; b <= M / 2; ++b) {
     const double f = static_cast<double>(b) / (static_cast<double>(M) * T);
     const std::complex<double> z = axis.plant.time_base().frequency_point(f);
-    const Eigen::MatrixXcd Pt = truth.evaluate(z), Pn = nominal.evaluate(z), Sz = S.evaluate(z);
+    const Eigen::MatrixXcd Pt = truth_at(z), Pn = nominal_at(z), Sz = S_at(z);
     const Eigen::MatrixXcd Lz = gamma * Pn.inverse();
     const double qz = q.frequency_response(Eigen::VectorXd::Constant(1, f))(0);
     const Eigen::Index m = Lz.rows();

@@ -7,6 +7,7 @@
 
 #include "core/common/error.h"
 #include "core/common/format.h"
+#include "core/lti/frequency_evaluator.h"
 #include "core/lti/interconnect.h"
 #include "core/lti/stability.h"
 
@@ -111,8 +112,9 @@ LoopAnalysis analyze_loop(const StateSpace& plant, const StateSpace& controller,
   analysis.closed_loop_stable = roots_are_stable(poles, tb);
   const Eigen::VectorXd grid = log_frequency_grid(f_min_hz, f_max_hz, points);
   analysis.peak_sensitivity_db = -std::numeric_limits<double>::infinity();
+  const FrequencyEvaluator sensitivity(loops.sensitivity);
   for (Eigen::Index i = 0; i < grid.size(); ++i) {
-    const Eigen::MatrixXcd S = loops.sensitivity.evaluate(tb.frequency_point(grid(i)));
+    const Eigen::MatrixXcd S = sensitivity.at_frequency(grid(i));
     const double sigma = Eigen::JacobiSVD<Eigen::MatrixXcd>(S).singularValues()(0);
     const double db = 20.0 * std::log10(sigma);
     if (db > analysis.peak_sensitivity_db) {
@@ -121,12 +123,13 @@ LoopAnalysis analyze_loop(const StateSpace& plant, const StateSpace& controller,
     }
   }
   if (plant.is_siso()) {
-    auto L = [&](double f) { return loops.loop.evaluate(tb.frequency_point(f))(0, 0); };
+    const FrequencyEvaluator loop(loops.loop);
+    auto L = [&](double f) { return loop.at_frequency(f)(0, 0); };
     analysis.channels.push_back(siso_margins(L, f_min_hz, f_max_hz, points));
   } else {
     for (int i = 0; i < plant.outputs(); ++i) {
       auto li = [&, i](double f) {
-        const Eigen::MatrixXcd S = loops.sensitivity.evaluate(tb.frequency_point(f));
+        const Eigen::MatrixXcd S = sensitivity.at_frequency(f);
         return 1.0 / S(i, i) - 1.0;
       };
       analysis.channels.push_back(siso_margins(li, f_min_hz, f_max_hz, points));

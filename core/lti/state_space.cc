@@ -8,6 +8,7 @@
 #include "core/common/checks.h"
 #include "core/common/error.h"
 #include "core/common/format.h"
+#include "core/lti/frequency_evaluator.h"
 #include "core/lti/stability.h"
 
 namespace fftune {
@@ -54,7 +55,12 @@ std::vector<Eigen::MatrixXcd> StateSpace::frequency_response(const Eigen::Ref<co
   require_finite(frequencies_hz, "frequencies_hz");
   std::vector<Eigen::MatrixXcd> out;
   out.reserve(static_cast<std::size_t>(frequencies_hz.size()));
-  for (Eigen::Index i = 0; i < frequencies_hz.size(); ++i) out.push_back(evaluate(time_base_.frequency_point(frequencies_hz(i))));
+  if (frequencies_hz.size() == 1) {
+    out.push_back(evaluate(time_base_.frequency_point(frequencies_hz(0))));
+    return out;
+  }
+  const FrequencyEvaluator g(*this);  // one Hessenberg reduction, O(n²) per frequency
+  for (Eigen::Index i = 0; i < frequencies_hz.size(); ++i) out.push_back(g.at_frequency(frequencies_hz(i)));
   return out;
 }
 

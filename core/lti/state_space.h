@@ -49,9 +49,11 @@ class StateSpace {
   bool is_siso() const noexcept { return inputs() == 1 && outputs() == 1; }
   bool is_square() const noexcept { return inputs() == outputs(); }
 
-  /// G(x) = C (xI − A)^{-1} B + D at one point x of the complex plane (p × m).
+  /// G(x) = C (xI − A)^{-1} B + D at one point x of the complex plane (p × m), by a dense LU of
+  /// (xI − A). For many points use lti/frequency_evaluator.h (one Hessenberg reduction).
   Eigen::MatrixXcd evaluate(std::complex<double> x) const;
-  /// G at each frequency f (Hz), x = j2πf or e^{j2πfT}; one p × m matrix per frequency.
+  /// G at each frequency f (Hz), x = j2πf or e^{j2πfT}; one p × m matrix per frequency
+  /// (FrequencyEvaluator for more than one frequency).
   std::vector<Eigen::MatrixXcd> frequency_response(const Eigen::Ref<const Eigen::VectorXd>& frequencies_hz) const;
   /// SISO shortcut of frequency_response. @throws InvalidArgument if not SISO.
   Eigen::VectorXcd frequency_response_siso(const Eigen::Ref<const Eigen::VectorXd>& frequencies_hz) const;

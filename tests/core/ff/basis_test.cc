@@ -134,7 +134,9 @@ TEST(BasisTest, BasisSystemFrequencyResponseIsTheClosedFormWithZeroStaticGain) {
     const std::complex<double> psi1 = (1.0 - std::polar(1.0, -2.0 * M_PI * f(i) * kT)) / kT;
     std::complex<double> expected = 0.0;
     for (int order = 1; order <= 4; ++order) expected += theta(order - 1) * std::pow(psi1, order);
-    EXPECT_LT(std::abs(H(i) - expected), 1e-9 * std::abs(expected)) << f(i) << " Hz";
+    // At 0.5 Hz, |H| ≈ 250 is what is left of D = 3.2·10⁹ (the snap term's 2.16·10⁻⁶ / T⁴) after
+    // cancellation: the rounding floor there is about ε |D| / |H| ≈ 1.4·10⁻⁹ relative.
+    EXPECT_LT(std::abs(H(i) - expected), 1e-8 * std::abs(expected)) << f(i) << " Hz";
   }
   // Seed 001 eq. 7: every ψ_i vanishes at z = 1.
   EXPECT_NEAR(sys.dc_gain()(0, 0), 0.0, 1e-9 * 2.16e-6 / std::pow(kT, 4));

@@ -30,8 +30,11 @@ TEST(Conversions, ZpkCascadeKeepsResponseAndRoots) {
   p << 1.0, 1.0, std::complex<double>(0.95, 0.2), std::complex<double>(0.95, -0.2), 0.3;
   const Zpk G(z, p, 3.5, TimeBase::discrete(1e-3));
   const StateSpace ss = to_state_space(G);
+  // The largest |G| is at 0.5 Hz, next to the double pole at z = 1: there (zI − A) has a condition
+  // number of about |z − 1|⁻² ≈ 10⁵, so 10⁻¹¹ relative is the rounding level of any backward-stable
+  // solve (the Hessenberg evaluation gives 2.2·10⁻¹¹, the dense LU had given less).
   EXPECT_LT((ss.frequency_response_siso(grid()) - G.frequency_response(grid())).cwiseAbs().maxCoeff(),
-            1e-11 * G.frequency_response(grid()).cwiseAbs().maxCoeff());
+            1e-10 * G.frequency_response(grid()).cwiseAbs().maxCoeff());
   const Zpk back = to_zpk(ss);
   EXPECT_TRUE(same_roots(back.zeros(), z, 1e-8));
   EXPECT_TRUE(same_roots(back.poles(), p, 1e-7));  // double pole at 1: ~sqrt(eps) accuracy
