@@ -38,7 +38,7 @@ class FrequencyEvaluator {
 
  private:
   using RowMajorXcd = Eigen::Matrix<std::complex<double>, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  StateSpace sys_;       // for the dense LU next to a pole
+  StateSpace sys_;       // D, and the dense LU at an exactly zero pivot
   bool transposed_ = false;  // H is Aᵀ (A lower Hessenberg): the result is transposed
   Eigen::MatrixXd H_;   // Qᵀ A Q, upper Hessenberg (entries below the subdiagonal are exactly 0)
   Eigen::MatrixXd QtB_;  // Qᵀ B
