@@ -379,12 +379,12 @@ usage() {
 usage: ./fftune.sh COMMAND
   demo    install what is missing, build, start fftuned on 127.0.0.1 and run the demo through its API
   stop    stop the fftuned started by demo
-  test    install what is missing, build and run every test suite (Release), and the core
-          suite again under ASan/UBSan
+  test    install what is missing, build and run every test suite (Release), then the CI
+          fuzzers (Clang, ASan/UBSan) for 60 s each
   test-sanitizers   every suite under ASan/UBSan (slow)
   fuzz [SECONDS]    build the libFuzzer targets of fuzz/ (Clang) and run each for SECONDS (default 600)
   build   install what is missing and build Release into build/release
-  bench   build Release and run the benchmarks (figures in docs/performance.md)
+  bench   build Release, run the benchmarks and print one table of every figure (docs/performance.md)
   pg-start  start a throwaway PostgreSQL for the storage tests (prints the export of FFTUNE_TEST_POSTGRES)
   pg-stop   stop and remove it
 USAGE
