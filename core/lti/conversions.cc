@@ -206,6 +206,12 @@ Zpk undelayed_zpk(const StateSpace& ss) {
   const Eigen::VectorXcd poles = ss.poles();
   const int r = ss.relative_degree();
   if (r < 0) return Zpk(Eigen::VectorXcd(0), poles, 0.0, ss.time_base());  // zero system
+  // A nonzero system of n states has r ≤ n; r = n + 1 means every Markov parameter up to n was
+  // judged a rounding residue (fuzz/regressions/model_json/tf_pade_relative_degree_above_order.json).
+  if (r > ss.states()) {
+    throw NumericalFailure("the relative degree of the model cannot be determined (its first " + std::to_string(ss.states()) +
+                           " Markov parameters are all at the rounding level of A^k B)");
+  }
   const double gain = ss.markov_parameter(r)(0, 0);
   Eigen::VectorXcd zeros = transmission_zeros(ss);
   const Eigen::Index expected = ss.states() - r;
