@@ -7,7 +7,8 @@
 //
 // usage: deltaf_peer [--repetitions R] [--peer PATH] [--octave-peer PATH]
 //   (default R = 7; a peer is skipped, and said so, if its script or interpreter is absent)
-// Times: fftune's the median of R runs; the oracle's and each peer's one run each (seconds long).
+// Times: fftune's the median of R runs, the oracle's the median of min(R, 3); each peer's one run
+// (seconds long).
 // A peer's time is its own, measured inside the script around the search (perf_counter, tic/toc):
 // the interpreter's start-up and the CSV read are not in it.
 #include <cmath>

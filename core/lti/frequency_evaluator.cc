@@ -21,7 +21,7 @@ bool is_upper_hessenberg(const Matrix& A) {
 
 }  // namespace
 
-FrequencyEvaluator::FrequencyEvaluator(const StateSpace& sys) : sys_(sys), time_base_(sys.time_base()) {
+FrequencyEvaluator::FrequencyEvaluator(const StateSpace& sys) : sys_(sys) {
   if (sys.states() == 0) return;
   if (is_upper_hessenberg(sys.A())) {
     H_ = sys.A();

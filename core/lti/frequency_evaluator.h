@@ -34,7 +34,7 @@ class FrequencyEvaluator {
   /// G(x) (p × m). At a pole, entries are infinite or NaN, as with StateSpace::evaluate.
   Eigen::MatrixXcd operator()(std::complex<double> x) const;
   /// G at the frequency f (Hz): x = j2πf, or e^{j2πfT} in discrete time.
-  Eigen::MatrixXcd at_frequency(double frequency_hz) const { return (*this)(time_base_.frequency_point(frequency_hz)); }
+  Eigen::MatrixXcd at_frequency(double frequency_hz) const { return (*this)(sys_.time_base().frequency_point(frequency_hz)); }
 
  private:
   using RowMajorXcd = Eigen::Matrix<std::complex<double>, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -43,7 +43,6 @@ class FrequencyEvaluator {
   Eigen::MatrixXd H_;   // Qᵀ A Q, upper Hessenberg (entries below the subdiagonal are exactly 0)
   Eigen::MatrixXd QtB_;  // Qᵀ B
   Eigen::MatrixXd CQ_;   // C Q
-  TimeBase time_base_;
 };
 
 }  // namespace fftune

@@ -99,13 +99,9 @@ void register_jobs_api(Router& router, App& app) {
     std::uint64_t seen = app.jobs ? app.jobs->finished_count() : 0;
     storage::JobRecord job = require_job(app, id);
     bool waited = false;
-    for (std::string status = job.status; !terminal(status); waited = true) {
-      const auto now = std::chrono::steady_clock::now();
-      if (now >= deadline) {
-        if (waited) job = require_job(app, id);  // its progress as of now
-        break;
-      }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now) + std::chrono::milliseconds(1);
+    for (std::string status = job.status; !terminal(status) && std::chrono::steady_clock::now() < deadline; waited = true) {
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()) + std::chrono::milliseconds(1);
       if (app.jobs) {
         seen = app.jobs->wait_for_finish(seen, std::min(kPoll, left));
       } else {
@@ -114,8 +110,8 @@ void register_jobs_api(Router& router, App& app) {
       const auto now_status = app.repo.get_job_status(id);
       if (!now_status) throw ApiError::not_found("job " + std::to_string(id) + " does not exist");
       status = *now_status;
-      if (terminal(status)) job = require_job(app, id);
     }
+    if (waited) job = require_job(app, id);  // terminal now, or its progress at the deadline
     return Response::json(200, dump(job_to_json(job, app.repo.list_job_signal_names(id))));
   });
 

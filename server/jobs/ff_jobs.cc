@@ -208,8 +208,7 @@ Json normalize_target(App& app, const Json& p) {
     require_siso_parallel(check_axis_and_reference(app, s->axis_id, s->reference_id).first, false);
     return n;
   }
-  const auto [axis_id, ref_id] = axis_reference_ids(app, p);
-  const auto [axis, reference] = check_axis_and_reference(app, axis_id, ref_id);
+  const auto [axis, reference] = checked_axis_and_reference(app, p);
   require_siso_parallel(axis, false);
   if (!p.contains("target")) throw ApiError::bad_request("give ilc_session_id, or axis_id, reference_id and target", "params.target");
   if (p.contains("input"))

@@ -30,12 +30,16 @@ std::pair<AxisView, storage::ReferenceRecord> check_axis_and_reference(App& app,
   return axis_and_reference_record(app, axis_id, reference_id, field, false);
 }
 
-std::pair<std::int64_t, std::int64_t> axis_reference_ids(App& app, const Json& p) {
+std::pair<AxisView, storage::ReferenceRecord> checked_axis_and_reference(App& app, const Json& p) {
   const std::int64_t axis = require_integer(p, "axis_id", "params", 1, std::int64_t{1} << 62);
   const std::int64_t ref = require_integer(p, "reference_id", "params", 1, std::int64_t{1} << 62);
   if (!app.repo.get_axis(axis)) throw ApiError::unprocessable("axis " + std::to_string(axis) + " does not exist", "params.axis_id");
-  check_axis_and_reference(app, axis, ref);
-  return {axis, ref};
+  return check_axis_and_reference(app, axis, ref);
+}
+
+std::pair<std::int64_t, std::int64_t> axis_reference_ids(App& app, const Json& p) {
+  const auto [axis, reference] = checked_axis_and_reference(app, p);
+  return {axis.record.id, reference.id};
 }
 
 VirtualStage job_stage(const AxisModel& axis, std::int64_t job_id) {

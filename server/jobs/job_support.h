@@ -30,6 +30,10 @@ AxisAndReference load_axis_and_reference(App& app, std::int64_t axis_id, std::in
 std::pair<AxisView, storage::ReferenceRecord> check_axis_and_reference(App& app, std::int64_t axis_id, std::int64_t reference_id,
                                                                        const std::string& field = "params.reference_id");
 
+/// The axis and reference record named by a job's params' axis_id and reference_id, validated
+/// (existence included).
+std::pair<AxisView, storage::ReferenceRecord> checked_axis_and_reference(App& app, const Json& params);
+
 /// axis_id + reference_id of a job's params, validated (existence included).
 std::pair<std::int64_t, std::int64_t> axis_reference_ids(App& app, const Json& params);
 
