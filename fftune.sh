@@ -129,9 +129,16 @@ cmd_pg_start() {
   if ! command -v pg_config >/dev/null 2>&1 && ! ls -d /usr/lib/postgresql/*/bin >/dev/null 2>&1; then
     PACKAGES=(postgresql); ensure_packages
   fi
-  if [ -f "$PG_STATE" ] && [ -f "$(cat "$PG_STATE")/data/postmaster.pid" ]; then
+  # A cluster left by a session whose processes were killed keeps its postmaster.pid: ask pg_ctl
+  # whether the server runs, and replace a dead one with a fresh cluster.
+  if [ -f "$PG_STATE" ] && pg_as_owner "$(pg_bindir)/pg_ctl" -D "$(cat "$PG_STATE")/data" status >/dev/null 2>&1; then
     log "the test PostgreSQL is already running"
   else
+    if [ -f "$PG_STATE" ]; then
+      log "the test PostgreSQL in $(cat "$PG_STATE") is not running; starting a fresh one"
+      pg_cluster_stop "$(cat "$PG_STATE")"
+      rm -f "$PG_STATE"
+    fi
     mkdir -p "$ROOT/var"
     local dir; dir="$(mktemp -d /tmp/fftune-pg-XXXXXX)"
     if ! pg_cluster_start "$dir" >/dev/null; then pg_cluster_stop "$dir"; exit 1; fi
