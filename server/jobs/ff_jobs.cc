@@ -194,7 +194,14 @@ struct Target {
   Json provenance;
 };
 
-Json normalize_target(App& app, const Json& p) {
+// A submission's target, checked: the params with the session's ids filled in, and the length of
+// the reference it belongs to (read without the reference's signals).
+struct NormalizedTarget {
+  Json params;
+  std::int64_t reference_length = 0;
+};
+
+NormalizedTarget normalize_target(App& app, const Json& p) {
   Json n = p;
   if (p.contains("ilc_session_id")) {
     const std::int64_t id = require_integer(p, "ilc_session_id", "params", 1, kMaxId);
@@ -205,8 +212,9 @@ Json normalize_target(App& app, const Json& p) {
     n["iteration"] = iteration;
     n["axis_id"] = s->axis_id;
     n["reference_id"] = s->reference_id;
-    require_siso_parallel(check_axis_and_reference(app, s->axis_id, s->reference_id).first, false);
-    return n;
+    const auto [axis, reference] = check_axis_and_reference(app, s->axis_id, s->reference_id);
+    require_siso_parallel(axis, false);
+    return {n, reference.length};
   }
   const auto [axis, reference] = checked_axis_and_reference(app, p);
   require_siso_parallel(axis, false);
@@ -222,7 +230,7 @@ Json normalize_target(App& app, const Json& p) {
   if (t.cwiseAbs().maxCoeff() == 0.0) throw ApiError::bad_request("is identically zero: nothing to fit", "params.target");
   if (auto T = optional_number(p, "sample_time", "params"); T && std::abs(*T - axis.record.sample_time_s) > 1e-12 * *T)
     throw ApiError::bad_request("differs from the axis's sample time " + std::to_string(axis.record.sample_time_s) + " s", "params.sample_time");
-  return n;
+  return {n, reference.length};
 }
 
 Target load_target(App& app, const Json& p) {
@@ -277,9 +285,9 @@ JobKind pipeline_kind(App& app) {
       "seed 000's whole procedure: learn ILC, fit acc/jerk/snap, learn the residual with it applied, search ΔF, evaluate",
       ff_job_schemas("pipeline"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
-        const auto [axis, ref] = axis_reference_ids(app, p);
-        const AxisAndReference ar = load_axis_and_reference(app, axis, ref);
-        require_siso_parallel(ar.axis, false);
+        const auto [axis_view, reference] = checked_axis_and_reference(app, p);
+        const std::int64_t axis = axis_view.record.id;
+        require_siso_parallel(axis_view, false);
         Json n = p;
         n["ilc_iterations"] = optional_integer(p, "ilc_iterations", "params", 1, 100).value_or(8);
         Json others = Json::array();
@@ -289,14 +297,14 @@ JobKind pipeline_kind(App& app) {
           for (std::size_t i = 0; i < p["evaluate_reference_ids"].size(); ++i) {
             const std::string path = "params.evaluate_reference_ids[" + std::to_string(i) + "]";
             if (!p["evaluate_reference_ids"][i].is_number_integer()) throw ApiError::bad_request("must be an id", path);
-            load_axis_and_reference(app, axis, p["evaluate_reference_ids"][i].get<std::int64_t>(), path);
+            check_axis_and_reference(app, axis, p["evaluate_reference_ids"][i].get<std::int64_t>(), path);
             others.push_back(p["evaluate_reference_ids"][i]);
           }
         }
         n["evaluate_reference_ids"] = others;
         terms_from(p, "terms", {});
         input_kind_from(p);
-        core_call([&] { validate(search_spec_from(p), ar.ref.length()); });
+        core_call([&] { validate(search_spec_from(p), reference.length); });
         return {n, axis};
       },
       [&app](JobContext& ctx) {
@@ -363,7 +371,7 @@ JobKind ff_fit_kind(App& app) {
       "seed 000 eq. 13–15: least squares of an ILC signal on the planned derivatives (QR), with standard errors and conditioning",
       ff_job_schemas("ff_fit"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
-        Json n = normalize_target(app, p);
+        Json n = normalize_target(app, p).params;
         terms_from(p, "terms", {});
         return {n, n.at("axis_id").get<std::int64_t>()};
       },
@@ -399,10 +407,9 @@ JobKind deltaf_kind(App& app) {
           core_call([&] { validate(search_spec_from(p), e.target.length()); });
           return {p, std::nullopt};
         }
-        Json n = normalize_target(app, p);
+        const auto [n, reference_length] = normalize_target(app, p);
         input_kind_from(p);
-        const AxisAndReference ar = load_axis_and_reference(app, n.at("axis_id"), n.at("reference_id"));
-        core_call([&] { validate(search_spec_from(p), ar.ref.length()); });
+        core_call([&] { validate(search_spec_from(p), reference_length); });
         if (p.contains("base_controller_id")) {
           const std::int64_t id = require_integer(p, "base_controller_id", "params", 1, kMaxId);
           const auto c = app.repo.get_controller(id);

@@ -607,6 +607,11 @@ TEST_F(FfApiTest, BadJobParametersNameTheFieldAndStoreNothing) {
   EXPECT_TRUE(is_problem(submit("deltaf_search", {{"axis_id", dai_}, {"reference_id", shorty}, {"target", short_target},
                                                   {"d", {0, 2}}, {"m", {0, 60}}, {"n", {0, 60}}}),
                          400, "params.m"));
+  // The same check when the target is an ILC session's signal: the length is its reference's.
+  const auto short_session = d().post_json(id_path("axes", dai_, "/ilc-sessions"), {{"reference_id", shorty}, {"algorithm", "tc_inversion"}});
+  ASSERT_EQ(short_session->status, 201) << short_session->body;
+  EXPECT_TRUE(is_problem(submit("deltaf_search", {{"ilc_session_id", body_json(short_session)["id"]}, {"d", {0, 2}}, {"m", {0, 60}}, {"n", {0, 60}}}),
+                         400, "params.m"));
   // Targets: wrong length, two channels, missing; a stated sample time that is not the axis's.
   EXPECT_TRUE(is_problem(fit_with("target", std::vector<double>(N - 1, 1e-3)), 400, "params.target"));
   EXPECT_TRUE(is_problem(fit_with("target", {target, target}), 400, "params.target"));
