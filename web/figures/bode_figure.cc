@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "core/lti/delay.h"
 #include "core/lti/interconnect.h"
 #include "core/lti/loop_analysis.h"
 #include "core/lti/transmission_zeros.h"
@@ -45,6 +46,18 @@ Eigen::VectorXd anchored_phase_deg(const Eigen::VectorXcd& h, double anchor_deg)
   if (p.size() == 0) return p;
   const double shift = 360.0 * std::round((anchor_deg - p(0)) / 360.0);
   return p.array() + shift;
+}
+
+/// The unwrapped phase of a SISO system on the grid f, on the branch its integrators give. A
+/// structural delay z^{-k} of a discrete system (factor_delay) is added exactly, −360° f k T,
+/// after the rest's phase is unwrapped: unwrapping the delayed response itself aliases where the
+/// grid's step passes half a period of the delay's phase, 1/(2 k T) Hz (for 190 samples at 5 kHz
+/// the 1 200-point log grid's step does above ≈ 1.4 kHz, and the phase bent back there).
+Eigen::VectorXd phase_deg(const StateSpace& sys, const Eigen::VectorXd& f) {
+  if (!sys.time_base().is_discrete()) return anchored_phase_deg(sys.frequency_response_siso(f), low_frequency_phase_deg(sys));
+  const DelayFactor d = factor_delay(sys);
+  const Eigen::VectorXd rest = anchored_phase_deg(d.rest.frequency_response_siso(f), low_frequency_phase_deg(d.rest));
+  return rest.array() - 360.0 * d.samples * sys.time_base().sample_time_s() * f.array();
 }
 
 plot::Series curve(const std::string& label, const std::string& method, const Eigen::VectorXd& f, const Eigen::VectorXd& y) {
@@ -124,13 +137,12 @@ plot::Figure bode_figure(const AxisModel& axis, const std::vector<double>& cross
   phase.series.clear();
   phase.markers.clear();
   phase.y_label = "phase (°)";
-  auto phase_of = [&](const StateSpace& sys) {
-    const Eigen::VectorXcd h = sys.frequency_response_siso(f);
-    return anchored_phase_deg(h, low_frequency_phase_deg(sys));
-  };
-  phase.series.push_back(curve("∠P", "plant", f, phase_of(axis.plant)));
-  phase.series.push_back(curve("∠K", "controller", f, phase_of(axis.feedback)));
-  phase.series.push_back(curve("∠L", "loop", f, phase_of(loops.loop)));
+  // ∠L = ∠P + ∠K exactly for SISO (each unwrapped, so their sum is too); L's own realization
+  // would hide P's delay among K's states, where factor_delay does not find it.
+  const Eigen::VectorXd plant_phase = phase_deg(axis.plant, f), controller_phase = phase_deg(axis.feedback, f);
+  phase.series.push_back(curve("∠P", "plant", f, plant_phase));
+  phase.series.push_back(curve("∠K", "controller", f, controller_phase));
+  phase.series.push_back(curve("∠L", "loop", f, plant_phase + controller_phase));
   plot::Marker m180 = horizontal(-180.0);
   m180.label = "−180°";
   phase.markers.push_back(m180);
