@@ -9,8 +9,13 @@
 // scaling series repeats that move (target and snap tiled) to N = 1250 · k.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+#include <cstdlib>
+#include <functional>
+
 #include "bench/deltaf_data.h"
 #include "core/ff/deltaf.h"
+#include "server/app/heap_settings.h"
 #include "server/app/parallel_for.h"
 
 namespace {
@@ -45,13 +50,25 @@ void BM_SearchDeltaF(benchmark::State& state) {
 void BM_SearchDeltaFTwoThreads(benchmark::State& state) {
   const Data& d = residual();
   DeltaFSearchSpec spec;
-  spec.parallel_for = server::threads_parallel_for(2);
+  // The time inside parallel_for, reported as the parallel share of the whole search (the rest —
+  // the shared QR, the ranking, the refit of the best — runs on one core: Amdahl's bound).
+  double parallel_s = 0.0;
+  const auto two = server::threads_parallel_for(2);
+  spec.parallel_for = [&](int count, const std::function<void(int)>& task) {
+    const auto t0 = std::chrono::steady_clock::now();
+    two(count, task);
+    parallel_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   DeltaFSearchResult r;
+  double total_s = 0.0;
   for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
     r = search_deltaf(d.target, d.snap, DeltaFInput::kSnap, spec);
+    total_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     benchmark::DoNotOptimize(r.best.output_error_rms);
   }
   report(state, r, d.target.length());
+  state.counters["serial_ms"] = benchmark::Counter(1e3 * (total_s - parallel_s), benchmark::Counter::kAvgIterations);
 }
 
 void BM_SearchDeltaFIndependent(benchmark::State& state) {
@@ -83,4 +100,13 @@ BENCHMARK(BM_SearchDeltaFIndependent)->Unit(benchmark::kMillisecond);
 // N = 1250, 10 000, 100 000.
 BENCHMARK(BM_SearchDeltaFScaling)->Arg(1)->Arg(8)->Arg(80)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // As fftuned (server/app/heap_settings.h): without it the search's 570 KB column matrix and its
+  // QR copy are fresh mappings on every call, 1.8 ms of page faults in a 30 ms search, all of it
+  // in the part that runs on one core.
+  // FFTUNE_MALLOC_DEFAULT=1 measures glibc's defaults instead (an arena per thread).
+  if (!std::getenv("FFTUNE_MALLOC_DEFAULT")) fftune::server::keep_large_buffers_in_the_heap();
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  return 0;
+}

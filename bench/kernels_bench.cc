@@ -8,7 +8,7 @@
 // Run: build/release/bench/kernels_bench
 #include <benchmark/benchmark.h>
 
-#include <malloc.h>
+#include "server/app/heap_settings.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -105,10 +105,7 @@ int main(int argc, char** argv) {
   // As fftuned does (server/main.cc): buffers up to 64 MiB from the heap, 128 MiB kept mapped —
   // without it each 8 MB buffer of a 10⁶-sample run is a fresh mapping whose page faults dominate
   // on a virtual machine. FFTUNE_MALLOC_DEFAULT=1 measures glibc's defaults instead.
-  if (!std::getenv("FFTUNE_MALLOC_DEFAULT")) {
-    mallopt(M_MMAP_THRESHOLD, 64 << 20);
-    mallopt(M_TRIM_THRESHOLD, 128 << 20);
-  }
+  if (!std::getenv("FFTUNE_MALLOC_DEFAULT")) fftune::server::keep_large_buffers_in_the_heap();
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   return 0;

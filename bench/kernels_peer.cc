@@ -10,7 +10,7 @@
 // Times: fftune's the median of R calls (the lifted oracle: one call); Octave's measured inside
 // its script with tic/toc around the computation (median of R, the lifted form one run) — its
 // start-up, pkg load and the file reads are not counted.
-#include <malloc.h>
+#include "server/app/heap_settings.h"
 #include <unistd.h>
 
 #include <algorithm>
@@ -128,8 +128,7 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--repetitions") repetitions = std::max(1, std::atoi(argv[i + 1]));
   }
   // As fftuned (server/main.cc) and kernels_bench: buffers up to 64 MiB from the heap.
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 128 << 20);
+  fftune::server::keep_large_buffers_in_the_heap();
   const fs::path dir = fs::temp_directory_path() / ("fftune-kernels-peer-" + std::to_string(::getpid()));
   fs::create_directories(dir);
 

@@ -22,7 +22,7 @@
 //
 // usage: scaling [--out DIR]   (DIR: where scaling_time.png and scaling_memory.png go; default
 //        docs/img of the source tree). Prints the table for docs/performance.md.
-#include <malloc.h>
+#include "server/app/heap_settings.h"
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -320,8 +320,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::string(argv[i]) == "--out") out = argv[i + 1];
   }
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 128 << 20);
+  fftune::server::keep_large_buffers_in_the_heap();
   double load[3] = {NAN, NAN, NAN};
   getloadavg(load, 3);
   const std::time_t now = std::time(nullptr);

@@ -3,7 +3,6 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,6 +13,7 @@
 #include <variant>
 
 #include "server/api/api.h"
+#include "server/app/heap_settings.h"
 #include "server/app/parallel_for.h"
 #include "server/auth/access.h"
 #include "server/auth/token.h"
@@ -30,22 +30,6 @@ namespace {
 
 bool is_loopback(const std::string& address) {
   return address == "127.0.0.1" || address == "localhost" || address == "::1" || address.rfind("127.", 0) == 0;
-}
-
-/// Long trials (10⁶ samples = 8 MB per channel) would otherwise be mmapped and unmapped per
-/// buffer; on a virtual machine the page faults of fresh mappings cost more than the filtering
-/// itself (docs/performance.md: a 10⁶-sample stable inversion 162 → 58 ms). Buffers up to 64 MiB
-/// come from the heap and up to 128 MiB of freed heap stay mapped.
-///
-/// One arena for all threads: glibc gives each thread an arena of its own, and a thread arena
-/// unmaps a whole sub-heap as soon as it is free, whatever M_TRIM_THRESHOLD says. A connection
-/// thread reading a 9.5 MB trial upload then faulted in 27 MB afresh on every other request
-/// (6 800 page faults, ≈ 90 ms of a 130 ms request on this VM, docs/performance.md "Whole
-/// operations through the API"); in the main arena the freed buffers stay mapped and are reused.
-void keep_large_buffers_in_the_heap() {
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 128 << 20);
-  mallopt(M_ARENA_MAX, 1);
 }
 
 struct AuthOptions {
@@ -97,7 +81,7 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
           double job_lease_s, std::int64_t max_samples, std::size_t max_body_mb, const std::string& port_file, const AuthOptions& auth_options,
           const ConnectionOptions& connections) {
   using namespace fftune;
-  keep_large_buffers_in_the_heap();
+  server::keep_large_buffers_in_the_heap();
   const auto auth = auth_config(auth_options, listen);
   if (const auto* error = std::get_if<std::string>(&auth)) {
     spdlog::error("{}", *error);

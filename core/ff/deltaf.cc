@@ -2,6 +2,7 @@
 
 #include <Eigen/QR>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -65,7 +66,7 @@ Eigen::VectorXd input_shift(const Eigen::VectorXd& x, int s) {
 double rms(const Eigen::VectorXd& v) { return std::sqrt(v.squaredNorm() / static_cast<double>(v.size())); }
 
 // From the regression coefficients θ = (−a_1 … −a_n, b_0 … b_m).
-DeltaFModel model_from(const Eigen::VectorXd& theta, int d, int m, int n, DeltaFInput kind, double T) {
+DeltaFModel model_from(const Eigen::Ref<const Eigen::VectorXd>& theta, int d, int m, int n, DeltaFInput kind, double T) {
   DeltaFModel model;
   model.d = d;
   model.input = kind;
@@ -172,17 +173,24 @@ void output_error_rms_batch(const DeltaFModel* const* models, int count, const D
   }
 }
 
+// Sets c's stability flags from its fitted A (1 for a rank-deficient fit) and whether it is
+// scored: stable, or unstable and stabilized by the policy.
+bool classify(DeltaFCandidate& c, const Eigen::Ref<const Eigen::VectorXd>& a, UnstableCandidates policy) {
+  c.stable = schur_cohn_stable(a);
+  c.stabilized = false;
+  c.output_error_rms = kNaN;
+  if (c.rank_deficient) return false;
+  if (c.stable) return true;
+  if (policy == UnstableCandidates::kExclude) return false;
+  c.stabilized = true;
+  return true;
+}
+
 // Stability and stabilization of one fitted candidate: the model whose output error ranks it, or
 // nullopt if it is not ranked (rank deficient, or unstable and excluded).
 std::optional<DeltaFModel> model_to_score(DeltaFCandidate& c, const DeltaFModel& fitted, UnstableCandidates policy) {
-  c.stable = schur_cohn_stable(fitted.a);
-  c.stabilized = false;
-  c.output_error_rms = kNaN;
-  if (c.rank_deficient) return std::nullopt;
-  if (c.stable) return fitted;
-  if (policy == UnstableCandidates::kExclude) return std::nullopt;
-  c.stabilized = true;
-  return reflect_unstable_poles(fitted);
+  if (!classify(c, fitted.a, policy)) return std::nullopt;
+  return c.stabilized ? reflect_unstable_poles(fitted) : fitted;
 }
 
 // Stability, stabilization and output error of one fitted candidate.
@@ -289,14 +297,29 @@ bool DeltaFModel::is_stable() const { return schur_cohn_stable(a); }
 
 bool schur_cohn_stable(const Eigen::Ref<const Eigen::VectorXd>& a) {
   FFTUNE_CHECK_ARG(a.size() >= 1 && a(0) != 0.0, "a", "the polynomial must have a non-zero leading coefficient");
-  Eigen::VectorXd p = a / a(0);
-  for (Eigen::Index n = p.size() - 1; n >= 1; --n) {
-    const double k = p(n);  // reflection coefficient
+  // In place, in one buffer (on the stack up to the search's orders): the search tests every
+  // candidate, and an allocation per step was most of its calls to malloc, which two search
+  // threads share in fftuned's single arena (server/app/heap_settings.h).
+  std::array<double, kMaxOrder + 1> small;
+  std::vector<double> large;
+  double* p = small.data();
+  if (a.size() > static_cast<Eigen::Index>(small.size())) {
+    large.resize(static_cast<std::size_t>(a.size()));
+    p = large.data();
+  }
+  for (Eigen::Index i = 0; i < a.size(); ++i) p[i] = a(i) / a(0);
+  for (Eigen::Index n = a.size() - 1; n >= 1; --n) {
+    const double k = p[n];  // reflection coefficient
     if (!(std::abs(k) < 1.0)) return false;
-    Eigen::VectorXd q(n);
+    // p_i ← (p_i − k p_{n−i}) / (1 − k²) for i < n, each pair (i, n − i) from its old values.
     const double s = 1.0 - k * k;
-    for (Eigen::Index i = 0; i < n; ++i) q(i) = (p(i) - k * p(n - i)) / s;
-    p = q;
+    p[0] = (p[0] - k * p[n]) / s;
+    for (Eigen::Index i = 1; 2 * i <= n; ++i) {
+      const Eigen::Index j = n - i;
+      const double pi = p[i], pj = p[j];
+      p[i] = (pi - k * pj) / s;
+      if (j != i) p[j] = (pj - k * pi) / s;
+    }
   }
   return true;
 }
@@ -354,9 +377,9 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
   const Eigen::VectorXd rt = R.col(target_col);
   const double t_norm = norms(target_col);
 
-  // The candidates of one d, in (n, m) order; the d are independent (threads share R, rt).
-  auto search_d = [&](int d, std::vector<DeltaFCandidate>& out) {
-    for (int n = spec.n_min; n <= spec.n_max; ++n) {
+  // The candidates of one (d, n), in m order; the (d, n) are independent (threads share R, rt).
+  auto search_dn = [&](int d, int n, std::vector<DeltaFCandidate>& out) {
+    {
       // Columns in nesting order: target lags 1…n, then x(i+d), x(i+d−1), …, x(i+d−M).
       const int q = n + M + 1;
       Eigen::MatrixXd block(K, q);
@@ -384,9 +407,16 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
           break;
         }
       }
-      // The ranked candidates of this (d, n) are scored kLanes at a time.
+      // The ranked candidates of this (d, n) are scored kLanes at a time. Only those get a
+      // DeltaFModel: the others' θ and A live in the task's buffers (fftuned's search threads
+      // share one malloc arena, server/app/heap_settings.h).
+      const std::size_t count_m = static_cast<std::size_t>(M - spec.m_min + 1);
       std::vector<std::size_t> pending;
       std::vector<DeltaFModel> pending_models;
+      pending.reserve(count_m);
+      pending_models.reserve(count_m);
+      out.reserve(count_m);
+      Eigen::VectorXd theta(q), a(n + 1);
       auto flush = [&] {
         const DeltaFModel* batch[kLanes];
         double errors[kLanes];
@@ -408,35 +438,42 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
         c.n = n;
         c.rank_deficient = first_deficient < p;
         c.equation_error_rms = c.rank_deficient ? kNaN : t_norm * std::sqrt(std::max(tail(p), 0.0) / static_cast<double>(N));
-        DeltaFModel fitted;
-        if (!c.rank_deficient) {
-          Eigen::VectorXd theta = R2.topLeftCorner(p, p).triangularView<Eigen::Upper>().solve(qt.head(p));
-          for (int j = 0; j < p; ++j) theta(j) *= t_norm / col_norm(j);
-          fitted = model_from(theta, d, m, n, input_kind, data.sample_time_s);
-        } else {
-          fitted.a = Eigen::VectorXd::Ones(1);
-          fitted.b = Eigen::VectorXd::Zero(1);
-          fitted.sample_time_s = data.sample_time_s;
+        a(0) = 1.0;
+        if (c.rank_deficient) {
+          classify(c, a.head(1), spec.unstable);
+          out.push_back(c);
+          continue;
         }
-        if (std::optional<DeltaFModel> model = model_to_score(c, fitted, spec.unstable)) {
+        auto th = theta.head(p);
+        th = qt.head(p);
+        R2.topLeftCorner(p, p).triangularView<Eigen::Upper>().solveInPlace(th);
+        for (int j = 0; j < p; ++j) th(j) *= t_norm / col_norm(j);
+        for (int k = 1; k <= n; ++k) a(k) = -th(k - 1);  // as model_from
+        if (classify(c, a, spec.unstable)) {
+          DeltaFModel fitted = model_from(th, d, m, n, input_kind, data.sample_time_s);
           pending.push_back(out.size());
-          pending_models.push_back(std::move(*model));
+          pending_models.push_back(c.stabilized ? reflect_unstable_poles(fitted) : std::move(fitted));
         }
         out.push_back(c);
       }
       flush();
     }
   };
-  const int n_d = spec.d_max - spec.d_min + 1;
-  std::vector<std::vector<DeltaFCandidate>> per_d(static_cast<std::size_t>(n_d));
-  const auto task = [&](int i) { search_d(spec.d_min + i, per_d[static_cast<std::size_t>(i)]); };
+  // One task per (d, n), numbered in (d, n) order, so that the candidates come out in (d, n, m)
+  // order however the tasks are shared out: 336 tasks of the default ranges, fine enough that
+  // threads taking the next free task end within a small task of each other.
+  const int n_count = spec.n_max - spec.n_min + 1;
+  const int tasks = (spec.d_max - spec.d_min + 1) * n_count;
+  std::vector<std::vector<DeltaFCandidate>> per_task(static_cast<std::size_t>(tasks));
+  const auto task = [&](int i) { search_dn(spec.d_min + i / n_count, spec.n_min + i % n_count, per_task[static_cast<std::size_t>(i)]); };
   if (spec.parallel_for) {
-    spec.parallel_for(n_d, task);
+    spec.parallel_for(tasks, task);
   } else {
-    for (int i = 0; i < n_d; ++i) task(i);
+    for (int i = 0; i < tasks; ++i) task(i);
   }
   DeltaFSearchResult result;
-  for (auto& block : per_d) result.candidates.insert(result.candidates.end(), block.begin(), block.end());
+  result.candidates.reserve(static_cast<std::size_t>(tasks) * static_cast<std::size_t>(M - spec.m_min + 1));
+  for (auto& block : per_task) result.candidates.insert(result.candidates.end(), block.begin(), block.end());
   summarize(result, spec, data, input_kind,
             [&](int d, int m, int n) { return fit_deltaf(target, input, input_kind, d, m, n); });
   return result;

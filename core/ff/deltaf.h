@@ -65,7 +65,7 @@ struct DeltaFSearchSpec {
   int m_min = 0, m_max = 20;
   int n_min = 0, n_max = 20;
   UnstableCandidates unstable = UnstableCandidates::kExclude;
-  /// How search_deltaf runs its per-d tasks: parallel_for(count, task) must call task(0) …
+  /// How search_deltaf runs its per-(d, n) tasks: parallel_for(count, task) must call task(0) …
   /// task(count − 1) exactly once each, in any order and on any threads (each task writes only
   /// its own output). Core has no threads of its own: a caller that wants several cores passes
   /// one (the daemon's jobs and the benchmark do). Unset: one after another. The result does not

@@ -1,10 +1,13 @@
 #pragma once
 /// @file
 /// A parallel_for for the core kernels that take one (core has no threads of its own; e.g.
-/// DeltaFSearchSpec::parallel_for): tasks 0 … count − 1 dealt round-robin to `threads` std::threads,
-/// the first exception rethrown after all have joined. Header-only, so that the benchmarks use the
+/// DeltaFSearchSpec::parallel_for): tasks 0 … count − 1 run on `threads` std::threads, each thread
+/// taking the next task not yet taken (the tasks' costs differ: a ΔF delay d whose candidates are
+/// mostly unstable costs a fraction of one whose candidates are all scored), the first exception
+/// rethrown after all have joined. A task that throws stops its thread only. Header-only, so that the benchmarks use the
 /// same one as the daemon.
 #include <algorithm>
+#include <atomic>
 #include <exception>
 #include <functional>
 #include <thread>
@@ -21,10 +24,11 @@ inline std::function<void(int, const std::function<void(int)>&)> threads_paralle
     }
     std::vector<std::exception_ptr> errors(static_cast<std::size_t>(n));
     std::vector<std::thread> pool;
+    std::atomic<int> next{0};
     for (int t = 0; t < n; ++t) {
       pool.emplace_back([&, t] {
         try {
-          for (int i = t; i < count; i += n) task(i);
+          for (int i = next++; i < count; i = next++) task(i);
         } catch (...) {
           errors[static_cast<std::size_t>(t)] = std::current_exception();
         }
