@@ -24,6 +24,7 @@
 #include "bench/summary_row.h"
 #include "bench/timing.h"
 #include "core/ff/deltaf.h"
+#include "server/app/heap_settings.h"
 #include "server/app/parallel_for.h"
 
 namespace {
@@ -93,6 +94,8 @@ int main(int argc, char** argv) {
     else if (flag == "--peer") python_peer = argv[i + 1];
     else if (flag == "--octave-peer") octave_peer = argv[i + 1];
   }
+  // As fftuned (server/app/heap_settings.h).
+  server::keep_large_buffers_in_the_heap();
   const bench::Data& data = bench::residual();
   const DeltaFSearchSpec spec;
   DeltaFSearchSpec two = spec;
