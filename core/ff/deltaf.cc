@@ -379,85 +379,83 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
 
   // The candidates of one (d, n), in m order; the (d, n) are independent (threads share R, rt).
   auto search_dn = [&](int d, int n, std::vector<DeltaFCandidate>& out) {
-    {
-      // Columns in nesting order: target lags 1…n, then x(i+d), x(i+d−1), …, x(i+d−M).
-      const int q = n + M + 1;
-      Eigen::MatrixXd block(K, q);
-      Eigen::VectorXd col_norm(q);
-      for (int k = 1; k <= n; ++k) {
-        block.col(k - 1) = R.col(lag_col(k));
-        col_norm(k - 1) = norms(lag_col(k));
-      }
-      for (int k = 0; k <= M; ++k) {
-        block.col(n + k) = R.col(shift_col(d - k));
-        col_norm(n + k) = norms(shift_col(d - k));
-      }
-      Eigen::HouseholderQR<Eigen::MatrixXd> small(block);
-      const Eigen::MatrixXd R2 = small.matrixQR().topRows(q).triangularView<Eigen::Upper>();
-      const Eigen::VectorXd qt = small.householderQ().transpose() * rt;
-      // Suffix sums of qt² give every prefix's residual.
-      Eigen::VectorXd tail(K + 1);
-      tail(K) = 0.0;
-      for (Eigen::Index i = K - 1; i >= 0; --i) tail(i) = tail(i + 1) + qt(i) * qt(i);
-      // First column (in order) that is within tolerance of the span of those before it.
-      int first_deficient = q;
-      for (int j = 0; j < q; ++j) {
-        if (std::abs(R2(j, j)) < kRankTolerance || col_norm(j) == 0.0) {
-          first_deficient = j;
-          break;
-        }
-      }
-      // The ranked candidates of this (d, n) are scored kLanes at a time. Only those get a
-      // DeltaFModel: the others' θ and A live in the task's buffers (fftuned's search threads
-      // share one malloc arena, server/app/heap_settings.h).
-      const std::size_t count_m = static_cast<std::size_t>(M - spec.m_min + 1);
-      std::vector<std::size_t> pending;
-      std::vector<DeltaFModel> pending_models;
-      pending.reserve(count_m);
-      pending_models.reserve(count_m);
-      out.reserve(count_m);
-      Eigen::VectorXd theta(q), a(n + 1);
-      auto flush = [&] {
-        const DeltaFModel* batch[kLanes];
-        double errors[kLanes];
-        for (std::size_t start = 0; start < pending.size(); start += kLanes) {
-          const int count = static_cast<int>(std::min<std::size_t>(kLanes, pending.size() - start));
-          for (int l = 0; l < count; ++l) batch[l] = &pending_models[start + static_cast<std::size_t>(l)];
-          output_error_rms_batch(batch, count, data, errors);
-          for (int l = 0; l < count; ++l) {
-            DeltaFCandidate& c = out[pending[start + static_cast<std::size_t>(l)]];
-            c.output_error_rms = std::isfinite(errors[l]) ? errors[l] : kNaN;
-          }
-        }
-      };
-      for (int m = spec.m_min; m <= M; ++m) {
-        const int p = n + m + 1;
-        DeltaFCandidate c;
-        c.d = d;
-        c.m = m;
-        c.n = n;
-        c.rank_deficient = first_deficient < p;
-        c.equation_error_rms = c.rank_deficient ? kNaN : t_norm * std::sqrt(std::max(tail(p), 0.0) / static_cast<double>(N));
-        a(0) = 1.0;
-        if (c.rank_deficient) {
-          classify(c, a.head(1), spec.unstable);
-          out.push_back(c);
-          continue;
-        }
-        auto th = theta.head(p);
-        th = qt.head(p);
-        R2.topLeftCorner(p, p).triangularView<Eigen::Upper>().solveInPlace(th);
-        for (int j = 0; j < p; ++j) th(j) *= t_norm / col_norm(j);
-        for (int k = 1; k <= n; ++k) a(k) = -th(k - 1);  // as model_from
-        if (classify(c, a, spec.unstable)) {
-          DeltaFModel fitted = model_from(th, d, m, n, input_kind, data.sample_time_s);
-          pending.push_back(out.size());
-          pending_models.push_back(c.stabilized ? reflect_unstable_poles(fitted) : std::move(fitted));
-        }
-        out.push_back(c);
-      }
-      flush();
+    // Columns in nesting order: target lags 1…n, then x(i+d), x(i+d−1), …, x(i+d−M).
+    const int q = n + M + 1;
+    Eigen::MatrixXd block(K, q);
+    Eigen::VectorXd col_norm(q);
+    for (int k = 1; k <= n; ++k) {
+      block.col(k - 1) = R.col(lag_col(k));
+      col_norm(k - 1) = norms(lag_col(k));
     }
+    for (int k = 0; k <= M; ++k) {
+      block.col(n + k) = R.col(shift_col(d - k));
+      col_norm(n + k) = norms(shift_col(d - k));
+    }
+    Eigen::HouseholderQR<Eigen::MatrixXd> small(block);
+    const Eigen::MatrixXd R2 = small.matrixQR().topRows(q).triangularView<Eigen::Upper>();
+    const Eigen::VectorXd qt = small.householderQ().transpose() * rt;
+    // Suffix sums of qt² give every prefix's residual.
+    Eigen::VectorXd tail(K + 1);
+    tail(K) = 0.0;
+    for (Eigen::Index i = K - 1; i >= 0; --i) tail(i) = tail(i + 1) + qt(i) * qt(i);
+    // First column (in order) that is within tolerance of the span of those before it.
+    int first_deficient = q;
+    for (int j = 0; j < q; ++j) {
+      if (std::abs(R2(j, j)) < kRankTolerance || col_norm(j) == 0.0) {
+        first_deficient = j;
+        break;
+      }
+    }
+    // The ranked candidates of this (d, n) are scored kLanes at a time. Only those get a
+    // DeltaFModel: the others' θ and A live in the task's buffers (fftuned's search threads
+    // share one malloc arena, server/app/heap_settings.h).
+    const std::size_t count_m = static_cast<std::size_t>(M - spec.m_min + 1);
+    std::vector<std::size_t> pending;
+    std::vector<DeltaFModel> pending_models;
+    pending.reserve(count_m);
+    pending_models.reserve(count_m);
+    out.reserve(count_m);
+    Eigen::VectorXd theta(q), a(n + 1);
+    auto flush = [&] {
+      const DeltaFModel* batch[kLanes];
+      double errors[kLanes];
+      for (std::size_t start = 0; start < pending.size(); start += kLanes) {
+        const int count = static_cast<int>(std::min<std::size_t>(kLanes, pending.size() - start));
+        for (int l = 0; l < count; ++l) batch[l] = &pending_models[start + static_cast<std::size_t>(l)];
+        output_error_rms_batch(batch, count, data, errors);
+        for (int l = 0; l < count; ++l) {
+          DeltaFCandidate& c = out[pending[start + static_cast<std::size_t>(l)]];
+          c.output_error_rms = std::isfinite(errors[l]) ? errors[l] : kNaN;
+        }
+      }
+    };
+    for (int m = spec.m_min; m <= M; ++m) {
+      const int p = n + m + 1;
+      DeltaFCandidate c;
+      c.d = d;
+      c.m = m;
+      c.n = n;
+      c.rank_deficient = first_deficient < p;
+      c.equation_error_rms = c.rank_deficient ? kNaN : t_norm * std::sqrt(std::max(tail(p), 0.0) / static_cast<double>(N));
+      a(0) = 1.0;
+      if (c.rank_deficient) {
+        classify(c, a.head(1), spec.unstable);
+        out.push_back(c);
+        continue;
+      }
+      auto th = theta.head(p);
+      th = qt.head(p);
+      R2.topLeftCorner(p, p).triangularView<Eigen::Upper>().solveInPlace(th);
+      for (int j = 0; j < p; ++j) th(j) *= t_norm / col_norm(j);
+      for (int k = 1; k <= n; ++k) a(k) = -th(k - 1);  // as model_from
+      if (classify(c, a, spec.unstable)) {
+        DeltaFModel fitted = model_from(th, d, m, n, input_kind, data.sample_time_s);
+        pending.push_back(out.size());
+        pending_models.push_back(c.stabilized ? reflect_unstable_poles(fitted) : std::move(fitted));
+      }
+      out.push_back(c);
+    }
+    flush();
   };
   // One task per (d, n), numbered in (d, n) order, so that the candidates come out in (d, n, m)
   // order however the tasks are shared out: 336 tasks of the default ranges, fine enough that

@@ -4,8 +4,8 @@
 /// DeltaFSearchSpec::parallel_for): tasks 0 … count − 1 run on `threads` std::threads, each thread
 /// taking the next task not yet taken (the tasks' costs differ: a ΔF delay d whose candidates are
 /// mostly unstable costs a fraction of one whose candidates are all scored), the first exception
-/// rethrown after all have joined. A task that throws stops its thread only. Header-only, so that the benchmarks use the
-/// same one as the daemon.
+/// rethrown after all have joined. A task that throws stops its thread only. Header-only, so
+/// that the benchmarks use the same one as the daemon.
 #include <algorithm>
 #include <atomic>
 #include <exception>
