@@ -17,15 +17,21 @@ namespace {
 
 constexpr int kTrialsPerPage = 20;
 
+// Roots as the engineer reads them: conjugates once as a ± pair, and a root repeated to the
+// shown precision once with its multiplicity ("0 (×12)": a 12-sample delay's poles).
 std::string roots_text(const Eigen::VectorXcd& r) {
   if (r.size() == 0) return "none";
-  std::string out;
+  std::vector<std::pair<std::string, int>> shown;
   for (Eigen::Index i = 0; i < r.size(); ++i) {
     if (r(i).imag() < 0) continue;  // conjugates shown once as a ± pair
     std::string s = fmt(r(i).real(), "%.6g");
     if (r(i).imag() > 0) s += " ± " + fmt(r(i).imag(), "%.6g") + "j";
-    out += (out.empty() ? "" : ", ") + s;
+    const auto same = std::find_if(shown.begin(), shown.end(), [&](const auto& e) { return e.first == s; });
+    if (same == shown.end()) shown.emplace_back(std::move(s), 1);
+    else ++same->second;
   }
+  std::string out;
+  for (const auto& [s, count] : shown) out += (out.empty() ? "" : ", ") + s + (count > 1 ? " (×" + std::to_string(count) + ")" : "");
   return out;
 }
 

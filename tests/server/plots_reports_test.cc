@@ -98,6 +98,22 @@ TEST_F(PlotsAndReports, AxisPageLinksItsPlotsAndData) {
   EXPECT_GE(images, 2);  // Bode and the trial's error plot
 }
 
+// A double integrator behind 12 samples: its 14 poles are listed as two values with their
+// multiplicities, not as fourteen numbers.
+TEST_F(PlotsAndReports, AxisPageListsRepeatedRootsWithTheirMultiplicity) {
+  const auto created = d().post_json("/api/v1/axes", {{"name", "delayed rigid body"},
+                                                      {"sample_time", 1e-3},
+                                                      {"plant", {{"type", "tf"}, {"domain", "z"}, {"num", {2.5e-7, 2.5e-7}}, {"den", {1, -2, 1}}, {"delay_samples", 12}}},
+                                                      {"feedback", {{"type", "zpk"}, {"zeros", {{0.95, 0}}}, {"poles", {{0.5, 0}}}, {"gain", 4000}}}});
+  ASSERT_EQ(created->status, 201) << created->body;
+  const auto r = d().get("/reports/axes/" + std::to_string(body_json(created)["id"].get<int>()));
+  ASSERT_EQ(r->status, 200);
+  const std::string page = html_unescape(r->body);
+  EXPECT_NE(page.find("0 (×12), 1 (×2)"), std::string::npos) << "the plant's poles";
+  EXPECT_NE(page.find(">-1<"), std::string::npos) << "the plant's zero, once";
+  EXPECT_EQ(page.find("0, 0, 0"), std::string::npos);
+}
+
 TEST_F(PlotsAndReports, ReportErrorsAreHtmlPages) {
   const auto missing = d().get("/reports/axes/424242");
   EXPECT_EQ(missing->status, 404);
