@@ -29,7 +29,7 @@ std::string number_or_dash(const Json& v, const char* f = "%.4g") { return v.is_
 
 std::string controller_link(std::int64_t id) { return "/reports/controllers/" + std::to_string(id); }
 
-report::Section fit_section(const Json& fit, const std::string& base, bool with_figure) {
+report::Section fit_section(const Json& fit, const std::string& base, bool with_figure, const std::string& unit_in) {
   report::Table t{{"term", "coefficient", "unit", "standard error"}, {}, {false, true, false, true}, ""};
   for (const auto& [term, value] : fit.at("coefficients").items()) {
     t.rows.push_back({term, fmt(value.get<double>(), "%.6g"), fit.at("units").value(term, ""), fmt(fit.at("standard_errors").at(term).get<double>(), "%.3g")});
@@ -38,8 +38,8 @@ report::Section fit_section(const Json& fit, const std::string& base, bool with_
                     "Least squares of the ILC signal on the planned derivatives by column-pivoted QR of the column-scaled regressor "
                     "(not the normal equations). The paper reports 25 kg, 0.01 kg s and 2.16e-6 kg s² for this plant; the gap on the "
                     "jerk and snap terms is what its Remark 2 explains (they absorb the loop's delay and sampling, not a physical mass).",
-                    {{"residual RMS", fmt(fit.at("residual_rms").get<double>())},
-                     {"ILC signal RMS", fmt(fit.at("target_rms").get<double>())},
+                    {{"residual RMS", fmt(fit.at("residual_rms").get<double>()) + " " + unit_in},
+                     {"ILC signal RMS", fmt(fit.at("target_rms").get<double>()) + " " + unit_in},
                      {"condition number (scaled columns)", fmt(fit.at("condition_number").get<double>(), "%.3g")},
                      {"condition number (raw)", fmt(fit.at("raw_condition_number").get<double>(), "%.3g")}},
                     {t},
@@ -113,7 +113,7 @@ void pipeline_sections(App& app, report::DocumentView& v, const Json& r, const s
                         {},
                         {t},
                         {}});
-  v.sections.push_back(fit_section(r.at("basis"), base, true));
+  v.sections.push_back(fit_section(r.at("basis"), base, true, unit_in));
   v.sections.push_back(search_section(r.at("deltaf"), base, unit_in));
   report::Section errors{"Tracking error (seed 000 Fig. 9, 16)", "Each stage in its own panel (the errors span four decades), with the moving "
                          "average ± moving standard deviation over 210 samples (eq. 17–18).", {}, {}, {}};
@@ -197,7 +197,7 @@ bool add_ff_job_sections(App& app, report::DocumentView& v, const storage::JobRe
   if (job.kind == "pipeline") {
     pipeline_sections(app, v, r, base, unit, unit_in);
   } else if (job.kind == "ff_fit") {
-    v.sections.push_back(fit_section(r, base, true));
+    v.sections.push_back(fit_section(r, base, true, unit_in));
     v.links.push_back({"controller " + std::to_string(r.at("controller_id").get<std::int64_t>()), controller_link(r.at("controller_id"))});
   } else if (job.kind == "deltaf_search") {
     v.sections.push_back(search_section(r, base, unit_in));

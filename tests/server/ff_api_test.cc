@@ -151,6 +151,22 @@ TEST_F(FfApiTest, PipelineOnDaiReproducesSeed000CoefficientsAndDeltaFGain) {
   EXPECT_GT(r["deltaf"]["candidates_evaluated"].get<int>(), 1000);  // d 0…15 × m 0…20 × n 0…20
 }
 
+// The job page's basis-fit figures are forces in the axis's input unit, as the ΔF section's are.
+TEST_F(FfApiTest, PipelineReportGivesTheFitsRmsInTheAxisInputUnit) {
+  const auto page = d().get("/reports/jobs/" + std::to_string(pipeline()["id"].get<int>()));
+  ASSERT_EQ(page->status, 200);
+  const std::string html = html_unescape(page->body);
+  const Json& basis = pipeline()["result"]["basis"];
+  for (const char* key : {"residual_rms", "target_rms"}) {
+    const std::string label = std::string(key) == "residual_rms" ? "residual RMS</dt><dd>" : "ILC signal RMS</dt><dd>";
+    const std::size_t at = html.find(label);
+    ASSERT_NE(at, std::string::npos) << label;
+    const std::string value = html.substr(at + label.size(), html.find("</dd>", at) - at - label.size());
+    EXPECT_EQ(value.substr(value.size() - 2), " N") << value;
+    EXPECT_NEAR(std::stod(value), basis[key].get<double>(), 1e-3 * basis[key].get<double>()) << value;
+  }
+}
+
 TEST_F(FfApiTest, PipelineStoresBothControllersWithProvenanceAndEvaluations) {
   Json& job = pipeline();
   ASSERT_EQ(job.value("status", ""), "succeeded");
