@@ -3,6 +3,7 @@
 
 #include "server/api/api.h"
 #include "server/api/plot_support.h"
+#include "server/api/report_support.h"
 #include "server/http/problem.h"
 #include "server/json/controller_json.h"
 #include "web/figures/ff_figures.h"
@@ -107,19 +108,26 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
   if (!axis_view) return std::nullopt;
   const AxisView& axis = *axis_view;
   if (job.kind == "pipeline" && (name == "errors.png" || name == "spectrum.png")) {
-    const int index = static_cast<int>(std::strtol(req.query_value("reference").value_or("0").c_str(), nullptr, 10));
+    // ?reference=i: the i-th of the job's reference_ids (0: the training reference).
+    const Json& ids = result.at("reference_ids");
+    const std::string given = req.query_value("reference").value_or("0");
+    int index = -1;
+    const auto [end, ec] = std::from_chars(given.data(), given.data() + given.size(), index);
+    if (ec != std::errc() || end != given.data() + given.size() || index < 0 || index >= static_cast<int>(ids.size()))
+      throw ApiError::bad_request("must be an index 0 … " + std::to_string(ids.size() - 1) + " into the job's reference_ids", "reference");
+    const std::int64_t reference_id = ids.at(static_cast<std::size_t>(index));
     std::vector<figures::Curve> curves;
     for (const auto& st : result.at("stages")) {
-      const auto ids = result.at("reference_ids");
-      if (ids.at(static_cast<std::size_t>(std::clamp<int>(index, 0, static_cast<int>(ids.size()) - 1))) != st.at("reference_id")) continue;
+      if (st.at("reference_id") != reference_id) continue;
       const std::string n = st.at("name");
       if (auto e = app.repo.get_job_signal(job.id, "error_" + n + "_" + std::to_string(index))) curves.push_back({stage_label(n), n, *e});
     }
     if (curves.empty()) throw ApiError::not_found("no errors for reference index " + std::to_string(index));
+    const std::string which = reference_label(app.repo, reference_id) + (index == 0 ? ", training" : "");
     if (name == "spectrum.png")
-      return figure_response(req, figures::cumulative_spectrum_figure(curves, out, title + ": cumulative power spectrum of the error, reference " + std::to_string(index),
+      return figure_response(req, figures::cumulative_spectrum_figure(curves, out, title + ": cumulative power spectrum of the error, " + which,
                                                      size_of(req, 1000, 550)));
-    return figure_response(req, figures::stage_errors_figure(curves, out, 210, title + ": tracking error per stage, reference " + std::to_string(index),
+    return figure_response(req, figures::stage_errors_figure(curves, out, 210, title + ": tracking error per stage, " + which,
                                             size_of(req, 1000, 260 * static_cast<int>(curves.size()))));
   }
   if (name == "bode.png" && result.contains("controller_ids")) {

@@ -20,10 +20,7 @@ std::string stage_label(const std::string& name) {
   return name;
 }
 
-std::string reference_name(App& app, std::int64_t id) {
-  const auto r = app.repo.get_reference(id, false);
-  return (r ? r->name : std::string("?")) + " (#" + std::to_string(id) + ")";
-}
+std::string reference_name(App& app, std::int64_t id) { return reference_label(app.repo, id); }
 
 std::string number_or_dash(const Json& v, const char* f = "%.4g") { return v.is_number() ? fmt(v.get<double>(), f) : "—"; }
 

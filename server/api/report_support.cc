@@ -53,6 +53,11 @@ report::TrialRow trial_row(const storage::TrialRecord& t, const std::string& axi
           base + "/signals"};
 }
 
+std::string reference_label(storage::Repository& repo, std::int64_t id) {
+  const auto r = repo.get_reference(id, false);
+  return (r ? r->name : std::string("?")) + " (#" + std::to_string(id) + ")";
+}
+
 std::string ReferenceNames::operator()(const std::optional<std::int64_t>& id) {
   if (!id) return "—";
   auto it = names_.find(*id);

@@ -28,6 +28,9 @@ std::string axis_unit(App& app, std::optional<std::int64_t> axis_id);
 report::TrialRow trial_row(const storage::TrialRecord& t, const std::string& axis_name, const std::string& reference,
                            const std::string& unit);
 
+/// "name (#id)" of a reference; "? (#id)" for a deleted one.
+std::string reference_label(storage::Repository& repo, std::int64_t id);
+
 /// Reference names by id, each looked up once ("—" for none, "#id" for a deleted one).
 class ReferenceNames {
  public:

@@ -315,6 +315,10 @@ TEST_F(FfApiTest, EveryListedPipelinePlotRenders) {
     EXPECT_TRUE(is_png(d().get(id_path("jobs", job["id"], "/plots/" + name.get<std::string>() + ".png")))) << name;
   }
   EXPECT_TRUE(is_png(d().get(id_path("jobs", job["id"], "/plots/errors.png?reference=1"))));
+  EXPECT_TRUE(is_png(d().get(id_path("jobs", job["id"], "/plots/spectrum.png?reference=1"))));
+  // reference is an index into the job's two reference_ids.
+  for (const char* bad : {"2", "-1", "abc", "1x", ""})
+    EXPECT_TRUE(is_problem(d().get(id_path("jobs", job["id"], std::string("/plots/errors.png?reference=") + bad)), 400, "reference")) << bad;
   EXPECT_TRUE(is_problem(d().get(id_path("jobs", job["id"], "/plots/nonsense.png")), 404));
 }
 
