@@ -11,6 +11,23 @@
 namespace fftune::server {
 namespace {
 
+// A session's normalized "q" (server/json/ilc_json.h) in words.
+std::string q_description(const Json& q) {
+  const std::string type = q.value("type", "none");
+  const auto hz = [](const Json& v) { return fmt(v.get<double>(), "%.4g") + " Hz"; };
+  const std::string support = q.contains("support") ? ", support ±" + std::to_string(q["support"].get<int>()) + " samples" : "";
+  if (type == "none") return "none (Q = 1)";
+  if (type == "gaussian") return "zero-phase Gaussian, " + hz(q.at("bandwidth_hz")) + support;
+  if (type == "butterworth")
+    return "zero-phase Butterworth |H|², order " + std::to_string(q.at("order").get<int>()) + ", " + hz(q.at("bandwidth_hz")) + support;
+  if (type == "gaussian_ltv") {
+    const std::size_t n = q.contains("segments") ? q["segments"].size() : 0;
+    return "time-varying zero-phase Gaussian, base " + hz(q.at("beta_hz")) + ", " + std::to_string(n) + " segment" + (n == 1 ? "" : "s") +
+           ", smoothed over " + std::to_string(q.value("smoothing_samples", 0)) + " samples" + support;
+  }
+  return type;
+}
+
 Response session_page(App& app, const Request& req) {
   std::int64_t id = 0;
   try {
@@ -23,6 +40,7 @@ Response session_page(App& app, const Request& req) {
   const auto axis = app.repo.get_axis(s->axis_id);
   const auto ref = app.repo.get_reference(s->reference_id, false);
   const std::string unit = axis_unit(app, s->axis_id);
+  const std::string unit_in = axis ? app.axes.get(app.repo, s->axis_id, app.limits).model->input_unit : std::string();
   const Json p = Json::parse(s->settings_json);
   report::DocumentView v;
   v.title = "ILC session " + std::to_string(id);
@@ -33,14 +51,17 @@ Response session_page(App& app, const Request& req) {
              {"iteration", std::to_string(s->iteration) + " of at most " + std::to_string(p.value("max_iterations", 0))},
              {"algorithm", s->algorithm},
              {"learning gain γ", fmt(p.value("gamma", 1.0))},
-             {"Q-filter", p["q"].dump()},
+             {"Q-filter", q_description(p["q"])},
              {"u_limit", p["u_limit"].is_null() ? std::string("none") : fmt(p["u_limit"].get<double>())},
              {"created", s->stamp.created_at + " by " + s->stamp.created_by}};
   v.links = {{"axis " + std::to_string(s->axis_id), "/reports/axes/" + std::to_string(s->axis_id)},
              {"session (JSON)", "/api/v1/ilc-sessions/" + std::to_string(id)},
              {"next feedforward (CSV)", "/api/v1/ilc-sessions/" + std::to_string(id) + "/feedforward?format=csv"}};
   const auto iterations = app.repo.list_ilc_iterations(id);
-  report::Table history{{"iteration", "trial", "RMS error", "max |e|", "max |feedforward|"}, {}, {true, false, true, true, true}, ""};
+  report::Table history{{"iteration", "trial", "RMS error", "max |e|", "max |feedforward| (" + (unit_in.empty() ? "input units" : unit_in) + ")"},
+                        {},
+                        {true, false, true, true, true},
+                        ""};
   for (const auto& it : iterations) {
     const Json m = Json::parse(it.metrics_json);
     history.rows.push_back({std::to_string(it.iteration), "#" + std::to_string(it.trial_id), length_text(m.at("rms"), unit),

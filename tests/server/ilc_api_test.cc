@@ -65,6 +65,12 @@ TEST_F(IlcApi, SimSessionOnDaiConvergesThroughARunJob) {
   const auto page = d().get("/reports/ilc-sessions/" + std::to_string(s["id"].get<int>()));
   EXPECT_EQ(page->status, 200);
   EXPECT_NE(page->body.find("Convergence"), std::string::npos);
+  EXPECT_NE(page->body.find("none (Q = 1)"), std::string::npos);
+  EXPECT_NE(page->body.find("max |feedforward| (N)"), std::string::npos);  // dai's input is a force
+  // A Gaussian Q in words, with its bandwidth and support.
+  const Json g = body_json(d().post_json(sessions(dai_), {{"reference_id", t1_}, {"q", {{"type", "gaussian"}, {"bandwidth_hz", 250}, {"support", 40}}}}));
+  const auto g_page = d().get("/reports/ilc-sessions/" + std::to_string(g["id"].get<int>()));
+  EXPECT_NE(html_unescape(g_page->body).find("zero-phase Gaussian, 250 Hz, support ±40 samples"), std::string::npos);
 }
 
 TEST_F(IlcApi, LabSessionLearnsFromUploadedTrialsAndRejectsMisfits) {
