@@ -108,7 +108,9 @@ PipelineResult run_pipeline(const AxisModel& axis, Stage& stage, const Reference
     evaluate("basis", index, out.basis->feedforward(r), r);
     if (index == 0) evaluate("basis+ilc", 0, residual.feedforward(), r);
     if (out.basis_deltaf) evaluate("basis+deltaf", index, out.basis_deltaf->feedforward(r), r);
-    report(progress, ++done / total, "evaluated on reference " + std::to_string(index));
+    report(progress, ++done / total,
+           index == 0 ? std::string("evaluated on the training reference")
+                      : "evaluated on other reference " + std::to_string(index) + " of " + std::to_string(others.size()));
   }
   return out;
 }

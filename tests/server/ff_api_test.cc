@@ -153,6 +153,8 @@ TEST_F(FfApiTest, PipelineOnDaiReproducesSeed000CoefficientsAndDeltaFGain) {
 
 // The job page's basis-fit figures are forces in the axis's input unit, as the ΔF section's are.
 TEST_F(FfApiTest, PipelineReportGivesTheFitsRmsInTheAxisInputUnit) {
+  // Its last progress message names what it did last: the one further reference.
+  EXPECT_EQ(pipeline()["message"], "evaluated on other reference 1 of 1");
   const auto page = d().get("/reports/jobs/" + std::to_string(pipeline()["id"].get<int>()));
   ASSERT_EQ(page->status, 200);
   const std::string html = html_unescape(page->body);
