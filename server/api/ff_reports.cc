@@ -230,6 +230,12 @@ Response controller_page(App& app, const Request& req) {
   if (!c) return Response::html(404, report::render_message("Controller not found", "There is no controller " + std::to_string(id) + "."));
   const auto axis = app.repo.get_axis(c->axis_id);
   const std::string unit = axis_unit(app, c->axis_id);
+  // The feedforward's unit: the plant input's for a parallel axis, the output's for a serial one.
+  std::string unit_ff;
+  if (axis) {
+    const AxisView view = app.axes.get(app.repo, c->axis_id, app.limits);
+    unit_ff = view.model->structure == FeedforwardStructure::kParallel ? view.model->input_unit : view.model->output_unit;
+  }
   const Json def = Json::parse(c->definition_json);
   const Json prov = Json::parse(c->provenance_json);
   report::DocumentView v;
@@ -237,7 +243,7 @@ Response controller_page(App& app, const Request& req) {
   v.subtitle = c->name + " · " + (axis ? axis->name : "?");
   v.facts = {{"kind", c->kind},
              {"sample time", fmt(c->sample_time_s * 1e6, "%.4g") + " µs"},
-             {"fit error", c->fit_error ? fmt(*c->fit_error) : "—"},
+             {"fit error (RMS)", c->fit_error ? fmt(*c->fit_error) + (unit_ff.empty() ? "" : " " + unit_ff) : "—"},
              {"evaluated RMS (newest)", c->evaluated_rms ? length_text(*c->evaluated_rms, unit) : "not evaluated"},
              {"evaluations", std::to_string(c->evaluation_count)},
              {"created", c->stamp.created_at + " by " + c->stamp.created_by}};
@@ -275,9 +281,16 @@ Response controller_page(App& app, const Request& req) {
     const Json& d = def["deltaf"];
     params.facts.push_back({"ΔF(z)", "z^" + std::to_string(d.at("d").get<int>()) + " B(z)/A(z), m = " + std::to_string(d.at("m").get<int>()) +
                                          ", n = " + std::to_string(d.at("n").get<int>()) + ", driven by the planned " + d.at("input").get<std::string>()});
-    std::string a;
-    for (const auto& x : d.at("a")) a += (a.empty() ? "" : ", ") + fmt(x.get<double>(), "%.6g");
-    params.facts.push_back({"A(z) coefficients", a});
+    const auto list = [](const Json& values) {
+      std::string out;
+      for (const auto& x : values) out += (out.empty() ? "" : ", ") + fmt(x.get<double>(), "%.6g");
+      return out;
+    };
+    // b_k in feedforward units per unit of the planned derivative (m/s⁴ of snap, m/s² of acceleration).
+    const bool snap = d.at("input") == "snap";
+    const std::string b_unit = unit_ff.empty() ? "" : " (" + unit_ff + (snap ? " s⁴/" : " s²/") + unit + ")";
+    params.facts.push_back({"B(z) coefficients b₀ … b_m" + b_unit, list(d.at("b"))});
+    params.facts.push_back({"A(z) coefficients 1, a₁ … a_n", list(d.at("a"))});
   }
   if (def.contains("mdi")) {
     const Json& m = def["mdi"];

@@ -169,6 +169,39 @@ TEST_F(FfApiTest, PipelineReportGivesTheFitsRmsInTheAxisInputUnit) {
   }
 }
 
+// The ΔF controller's page lists B and A with B's unit (N per m/s⁴ of planned snap) and its fit
+// error in N, each coefficient as the controller JSON has it.
+TEST_F(FfApiTest, DeltaFControllerPageListsBothPolynomialsWithUnits) {
+  const int id = pipeline_controller("basis+deltaf");
+  Json c = get(id_path("controllers", id));
+  const auto page = d().get("/reports/controllers/" + std::to_string(id));
+  ASSERT_EQ(page->status, 200);
+  const std::string html = html_unescape(page->body);
+  const auto value_of = [&](const std::string& label) {
+    const std::size_t at = html.find(label + "</dt><dd>");
+    if (at == std::string::npos) return std::string("(no " + label + ")");
+    const std::size_t begin = at + label.size() + 9;
+    return html.substr(begin, html.find("</dd>", begin) - begin);
+  };
+  ASSERT_EQ(c["definition"]["deltaf"]["input"], "snap");
+  for (const auto& [label, key] : {std::pair<std::string, std::string>{"B(z) coefficients b₀ … b_m (N s⁴/m)", "b"}, {"A(z) coefficients 1, a₁ … a_n", "a"}}) {
+    const std::string shown = value_of(label);
+    Json& coefficients = c["definition"]["deltaf"][key];
+    ASSERT_TRUE(coefficients.is_array()) << key;
+    std::size_t count = 0, at = 0;
+    for (std::size_t next = 0; at != std::string::npos; ++count, at = next == std::string::npos ? next : next + 2) {
+      next = shown.find(", ", at);
+      const double v = std::stod(shown.substr(at, next == std::string::npos ? std::string::npos : next - at));
+      ASSERT_LT(count, coefficients.size()) << label;
+      EXPECT_NEAR(v, coefficients[count].get<double>(), 1e-5 * std::abs(coefficients[count].get<double>())) << label << " " << count;
+    }
+    EXPECT_EQ(count, coefficients.size()) << label;
+  }
+  const std::string fit = value_of("fit error (RMS)");
+  EXPECT_EQ(fit.substr(fit.size() - 2), " N") << fit;
+  EXPECT_NEAR(std::stod(fit), c["fit_error"].get<double>(), 1e-3 * c["fit_error"].get<double>());
+}
+
 TEST_F(FfApiTest, PipelineStoresBothControllersWithProvenanceAndEvaluations) {
   Json& job = pipeline();
   ASSERT_EQ(job.value("status", ""), "succeeded");
