@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/presets/presets.h"
 #include "web/plot/plot.h"
 
 namespace fftune::figures {
@@ -69,6 +70,27 @@ namespace {
 
 // The data link of a figure: every finite sample of every series, band edges, markers and heat
 // map cells, in the units the axes show — here written out by hand.
+// 1/P of a mass (P has two poles at z = 1) starts at +180°, the phase of m s², and a curve that
+// equals 1/P lies on it, not 360° away.
+TEST(FeedforwardBode, ThePlantInverseOfAMassStartsAtPlus180Degrees) {
+  const AxisModel dai = dai_double_mass();
+  Eigen::VectorXd f(200);
+  for (Eigen::Index i = 0; i < f.size(); ++i) f(i) = 0.1 * std::pow(2400.0 / 0.1, static_cast<double>(i) / 199.0);
+  const Eigen::VectorXcd inverse = dai.plant.frequency_response_siso(f).cwiseInverse();
+  const plot::Figure fig = figures::feedforward_bode_figure(dai.plant, f, {{"same as 1/P", "basis", inverse}}, "N", "m", "t", {1000, 800});
+  ASSERT_EQ(fig.panels.size(), 2u);
+  const plot::Panel& phase = fig.panels[1];
+  ASSERT_EQ(phase.series.size(), 2u);
+  for (const auto& s : phase.series) {
+    EXPECT_NEAR(s.y(0), 180.0, 1.0);
+    // Every point is arg(1/P) on that branch.
+    for (Eigen::Index i = 0; i < f.size(); ++i) {
+      const double wrapped = std::remainder(s.y(i) - std::arg(inverse(i)) * 180.0 / M_PI, 360.0);
+      EXPECT_NEAR(wrapped, 0.0, 1e-9) << i;
+    }
+  }
+}
+
 TEST(FigureCsv, LongFormOfEverythingPlotted) {
   Figure f;
   f.share_x = true;

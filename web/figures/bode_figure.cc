@@ -28,10 +28,6 @@ Eigen::VectorXd unwrapped_phase_deg(const Eigen::VectorXcd& h) {
   return p;
 }
 
-namespace {
-
-/// −90° per pole at z = 1 (integrator) and +90° per zero there: the phase a SISO system tends to
-/// at low frequency, used to pick the 360° branch of its unwrapped phase.
 double low_frequency_phase_deg(const StateSpace& sys) {
   int count = 0;
   const Eigen::VectorXcd p = sys.poles();
@@ -47,6 +43,8 @@ Eigen::VectorXd anchored_phase_deg(const Eigen::VectorXcd& h, double anchor_deg)
   const double shift = 360.0 * std::round((anchor_deg - p(0)) / 360.0);
   return p.array() + shift;
 }
+
+namespace {
 
 /// The unwrapped phase of a SISO system on the grid f, on the branch its integrators give. A
 /// structural delay z^{-k} of a discrete system (factor_delay) is added exactly, −360° f k T,

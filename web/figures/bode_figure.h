@@ -28,4 +28,11 @@ plot::Figure bode_figure(const AxisModel& axis, const std::vector<double>& cross
 /// (whichever keeps the first value closest to zero).
 Eigen::VectorXd unwrapped_phase_deg(const Eigen::VectorXcd& response);
 
+/// −90° per pole at z = 1 (integrator) and +90° per zero there: the phase a SISO system tends to
+/// at low frequency, used to pick the 360° branch of its unwrapped phase.
+double low_frequency_phase_deg(const StateSpace& sys);
+
+/// unwrapped_phase_deg shifted by the multiple of 360° that puts its first value nearest anchor_deg.
+Eigen::VectorXd anchored_phase_deg(const Eigen::VectorXcd& response, double anchor_deg);
+
 }  // namespace fftune::figures

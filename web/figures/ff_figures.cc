@@ -228,13 +228,15 @@ plot::Figure feedforward_bode_figure(const StateSpace& plant, const Eigen::Vecto
   ph.x_label = "frequency (Hz)";
   std::vector<ResponseCurve> all;
   all.push_back({"nominal plant inverse 1/P", "reference", plant.frequency_response_siso(frequencies_hz).cwiseInverse()});
+  // Every curve on the branch of 1/P at low frequency: +90° per integrator of P (+180° for a mass).
+  const double anchor = -low_frequency_phase_deg(plant);
   all.insert(all.end(), curves.begin(), curves.end());
   for (std::size_t i = 0; i < all.size(); ++i) {
     const ResponseCurve& c = all[i];
     const Eigen::VectorXd db = c.response.cwiseAbs().array().log10() * 20.0;
     const plot::LineStyle style = i == 0 ? plot::LineStyle::solid : plot::LineStyle::dashed;
     mag.series.push_back({c.label, frequencies_hz, db, plot::method_color(c.method), style, i == 0 ? 2.4 : 1.6, false});
-    ph.series.push_back({"", frequencies_hz, unwrapped_phase_deg(c.response), plot::method_color(c.method), style, i == 0 ? 2.4 : 1.6, false});
+    ph.series.push_back({"", frequencies_hz, anchored_phase_deg(c.response, anchor), plot::method_color(c.method), style, i == 0 ? 2.4 : 1.6, false});
   }
   mag.legend = plot::LegendPlacement::automatic;
   f.panels = {std::move(mag), std::move(ph)};
