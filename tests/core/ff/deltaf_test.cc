@@ -630,6 +630,35 @@ TEST(SchurCohnTest, AgreesWithPrescribedRootsOnAndNearTheUnitCircle) {
   EXPECT_EQ(cases, 300);
 }
 
+// Above the search's orders (61 coefficients) the test works in a heap buffer instead of the
+// stack: degrees 61 … 80, even and odd, with one real root or pair inside or outside.
+TEST(SchurCohnTest, AgreesWithPrescribedRootsAboveTheSearchOrders) {
+  using C = std::complex<double>;
+  for (int degree = 61; degree <= 80; ++degree) {
+    for (const bool outside : {false, true}) {
+      std::vector<C> roots;
+      const int pairs = (degree - 1) / 2;
+      for (int k = 0; k < pairs; ++k) {
+        const C r = std::polar(0.2 + 0.3 * k / pairs, M_PI * (k + 0.5) / pairs);
+        roots.push_back(r);
+        roots.push_back(std::conj(r));
+      }
+      const double critical = outside ? 1.2 : 0.8;
+      if (degree % 2 == 1) {
+        roots.push_back(-critical);
+      } else {
+        roots.push_back(std::polar(critical, 0.3));
+        roots.push_back(std::polar(critical, -0.3));
+      }
+      ASSERT_EQ(static_cast<int>(roots.size()), degree);
+      const Eigen::VectorXd a = monic_from_roots(roots);
+      ASSERT_GT(a.size(), 61);
+      EXPECT_EQ(schur_cohn_stable(a), !outside) << "degree " << degree;
+      EXPECT_EQ(max_root_modulus(a) < 1.0, !outside) << "degree " << degree;  // the oracle's own verdict
+    }
+  }
+}
+
 TEST(SchurCohnTest, RootsExactlyOnTheCircleAreNotStable) {
   EXPECT_FALSE(schur_cohn_stable(Eigen::Vector2d(1.0, -1.0)));          // z = 1 (an integrator)
   EXPECT_FALSE(schur_cohn_stable(Eigen::Vector2d(1.0, 1.0)));           // z = −1
