@@ -194,7 +194,10 @@ JobSchemas iv_tuning() {
               "description": "basis terms (add position for a plant with a static gain)"},
     "bootstrap_iterations": {"type": "integer", "minimum": 1, "maximum": 100, "default": 10, "description": "M of seed 001 Procedure 1"}
   })json"));
-  return {params, schema(kTuningResult)};
+  Json result = schema(kTuningResult);
+  result["properties"]["terms"] = schema(R"json({"@": "BasisTerms", "description": "the basis terms θ belongs to, in its order"})json");
+  result["required"].push_back("terms");
+  return {params, result};
 }
 
 JobSchemas mdi_ilc() {

@@ -557,6 +557,21 @@ TEST_F(FfApiTest, IvTuningOnFengPiezoRunsTheWholeSchedule) {
   EXPECT_TRUE(is_png(d().get(id_path("controllers", c["id"], "/plots/bode.png"))));
 }
 
+// With seed 001's default basis (velocity … snap: zero static gain) the piezo's tuning diverges
+// (docs/reproductions.md: ≈ 5 µm); the job says so, names the missing term, and keeps θ = 0.
+TEST_F(FfApiTest, IvTuningWithoutAPositionTermOnThePiezoSaysWhatIsMissing) {
+  Json job = succeeded("iv_tuning", {{"axis_id", feng_}, {"reference_id", tri1_}, {"iterations", 6}});
+  Json& r = job["result"];
+  EXPECT_EQ(r["terms"], Json({"velocity", "acceleration", "jerk", "snap"}));
+  ASSERT_EQ(r["status"], "diverged") << r["reason"];
+  EXPECT_NE(r["reason"].get<std::string>().find("add \"position\" to terms"), std::string::npos) << r["reason"];
+  EXPECT_EQ(max_abs(doubles(r["theta"])), 0.0);  // the diverging θ is not handed out
+  // With the position term (seed 003's C_3) it is not diverged and names its terms.
+  Json with = succeeded("iv_tuning", {{"axis_id", feng_}, {"reference_id", tri1_}, {"iterations", 4}, {"terms", {"position", "velocity", "acceleration", "jerk"}}});
+  EXPECT_EQ(with["result"]["status"], "completed") << with["result"]["reason"];
+  EXPECT_EQ(with["result"]["terms"], Json({"position", "velocity", "acceleration", "jerk"}));
+}
+
 TEST_F(FfApiTest, MdiIlcLeastSquaresOnFengPiezoCutsTheErrorTenfold) {
   Json job = succeeded("mdi_ilc", {{"axis_id", feng_},
                                          {"schedule", {{{"reference_id", tri1_}, {"iterations", 3}}, {{"reference_id", tri2_}, {"iterations", 3}}}},
