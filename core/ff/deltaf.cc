@@ -416,6 +416,7 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
     pending_models.reserve(count_m);
     out.reserve(count_m);
     Eigen::VectorXd theta(q), a(n + 1);
+    a(0) = 1.0;
     auto flush = [&] {
       const DeltaFModel* batch[kLanes];
       double errors[kLanes];
@@ -437,7 +438,6 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
       c.n = n;
       c.rank_deficient = first_deficient < p;
       c.equation_error_rms = c.rank_deficient ? kNaN : t_norm * std::sqrt(std::max(tail(p), 0.0) / static_cast<double>(N));
-      a(0) = 1.0;
       if (c.rank_deficient) {
         classify(c, a.head(1), spec.unstable);
         out.push_back(c);

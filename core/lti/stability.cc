@@ -18,4 +18,10 @@ bool roots_are_stable(const Eigen::Ref<const Eigen::VectorXcd>& roots, const Tim
   return time_base.is_discrete() ? measure < 1.0 : measure < 0.0;
 }
 
+int roots_at_z_one(const Eigen::Ref<const Eigen::VectorXcd>& roots) {
+  int count = 0;
+  for (Eigen::Index i = 0; i < roots.size(); ++i) count += std::abs(roots(i) - 1.0) < 1e-6 ? 1 : 0;
+  return count;
+}
+
 }  // namespace fftune

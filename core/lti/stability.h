@@ -15,4 +15,7 @@ bool roots_are_stable(const Eigen::Ref<const Eigen::VectorXcd>& roots, const Tim
 /// −inf for an empty set.
 double stability_measure(const Eigen::Ref<const Eigen::VectorXcd>& roots, const TimeBase& time_base);
 
+/// Roots within 1e-6 of z = 1: a discrete system's integrators (poles) or differentiators (zeros).
+int roots_at_z_one(const Eigen::Ref<const Eigen::VectorXcd>& roots);
+
 }  // namespace fftune

@@ -20,8 +20,6 @@ std::string stage_label(const std::string& name) {
   return name;
 }
 
-std::string reference_name(App& app, std::int64_t id) { return reference_label(app.repo, id); }
-
 std::string number_or_dash(const Json& v, const char* f = "%.4g") { return v.is_number() ? fmt(v.get<double>(), f) : "—"; }
 
 std::string controller_link(std::int64_t id) { return "/reports/controllers/" + std::to_string(id); }
@@ -101,7 +99,7 @@ void pipeline_sections(App& app, report::DocumentView& v, const Json& r, const s
   for (const auto& s : r.at("stages")) {
     const std::int64_t ref = s.at("reference_id");
     const double ratio = s.at("rms").get<double>() / feedback_rms[ref];
-    t.rows.push_back({reference_name(app, ref), stage_label(s.at("name")), length_text(s.at("rms"), unit), length_text(s.at("max"), unit),
+    t.rows.push_back({reference_label(app.repo, ref), stage_label(s.at("name")), length_text(s.at("rms"), unit), length_text(s.at("max"), unit),
                       s.at("name") == "no_feedforward" ? "—" : fmt(20.0 * std::log10(ratio), "%.1f") + " dB"});
   }
   v.sections.push_back({"Summary (seed 000 Fig. 9)",
@@ -117,8 +115,8 @@ void pipeline_sections(App& app, report::DocumentView& v, const Json& r, const s
   const auto& ids = r.at("reference_ids");
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const std::string q = "&reference=" + std::to_string(i);
-    errors.figures.push_back(figure(base, "errors", 1000, 1040, "Reference " + reference_name(app, ids[i]) + (i == 0 ? " (training)" : ""), q));
-    errors.figures.push_back(figure(base, "spectrum", 1000, 550, "Cumulative power spectrum of the error, reference " + reference_name(app, ids[i]), q));
+    errors.figures.push_back(figure(base, "errors", 1000, 1040, "Reference " + reference_label(app.repo, ids[i]) + (i == 0 ? " (training)" : ""), q));
+    errors.figures.push_back(figure(base, "spectrum", 1000, 550, "Cumulative power spectrum of the error, reference " + reference_label(app.repo, ids[i]), q));
   }
   v.sections.push_back(errors);
   report::Section ctl = controllers_section(app, r.at("controller_ids"));
@@ -138,7 +136,7 @@ void tuning_sections(App& app, report::DocumentView& v, const storage::JobRecord
   for (const auto& h : r.at("history")) {
     std::string theta;
     for (const auto& x : h.at("theta")) theta += (theta.empty() ? "" : ", ") + fmt(x.get<double>(), "%.4g");
-    t.rows.push_back({std::to_string(h.at("iteration").get<int>() + 1), reference_name(app, h.at("reference_id")), length_text(h.at("rms"), unit),
+    t.rows.push_back({std::to_string(h.at("iteration").get<int>() + 1), reference_label(app.repo, h.at("reference_id")), length_text(h.at("rms"), unit),
                       length_text(h.at("max"), unit), theta, fmt(h.at("condition_number").get<double>(), "%.3g")});
   }
   const bool mdi = job.kind == "mdi_ilc" || r.value("method", std::string()) == "mdi";
@@ -166,7 +164,7 @@ void compare_sections(App& app, report::DocumentView& v, const Json& r, const st
       t.numeric.push_back(true);
     }
     for (const auto& row : r.at("iterations")) {
-      std::vector<std::string> cells{std::to_string(row.at("iteration").get<int>() + 1), reference_name(app, row.at("reference_id"))};
+      std::vector<std::string> cells{std::to_string(row.at("iteration").get<int>() + 1), reference_label(app.repo, row.at("reference_id"))};
       double best = std::numeric_limits<double>::infinity();
       for (const auto& m : methods) best = std::min(best, row.at(which).at(m).get<double>());
       for (const auto& m : methods) {
@@ -189,8 +187,7 @@ void compare_sections(App& app, report::DocumentView& v, const Json& r, const st
 bool add_ff_job_sections(App& app, report::DocumentView& v, const storage::JobRecord& job, const Json& r) {
   const std::string base = "/api/v1/jobs/" + std::to_string(job.id);
   const std::string unit = axis_unit(app, job.axis_id);
-  std::string unit_in = "";
-  if (job.axis_id && app.repo.get_axis(*job.axis_id)) unit_in = app.axes.get(app.repo, *job.axis_id, app.limits).model->input_unit;
+  const std::string unit_in = axis_input_unit(app, job.axis_id);
   if (job.kind == "pipeline") {
     pipeline_sections(app, v, r, base, unit, unit_in);
   } else if (job.kind == "ff_fit") {
@@ -203,7 +200,7 @@ bool add_ff_job_sections(App& app, report::DocumentView& v, const storage::JobRe
   } else if (job.kind == "evaluate") {
     report::Table t{{"reference", "trial", "RMS error", "max |e|"}, {}, {false, false, true, true}, ""};
     for (const auto& e : r.at("evaluations"))
-      t.rows.push_back({reference_name(app, e.at("reference_id")), "#" + std::to_string(e.at("trial_id").get<std::int64_t>()),
+      t.rows.push_back({reference_label(app.repo, e.at("reference_id")), "#" + std::to_string(e.at("trial_id").get<std::int64_t>()),
                         length_text(e.at("rms"), unit), length_text(e.at("max"), unit)});
     v.sections.push_back({"Evaluations", "", {}, {t}, {figure(base, "errors", 1000, 300 * static_cast<int>(r.at("evaluations").size()), "Tracking error per reference.")}});
     v.links.push_back({"controller " + std::to_string(r.at("controller_id").get<std::int64_t>()), controller_link(r.at("controller_id"))});
@@ -259,7 +256,7 @@ Response controller_page(App& app, const Request& req) {
     chain.push_back({"ILC session", "#" + std::to_string(s) + ", iteration " + std::to_string(prov.value("iteration", 0))});
     v.links.push_back({"ILC session " + std::to_string(s), "/reports/ilc-sessions/" + std::to_string(s)});
   }
-  if (prov.contains("reference_id")) chain.push_back({"fitted on reference", reference_name(app, prov["reference_id"])});
+  if (prov.contains("reference_id")) chain.push_back({"fitted on reference", reference_label(app.repo, prov["reference_id"])});
   if (prov.contains("base_controller_id")) {
     chain.push_back({"base controller", "#" + std::to_string(prov["base_controller_id"].get<std::int64_t>())});
     v.links.push_back({"base controller", controller_link(prov["base_controller_id"])});
@@ -308,7 +305,7 @@ Response controller_page(App& app, const Request& req) {
   v.sections.push_back(params);
   report::Table e{{"reference", "trial", "job", "RMS error", "max |e|", "when"}, {}, {false, false, false, true, true, false}, ""};
   for (const auto& ev : app.repo.list_controller_evaluations(id)) {
-    e.rows.push_back({reference_name(app, ev.reference_id), ev.trial_id ? "#" + std::to_string(*ev.trial_id) : "—",
+    e.rows.push_back({reference_label(app.repo, ev.reference_id), ev.trial_id ? "#" + std::to_string(*ev.trial_id) : "—",
                       ev.job_id ? "#" + std::to_string(*ev.job_id) : "—", length_text(ev.rms, unit), length_text(ev.max_abs, unit), ev.created_at});
   }
   v.sections.push_back({"Evaluations", e.rows.empty() ? "Not evaluated yet: submit an evaluate job." : "", {}, {e}, {}});
@@ -351,7 +348,7 @@ Response tuning_page(App& app, const Request& req) {
     const Json m = Json::parse(task.metrics_json);
     std::string th;
     for (const auto& x : Json::parse(task.theta_json)) th += (th.empty() ? "" : ", ") + fmt(x.get<double>(), "%.4g");
-    t.rows.push_back({std::to_string(task.iteration + 1), reference_name(app, task.reference_id), "#" + std::to_string(task.trial_id),
+    t.rows.push_back({std::to_string(task.iteration + 1), reference_label(app.repo, task.reference_id), "#" + std::to_string(task.trial_id),
                       length_text(m.at("rms"), unit), length_text(m.at("max"), unit), th});
   }
   report::Section sec{"Tasks", tasks.empty() ? "No task has been learned from yet." : "", {}, {t}, {}};

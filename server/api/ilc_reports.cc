@@ -40,7 +40,7 @@ Response session_page(App& app, const Request& req) {
   const auto axis = app.repo.get_axis(s->axis_id);
   const auto ref = app.repo.get_reference(s->reference_id, false);
   const std::string unit = axis_unit(app, s->axis_id);
-  const std::string unit_in = axis ? app.axes.get(app.repo, s->axis_id, app.limits).model->input_unit : std::string();
+  const std::string unit_in = axis_input_unit(app, s->axis_id);
   const Json p = Json::parse(s->settings_json);
   report::DocumentView v;
   v.title = "ILC session " + std::to_string(id);

@@ -128,4 +128,9 @@ std::string axis_unit(App& app, std::optional<std::int64_t> axis_id) {
   return app.axes.get(app.repo, *axis_id, app.limits).model->output_unit;
 }
 
+std::string axis_input_unit(App& app, std::optional<std::int64_t> axis_id) {
+  if (!axis_id || !app.repo.get_axis(*axis_id)) return "";
+  return app.axes.get(app.repo, *axis_id, app.limits).model->input_unit;
+}
+
 }  // namespace fftune::server

@@ -23,6 +23,8 @@ report::Figure figure(const std::string& base, const std::string& name, int widt
                       const std::string& query = "");
 /// The output unit of the axis, "m" if there is none.
 std::string axis_unit(App& app, std::optional<std::int64_t> axis_id);
+/// The axis's input unit ("" without an axis).
+std::string axis_input_unit(App& app, std::optional<std::int64_t> axis_id);
 
 /// A trials-table row (metrics in the axis's output unit, links to the error plot and the data).
 report::TrialRow trial_row(const storage::TrialRecord& t, const std::string& axis_name, const std::string& reference,

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/ff/procedures.h"
+#include "core/lti/stability.h"
 #include "core/metrics/metrics.h"
 #include "server/app/tuning_service.h"
 #include "server/app/parallel_for.h"
@@ -576,21 +577,18 @@ JobKind tuning_kind(App& app, TuningMethod method) {
         if (!mdi && outcome.diverged && std::find(terms.begin(), terms.end(), BasisTerm::kPosition) == terms.end()) {
           // Seed 001's velocity … snap has zero static gain; a plant without an integrator (a piezo)
           // has a static gain, and its inverse needs the position term (docs/reproductions.md).
-          const Eigen::VectorXcd poles = axis.model->plant.poles();
-          bool integrator = false;
-          for (Eigen::Index i = 0; i < poles.size(); ++i) integrator = integrator || std::abs(poles(i) - 1.0) < 1e-6;
-          if (!integrator)
+          if (roots_at_z_one(axis.model->plant.poles()) == 0)
             reason += "; the basis has no position term but this plant has a static gain (no pole at z = 1): add \"position\" to terms";
         }
-        Json term_names = Json::array();
-        if (!mdi)
-          for (BasisTerm b : terms) term_names.push_back(to_string(b));
         Json result = {{"history", tuning_history_json(tuner.history(), s)}, {"theta", vector_to_json(tuner.theta())}, {"controller_id", id},
                        {"final", {{"reference_id", last.reference.id}, {"rms", m.rms(0)}, {"max", m.max_abs(0)}}},
                        {"status", outcome.completed ? std::string("completed") : outcome.diverged ? "diverged" : "stopped"},
                        {"reason", reason},
                        {"plots", {"iterations", "errors", "bode"}}};
-        if (!mdi) result["terms"] = term_names;
+        if (!mdi) {
+          result["terms"] = Json::array();
+          for (BasisTerm b : terms) result["terms"].push_back(to_string(b));
+        }
         return JobOutput{result, {{"final_error", t.e}}};
       }};
 }

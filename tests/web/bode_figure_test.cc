@@ -7,23 +7,16 @@
 
 #include <array>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <numbers>
 #include <vector>
 
 #include "core/lti/delay.h"
 #include "core/lti/interconnect.h"
 #include "core/lti/loop_analysis.h"
+#include "tests/web/plot_test_support.h"
 
 namespace fftune::figures {
 namespace {
-
-void write_artifact(const plot::Figure& fig, const std::string& name) {
-  const std::vector<unsigned char> png = plot::render_png(fig);
-  std::filesystem::create_directories(FFTUNE_TEST_OUTPUT_DIR);
-  std::ofstream(std::string(FFTUNE_TEST_OUTPUT_DIR) + "/" + name, std::ios::binary).write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
-}
 
 struct FinePhase {
   Eigen::VectorXd at_grid;  ///< the unwrapped phase at the given frequencies (°)
@@ -84,7 +77,7 @@ TEST(BodeFigure, ALongDelayIsUnwrappedWithoutAliasingUpToNyquist) {
     ASSERT_LT(oracle.largest_step_deg, 45.0) << "the oracle's grid is too coarse";
     EXPECT_LT((plotted - oracle.at_grid).cwiseAbs().maxCoeff(), 1e-4);
   }
-  write_artifact(fig, "bode_delay_190_samples.png");
+  plot::test::write_artifact("bode_delay_190_samples.png", plot::render_png(fig));
   // At Nyquist the delay alone has turned the phase by 360° · 0.999 · k / 2 ≈ −34 000°.
   EXPECT_LT(phase.series[0].y(f.size() - 1), -0.99 * 180.0 * k);
 }

@@ -8,6 +8,7 @@
 #include "core/lti/delay.h"
 #include "core/lti/interconnect.h"
 #include "core/lti/loop_analysis.h"
+#include "core/lti/stability.h"
 #include "core/lti/transmission_zeros.h"
 
 namespace fftune::figures {
@@ -29,12 +30,7 @@ Eigen::VectorXd unwrapped_phase_deg(const Eigen::VectorXcd& h) {
 }
 
 double low_frequency_phase_deg(const StateSpace& sys) {
-  int count = 0;
-  const Eigen::VectorXcd p = sys.poles();
-  for (Eigen::Index i = 0; i < p.size(); ++i) count += std::abs(p(i) - 1.0) < 1e-6 ? 1 : 0;
-  const Eigen::VectorXcd z = transmission_zeros(sys);
-  for (Eigen::Index i = 0; i < z.size(); ++i) count -= std::abs(z(i) - 1.0) < 1e-6 ? 1 : 0;
-  return -90.0 * count;
+  return -90.0 * (roots_at_z_one(sys.poles()) - roots_at_z_one(transmission_zeros(sys)));
 }
 
 Eigen::VectorXd anchored_phase_deg(const Eigen::VectorXcd& h, double anchor_deg) {
