@@ -14,6 +14,7 @@ PACKAGES=(
   nlohmann-json3-dev libsqlite3-dev libopencv-dev fonts-dejavu-core libmatio-dev
   libcpp-httplib-dev libspdlog-dev libcli11-dev libmstch-dev libssl-dev libarchive-dev
   curl jq chromium
+  libopenblas0  # the BLAS numpy and scipy install: its threads start before main (the stop-signal test covers it)
   postgresql libpqxx-dev  # the PostgreSQL backend, and the throwaway cluster of its tests
   clang libclang-rt-14-dev  # ./fftune.sh fuzz (libclang-rt-14-dev ships libFuzzer)
 )

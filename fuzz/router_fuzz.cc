@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "fuzz/fuzz_support.h"
 #include "server/http/problem.h"
@@ -91,8 +92,12 @@ Response handle(const Request& req) {
   return Response::json(200, dump(Json{{"path", req.path}, {"params", req.path_params}}));
 }
 
+/// The route the guard was last asked about (the fuzzer runs on one thread).
+const Route* g_guarded = nullptr;
+
 /// Where the access guard stands: tokens in query strings refused, a malformed Authorization a 401.
-std::optional<Response> guard(Request& req) {
+std::optional<Response> guard(Request& req, const Route& route) {
+  g_guarded = &route;
   if (req.query.count("access_token") || req.query.count("token")) {
     throw ApiError::bad_request("tokens are not accepted in query strings; send Authorization: Bearer", "access_token");
   }
@@ -103,7 +108,7 @@ std::optional<Response> guard(Request& req) {
       return r;
     }
     req.user = auth->substr(7, 40);
-    req.role = "read";
+    req.role = Role::kRead;
   }
   return std::nullopt;
 }
@@ -126,6 +131,40 @@ std::string_view next_line(std::string_view& text) {
   return line;
 }
 
+/// Percent-decoding as cpp-httplib does it for the path (%XX; a malformed % stays as it is).
+std::string percent_decoded(std::string_view raw) {
+  auto hex = [](char c) { return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1; };
+  std::string out;
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    if (raw[i] == '%' && i + 2 < raw.size() && hex(raw[i + 1]) >= 0 && hex(raw[i + 2]) >= 0) {
+      out.push_back(static_cast<char>(hex(raw[i + 1]) * 16 + hex(raw[i + 2])));
+      i += 2;
+    } else {
+      out.push_back(raw[i]);
+    }
+  }
+  return out;
+}
+
+/// The segments a browser or proxy would resolve the decoded path to: empty and "." segments
+/// dropped, ".." removing the one before.
+std::vector<std::string> resolved_segments(const std::string& decoded) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= decoded.size()) {
+    const std::size_t end = decoded.find_first_of("/\\", start);
+    const std::string seg = decoded.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (seg == "..") {
+      if (!out.empty()) out.pop_back();
+    } else if (!seg.empty() && seg != ".") {
+      out.push_back(seg);
+    }
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
 Request parse_request(std::string_view text) {
   Request req;
   const std::string_view first = next_line(text);
@@ -133,7 +172,8 @@ Request parse_request(std::string_view text) {
   req.method = std::string(first.substr(0, space));
   std::string_view target = space == std::string_view::npos ? std::string_view() : first.substr(space + 1);
   const std::size_t question = target.find('?');
-  req.path = std::string(target.substr(0, question));
+  req.raw_path = std::string(target.substr(0, question));
+  req.path = percent_decoded(req.raw_path);
   std::string_view query = question == std::string_view::npos ? std::string_view() : target.substr(question + 1);
   while (!query.empty()) {
     const std::size_t amp = query.find('&');
@@ -184,11 +224,28 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (segment.empty() || segment.find('/') != std::string::npos) finding("split_path returned the segment '" + segment + "'");
   }
   Response response;
+  g_guarded = nullptr;
+  Request admitted = req;
+  Admission admission;
   try {
-    response = router().dispatch(req);
+    admission = router().admit(admitted);
+    response = admission.refusal ? *admission.refusal : router().run(*admission.route, admitted);
   } catch (...) {
-    fftune::fuzz::unexpected_exception("Router::dispatch");
+    fftune::fuzz::unexpected_exception("Router::admit/run");
   }
   check_response(req, response);
+  if (admission.route != nullptr) {
+    // What is run is what the guard judged, and it is the route the path names however a
+    // client, proxy or browser would resolve it: a path that resolves into /api/v1/tokens
+    // (admin only) never reaches another route, and no other path reaches it.
+    if (g_guarded != admission.route) finding("the guard judged another route than the one run: " + req.path.substr(0, 80));
+    if (non_canonical_path(req.raw_path)) finding("a non-canonical path was admitted: " + req.raw_path.substr(0, 80));
+    const std::vector<std::string> resolved = resolved_segments(req.path);
+    if (resolved != split_path(req.path)) finding("an admitted path resolves to other segments than it was matched by: " + req.raw_path.substr(0, 80));
+    const bool resolves_to_tokens = resolved.size() >= 3 && resolved[0] == "api" && resolved[1] == "v1" && resolved[2] == "tokens";
+    if (resolves_to_tokens != admission.route->pattern.starts_with("/api/v1/tokens")) {
+      finding("the path " + req.raw_path.substr(0, 80) + " ran " + admission.route->pattern);
+    }
+  }
   return 0;
 }

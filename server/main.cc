@@ -15,6 +15,7 @@
 #include "server/api/api.h"
 #include "server/app/heap_settings.h"
 #include "server/app/parallel_for.h"
+#include "server/app/stop_signals.h"
 #include "server/auth/access.h"
 #include "server/auth/token.h"
 #include "server/http/http_server.h"
@@ -28,10 +29,6 @@
 
 namespace {
 
-bool is_loopback(const std::string& address) {
-  return address == "127.0.0.1" || address == "localhost" || address == "::1" || address.rfind("127.", 0) == 0;
-}
-
 struct AuthOptions {
   std::string mode;               ///< "" (default: off on loopback, tokens elsewhere), off, on, tokens, proxy
   std::string proxy_user_header;  ///< proxy mode: the header naming the user
@@ -44,13 +41,13 @@ std::variant<fftune::server::AuthConfig, std::string> auth_config(const AuthOpti
   using namespace fftune::server;
   AuthConfig config;
   if (options.mode.empty()) {
-    config.mode = is_loopback(listen) ? AuthMode::kOff : AuthMode::kTokens;
+    config.mode = fftune::server::is_loopback_address(listen) ? AuthMode::kOff : AuthMode::kTokens;
   } else if (const auto mode = parse_auth_mode(options.mode)) {
     config.mode = *mode;
   } else {
     return "--auth " + options.mode + ": expected on, off or proxy";
   }
-  if (config.mode == AuthMode::kOff && !is_loopback(listen)) {
+  if (config.mode == AuthMode::kOff && !fftune::server::is_loopback_address(listen)) {
     return "refusing to listen on " + listen +
            " without authentication: use --auth on (bearer tokens; fftuned token create), or --auth proxy --proxy-user-header NAME "
            "behind a reverse proxy that authenticates";
@@ -87,12 +84,9 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
     spdlog::error("{}", *error);
     return 2;
   }
-  // Block the stop signals in every thread; one thread waits for them and stops the server.
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGTERM);
-  sigaddset(&stop_signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  // SIGTERM and SIGINT in whatever thread they land (server/app/stop_signals.h); one thread
+  // waits for them and stops the server.
+  server::StopSignals stop_signals;
 
   std::unique_ptr<storage::Repository> repo = storage::open_repository(storage_url);
   server::App app{*repo, server::InputLimits{}, FFTUNE_VERSION_STRING, {}};
@@ -109,7 +103,7 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   if (guard.mode() != server::AuthMode::kOff) app.access = &guard;
   server::Router router;
   server::register_all(router, app);
-  router.set_guard([&guard](server::Request& request) { return guard.check(request); });
+  router.set_guard([&guard](server::Request& request, const server::Route& route) { return guard.check(request, route); });
   server::HttpConfig config;
   config.listen_address = listen;
   config.port = port;
@@ -133,14 +127,14 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
     }
   }
   std::thread waiter([&] {
-    int sig = 0;
-    sigwait(&stop_signals, &sig);
+    const int sig = stop_signals.wait();
+    if (sig == 0) return;  // released: serve() returned by itself
     spdlog::info("received {}, finishing requests and stopping", sig == SIGTERM ? "SIGTERM" : "SIGINT");
     http.stop();
   });
   http.serve();
   // serve() returned: if it did so without a signal (bind lost), release the waiter.
-  pthread_kill(waiter.native_handle(), SIGTERM);
+  stop_signals.release();
   waiter.join();
   jobs.stop();   // running jobs stop at their next progress report and are re-queued
   repo.reset();  // closes the database cleanly

@@ -6,6 +6,7 @@
 #include "server/api/api.h"
 #include "server/auth/token.h"
 #include "server/http/problem.h"
+#include "server/http/router.h"
 #include "storage/clock.h"
 #include "web/report/report_pages.h"
 
@@ -14,11 +15,16 @@ namespace {
 
 /// Where the login form may send the browser back to: a path on this server, nothing else
 /// (an open redirect would let a link to /login forward the user to another site).
+/// Browsers drop TAB, CR and LF from URLs and read \ as /, so "/<TAB>/evil.example" is
+/// "//evil.example" to them: any control character, space, backslash or non-ASCII byte is
+/// refused outright, and the path part must be canonical (server/http/router.h).
 std::string safe_next(const std::optional<std::string>& next) {
-  if (!next || next->empty() || next->front() != '/' || next->starts_with("//") || next->find('\\') != std::string::npos ||
-      next->find_first_of("\r\n") != std::string::npos) {
-    return "/reports";
+  constexpr const char* kFallback = "/reports";
+  if (!next || next->empty() || next->front() != '/' || next->size() > 2000) return kFallback;
+  for (const unsigned char c : *next) {
+    if (c <= 0x20 || c >= 0x7f || c == '\\') return kFallback;
   }
+  if (non_canonical_path(next->substr(0, next->find_first_of("?#")))) return kFallback;
   return *next;
 }
 
@@ -81,7 +87,7 @@ void register_auth_api(Router& router, App& app) {
   });
 
   router.get("/api/v1/me", "who the caller is: user, role, and the daemon's authentication mode", [&app](const Request& req) {
-    return Response::json(200, dump({{"user", req.user}, {"role", req.role}, {"auth", auth_mode_name(app)}}));
+    return Response::json(200, dump({{"user", req.user}, {"role", std::string(role_name(req.role))}, {"auth", auth_mode_name(app)}}));
   });
 
   router.get("/api/v1/tokens", "admin: every token (key id, user, role, status; never the secret)", [&app](const Request&) {

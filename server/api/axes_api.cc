@@ -91,7 +91,7 @@ void register_axes_api(Router& router, App& app) {
     Response r = Response::json(201, dump(axis_json(view, &models)));
     r.headers["Location"] = "/api/v1/axes/" + std::to_string(view.record.id);
     return r;
-  });
+  }, BodyLimit::kSignals);
 
   router.get("/api/v1/axes", "list axes (filters: name, preset)", [&app](const Request& req) {
     const auto [limit, offset] = page_params(req);
@@ -123,7 +123,7 @@ void register_axes_api(Router& router, App& app) {
     if (!app.repo.update_axis(id, parsed.update)) throw ApiError::not_found("axis " + std::to_string(id) + " does not exist");
     app.axes.forget(id);
     return Response::json(200, dump(full_axis_json(app.axes.get(app.repo, id, app.limits))));
-  });
+  }, BodyLimit::kSignals);
 
   router.del("/api/v1/axes/{id}", "delete an axis (?cascade=true also deletes its trials)", [&app](const Request& req) {
     const std::int64_t id = req.path_id("id");

@@ -86,7 +86,7 @@ void register_controllers_api(Router& router, App& app) {
                 if (req.accepts("text/csv")) return Response::text(200, "text/csv", feedforward_csv(u));
                 return Response::json(200, dump({{"controller_id", c.id}, {"reference_id", ref_id}, {"sample_time", u.sample_time_s()},
                                                  {"length", u.length()}, {"u_ff", channels_to_json(u.samples())}}));
-              });
+              }, BodyLimit::kSignals);
 }
 
 }  // namespace fftune::server

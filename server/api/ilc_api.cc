@@ -105,7 +105,7 @@ void register_ilc_api(Router& router, App& app) {
     Json out = session_json(app, require_session(app, s.record.id));
     out["trial_id"] = trial_id;
     return Response::json(200, dump(out));
-  });
+  }, BodyLimit::kSignals);
 
   router.post("/api/v1/ilc-sessions/{id}/run", "virtual stage: run {\"iterations\"} learning iterations as a job", [&app](const Request& req) {
     const std::int64_t id = req.path_id("id");

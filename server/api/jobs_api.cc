@@ -60,7 +60,7 @@ void register_jobs_api(Router& router, App& app) {
     Response r = Response::json(202, dump(job_to_json(job, {})));
     r.headers["Location"] = "/api/v1/jobs/" + std::to_string(job.id);
     return r;
-  });
+  }, BodyLimit::kSignals);
 
   router.get("/api/v1/jobs", "list jobs (filters: kind, status, axis_id)", [&app](const Request& req) {
     const auto [limit, offset] = page_params(req);

@@ -49,7 +49,7 @@ void register_references_api(Router& router, App& app) {
     Response r = Response::json(201, dump(reference_to_json(rec)));
     r.headers["Location"] = "/api/v1/references/" + std::to_string(rec.id);
     return r;
-  });
+  }, BodyLimit::kSignals);
 
   router.get("/api/v1/references", "list references (filter: kind)", [&app](const Request& req) {
     const auto [limit, offset] = page_params(req);

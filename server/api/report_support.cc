@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "web/figures/display_units.h"
+#include "web/plot/csv_cell.h"
 
 namespace fftune::server {
 
@@ -82,20 +83,9 @@ std::string url_escape(const std::string& s) {
   return out;
 }
 
-namespace {
-
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
-
-}  // namespace
-
 std::string csv_line(const std::vector<std::string>& cells) {
   std::string line;
-  for (std::size_t i = 0; i < cells.size(); ++i) line += (i ? "," : "") + csv_field(cells[i]);
+  for (std::size_t i = 0; i < cells.size(); ++i) line += (i ? "," : "") + plot::csv_cell(cells[i]);
   return line + "\n";
 }
 

@@ -103,7 +103,7 @@ void register_trials_api(Router& router, App& app) {
     const auto ref = load_reference(app, ref_id, "reference_id");
     const TrialContext ctx{axis.record, *axis.model, ref ? &*ref : nullptr, app.limits};
     return created_trial(app, trial_from_upload(std::move(upload), ctx), req.user);
-  });
+  }, BodyLimit::kSignals);
 
   router.post("/api/v1/axes/{id}/simulate", "run the virtual stage on a reference → a stored trial", [&app](const Request& req) {
     const AxisView axis = app.axes.get(app.repo, req.path_id("id"), app.limits);
@@ -155,7 +155,7 @@ void register_trials_api(Router& router, App& app) {
     }();
     const TrialContext ctx{axis.record, *axis.model, &*ref, app.limits};
     return created_trial(app, trial_from_simulation(signals, ctx, applied), req.user);
-  });
+  }, BodyLimit::kSignals);
 
   router.get("/api/v1/trials/{id}", "one trial with its metrics", [&app](const Request& req) {
     return Response::json(200, dump(trial_to_json(load_trial(app, req.path_id("id"), false))));

@@ -2,6 +2,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <cctype>
+
 #include "server/http/problem.h"
 #include "storage/clock.h"
 
@@ -63,6 +70,56 @@ std::string_view verb_needing(Role role) {
 
 }  // namespace
 
+namespace {
+
+bool is_loopback_sockaddr(const sockaddr* a) {
+  if (a->sa_family == AF_INET) return (ntohl(reinterpret_cast<const sockaddr_in*>(a)->sin_addr.s_addr) >> 24) == 127;
+  if (a->sa_family == AF_INET6) {
+    const in6_addr& v6 = reinterpret_cast<const sockaddr_in6*>(a)->sin6_addr;
+    if (IN6_IS_ADDR_LOOPBACK(&v6)) return true;
+    return IN6_IS_ADDR_V4MAPPED(&v6) && v6.s6_addr[12] == 127;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool is_loopback_address(const std::string& address) {
+  in_addr v4{};
+  if (::inet_pton(AF_INET, address.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
+  in6_addr v6{};
+  if (::inet_pton(AF_INET6, address.c_str(), &v6) == 1) {
+    sockaddr_in6 a{};
+    a.sin6_family = AF_INET6;
+    a.sin6_addr = v6;
+    return is_loopback_sockaddr(reinterpret_cast<const sockaddr*>(&a));
+  }
+  if (address.empty()) return false;
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* found = nullptr;
+  if (::getaddrinfo(address.c_str(), nullptr, &hints, &found) != 0 || found == nullptr) return false;
+  bool all = true;
+  for (const addrinfo* p = found; p != nullptr; p = p->ai_next) all = all && is_loopback_sockaddr(p->ai_addr);
+  ::freeaddrinfo(found);
+  return all;
+}
+
+std::optional<std::string> bearer_credentials(std::string_view header) {
+  // RFC 9110 sec. 11.1: the scheme is case-insensitive; one or more spaces follow it.
+  constexpr std::string_view kScheme = "bearer";
+  if (header.size() <= kScheme.size() || header[kScheme.size()] != ' ') return std::nullopt;
+  for (std::size_t i = 0; i < kScheme.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(header[i])) != kScheme[i]) return std::nullopt;
+  }
+  std::string_view rest = header.substr(kScheme.size());
+  while (!rest.empty() && rest.front() == ' ') rest.remove_prefix(1);
+  while (!rest.empty() && (rest.back() == ' ' || rest.back() == '\t')) rest.remove_suffix(1);
+  if (rest.empty()) return std::nullopt;
+  return std::string(rest);
+}
+
 std::optional<AuthMode> parse_auth_mode(const std::string& name) {
   if (name == "off") return AuthMode::kOff;
   if (name == "on" || name == "tokens") return AuthMode::kTokens;
@@ -70,18 +127,18 @@ std::optional<AuthMode> parse_auth_mode(const std::string& name) {
   return std::nullopt;
 }
 
-Role required_role(const std::string& method, const std::string& path) {
-  if (starts_with_segment(path, "/api/v1/tokens")) return Role::kAdmin;
-  if (method == "GET" || method == "HEAD" || method == "OPTIONS") return Role::kRead;
-  if (method == "DELETE") return Role::kAdmin;
+Role required_role(const Route& route) {
+  if (starts_with_segment(route.pattern, "/api/v1/tokens")) return Role::kAdmin;
+  if (route.method == "GET" || route.method == "HEAD" || route.method == "OPTIONS") return Role::kRead;
+  if (route.method == "DELETE") return Role::kAdmin;
   return Role::kWrite;
 }
 
-bool is_public(const std::string& method, const std::string& path) {
-  const bool read = method == "GET" || method == "HEAD";
-  if (read && (path == "/api/v1/health" || path == "/openapi.json" || path == "/api/v1/openapi.json")) return true;
-  if (path == "/login") return read || method == "POST";
-  return path == "/logout" && method == "POST";
+bool is_public(const Route& route) {
+  const std::string& p = route.pattern;
+  if (route.method == "GET" && (p == "/api/v1/health" || p == "/openapi.json" || p == "/api/v1/openapi.json")) return true;
+  if (p == "/login") return route.method == "GET" || route.method == "POST";
+  return p == "/logout" && route.method == "POST";
 }
 
 std::optional<std::string> cookie_value(const std::string& cookie_header, const std::string& name) {
@@ -108,11 +165,11 @@ std::optional<Principal> AccessGuard::authenticate_token(const std::string& toke
   return check.principal;
 }
 
-std::optional<Response> AccessGuard::check(Request& request) const {
+std::optional<Response> AccessGuard::check(Request& request, const Route& route) const {
   if (config_.mode == AuthMode::kOff) return std::nullopt;  // user "local", role admin (Request's defaults)
   request.user.clear();
-  request.role = "read";
-  if (is_public(request.method, request.path)) return std::nullopt;
+  request.role = Role::kRead;
+  if (is_public(route)) return std::nullopt;
   for (const char* name : {"access_token", "token", "bearer", "api_key"}) {
     if (request.query.count(name) != 0) {
       return problem(400, "Bad Request",
@@ -132,9 +189,8 @@ std::optional<Response> AccessGuard::check(Request& request) const {
     std::optional<std::string> token;
     bool from_cookie = false;
     if (const auto authorization = request.header("authorization")) {
-      constexpr std::string_view kBearer = "Bearer ";
-      if (!authorization->starts_with(kBearer)) return unauthorized(request, "the Authorization header must be \"Bearer <token>\"");
-      token = authorization->substr(kBearer.size());
+      token = bearer_credentials(*authorization);
+      if (!token) return unauthorized(request, "the Authorization header must be \"Bearer <token>\"");
     } else if (const auto cookies = request.header("cookie")) {
       token = cookie_value(*cookies, kTokenCookie);
       from_cookie = token.has_value();
@@ -153,14 +209,14 @@ std::optional<Response> AccessGuard::check(Request& request) const {
     principal = *check.principal;
   }
 
-  const Role needed = required_role(request.method, request.path);
+  const Role needed = required_role(route);
   if (principal.role < needed) {
     return problem(403, "Forbidden",
                    "user " + principal.user + " has the " + std::string(role_name(principal.role)) + " role; " + std::string(verb_needing(needed)) +
                        " needs " + std::string(role_name(needed)));
   }
   request.user = principal.user;
-  request.role = std::string(role_name(principal.role));
+  request.role = principal.role;
   return std::nullopt;
 }
 

@@ -20,9 +20,11 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "server/auth/token.h"
 #include "server/http/request.h"
+#include "server/http/router.h"
 #include "storage/repository.h"
 
 namespace fftune::server {
@@ -41,13 +43,23 @@ struct AuthConfig {
 /// The name of the cookie the login form sets.
 inline constexpr const char* kTokenCookie = "fftune_token";
 
-/// The role a request needs: read for GET/HEAD, write for POST/PATCH/PUT, admin for DELETE and
-/// for anything under /api/v1/tokens.
-Role required_role(const std::string& method, const std::string& path);
+/// The role a route needs: read for GET/HEAD, write for POST/PATCH/PUT, admin for DELETE and
+/// for every route under /api/v1/tokens. Decided on the route the router matched (its method
+/// and pattern, both fftune's own), never on the path a client spelt.
+Role required_role(const Route& route);
 
-/// True for requests anyone may make: GET/HEAD /api/v1/health, /openapi.json,
+/// True for the routes anyone may use: GET/HEAD /api/v1/health, /openapi.json,
 /// /api/v1/openapi.json, and GET/POST /login, POST /logout.
-bool is_public(const std::string& method, const std::string& path);
+bool is_public(const Route& route);
+
+/// True if `address` (what `serve --listen` was given) is a loopback address: numeric IPv4 in
+/// 127.0.0.0/8, ::1 (or ::ffff:127.x.y.z), or a host name every address of which is one of
+/// those (e.g. localhost). A name that merely starts with "127." (127.0.0.1.example) is not.
+bool is_loopback_address(const std::string& address);
+
+/// The token of an `Authorization: Bearer <token>` header value (the scheme in any case, RFC
+/// 9110 sec. 11.1), or nullopt for another scheme or no token.
+std::optional<std::string> bearer_credentials(std::string_view header);
 
 /// The value of a cookie in a Cookie header, or nullopt.
 std::optional<std::string> cookie_value(const std::string& cookie_header, const std::string& name);
@@ -57,10 +69,11 @@ class AccessGuard {
   /// `repo` must outlive the guard.
   AccessGuard(storage::Repository& repo, AuthConfig config);
 
-  /// Authenticates and authorizes `request`: on success sets request.user and request.role and
-  /// returns nullopt; otherwise returns the response to send instead (401, 403, or a 303 to the
-  /// login form for a report page). Thread-safe.
-  std::optional<Response> check(Request& request) const;
+  /// Authenticates and authorizes `request` for `route` (the one the router matched; the body
+  /// is not read yet): on success sets request.user and request.role and returns nullopt;
+  /// otherwise returns the response to send instead (401, 403, or a 303 to the login form for a
+  /// report page). Thread-safe.
+  std::optional<Response> check(Request& request, const Route& route) const;
 
   /// Authenticates a token text (the login form). nullopt if it is not valid now.
   std::optional<Principal> authenticate_token(const std::string& token) const;

@@ -81,22 +81,6 @@ std::optional<TokenParts> split_token(std::string_view token) {
 
 }  // namespace
 
-std::optional<Role> parse_role(std::string_view name) {
-  if (name == "read") return Role::kRead;
-  if (name == "write") return Role::kWrite;
-  if (name == "admin") return Role::kAdmin;
-  return std::nullopt;
-}
-
-std::string_view role_name(Role role) {
-  switch (role) {
-    case Role::kRead: return "read";
-    case Role::kWrite: return "write";
-    case Role::kAdmin: return "admin";
-  }
-  return "read";
-}
-
 bool is_valid_user_name(std::string_view user) {
   if (user.empty() || user.size() > 64) return false;
   for (char c : user) {

@@ -16,17 +16,10 @@
 #include <string_view>
 #include <vector>
 
+#include "server/http/role.h"
 #include "storage/repository.h"
 
 namespace fftune::server {
-
-/// What a token may do. read: GET and HEAD; write: also create and run (POST, PATCH); admin:
-/// also delete and manage tokens.
-enum class Role { kRead, kWrite, kAdmin };
-
-/// "read" | "write" | "admin", or nullopt.
-std::optional<Role> parse_role(std::string_view name);
-std::string_view role_name(Role role);
 
 /// Who is calling: the token's user and role (or the loopback default "local"/admin when auth is off).
 struct Principal {

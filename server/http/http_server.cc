@@ -21,6 +21,7 @@
 
 #include "server/http/connection_limits.h"
 #include "server/http/problem.h"
+#include "server/http/utf8.h"
 
 namespace fftune::server {
 namespace {
@@ -97,6 +98,11 @@ void linger_and_close(int fd) {
   ::close(fd);
 }
 
+std::string body_limit_detail(std::size_t limit) {
+  return limit >= (std::size_t{1} << 20) ? fmt::format("the request body exceeds this endpoint's limit of {} MiB", limit >> 20)
+                                          : fmt::format("the request body exceeds this endpoint's limit of {} KiB", limit >> 10);
+}
+
 /// What a breach of the request budget is answered with.
 struct BreachAnswer {
   int status;
@@ -116,6 +122,8 @@ BreachAnswer breach_answer(const RequestBudget& budget) {
       return {414, fmt::format("the request line is longer than {} bytes", l.max_header_bytes)};
     case RequestBudget::Breach::kHeadersTooLarge:
       return {431, fmt::format("request headers are limited to {} bytes per line and {} bytes in all", l.max_header_line_bytes, l.max_header_bytes)};
+    case RequestBudget::Breach::kBodyTooLarge:
+      return {413, body_limit_detail(budget.max_body_bytes())};
     case RequestBudget::Breach::kNone:
       break;
   }
@@ -225,7 +233,71 @@ class BudgetStream final : public httplib::Stream {
 
 /// The request budget of the connection this thread serves, for the error handler (which
 /// cpp-httplib calls on the same thread, from inside process_request).
-thread_local const RequestBudget* t_budget = nullptr;
+thread_local RequestBudget* t_budget = nullptr;
+
+/// What was decided about the request this thread serves from its head alone, before any body
+/// byte is read (admit_head): cpp-httplib's 100-continue and pre-routing handlers answer a
+/// refusal from it, and handle() runs the admitted route with it.
+struct HeadAdmission {
+  bool decided = false;
+  Request request;                  ///< without its body
+  const Route* route = nullptr;     ///< the admitted route (null when refused)
+  std::optional<Response> refusal;  ///< the answer instead of the route
+  bool close = false;               ///< close the connection after answering (a body left unread)
+};
+thread_local HeadAdmission t_admission;
+
+bool all_digits(std::string_view s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return c >= '0' && c <= '9'; });
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+std::string trimmed(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return std::string(s);
+}
+
+/// The framing of a request's body as its headers give it (RFC 9112 sec. 6), checked strictly:
+/// one decimal Content-Length, or Transfer-Encoding: chunked alone; a request with neither has
+/// no body. Returns the refusal for anything else (the body's end would be ambiguous: 400, and
+/// the connection is closed).
+std::optional<Response> check_framing(const httplib::Request& in, std::optional<std::uint64_t>& content_length, bool& chunked) {
+  const auto lengths = in.headers.equal_range("Content-Length");
+  const auto codings = in.headers.equal_range("Transfer-Encoding");
+  const std::size_t n_lengths = static_cast<std::size_t>(std::distance(lengths.first, lengths.second));
+  const std::size_t n_codings = static_cast<std::size_t>(std::distance(codings.first, codings.second));
+  content_length.reset();
+  chunked = false;
+  if (n_lengths > 1) return problem(400, "Bad Request", "the request has more than one Content-Length header");
+  if (n_lengths == 1 && n_codings > 0) return problem(400, "Bad Request", "the request has both Content-Length and Transfer-Encoding; send one");
+  if (n_codings > 1) return problem(400, "Bad Request", "the request has more than one Transfer-Encoding header");
+  if (n_codings == 1) {
+    if (lower(trimmed(codings.first->second)) != "chunked") {
+      return problem(501, "Not Implemented", "Transfer-Encoding " + codings.first->second.substr(0, 64) + " is not supported; send chunked or a Content-Length");
+    }
+    chunked = true;
+    return std::nullopt;
+  }
+  if (n_lengths == 1) {
+    const std::string value = trimmed(lengths.first->second);
+    if (!all_digits(value) || value.size() > 18) {
+      return problem(400, "Bad Request", "Content-Length must be a decimal number of bytes, not '" + value.substr(0, 40) + "'");
+    }
+    content_length = std::stoull(value);
+  }
+  return std::nullopt;
+}
+
+/// Header names a request may carry once only: two would make who is calling, or what the body
+/// is, ambiguous.
+bool single_valued(const std::string& lower_name) {
+  return lower_name == "authorization" || lower_name == "content-type" || lower_name == "host";
+}
 /// Set on the accept thread while it closes a connection the pool had no room for.
 thread_local bool t_pool_full = false;
 
@@ -252,8 +324,9 @@ class PoolTaskQueue final : public httplib::TaskQueue {
 /// httplib::Server::process_request.
 class GuardedServer final : public httplib::Server {
  public:
-  explicit GuardedServer(const HttpConfig& config)
-      : config_(config), peers_(static_cast<std::size_t>(std::max(0, config.max_connections_per_peer))) {}
+  /// `admit_head` decides on each request from its head (t_admission), before its body is read.
+  GuardedServer(const HttpConfig& config, std::function<void(httplib::Request&)> admit_head)
+      : config_(config), peers_(static_cast<std::size_t>(std::max(0, config.max_connections_per_peer))), admit_head_(std::move(admit_head)) {}
 
   /// cpp-httplib listens with a backlog of 5 (compiled into its library); a burst of
   /// connections would overflow it and wait for SYN retries (1 s, 3 s, …). listen() again on
@@ -304,8 +377,11 @@ class GuardedServer final : public httplib::Server {
       if (!stream.wait_for_request(keep_alive)) break;
       budget.start(Clock::now());
       stream.begin_request();
+      t_admission = HeadAdmission{};
       bool connection_closed = false;
-      ok = process_request(stream, left == 1, connection_closed, nullptr);
+      ok = process_request(stream, left == 1, connection_closed, admit_head_);
+      const bool refused_unread = t_admission.close;
+      t_admission = HeadAdmission{};
       if (budget.breach() != RequestBudget::Breach::kNone) {
         const BreachAnswer answer = breach_answer(budget);
         // Cut off in the request line, cpp-httplib gives up without answering; answer here.
@@ -318,7 +394,7 @@ class GuardedServer final : public httplib::Server {
         ok = false;
         break;
       }
-      if (!ok || connection_closed) break;
+      if (!ok || connection_closed || refused_unread) break;
     }
     t_budget = nullptr;
     linger_and_close(sock);
@@ -327,6 +403,7 @@ class GuardedServer final : public httplib::Server {
 
   const HttpConfig& config_;
   PeerConnections peers_;
+  const std::function<void(httplib::Request&)> admit_head_;
 };
 
 }  // namespace
@@ -337,24 +414,107 @@ struct HttpServer::Impl {
   GuardedServer server;
   int port = 0;
 
-  Impl(const Router& r, HttpConfig c) : router(r), config(std::move(c)), server(config) {}
+  Impl(const Router& r, HttpConfig c) : router(r), config(std::move(c)), server(config, [this](httplib::Request& in) { admit_head(in); }) {}
+
+  /// Decides on a request from its head alone (cpp-httplib calls it after reading the headers
+  /// and before any body byte or a 100 Continue): strict framing, then the router's admission
+  /// (canonical path, route, authentication and role), then the route's body limit. A refusal
+  /// is answered without reading the body, and the connection then closes. Range headers are
+  /// ignored (RFC 9110 sec. 14.2 allows it; answers are small or generated).
+  void admit_head(httplib::Request& in) {
+    HeadAdmission& a = t_admission;
+    a = HeadAdmission{};
+    a.decided = true;
+    in.ranges.clear();
+    std::optional<std::uint64_t> content_length;
+    bool chunked = false;
+    const bool has_body_bytes = [&] {
+      const auto framing = check_framing(in, content_length, chunked);
+      if (framing) a.refusal = *framing;
+      return framing.has_value() || chunked || (content_length && *content_length > 0);
+    }();
+    if (!a.refusal && !content_length && !chunked) {
+      // RFC 9112 sec. 6.3: a request with neither has an empty body; cpp-httplib would read to
+      // the end of the connection (curl -X POST without -d waited for its 408).
+      in.headers.emplace("Content-Length", "0");
+    }
+    Request& request = a.request;
+    request.method = in.method;
+    request.path = in.path;
+    request.raw_path = in.target.substr(0, in.target.find_first_of("?#"));
+    for (const auto& [k, v] : in.params) request.query.emplace(k, v);
+    for (const auto& [k, v] : in.headers) {
+      const std::string key = lower(k);
+      if (key == "remote_addr" || key == "remote_port" || key == "local_addr" || key == "local_port") continue;  // cpp-httplib's own
+      auto [it, inserted] = request.headers.emplace(key, v);
+      if (inserted) continue;
+      if (single_valued(key) && !a.refusal) a.refusal = problem(400, "Bad Request", "the request has more than one " + k + " header");
+      it->second += (key == "cookie" ? "; " : ", ") + v;
+    }
+    if (!a.refusal) {
+      if ((in.method == "GET" || in.method == "HEAD" || in.method == "OPTIONS") && has_body_bytes) {
+        a.refusal = problem(400, "Bad Request", in.method + " requests carry no body here; send none (or use POST)");
+      }
+    }
+    if (!a.refusal) {
+      Admission admission = router.admit(request);
+      if (admission.refusal) {
+        a.refusal = std::move(admission.refusal);
+      } else {
+        a.route = admission.route;
+        const std::size_t limit = a.route->body == BodyLimit::kSignals ? config.max_body_bytes : std::min(config.max_body_bytes, kSmallBodyBytes);
+        if (content_length && *content_length > limit) {
+          a.refusal = problem(413, "Payload Too Large", body_limit_detail(limit));
+          a.route = nullptr;
+        } else {
+          if (t_budget != nullptr) t_budget->limit_body(limit);
+          if (content_length) in.body.reserve(static_cast<std::size_t>(*content_length));
+        }
+      }
+    }
+    if (a.refusal) {
+      a.close = has_body_bytes;
+      if (a.close) {
+        in.headers.erase("Connection");
+        in.headers.emplace("Connection", "close");  // cpp-httplib then answers with Connection: close
+      }
+      spdlog::info("{} {} {} (refused before the body)", in.method, in.path, a.refusal->status);
+    }
+  }
+
+  /// Writes a response of ours into cpp-httplib's. Text pages (HTML, CSV, plain text) that
+  /// echo a client's bytes are sent as well-formed UTF-8 (ill-formed bytes become U+FFFD).
+  static void write(const Response& response, httplib::Response& out) {
+    out.status = response.status;
+    for (const auto& [k, v] : response.headers) out.set_header(k, v);
+    if (response.content_type.starts_with("text/")) {
+      out.set_content(repaired_utf8(response.body), response.content_type);
+    } else {
+      out.set_content(response.body, response.content_type);
+    }
+  }
 
   void handle(const httplib::Request& in, httplib::Response& out) {
     const auto start = std::chrono::steady_clock::now();
-    Request request;
-    request.method = in.method;
-    request.path = in.path;
-    for (const auto& [k, v] : in.params) request.query.emplace(k, v);
-    for (const auto& [k, v] : in.headers) {
-      std::string key = k;
-      std::transform(key.begin(), key.end(), key.begin(), [](unsigned char c) { return std::tolower(c); });
-      request.headers[key] = v;
+    HeadAdmission& a = t_admission;
+    Response response;
+    if (!a.decided || a.route == nullptr) {
+      // Not reached: every request passes admit_head, and a refusal is answered before routing.
+      response = problem(500, "Internal Server Error", "the request was not admitted");
+    } else {
+      Request request = std::move(a.request);
+      // The body cpp-httplib read is ours alone now (its Request is a local of process_request
+      // and not read after the handler): move it rather than copy up to --max-body-mb.
+      request.body = std::move(const_cast<httplib::Request&>(in).body);
+      // cpp-httplib parses a form-encoded body into its parameters once it has read it; the
+      // handlers read the form's fields as query values (the login form).
+      if (in.params.size() != request.query.size()) {
+        request.query.clear();
+        for (const auto& [k, v] : in.params) request.query.emplace(k, v);
+      }
+      response = router.run(*a.route, std::move(request));
     }
-    request.body = in.body;
-    const Response response = router.dispatch(std::move(request));
-    out.status = response.status;
-    for (const auto& [k, v] : response.headers) out.set_header(k, v);
-    out.set_content(response.body, response.content_type);
+    write(response, out);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     spdlog::info("{} {} {} {:.1f} ms", in.method, in.path, response.status, ms);
   }
@@ -370,6 +530,18 @@ HttpServer::HttpServer(const Router& router, HttpConfig config) : impl_(std::mak
   const std::size_t ready = std::min(static_cast<std::size_t>(std::max(1, c.threads)), max_connections);
   s.new_task_queue = [ready, max_connections] { return new PoolTaskQueue(ready, max_connections); };
   s.set_payload_max_length(c.max_body_bytes);
+  // A request refused from its head is answered before its body: with no 100 Continue, and
+  // without routing (the body is never read).
+  s.set_expect_100_continue_handler([](const httplib::Request&, httplib::Response& out) {
+    if (!t_admission.refusal) return 100;
+    Impl::write(*t_admission.refusal, out);
+    return out.status;
+  });
+  s.set_pre_routing_handler([](const httplib::Request&, httplib::Response& out) {
+    if (!t_admission.refusal) return httplib::Server::HandlerResponse::Unhandled;
+    Impl::write(*t_admission.refusal, out);
+    return httplib::Server::HandlerResponse::Handled;
+  });
   s.set_read_timeout(c.read_timeout_s, 0);
   s.set_write_timeout(c.write_timeout_s, 0);
   s.set_keep_alive_max_count(100);
@@ -395,10 +567,6 @@ HttpServer::HttpServer(const Router& router, HttpConfig config) : impl_(std::mak
     }
     const std::string title = status_title(out.status);
     if (detail.empty()) detail = title;
-    if (out.status == 400 && (in.method == "POST" || in.method == "PATCH") && !in.has_header("Content-Length") &&
-        !in.has_header("Transfer-Encoding")) {
-      detail = "a " + in.method + " needs a body with a Content-Length (send {} for none, e.g. curl -d '{}')";
-    }
     if (out.status == 413) {
       // cpp-httplib caps form-encoded bodies (curl -d without a Content-Type) at 8 KiB whatever
       // the configured limit; JSON and CSV bodies get the configured limit.

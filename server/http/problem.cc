@@ -7,9 +7,21 @@
 
 namespace fftune::server {
 
+namespace {
+
+/// `text` cut to at most kMaxProblemText bytes, at a UTF-8 character boundary, marked with "…".
+std::string bounded(const std::string& text) {
+  if (text.size() <= kMaxProblemText) return text;
+  std::size_t cut = kMaxProblemText;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+  return text.substr(0, cut) + "…";
+}
+
+}  // namespace
+
 Response problem(int status, const std::string& title, const std::string& detail, const std::string& field) {
-  nlohmann::json j = {{"type", "about:blank"}, {"title", title}, {"status", status}, {"detail", detail}};
-  if (!field.empty()) j["field"] = field;
+  nlohmann::json j = {{"type", "about:blank"}, {"title", title}, {"status", status}, {"detail", bounded(detail)}};
+  if (!field.empty()) j["field"] = bounded(field);
   Response r = Response::json(status, j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   r.content_type = "application/problem+json";
   return r;
@@ -19,7 +31,7 @@ Response problem_from_current_exception(void (*log_internal)(const std::string&)
   try {
     throw;
   } catch (const ApiError& e) {
-    return problem(e.status(), e.title(), e.what(), e.field());
+    return problem(e.status(), e.title(), e.detail(), e.field());
   } catch (const InvalidArgument& e) {
     return problem(400, "Bad Request", e.reason(), e.field());
   } catch (const nlohmann::json::parse_error& e) {

@@ -4,6 +4,7 @@
 ///   {"type","title","status","detail","field"}
 /// with `field` the JSON path of the offending input (DESIGN.md "API v1").
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
@@ -16,8 +17,10 @@ namespace fftune::server {
 class ApiError : public std::runtime_error {
  public:
   ApiError(int status, std::string title, std::string detail, std::string field = "")
-      : std::runtime_error(detail), status_(status), title_(std::move(title)), field_(std::move(field)) {}
+      : std::runtime_error(detail), status_(status), title_(std::move(title)), detail_(std::move(detail)), field_(std::move(field)) {}
   int status() const noexcept { return status_; }
+  /// The whole detail (what() stops at a NUL a client put into a value: "%00" in a query).
+  const std::string& detail() const noexcept { return detail_; }
   const std::string& title() const noexcept { return title_; }
   const std::string& field() const noexcept { return field_; }
 
@@ -33,10 +36,14 @@ class ApiError : public std::runtime_error {
  private:
   int status_;
   std::string title_;
+  std::string detail_;
   std::string field_;
 };
 
-/// The problem+json response for a status, title, detail and field.
+/// The problem+json response for a status, title, detail and field. A detail or field longer
+/// than kMaxProblemText is cut there (with "…"): an error names what is wrong without echoing a
+/// client's megabytes back (a 10 MB number was answered whole).
+inline constexpr std::size_t kMaxProblemText = 1000;
 Response problem(int status, const std::string& title, const std::string& detail, const std::string& field = "");
 
 /// Maps any exception escaping a handler to a problem response (ApiError, core InvalidArgument

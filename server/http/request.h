@@ -8,12 +8,17 @@
 #include <optional>
 #include <string>
 
+#include "server/http/role.h"
+
 namespace fftune::server {
 
 /// An HTTP request as the router hands it to a handler.
 struct Request {
   std::string method;                          ///< "GET", "POST", …
-  std::string path;                            ///< without the query string
+  std::string path;                            ///< without the query string, percent-decoded
+  /// The path as the client sent it (before percent-decoding), for the canonical-path check
+  /// (router.h); empty: the same as path.
+  std::string raw_path;
   std::multimap<std::string, std::string> query;
   std::map<std::string, std::string> headers;  ///< keys lower-case
   std::string body;
@@ -21,8 +26,8 @@ struct Request {
   /// Who is calling (set by the access guard, server/auth/access.h): the token's user, or
   /// "local" when authentication is off. Every created record's created_by.
   std::string user = "local";
-  /// The caller's role: "read" | "write" | "admin" ("admin" when authentication is off).
-  std::string role = "admin";
+  /// The caller's role (admin when authentication is off).
+  Role role = Role::kAdmin;
 
   /// The value of a query parameter, or nullopt.
   std::optional<std::string> query_value(const std::string& name) const;

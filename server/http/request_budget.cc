@@ -24,6 +24,7 @@ void RequestBudget::start(Clock::time_point now) {
   head_start_ = now;
   body_start_ = now;
   head_bytes_ = body_bytes_ = 0;
+  max_body_bytes_ = static_cast<std::size_t>(-1);
   line_index_ = line_bytes_ = 0;
   line_has_cr_ = false;
 }
@@ -54,7 +55,13 @@ bool RequestBudget::consume(const char* data, std::size_t n, Clock::time_point n
     line_bytes_ = 0;
     line_has_cr_ = false;
   }
-  if (phase_ == Phase::kBody) body_bytes_ += n - i;
+  if (phase_ == Phase::kBody) {
+    if (body_bytes_ > max_body_bytes_ || n - i > max_body_bytes_ - body_bytes_) {
+      breach_ = Breach::kBodyTooLarge;
+      return false;
+    }
+    body_bytes_ += n - i;
+  }
   return true;
 }
 

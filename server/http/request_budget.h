@@ -32,7 +32,7 @@ class RequestBudget {
   using Clock = std::chrono::steady_clock;
   enum class Phase { kHead, kBody };
   /// Why a request was cut off (kNone while it is within its budget).
-  enum class Breach { kNone, kHeaderTimeout, kBodyTimeout, kRequestLineTooLong, kHeadersTooLarge };
+  enum class Breach { kNone, kHeaderTimeout, kBodyTimeout, kRequestLineTooLong, kHeadersTooLarge, kBodyTooLarge };
 
   /// @throws std::invalid_argument if a timeout is negative, the rate is not > 0 or a size is 0.
   explicit RequestBudget(RequestLimits limits);
@@ -42,8 +42,14 @@ class RequestBudget {
   /// Accounts for `n` bytes the parser consumes at `now`, scanning the head for its end (the
   /// first empty line after the request line) and its sizes.
   /// @return false if they may not be consumed: the head would pass max_header_bytes
-  ///         (breach() is then kRequestLineTooLong or kHeadersTooLarge).
+  ///         (breach() is then kRequestLineTooLong or kHeadersTooLarge) or the body its limit
+  ///         (kBodyTooLarge).
   bool consume(const char* data, std::size_t n, Clock::time_point now);
+  /// Limits the body (every byte after the head, chunk framing included) to `max_bytes`, for
+  /// this request: consume() refuses what would pass it (breach() kBodyTooLarge). Set once the
+  /// head is read and the route known (server/http/router.h BodyLimit); start() lifts it.
+  void limit_body(std::size_t max_bytes) { max_body_bytes_ = max_bytes; }
+  std::size_t max_body_bytes() const { return max_body_bytes_; }
   /// The latest moment the next read of this request may wait until.
   Clock::time_point deadline() const;
   /// A read gave up at deadline(): records kHeaderTimeout or kBodyTimeout by phase.
@@ -63,6 +69,7 @@ class RequestBudget {
   Clock::time_point body_start_{};
   std::size_t head_bytes_ = 0;
   std::size_t body_bytes_ = 0;
+  std::size_t max_body_bytes_ = static_cast<std::size_t>(-1);
   std::size_t line_index_ = 0;  // 0: the request line
   std::size_t line_bytes_ = 0;  // bytes of the current line so far
   bool line_has_cr_ = false;    // the current line's last byte was CR

@@ -1,7 +1,9 @@
 file(GLOB FFTUNE_API_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-add_executable(api_tests ${FFTUNE_API_TESTS} daemon_fixture.cc json_schema_check.cc test_postgres.cc)
+add_executable(api_tests ${FFTUNE_API_TESTS} daemon_fixture.cc json_schema_check.cc raw_http.cc test_postgres.cc)
 target_link_libraries(api_tests PRIVATE fftune_server GTest::gtest_main SQLite::SQLite3 ${OpenCV_LIBS})
-target_compile_definitions(api_tests PRIVATE FFTUNED_BINARY="$<TARGET_FILE:fftuned>")
+# FFTUNE_SOURCE_DIR: the checkout, for the fuzz regressions and bench/ scripts the tests read
+# (not __FILE__, which a compiler cache may make relative).
+target_compile_definitions(api_tests PRIVATE FFTUNED_BINARY="$<TARGET_FILE:fftuned>" FFTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(api_tests fftuned)
 fftune_test_target(api_tests Eigen/Dense nlohmann/json.hpp httplib.h)
 gtest_discover_tests(api_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)

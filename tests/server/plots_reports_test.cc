@@ -66,7 +66,8 @@ TEST_F(PlotsAndReports, BadPlotRequests) {
   EXPECT_TRUE(is_problem(d().get(p + "error.png?width=abc"), 400, "width"));
   EXPECT_TRUE(is_problem(d().get(p + "error.png?window=0"), 400, "window"));
   EXPECT_TRUE(is_problem(d().get(p + "bode.png"), 404));
-  EXPECT_TRUE(is_problem(d().get(p + "..%2F..%2Fetc%2Fpasswd"), 404));
+  EXPECT_TRUE(is_problem(d().get(p + "..%2F..%2Fetc%2Fpasswd"), 400));  // encoded slashes: not a canonical path
+  EXPECT_TRUE(is_problem(d().get(p + "..etc.passwd"), 404));
   EXPECT_TRUE(is_problem(d().get("/api/v1/trials/999999/plots/error.png"), 404));
 }
 

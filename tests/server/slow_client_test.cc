@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "tests/server/daemon_fixture.h"
+#include "tests/server/raw_http.h"
 
 namespace fftune::testing {
 namespace {
@@ -27,52 +28,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-/// A TCP connection to the daemon from `source` (any 127.0.0.0/8 address is the loopback
-/// interface on Linux, so several "hosts" can be simulated). −1 on failure.
-int connect_from(int port, const std::string& source) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  if (fd < 0) return -1;
-  sockaddr_in from{};
-  from.sin_family = AF_INET;
-  inet_pton(AF_INET, source.c_str(), &from.sin_addr);
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(static_cast<std::uint16_t>(port));
-  inet_pton(AF_INET, "127.0.0.1", &to.sin_addr);
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&from), sizeof from) != 0 || ::connect(fd, reinterpret_cast<sockaddr*>(&to), sizeof to) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
-
-bool send_all(int fd, const std::string& data) {
-  std::size_t sent = 0;
-  while (sent < data.size()) {
-    const ssize_t n = ::send(fd, data.data() + sent, data.size() - sent, MSG_NOSIGNAL);
-    if (n <= 0) return false;
-    sent += static_cast<std::size_t>(n);
-  }
-  return true;
-}
-
-/// Reads what the daemon sends until it closes the connection or `timeout_s` passes.
-/// @return the bytes received and whether the daemon closed the connection.
-std::pair<std::string, bool> read_until_closed(int fd, double timeout_s) {
-  std::string got;
-  const auto start = Clock::now();
-  while (seconds_since(start) < timeout_s) {
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 100) <= 0) continue;
-    char buf[4096];
-    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
-    if (n == 0 || (n < 0 && errno == ECONNRESET)) return {got, true};
-    if (n < 0) continue;
-    got.append(buf, static_cast<std::size_t>(n));
-  }
-  return {got, false};
-}
 
 /// One kind of misbehaving connection: how it was opened and by when the daemon must close it.
 struct Stall {

@@ -3,17 +3,11 @@
 #include <cmath>
 #include <cstdio>
 
+#include "web/plot/csv_cell.h"
 #include "web/plot/plot.h"
 
 namespace fftune::plot {
 namespace {
-
-std::string quoted(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
 
 constexpr Eigen::Index kMaxHeatMapCells = 100000;
 
@@ -31,9 +25,9 @@ std::string figure_csv(const Figure& figure) {
     const Panel& p = figure.panels[pi];
     // A shared x axis is labelled on the bottom panel only; every row names it.
     const std::string& x_label = p.x_label.empty() && figure.share_x ? figure.panels.back().x_label : p.x_label;
-    const std::string prefix = std::to_string(pi) + "," + quoted(x_label) + "," + quoted(p.y_label) + ",";
+    const std::string prefix = std::to_string(pi) + "," + csv_cell(x_label) + "," + csv_cell(p.y_label) + ",";
     auto add_rows = [&](const std::string& name, const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
-      const std::string head = prefix + quoted(name) + ",";
+      const std::string head = prefix + csv_cell(name) + ",";
       for (Eigen::Index k = 0; k < std::min(x.size(), y.size()); ++k) {
         if (!std::isfinite(x(k)) || !std::isfinite(y(k))) continue;
         csv += head + number(x(k)) + "," + number(y(k)) + ",\n";
@@ -51,7 +45,7 @@ std::string figure_csv(const Figure& figure) {
     }
     for (const Marker& m : p.markers) {
       const std::string v = number(m.value);
-      csv += prefix + quoted("marker: " + m.label) + "," + (m.orientation == Orientation::vertical ? v + ",," : "," + v + ",") + "\n";
+      csv += prefix + csv_cell("marker: " + m.label) + "," + (m.orientation == Orientation::vertical ? v + ",," : "," + v + ",") + "\n";
     }
     if (p.heat_map) {
       // Maps larger than kMaxHeatMapCells are averaged over f × f blocks (f the smallest factor
@@ -65,7 +59,7 @@ std::string figure_csv(const Figure& figure) {
       const double dy = (h.y_range.max - h.y_range.min) / static_cast<double>(rows) * static_cast<double>(f);
       const std::string name = "heat map" + (h.color_label.empty() ? std::string() : ": " + h.color_label) +
                                (f > 1 ? " (" + std::to_string(f) + "×" + std::to_string(f) + " block means)" : "");
-      const std::string head = prefix + quoted(name) + ",";
+      const std::string head = prefix + csv_cell(name) + ",";
       for (Eigen::Index i = 0; i < nr; ++i)
         for (Eigen::Index j = 0; j < nc; ++j) {
           double sum = 0.0;
