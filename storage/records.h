@@ -70,6 +70,12 @@ struct AxisUpdate {
   std::optional<std::string> definition_json;
   std::optional<int> inputs;
   std::optional<int> outputs;
+  std::optional<std::string> preset;
+  std::optional<double> sample_time_s;
+  /// Refuse (StorageError kConflict, naming them) if the axis has trials, ILC or tuning
+  /// sessions, jobs or controllers — checked in the update's own transaction. Set for changes
+  /// those records depend on: the preset, the sample time, the numbers of inputs and outputs.
+  bool require_no_history = false;
 };
 
 struct AxisQuery {

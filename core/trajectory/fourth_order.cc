@@ -26,7 +26,7 @@ Durations continuous_durations(double S, double J, double A, double V, double D)
   // Distance 2 Je (ts+tj)(2ts+tj)^2 = D, increasing in tj: bisection.
   auto dist_j = [&](double tj) { return 2.0 * Je * (t.ts + tj) * (2.0 * t.ts + tj) * (2.0 * t.ts + tj); };
   double lo = 0.0, hi = std::max(1.0, t.ts);
-  while (dist_j(hi) < D) hi *= 2.0;
+  while (dist_j(hi) < D && std::isfinite(hi)) hi *= 2.0;  // ends: hi overflows after ~1000 doublings
   for (int i = 0; i < 200; ++i) {
     const double mid = 0.5 * (lo + hi);
     (dist_j(mid) < D ? lo : hi) = mid;
@@ -97,7 +97,7 @@ double peak(const std::vector<double>& v) {
 }  // namespace
 
 FourthOrderProfile plan_fourth_order(const FourthOrderSpec& spec, double sample_time_s) {
-  require_positive(sample_time_s, "sample_time_s");
+  require_sample_time(sample_time_s, "sample_time_s");
   FFTUNE_CHECK_ARG(std::isfinite(spec.distance) && spec.distance != 0.0, "distance",
                    "must be finite and non-zero, got " + format_number(spec.distance));
   require_positive(spec.velocity, "velocity");
@@ -111,8 +111,13 @@ FourthOrderProfile plan_fourth_order(const FourthOrderSpec& spec, double sample_
   const double sign = spec.distance > 0 ? 1.0 : -1.0;
   const Durations t = continuous_durations(spec.snap, spec.jerk, spec.acceleration, spec.velocity, D);
   const double total_s = 8.0 * t.ts + 4.0 * t.tj + 2.0 * t.ta + t.tv;
-  FFTUNE_CHECK_ARG(total_s / T < 1e7, "distance",
+  FFTUNE_CHECK_ARG(total_s / T < kMaxGeneratedSamples, "distance",
                    "the move would take " + format_number(total_s) + " s = more than 10^7 samples at T = " + format_number(T) + " s");
+  // Lead-in and dwell count too, before anything is allocated (a dwell of 1e300 s rounded to a
+  // sample count is undefined behaviour).
+  FFTUNE_CHECK_ARG((total_s + spec.lead_in_s + spec.dwell_s) / T < kMaxGeneratedSamples, "dwell_s",
+                   "the reference would take " + format_number(total_s + spec.lead_in_s + spec.dwell_s) +
+                       " s = more than 10^7 samples at T = " + format_number(T) + " s");
   int ns = std::max(1, samples_for(t.ts, T));
   int nj = samples_for(t.tj, T);
   int na = samples_for(t.ta, T);
@@ -130,7 +135,9 @@ FourthOrderProfile plan_fourth_order(const FourthOrderSpec& spec, double sample_
     const bool acc_ok = peak(chain.a) <= spec.acceleration * kSlack;
     const bool vel_ok = peak(chain.v) <= spec.velocity * kSlack;
     if (snap_ok && jerk_ok && acc_ok && vel_ok) break;
-    if (attempt > 100000) throw NumericalFailure("fourth-order planner could not meet the bounds");
+    // Each attempt lengthens one phase by a sample; within the sample-time range a few suffice
+    // (the bounds hold in continuous time already).
+    if (attempt > 1000) throw NumericalFailure("fourth-order planner could not meet the bounds within 1000 lengthenings");
     if (!vel_ok) ++nv;
     else if (!acc_ok) ++na;
     else if (!jerk_ok) ++nj;

@@ -39,7 +39,7 @@ double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(
 }  // namespace
 
 Reference star_reference(const StarSpec& spec, double sample_time_s) {
-  require_positive(sample_time_s, "sample_time_s");
+  require_sample_time(sample_time_s, "sample_time_s");
   FFTUNE_CHECK_ARG(spec.points >= 3 && spec.points <= 64, "points", "must be between 3 and 64");
   require_positive(spec.outer_radius_m, "outer_radius_m");
   FFTUNE_CHECK_ARG(std::isfinite(spec.inner_radius_ratio) && spec.inner_radius_ratio > 0.0 && spec.inner_radius_ratio < 1.0,

@@ -9,7 +9,7 @@
 namespace fftune {
 
 Reference triangle_reference(const TriangleSpec& spec, double sample_time_s) {
-  require_positive(sample_time_s, "sample_time_s");
+  require_sample_time(sample_time_s, "sample_time_s");
   require_positive(spec.period_s, "period_s");
   FFTUNE_CHECK_ARG(std::isfinite(spec.amplitude) && spec.amplitude != 0.0, "amplitude", "must be finite and non-zero");
   FFTUNE_CHECK_ARG(spec.periods >= 1 && spec.periods <= 100000, "periods", "must be between 1 and 100000");

@@ -77,7 +77,7 @@ void register_tuning_api(Router& router, App& app) {
   router.get("/api/v1/tuning-sessions/{id}/feedforward", "the u_ff of the next task for ?reference_id= (JSON or CSV)", [&app](const Request& req) {
     LoadedTuning s = load_tuning(app, req.path_id("id"));
     const storage::ReferenceRecord ref = require_reference(app, id_param(req, "reference_id"), "reference_id");
-    const Signal u = tuning_feedforward(app, s, ref, "reference_id");
+    const Signal u = tuning_feedforward(app, s, ref, "reference_id", OverLimit::kRefuse);
     if (req.accepts("text/csv")) return Response::text(200, "text/csv", feedforward_csv(u));
     return Response::json(200, dump({{"session_id", s.record.id}, {"iteration", s.record.iteration}, {"reference_id", ref.id},
                                      {"sample_time", u.sample_time_s()}, {"length", u.length()}, {"u_ff", channels_to_json(u.samples())}}));
@@ -108,7 +108,7 @@ void register_tuning_api(Router& router, App& app) {
                 Json out = session_json(app, require_tuning(app, s.record.id));
                 out["trial_id"] = trial_id;
                 return Response::json(200, dump(out));
-              });
+              }, BodyLimit::kSignals);
 
   router.post("/api/v1/tuning-sessions/{id}/run", "virtual stage: run tasks {\"schedule\":[{reference_id, iterations}]} as a job",
               [&app](const Request& req) {

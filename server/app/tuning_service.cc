@@ -105,7 +105,7 @@ LoadedTuning load_tuning(App& app, std::int64_t id) {
   return s;
 }
 
-Signal tuning_feedforward(App& app, LoadedTuning& s, const storage::ReferenceRecord& ref, const std::string& field) {
+Signal tuning_feedforward(App& app, LoadedTuning& s, const storage::ReferenceRecord& ref, const std::string& field, OverLimit over_limit) {
   require_reference_fits(ref, s.axis.record, field);
   Signal u = Signal::zeros(0, 1, 1.0);
   try {
@@ -118,6 +118,11 @@ Signal tuning_feedforward(App& app, LoadedTuning& s, const storage::ReferenceRec
   if (!(peak <= limit)) {
     const std::string reason = "the feedforward for reference " + std::to_string(ref.id) + " would reach " + std::to_string(peak) + " " +
                                s.axis.model->input_unit + ", above u_limit " + std::to_string(limit);
+    if (over_limit == OverLimit::kRefuse) {
+      throw ApiError::conflict("tuning session " + std::to_string(s.record.id) + ": " + reason +
+                               "; the session is unchanged (POST /api/v1/tuning-sessions/" + std::to_string(s.record.id) +
+                               "/stop ends it, or run another reference)");
+    }
     if (s.record.status == "waiting_for_trial") app.repo.set_tuning_session_status(s.record.id, "diverged", reason);
     throw ApiError::conflict("tuning session " + std::to_string(s.record.id) + ": " + reason + "; the session is marked diverged");
   }

@@ -33,10 +33,17 @@ struct LoadedTuning {
 /// @throws ApiError 404 if the session (or its axis) no longer exists.
 LoadedTuning load_tuning(App& app, std::int64_t session_id);
 
-/// The feedforward of the session's current θ for a reference of its axis. If it would exceed
-/// u_limit the session is marked diverged (the stage never gets it) and ApiError 409 is thrown.
-/// @throws ApiError 400 naming `field` for a reference that does not fit.
-Signal tuning_feedforward(App& app, LoadedTuning& session, const storage::ReferenceRecord& reference, const std::string& field);
+/// What tuning_feedforward does with a feedforward above u_limit (the stage never gets it).
+enum class OverLimit {
+  kRefuse,        ///< ApiError 409, the session unchanged: a read (GET …/feedforward) never writes
+  kMarkDiverged,  ///< the session is marked diverged, then ApiError 409: a run the caller started
+};
+
+/// The feedforward of the session's current θ for a reference of its axis, refused above
+/// u_limit as `over_limit` says. @throws ApiError 400 naming `field` for a reference that does
+/// not fit; 409 above u_limit.
+Signal tuning_feedforward(App& app, LoadedTuning& session, const storage::ReferenceRecord& reference, const std::string& field,
+                          OverLimit over_limit);
 
 /// Learns from one task run with the session's feedforward on `reference` and stores it all.
 /// @return the stored trial's id. @throws ApiError 409 if the session is not waiting for a trial

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "server/io/history_archive.h"
+#include "server/io/history_validation.h"
 #include "server/version.h"
 #include "storage/clock.h"
 
@@ -89,6 +90,12 @@ int import_history_command(const std::string& storage_url, const std::string& in
     archive = read_history_archive(input);
   } catch (const HistoryArchiveError& error) {
     spdlog::error("import: {}; nothing was imported", error.what());
+    return 1;
+  }
+  try {
+    validate_history_records(archive.history, InputLimits{});
+  } catch (const HistoryArchiveError& error) {
+    spdlog::error("import: {}", error.what());
     return 1;
   }
   const double read_s = seconds_since(start);

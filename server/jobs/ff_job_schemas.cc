@@ -254,7 +254,9 @@ JobSchemas tuning_run() {
       "session_id": {"@": "Id", "description": "a tuning session on the virtual stage (stage sim) that is waiting_for_trial (409 otherwise)"},
       "reference_id": {"@": "Id", "description": "one reference of the session's axis …"},
       "iterations": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 5, "description": "… for this many tasks"},
-      "schedule": {"@": "Schedule", "description": "or [{reference_id, iterations (default 5)}]"}
+      "schedule": {"@": "Schedule", "description": "or [{reference_id, iterations (default 5)}]"},
+      "start_iteration": {"type": "integer", "minimum": 0, "readOnly": true,
+                          "description": "set by fftuned: the session's iteration when the run was submitted (the run's tasks are counted from it)"}
     }
   })json"),
           schema(R"json({

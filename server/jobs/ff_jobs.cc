@@ -265,7 +265,7 @@ ExplicitSearch explicit_search(const Json& p, const InputLimits& limits) {
     if (p.contains(key))
       throw ApiError::bad_request("the explicit form (target and input arrays) has no axis; give reference_id instead of input to use an axis",
                                   join_path("params", key));
-  const double T = require_positive_number(p, "sample_time", "params");
+  const double T = require_sample_time(p, "sample_time", "params");
   const Eigen::MatrixXd t = as_channels(require_field(p, "target", "params"), "params.target", limits);
   const Eigen::MatrixXd x = as_channels(require_field(p, "input", "params"), "params.input", limits);
   if (t.cols() != 1) throw ApiError::bad_request("one channel expected", "params.target");
@@ -685,7 +685,7 @@ JobKind tuning_run_kind(App& app) {
               if (task < done) continue;
               Signal u = Signal::zeros(0, 1, 1.0);
               try {
-                u = tuning_feedforward(app, s, ar.reference, "params.schedule");
+                u = tuning_feedforward(app, s, ar.reference, "params.schedule", OverLimit::kMarkDiverged);
               } catch (const ApiError& err) {
                 if (err.status() != 409) throw;
                 outcome = err.what();

@@ -44,7 +44,9 @@ JobSchemas ilc_run() {
     "type": "object", "required": ["session_id", "iterations"],
     "properties": {
       "session_id": {"@": "Id", "description": "an ILC session on the virtual stage (stage sim) that is waiting_for_trial (409 otherwise)"},
-      "iterations": {"type": "integer", "minimum": 1, "maximum": 1000, "description": "learning iterations to run"}
+      "iterations": {"type": "integer", "minimum": 1, "maximum": 1000, "description": "learning iterations to run"},
+      "until_iteration": {"type": "integer", "minimum": 1, "readOnly": true,
+                          "description": "set by fftuned: the session's iteration when the run was submitted plus iterations (where it stops, also after a restart)"}
     }
   })json"),
           result};

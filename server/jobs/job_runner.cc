@@ -24,7 +24,10 @@ JobRunner::JobRunner(storage::Repository& repo, int workers, std::string worker_
 
 JobRunner::~JobRunner() { stop(); }
 
-void JobRunner::add_kind(JobKind kind) { kinds_.emplace(kind.name, std::move(kind)); }
+void JobRunner::add_kind(JobKind kind) {
+  close_object_schemas(kind.schemas.params);
+  kinds_.emplace(kind.name, std::move(kind));
+}
 
 void JobRunner::start() {
   const int requeued = repo_.requeue_expired_jobs(kMaxAttempts);
@@ -117,6 +120,11 @@ storage::JobRecord JobRunner::submit(const std::string& kind, const Json& params
     throw ApiError::bad_request("unknown job kind '" + kind + "'; known: " + known, "kind");
   }
   if (!params.is_object()) throw ApiError::bad_request("must be an object", "params");
+  if (const auto unknown = first_unknown_field(params, it->second.schemas.params, "params")) {
+    if (unknown->read_only) throw ApiError::bad_request("is set by fftuned when it stores the job; do not send it", unknown->path);
+    throw ApiError::bad_request("unknown field of a " + kind + " job" + (unknown->known.empty() ? std::string() : "; known: " + unknown->known),
+                                unknown->path);
+  }
   auto [normalized, axis_id] = it->second.validate(params);
   storage::NewJob job{kind, dump(normalized), axis_id, created_by};
   storage::JobRecord record = repo_.create_job(job);

@@ -1,5 +1,8 @@
 #include "server/jobs/job_schemas.h"
 
+#include <algorithm>
+#include <vector>
+
 #include "server/jobs/job_schemas_internal.h"
 
 namespace fftune::server {
@@ -251,6 +254,93 @@ const std::map<std::string, Json>& shared_job_schemas() {
     return out;
   }();
   return published;
+}
+
+void close_object_schemas(Json& schema) {
+  if (schema.is_array()) {
+    for (Json& item : schema) close_object_schemas(item);
+    return;
+  }
+  if (!schema.is_object()) return;
+  if (schema.contains("properties") && schema["properties"].is_object() && !schema.contains("additionalProperties")) {
+    schema["additionalProperties"] = false;
+  }
+  for (auto& [key, sub] : schema.items()) {
+    if (key == "properties") {
+      for (auto& [name, property] : sub.items()) close_object_schemas(property);
+    } else if (key == "items" || key == "additionalProperties" || key == "anyOf" || key == "oneOf" || key == "allOf") {
+      close_object_schemas(sub);
+    }
+  }
+}
+
+namespace {
+
+/// The properties `schema` lists, with those of its anyOf/oneOf/allOf branches.
+void listed_properties(const Json& schema, std::vector<std::pair<std::string, const Json*>>& out) {
+  if (!schema.is_object()) return;
+  if (const auto it = schema.find("properties"); it != schema.end() && it->is_object()) {
+    for (const auto& [name, property] : it->items()) out.emplace_back(name, &property);
+  }
+  for (const char* branches : {"anyOf", "oneOf", "allOf"}) {
+    if (const auto it = schema.find(branches); it != schema.end() && it->is_array()) {
+      for (const Json& branch : *it) listed_properties(branch, out);
+    }
+  }
+}
+
+bool closed(const Json& schema) {
+  if (!schema.is_object()) return false;
+  const auto it = schema.find("additionalProperties");
+  return it != schema.end() && it->is_boolean() && !it->get<bool>();
+}
+
+}  // namespace
+
+std::optional<UnknownField> first_unknown_field(const Json& value, const Json& schema, const std::string& path, bool stored) {
+  if (!schema.is_object()) return std::nullopt;
+  // A value that fits one branch of an anyOf/oneOf of alternative shapes (Signal: an array or an
+  // array of arrays) is checked against that branch.
+  for (const char* branches : {"anyOf", "oneOf"}) {
+    const auto it = schema.find(branches);
+    if (it == schema.end() || !it->is_array() || schema.contains("properties")) continue;
+    std::optional<UnknownField> first;
+    for (const Json& branch : *it) {
+      auto found = first_unknown_field(value, branch, path, stored);
+      if (!found) return std::nullopt;
+      if (!first) first = std::move(found);
+    }
+    return first;
+  }
+  if (value.is_object()) {
+    std::vector<std::pair<std::string, const Json*>> properties;
+    listed_properties(schema, properties);
+    const auto additional = schema.find("additionalProperties");
+    for (const auto& [key, member] : value.items()) {
+      const auto listed = std::find_if(properties.begin(), properties.end(), [&](const auto& p) { return p.first == key; });
+      if (listed != properties.end()) {
+        if (!stored && listed->second->value("readOnly", false)) return UnknownField{join_path(path, key), "", true};
+        if (auto found = first_unknown_field(member, *listed->second, join_path(path, key), stored)) return found;
+      } else if (closed(schema)) {
+        std::string known;
+        for (const auto& [name, _] : properties) {
+          if (known.find(name) == std::string::npos) known += (known.empty() ? "" : ", ") + name;
+        }
+        return UnknownField{join_path(path, key), known};
+      } else if (additional != schema.end() && additional->is_object()) {
+        if (auto found = first_unknown_field(member, *additional, join_path(path, key), stored)) return found;
+      }
+    }
+    return std::nullopt;
+  }
+  if (value.is_array()) {
+    const auto items = schema.find("items");
+    if (items == schema.end()) return std::nullopt;
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      if (auto found = first_unknown_field(value[i], *items, path + "[" + std::to_string(i) + "]", stored)) return found;
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace fftune::server

@@ -15,11 +15,14 @@
 /// standing for a part that varies (a channel, a stage). tests/server/json_schema_check.h is the
 /// oracle that checks real results against these.
 ///
-/// Unknown params are not rejected by any kind today (validation reads the fields it knows and
-/// keeps or drops the rest), so the params schemas leave additionalProperties open; result
-/// schemas close it: a result field that is not described is a test failure.
+/// Params are closed: close_object_schemas() gives every object schema with "properties" an
+/// "additionalProperties": false (when it says nothing else), and JobRunner::submit refuses a
+/// params field the schema does not describe with a 400 naming it (first_unknown_field) — a
+/// misspelt "term" once ran the default fit and reported success. Result schemas are closed as
+/// written: a result field that is not described is a test failure.
 
 #include <map>
+#include <optional>
 #include <string>
 
 #include "server/json/json_util.h"
@@ -38,6 +41,23 @@ JobSchemas ff_job_schemas(const std::string& kind);
 /// The schemas of an ILC kind (server/jobs/ilc_jobs.cc): ilc_run, q_bandwidth_search, wvtf,
 /// ltv_q_tuning, noilc. @throws std::out_of_range for another name.
 JobSchemas ilc_job_schemas(const std::string& kind);
+
+/// Sets "additionalProperties": false on every object schema within `schema` that lists
+/// "properties" and says nothing about additional ones (a map, such as coefficients by term,
+/// says {"additionalProperties": {…}} and stays open).
+void close_object_schemas(Json& schema);
+
+/// The JSON path of the first field of `value` that `schema` does not describe — a key of an
+/// object whose schema is closed and lists neither it in "properties" nor in those of its
+/// anyOf/oneOf/allOf branches — with the names it does list; nullopt when there is none. A
+/// property marked "readOnly": true (set by the daemon when it stores the params, e.g. ilc_run's
+/// until_iteration) counts as unknown in a client's params unless `stored`.
+struct UnknownField {
+  std::string path;
+  std::string known;       ///< "a, b, c"
+  bool read_only = false;  ///< the field is the daemon's to set
+};
+std::optional<UnknownField> first_unknown_field(const Json& value, const Json& schema, const std::string& path, bool stored = false);
 
 /// The schemas the kinds share that are API types of their own as well (TuningSession,
 /// Schedule, BasisTerms, QGaussianLtv, DeltaFSearch, …), by name. The OpenAPI document publishes

@@ -1,5 +1,7 @@
 #include "server/json/axis_json.h"
 
+#include <cmath>
+
 #include "core/common/error.h"
 #include "server/http/problem.h"
 #include "server/json/model_json.h"
@@ -96,8 +98,7 @@ AxisModel axis_model_from_definition(const std::string& name, const Json& def, c
     return axis;
   }
   check_keys(def, {"sample_time", "plant", "feedback", "structure", "simulator", "units", "description", "name"});
-  const double T = require_positive_number(def, "sample_time", "");
-  if (T > 10.0) throw ApiError::bad_request("a sample time above 10 s is not a motion-control loop", "sample_time");
+  const double T = require_sample_time(def, "sample_time", "");
   StateSpace plant = model_from_json(require_field(def, "plant", ""), T, "plant", limits);
   StateSpace feedback = model_from_json(require_field(def, "feedback", ""), T, "feedback", limits);
   if (!plant.is_square()) {
@@ -166,6 +167,15 @@ AxisUpdateFromJson axis_update_from_json(const storage::AxisRecord& current, con
     out.update.structure = structure_name(out.model.structure);
     out.update.inputs = out.model.plant.inputs();
     out.update.outputs = out.model.plant.outputs();
+    // The record follows the definition (a PATCH of preset once left the old preset and sample
+    // time in place), and what trials and sessions depend on may change only while there are none.
+    const std::string preset = def.value("preset", std::string());
+    const double T = out.model.sample_time_s;
+    const bool same_time = std::abs(T - current.sample_time_s) <= 1e-12 * current.sample_time_s;
+    out.update.preset = preset;
+    out.update.sample_time_s = T;
+    out.update.require_no_history = preset != current.preset || !same_time || *out.update.inputs != current.inputs ||
+                                    *out.update.outputs != current.outputs;
   }
   return out;
 }

@@ -1,14 +1,101 @@
 #include "server/json/json_util.h"
 
+#include <algorithm>
 #include <cmath>
 
+#include "core/common/checks.h"
 #include "core/common/format.h"
 #include "server/http/problem.h"
 
 namespace fftune::server {
 
+std::size_t JsonShape::estimated_dom_bytes() const {
+  // glibc malloc: 16 bytes of header and alignment per allocation. nlohmann::json is 16 bytes;
+  // an array is a heap std::vector (24 + 16) whose storage grows to at most 2 × its size; an
+  // object a heap std::map (48 + 16) with a node per member (32 links + 32 key + 16 value + 16);
+  // a string value a heap std::string (32 + 16). Keys and strings past 15 bytes add their bytes
+  // and a header.
+  return 16 + 32 * values + 64 * containers + 96 * members + 48 * strings + long_string_bytes;
+}
+
+JsonShape scan_json_shape(std::string_view text) {
+  JsonShape shape;
+  int depth = 0;
+  std::size_t i = 0;
+  const std::size_t n = text.size();
+  char previous = '\0';  // the last structural character, to tell keys from string values
+  while (i < n) {
+    const char c = text[i];
+    if (c == '"') {
+      std::size_t length = 0;
+      ++i;
+      while (i < n && text[i] != '"') {
+        if (text[i] == '\\') ++i;
+        ++i;
+        ++length;
+      }
+      ++i;
+      if (length > 15) shape.long_string_bytes += length + 17;
+      // A key is followed by ':'; look past blanks.
+      std::size_t k = i;
+      while (k < n && (text[k] == ' ' || text[k] == '\n' || text[k] == '\r' || text[k] == '\t')) ++k;
+      if (k < n && text[k] == ':') {
+        ++shape.members;
+      } else {
+        ++shape.strings;
+        ++shape.values;
+      }
+      previous = '"';
+      continue;
+    }
+    switch (c) {
+      case '[':
+      case '{':
+        ++depth;
+        shape.max_depth = std::max(shape.max_depth, depth);
+        ++shape.containers;
+        ++shape.values;
+        previous = c;
+        break;
+      case ']':
+      case '}':
+        --depth;
+        previous = c;
+        break;
+      case ',':
+      case ':':
+        previous = c;
+        break;
+      case ' ':
+      case '\n':
+      case '\r':
+      case '\t':
+        break;
+      default:
+        // The first character of a number or literal (true, false, null) starts a value.
+        if (previous == '[' || previous == ',' || previous == ':' || previous == '\0') {
+          ++shape.values;
+          previous = 'v';
+        }
+        break;
+    }
+    ++i;
+  }
+  return shape;
+}
+
+std::size_t max_parse_bytes(std::size_t body_bytes) { return std::max<std::size_t>(std::size_t{64} << 20, 6 * body_bytes); }
+
 Json parse_object(const std::string& body) {
   constexpr int kMaxDepth = 64;
+  const JsonShape shape = scan_json_shape(body);
+  if (shape.max_depth > kMaxDepth) throw ApiError::bad_request("JSON nested deeper than " + std::to_string(kMaxDepth) + " levels");
+  if (shape.estimated_dom_bytes() > max_parse_bytes(body.size())) {
+    throw ApiError(413, "Payload Too Large",
+                   "the JSON body of " + std::to_string(body.size() >> 10) + " KiB holds " + std::to_string(shape.values) +
+                       " values and would take about " + std::to_string(shape.estimated_dom_bytes() >> 20) + " MiB to parse (at most " +
+                       std::to_string(max_parse_bytes(body.size()) >> 20) + " MiB)");
+  }
   Json j;
   try {
     j = Json::parse(body, [](int depth, Json::parse_event_t, Json&) {
@@ -50,6 +137,16 @@ std::optional<double> optional_number(const Json& object, const std::string& key
 double require_positive_number(const Json& object, const std::string& key, const std::string& path) {
   const double x = require_number(object, key, path);
   if (!(x > 0.0)) throw ApiError::bad_request("must be > 0, got " + format_number(x), join_path(path, key));
+  return x;
+}
+
+double require_sample_time(const Json& object, const std::string& key, const std::string& path) {
+  const double x = require_number(object, key, path);
+  if (!(x >= kMinSampleTimeS && x <= kMaxSampleTimeS)) {
+    throw ApiError::bad_request("must be a sample time between " + format_number(kMinSampleTimeS) + " s and " + format_number(kMaxSampleTimeS) +
+                                    " s, got " + format_number(x),
+                                join_path(path, key));
+  }
   return x;
 }
 

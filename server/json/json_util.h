@@ -6,7 +6,9 @@
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <cstddef>
 #include <optional>
+#include <string_view>
 #include <string>
 
 namespace fftune::server {
@@ -20,7 +22,30 @@ struct InputLimits {
   int max_model_order = 200;             ///< states / polynomial degree
 };
 
-/// Parses a body that must be a JSON object. Nesting deeper than 64 levels is refused.
+/// What a JSON text will cost to parse into a Json (nlohmann's DOM), found by one pass over its
+/// characters without building anything.
+struct JsonShape {
+  int max_depth = 0;                 ///< deepest nesting of arrays and objects
+  std::size_t values = 0;            ///< every value (scalars, strings, arrays, objects)
+  std::size_t containers = 0;        ///< arrays and objects
+  std::size_t members = 0;           ///< object members (key: value pairs)
+  std::size_t strings = 0;           ///< string values (not keys)
+  std::size_t long_string_bytes = 0; ///< bytes of strings and keys longer than the 15 kept inline
+  /// An upper bound of the DOM's heap (every allocation and its malloc header, vectors at
+  /// their growth capacity), measured against glibc in json_util_test.
+  std::size_t estimated_dom_bytes() const;
+};
+
+/// One pass over `text` (which need not be valid JSON: the parser says what is wrong).
+JsonShape scan_json_shape(std::string_view text);
+
+/// The most heap a request body may take once parsed: max(64 MiB, 6 × its size). Numbers as a
+/// lab sends them ("1.234567e-06,") take about 3× their text; "[0,0,0,…]" or "[[],[],…]" take
+/// up to 20× and are refused above it (a 64 MiB body of them would have taken 1.3 GB).
+std::size_t max_parse_bytes(std::size_t body_bytes);
+
+/// Parses a body that must be a JSON object. Nesting deeper than 64 levels is refused, and so is
+/// a body whose DOM would exceed max_parse_bytes (ApiError 413), before anything is built.
 /// @throws ApiError 400 for malformed JSON or a non-object.
 Json parse_object(const std::string& body);
 
@@ -33,6 +58,8 @@ const Json& require_field(const Json& object, const std::string& key, const std:
 double require_number(const Json& object, const std::string& key, const std::string& path);
 std::optional<double> optional_number(const Json& object, const std::string& key, const std::string& path);
 double require_positive_number(const Json& object, const std::string& key, const std::string& path);
+/// A sample time in seconds within fftune's range (core/common/checks.h: 1e-7 … 10 s).
+double require_sample_time(const Json& object, const std::string& key, const std::string& path);
 std::int64_t require_integer(const Json& object, const std::string& key, const std::string& path, std::int64_t min,
                              std::int64_t max);
 std::optional<std::int64_t> optional_integer(const Json& object, const std::string& key, const std::string& path,

@@ -44,7 +44,7 @@ storage::NewReference new_reference_from_json(const Json& body, const InputLimit
   storage::NewReference out;
   out.name = require_string(body, "name", "", 200);
   out.kind = require_string(body, "kind", "", 20);
-  const double T = require_positive_number(body, "sample_time", "");
+  const double T = require_sample_time(body, "sample_time", "");
   out.sample_time_s = T;
   Json params = {{"sample_time", T}};
   Reference ref = [&]() -> Reference {

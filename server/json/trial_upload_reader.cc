@@ -110,13 +110,37 @@ class Scanner {
   const char* end_;
 };
 
+/// A signal longer than the sample limit: refused with as_vector's words, without building the
+/// DOM for them (a 200 MB upload took 4.4 GB and 19 s to be refused).
+struct TooLong {
+  std::int64_t entries;
+  std::int64_t limit;
+  int channel = -1;  ///< the channel of a per-channel signal, −1 for a flat one
+};
+
+/// Counts the rest of a number array past the limit (the scanner stands after a ','), without
+/// storing it. @throws TooLong with the count; false if the array is not one of numbers.
+bool count_past_limit(Scanner& s, std::int64_t read, std::int64_t max_length) {
+  std::int64_t entries = read;
+  for (;;) {
+    double x = 0.0;
+    if (!s.read_number(x)) return false;
+    ++entries;
+    s.skip_ws();
+    if (s.consume(']')) throw TooLong{entries, max_length};
+    if (!s.consume(',')) return false;
+    s.skip_ws();
+  }
+}
+
 /// [x, …] of numbers into `out`, at most `max_length` of them; the scanner stands on '['.
+/// @throws TooLong past max_length.
 bool read_number_array(Scanner& s, std::vector<double>& out, std::int64_t max_length) {
   if (!s.consume('[')) return false;
   s.skip_ws();
   if (s.consume(']')) return true;
   for (;;) {
-    if (static_cast<std::int64_t>(out.size()) >= max_length) return false;
+    if (static_cast<std::int64_t>(out.size()) >= max_length) return count_past_limit(s, static_cast<std::int64_t>(out.size()), max_length);
     double x = 0.0;
     if (!s.read_number(x)) return false;
     out.push_back(x);
@@ -147,7 +171,12 @@ bool read_signal(Scanner& s, const InputLimits& limits, std::size_t expected_len
     if (static_cast<int>(channels.size()) >= limits.max_channels) return false;
     channels.emplace_back();
     channels.back().reserve(channels.size() > 1 ? channels.front().size() : expected_length);
-    if (!read_number_array(s, channels.back(), limits.max_samples)) return false;
+    try {
+      if (!read_number_array(s, channels.back(), limits.max_samples)) return false;
+    } catch (TooLong& e) {
+      e.channel = static_cast<int>(channels.size()) - 1;
+      throw;
+    }
     if (channels.back().empty() || channels.back().size() != channels.front().size()) return false;
     s.skip_ws();
     if (s.consume(']')) break;
@@ -179,7 +208,13 @@ bool read_signals(Scanner& s, const InputLimits& limits, std::map<std::string, E
     if (!s.consume(':')) return false;
     s.skip_ws();
     Eigen::MatrixXd& signal = signals[key];
-    if (!read_signal(s, limits, expected_length, signal)) return false;
+    try {
+      if (!read_signal(s, limits, expected_length, signal)) return false;
+    } catch (const TooLong& e) {
+      // as_vector's words and path (json_util.cc), as the DOM route would refuse it.
+      throw ApiError::bad_request("has " + std::to_string(e.entries) + " entries; the limit is " + std::to_string(e.limit),
+                                  "signals." + key + (e.channel >= 0 ? "[" + std::to_string(e.channel) + "]" : ""));
+    }
     expected_length = static_cast<std::size_t>(signal.rows());
     s.skip_ws();
     if (s.consume('}')) return true;

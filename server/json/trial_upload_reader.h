@@ -17,7 +17,10 @@
 /// in place of the signals) goes through parse_object. For every other body — malformed JSON,
 /// wrong types, ragged channels, 1e400, a value the reader does not handle — it gives up and
 /// returns the whole body as parse_object reads it, and the upload goes the DOM route
-/// (trial_from_upload_json): every refusal, message and field, is that route's.
+/// (trial_from_upload_json): every refusal, message and field, is that route's. One refusal is
+/// made here, in that route's words: a signal longer than the sample limit (counted, not stored),
+/// so that an oversized upload is refused without building its DOM. A body with a second fault
+/// that the DOM route would name first gets this one instead.
 
 #include <Eigen/Core>
 #include <map>

@@ -156,4 +156,29 @@ std::string token_exists_message(const std::string& key_id) {
   return "token key_id \"" + key_id + "\" already exists (token not stored)";
 }
 
+bool has_any_field(const AxisUpdate& update) {
+  return update.name || update.structure || update.definition_json || update.inputs || update.outputs || update.preset || update.sample_time_s;
+}
+
+void apply_update(AxisRecord& axis, const AxisUpdate& update, const std::string& updated_at) {
+  if (update.name) axis.name = *update.name;
+  if (update.structure) axis.structure = *update.structure;
+  if (update.definition_json) axis.definition_json = *update.definition_json;
+  if (update.inputs) axis.inputs = *update.inputs;
+  if (update.outputs) axis.outputs = *update.outputs;
+  if (update.preset) axis.preset = *update.preset;
+  if (update.sample_time_s) axis.sample_time_s = *update.sample_time_s;
+  axis.updated_at = updated_at;
+}
+
+StorageError history_conflict(Id axis_id, const std::vector<std::string>& dependents) {
+  std::string list;
+  for (std::size_t i = 0; i < dependents.size(); ++i) {
+    list += (i == 0 ? "" : i + 1 == dependents.size() ? " and " : ", ") + dependents[i];
+  }
+  return StorageError(StorageError::Kind::kConflict,
+                      "axis " + std::to_string(axis_id) + " has " + list +
+                          "; its preset, sample time and numbers of inputs and outputs are fixed once it has a history (create a new axis instead)");
+}
+
 }  // namespace fftune::storage

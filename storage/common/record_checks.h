@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "storage/records.h"
+#include "storage/repository.h"
 
 namespace fftune::storage {
 
@@ -63,6 +64,12 @@ bool is_terminal_status(const std::string& status);
 /// @throws std::invalid_argument naming the method (what) unless lease_ms > 0.
 void require_positive_lease(long long lease_ms, const char* what);
 
+/// True if the update changes anything.
+bool has_any_field(const AxisUpdate& update);
+
+/// Applies the set fields of `update` to `axis` and stamps it `updated_at`.
+void apply_update(AxisRecord& axis, const AxisUpdate& update, const std::string& updated_at);
+
 /// limit clamped to 1 … 1000 (the server validates user input before; storage never fails on it).
 inline int clamp_limit(int limit) { return std::clamp(limit, 1, 1000); }
 /// offset clamped to ≥ 0.
@@ -97,6 +104,11 @@ std::string job_held_by_other_message(Id id, const std::string& holder, const st
 std::string lease_expired_cancel_message(const std::string& worker);
 std::string lease_expired_failure(const std::string& worker, int attempts);
 std::string lease_expired_requeue_message(const std::string& worker);
+
+/// The kConflict of an update with require_no_history on an axis that has `dependents` ("trials",
+/// "ILC sessions", …): "axis N has trials and jobs; its preset, sample time and numbers of inputs
+/// and outputs are fixed once it has a history (create a new axis instead)".
+StorageError history_conflict(Id axis_id, const std::vector<std::string>& dependents);
 
 /// "token key_id "K" already exists (token not stored)".
 std::string token_exists_message(const std::string& key_id);

@@ -25,14 +25,17 @@ AxisRecord read_axis(const pqxx::row& row) {
 }
 
 // What refers to an axis (and blocks delete_axis without cascade), one query per table.
-constexpr const char* kDependents[] = {
-    "SELECT 1 FROM trials WHERE axis_id = $1 LIMIT 1",
-    "SELECT 1 FROM ilc_sessions WHERE axis_id = $1 LIMIT 1",
-    "SELECT 1 FROM jobs WHERE axis_id = $1 LIMIT 1",
-    "SELECT 1 FROM controllers WHERE axis_id = $1 LIMIT 1",
-    "SELECT 1 FROM tuning_sessions WHERE axis_id = $1 LIMIT 1",
+struct Dependent {
+  const char* sql;
+  const char* what;
 };
-
+constexpr Dependent kDependents[] = {
+    {"SELECT 1 FROM trials WHERE axis_id = $1 LIMIT 1", "trials"},
+    {"SELECT 1 FROM ilc_sessions WHERE axis_id = $1 LIMIT 1", "ILC sessions"},
+    {"SELECT 1 FROM jobs WHERE axis_id = $1 LIMIT 1", "jobs"},
+    {"SELECT 1 FROM controllers WHERE axis_id = $1 LIMIT 1", "controllers"},
+    {"SELECT 1 FROM tuning_sessions WHERE axis_id = $1 LIMIT 1", "tuning sessions"},
+};
 // delete_axis with cascade, in SQLite's order (sqlite_axes.cc has the reasons).
 constexpr const char* kCascadeDeletes[] = {
     "DELETE FROM controllers WHERE axis_id = $1",
@@ -43,9 +46,6 @@ constexpr const char* kCascadeDeletes[] = {
     "DELETE FROM axes WHERE id = $1",
 };
 
-bool has_any_field(const AxisUpdate& update) {
-  return update.name || update.structure || update.definition_json || update.inputs || update.outputs;
-}
 
 }  // namespace
 
@@ -94,18 +94,21 @@ Page<AxisRecord> PostgresRepository::list_axes(const AxisQuery& query) {
 std::optional<AxisRecord> PostgresRepository::update_axis(Id id, const AxisUpdate& update) {
   if (!has_any_field(update)) return get_axis(id);
   return write("update axis", [&](Transaction& transaction) -> std::optional<AxisRecord> {
-    std::optional<AxisRecord> axis = find_axis(transaction, id, true);
+    std::optional<AxisRecord> axis = find_axis(transaction, id, true);  // FOR UPDATE: the dependents below are all there are
     if (!axis) return std::nullopt;
-    if (update.name) axis->name = *update.name;
-    if (update.structure) axis->structure = *update.structure;
-    if (update.definition_json) axis->definition_json = *update.definition_json;
-    if (update.inputs) axis->inputs = *update.inputs;
-    if (update.outputs) axis->outputs = *update.outputs;
-    axis->updated_at = clock_();
+    if (update.require_no_history) {
+      std::vector<std::string> found;
+      for (const Dependent& d : kDependents) {
+        if (!transaction.exec_params(d.sql, id).empty()) found.emplace_back(d.what);
+      }
+      if (!found.empty()) throw history_conflict(id, found);
+    }
+    apply_update(*axis, update, clock_());
     transaction.exec_params(
-        "UPDATE axes SET name = $1, structure = $2, definition_json = $3, inputs = $4, outputs = $5, updated_at = $6 "
-        "WHERE id = $7",
-        axis->name, axis->structure, axis->definition_json, axis->inputs, axis->outputs, axis->updated_at, id);
+        "UPDATE axes SET name = $1, structure = $2, definition_json = $3, inputs = $4, outputs = $5, preset = $6, sample_time_s = $7, "
+        "updated_at = $8 WHERE id = $9",
+        axis->name, axis->structure, axis->definition_json, axis->inputs, axis->outputs, axis->preset, float8_text(axis->sample_time_s),
+        axis->updated_at, id);
     return axis;
   });
 }
@@ -119,8 +122,8 @@ DeleteOutcome PostgresRepository::delete_axis(Id id, bool cascade) {
       return DeleteOutcome::kNotFound;
     }
     if (!cascade) {
-      for (const char* sql : kDependents) {
-        if (!transaction.exec_params(sql, id).empty()) return DeleteOutcome::kHasDependents;
+      for (const Dependent& d : kDependents) {
+        if (!transaction.exec_params(d.sql, id).empty()) return DeleteOutcome::kHasDependents;
       }
     }
     for (const char* sql : kCascadeDeletes) transaction.exec_params(sql, id);

@@ -25,14 +25,17 @@ AxisRecord read_axis(const Statement& row) {
 }
 
 // What refers to an axis (and blocks delete_axis without cascade), one query per table.
-constexpr const char* kDependents[] = {
-    "SELECT 1 FROM trials WHERE axis_id = ? LIMIT 1",
-    "SELECT 1 FROM ilc_sessions WHERE axis_id = ? LIMIT 1",
-    "SELECT 1 FROM jobs WHERE axis_id = ? LIMIT 1",
-    "SELECT 1 FROM controllers WHERE axis_id = ? LIMIT 1",
-    "SELECT 1 FROM tuning_sessions WHERE axis_id = ? LIMIT 1",
+struct Dependent {
+  const char* sql;
+  const char* what;
 };
-
+constexpr Dependent kDependents[] = {
+    {"SELECT 1 FROM trials WHERE axis_id = ? LIMIT 1", "trials"},
+    {"SELECT 1 FROM ilc_sessions WHERE axis_id = ? LIMIT 1", "ILC sessions"},
+    {"SELECT 1 FROM jobs WHERE axis_id = ? LIMIT 1", "jobs"},
+    {"SELECT 1 FROM controllers WHERE axis_id = ? LIMIT 1", "controllers"},
+    {"SELECT 1 FROM tuning_sessions WHERE axis_id = ? LIMIT 1", "tuning sessions"},
+};
 // delete_axis with cascade, in this order (foreign keys without ON DELETE action:
 // ilc_iterations.trial_id and tuning_tasks.trial_id → trials, so both kinds of session go before the
 // trials; the controllers' job_id and their evaluations' trial_id and job_id would be SET NULL if
@@ -46,18 +49,19 @@ constexpr const char* kCascadeDeletes[] = {
     "DELETE FROM axes WHERE id = ?",
 };
 
-bool has_dependents(Connection& connection, Id axis_id) {
-  for (const char* sql : kDependents) {
-    auto query = connection.prepare(sql);
+/// What refers to the axis: "trials", "ILC sessions", … (empty: nothing).
+std::vector<std::string> dependents(Connection& connection, Id axis_id) {
+  std::vector<std::string> out;
+  for (const Dependent& d : kDependents) {
+    auto query = connection.prepare(d.sql);
     query->bind_int64(1, axis_id);
-    if (query->step()) return true;
+    if (query->step()) out.emplace_back(d.what);
   }
-  return false;
+  return out;
 }
 
-bool has_any_field(const AxisUpdate& update) {
-  return update.name || update.structure || update.definition_json || update.inputs || update.outputs;
-}
+bool has_dependents(Connection& connection, Id axis_id) { return !dependents(connection, axis_id).empty(); }
+
 
 }  // namespace
 
@@ -118,22 +122,22 @@ std::optional<AxisRecord> SqliteRepository::update_axis(Id id, const AxisUpdate&
   return write([&](Connection& connection) -> std::optional<AxisRecord> {
     std::optional<AxisRecord> axis = find_axis(connection, id);
     if (!axis) return std::nullopt;
-    if (update.name) axis->name = *update.name;
-    if (update.structure) axis->structure = *update.structure;
-    if (update.definition_json) axis->definition_json = *update.definition_json;
-    if (update.inputs) axis->inputs = *update.inputs;
-    if (update.outputs) axis->outputs = *update.outputs;
-    axis->updated_at = clock_();
+    if (update.require_no_history) {
+      if (const std::vector<std::string> found = dependents(connection, id); !found.empty()) throw history_conflict(id, found);
+    }
+    apply_update(*axis, update, clock_());
     auto store = connection.prepare(
-        "UPDATE axes SET name = ?, structure = ?, definition_json = ?, inputs = ?, outputs = ?, updated_at = ? "
-        "WHERE id = ?");
+        "UPDATE axes SET name = ?, structure = ?, definition_json = ?, inputs = ?, outputs = ?, preset = ?, sample_time_s = ?, "
+        "updated_at = ? WHERE id = ?");
     store->bind_text(1, axis->name);
     store->bind_text(2, axis->structure);
     store->bind_text(3, axis->definition_json);
     store->bind_int64(4, axis->inputs);
     store->bind_int64(5, axis->outputs);
-    store->bind_text(6, axis->updated_at);
-    store->bind_int64(7, id);
+    store->bind_text(6, axis->preset);
+    store->bind_double(7, axis->sample_time_s);
+    store->bind_text(8, axis->updated_at);
+    store->bind_int64(9, id);
     store->run();
     return axis;
   });

@@ -128,6 +128,11 @@ void Daemon::check_job(const Json& job, const httplib::Headers& headers) const {
   }
   const SchemaCheck check(schemas.at("result_schema"));
   std::vector<std::string> problems = check.check(job.value("result", Json()), schemas["result_schema"], "result");
+  // The params as stored (normalized: defaults filled in, fields the daemon sets) are described
+  // by the kind's params_schema too, which is closed: nothing is stored that it does not name.
+  if (job.contains("params")) {
+    for (auto& p : SchemaCheck(schemas.at("params_schema")).check(job["params"], schemas["params_schema"], "params")) problems.push_back(std::move(p));
+  }
   // Signal names (GET /api/v1/jobs/{id} lists them) against the kind's x-signals, "{…}" a wildcard.
   for (const auto& name : job.value("signals", Json::array())) {
     bool known = false;
@@ -150,7 +155,7 @@ void Daemon::check_job(const Json& job, const httplib::Headers& headers) const {
     std::lock_guard lock(checks_mutex_);
     if (!checked_.insert(id).second) return;  // reported once
   }
-  for (const auto& p : problems) ADD_FAILURE() << "job " << id << " (" << kind << ") against its kind's result_schema: " << p;
+  for (const auto& p : problems) ADD_FAILURE() << "job " << id << " (" << kind << ") against its kind's schemas: " << p;
 }
 
 void Daemon::check_stored_jobs() const {

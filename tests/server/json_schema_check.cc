@@ -18,7 +18,7 @@ const std::set<std::string>& validated() {
 }
 
 const std::set<std::string>& annotations() {
-  static const std::set<std::string> k{"description", "default", "examples", "title", "discriminator", "contentMediaType"};
+  static const std::set<std::string> k{"description", "default", "examples", "title", "discriminator", "contentMediaType", "readOnly"};
   return k;
 }
 

@@ -7,7 +7,7 @@
 //   uniqueItems, minimum, maximum, exclusiveMinimum, exclusiveMaximum, minLength, maxLength,
 //   pattern (ECMAScript, searched), allOf, anyOf, oneOf.
 // Annotations are ignored (description, default, examples, title, discriminator,
-// contentMediaType, x-…). Any other keyword is reported by unknown_keywords(), so that a schema
+// contentMediaType, readOnly, x-…). Any other keyword is reported by unknown_keywords(), so that a schema
 // cannot use a keyword this oracle would silently skip.
 #include <nlohmann/json.hpp>
 #include <string>

@@ -15,10 +15,7 @@
 namespace fftune::testing {
 namespace {
 
-std::string repository_root() {
-  const std::string here = __FILE__;  // …/tests/server/load_test.cc
-  return here.substr(0, here.rfind("/tests/server/"));
-}
+std::string repository_root() { return FFTUNE_SOURCE_DIR; }
 
 TEST(Load, ShortMixedLoadHasNo5xxStoresEveryAnsweredUploadAndJobsDoNotStarveRequests) {
   const std::string python = "/usr/bin/python3";

@@ -550,7 +550,7 @@ TEST_F(MatApi, FilesTheFuzzersFoundAreRefusedWithA400) {
   // wild or null pointers, ask for allocations of exabytes, or leak (AddressSanitizer in the
   // fuzzer); the child process the daemon reads them in isolates that, and the upload is a 400
   // like that of any other damaged file. The trial count stays as it was.
-  const std::filesystem::path root = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "fuzz" / "regressions";
+  const std::filesystem::path root = std::filesystem::path(FFTUNE_SOURCE_DIR) / "fuzz" / "regressions";
   const int before = trial_count(axis_);
   int files = 0;
   for (const char* target : {"mat", "mat_v73"}) {

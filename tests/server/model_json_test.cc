@@ -104,7 +104,7 @@ bool all_finite(const Json& j) {
 // tf_*zeros_not_conjugate inputs (a pole near 3·10⁴ behind a delay) threw InvalidArgument out of
 // to_zpk: a wrong relative degree, and a conjugate pair of spurious zeros cut in half.
 TEST(ModelJson, EveryFuzzRegressionIsRefusedOrShownFinite) {
-  const auto dir = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "fuzz" / "regressions" / "model_json";
+  const auto dir = std::filesystem::path(FFTUNE_SOURCE_DIR) / "fuzz" / "regressions" / "model_json";
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     SCOPED_TRACE(entry.path().filename().string());

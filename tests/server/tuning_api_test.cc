@@ -136,8 +136,9 @@ TEST_F(TuningApi, SimRunJobAndRestartKeepTheState) {
   EXPECT_TRUE(is_problem(d().post_json(path + "/trials", {{"reference_id", r1_}, {"signals", {{"e", {0.0}}}}}), 400, "stage"));
 }
 
-// The stage never gets a feedforward above u_limit: the session is marked diverged instead.
-TEST_F(TuningApi, ULimitGuardMarksTheSessionDiverged) {
+// The stage never gets a feedforward above u_limit, and asking for it (a GET, which a read token
+// may make) changes nothing: the session stays as it was until its owner stops it.
+TEST_F(TuningApi, ULimitGuardRefusesTheFeedforwardAndTheGetChangesNothing) {
   const Json s = body_json(d().post_json(sessions(piezo_), {{"method", "basis"}, {"stage", "lab"}, {"estimator", "least_squares"}, {"u_limit", 1e-3}}));
   const std::string path = "/api/v1/tuning-sessions/" + std::to_string(s["id"].get<int>());
   VirtualStage rig(feng_piezo().simulator);
@@ -145,10 +146,17 @@ TEST_F(TuningApi, ULimitGuardMarksTheSessionDiverged) {
   const TrialSignals t = rig.run({ref.position, Signal::zeros(ref.length(), 1, 1e-4), std::nullopt});  // θ = 0: no feedforward
   const auto first = d().post_json(path + "/trials", upload(t, r1_));
   ASSERT_EQ(first->status, 200) << first->body;
-  EXPECT_TRUE(is_problem(d().get(path + "/feedforward?reference_id=" + std::to_string(r1_)), 409));
+  const Json before = body_json(d().get(path));
+  const auto refused = d().get(path + "/feedforward?reference_id=" + std::to_string(r1_));
+  EXPECT_TRUE(is_problem(refused, 409));
+  EXPECT_NE(refused->body.find("u_limit"), std::string::npos) << refused->body;
+  EXPECT_NE(refused->body.find("unchanged"), std::string::npos) << refused->body;
   const Json after = body_json(d().get(path));
-  EXPECT_EQ(after["status"], "diverged");
-  EXPECT_NE(after["status_reason"].get<std::string>().find("u_limit"), std::string::npos);
+  EXPECT_EQ(after, before);
+  EXPECT_EQ(after["status"], "waiting_for_trial");
+  const auto stopped = d().post_json(path + "/stop", Json::object());
+  ASSERT_EQ(stopped->status, 200) << stopped->body;
+  EXPECT_EQ(body_json(d().get(path))["status"], "stopped");
   EXPECT_TRUE(is_problem(d().post_json(path + "/trials", upload(t, r1_)), 409));
 }
 
