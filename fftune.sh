@@ -371,6 +371,8 @@ cmd_bench() {
   run_bench "$bin/bench/mdi_bench" --benchmark_min_time=0.2
   run_bench "$bin/bench/kernels_bench" --benchmark_min_time=0.2
   run_bench /usr/bin/python3 "$ROOT/bench/api_driver.py" "$bin/server/fftuned"
+  # Every job kind's memory estimate against its measured peak (docs/reliability.md "Job budgets").
+  run_bench /usr/bin/python3 "$ROOT/bench/job_memory.py" "$bin/server/fftuned"
   # Load: 8 clients for 60 s, job workers saturated in the second half (docs/reliability.md "Load").
   run_bench /usr/bin/python3 "$ROOT/bench/loadtest.py" "$bin/server/fftuned" --seconds 60 --clients 8
   # Scale-out over PostgreSQL: a throwaway cluster, stopped by the trap.

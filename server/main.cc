@@ -76,7 +76,7 @@ struct ConnectionOptions {
 
 int serve(const std::string& listen, int port, const std::string& storage_url, int http_threads, int workers, int compute_threads,
           double job_lease_s, std::int64_t max_samples, std::size_t max_body_mb, const std::string& port_file, const AuthOptions& auth_options,
-          const ConnectionOptions& connections) {
+          const ConnectionOptions& connections, const fftune::server::JobBudget& job_budget) {
   using namespace fftune;
   server::keep_large_buffers_in_the_heap();
   const auto auth = auth_config(auth_options, listen);
@@ -94,7 +94,7 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   char host[256] = "host";
   gethostname(host, sizeof host - 1);
   server::JobRunner jobs(*repo, workers, std::string(host) + "/fftuned-" + std::to_string(getpid()),
-                         std::chrono::milliseconds(static_cast<std::int64_t>(job_lease_s * 1000)));
+                         std::chrono::milliseconds(static_cast<std::int64_t>(job_lease_s * 1000)), job_budget);
   server::register_ilc_jobs(jobs, app);
   server::register_ff_jobs(jobs, app);
   app.jobs = &jobs;
@@ -234,6 +234,14 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(std::int64_t{2}, std::int64_t{100'000'000}));
   serve_cmd->add_option("--max-body-mb", max_body_mb, "largest request body (MiB)")->capture_default_str()->check(CLI::Range(1, 4096));
+  fftune::server::JobBudget job_budget;
+  std::size_t job_memory_mb = job_budget.max_bytes >> 20;
+  serve_cmd->add_option("--job-memory-mb", job_memory_mb, "memory one job may need, as estimated from its params (MiB); larger jobs are refused with 422")
+      ->capture_default_str()
+      ->check(CLI::Range(16, 1 << 20));
+  serve_cmd->add_option("--job-time-limit-s", job_budget.max_seconds, "run time one job may need, as estimated from its params (s); longer jobs are refused with 422")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e7));
   serve_cmd->add_option("--port-file", port_file, "write the bound port to this file (for scripts and tests)");
   AuthOptions auth;
   serve_cmd->add_option("--auth", auth.mode, "on (bearer tokens), off (loopback only), proxy; default: off on loopback, on elsewhere");
@@ -272,7 +280,11 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(cli, argc, argv);
   try {
-    if (serve_cmd->parsed()) return serve(listen, port, storage_url, http_threads, workers, compute_threads, job_lease_s, max_samples, max_body_mb, port_file, auth, connections);
+    if (serve_cmd->parsed()) {
+      job_budget.max_bytes = job_memory_mb << 20;
+      return serve(listen, port, storage_url, http_threads, workers, compute_threads, job_lease_s, max_samples, max_body_mb, port_file, auth, connections,
+                   job_budget);
+    }
     if (token_create_cmd->parsed()) return token_create(storage_url, token_user, token_role, token_days);
     if (token_list_cmd->parsed()) return token_list(storage_url);
     if (token_revoke_cmd->parsed()) return token_revoke(storage_url, token_key);

@@ -34,6 +34,12 @@ class InvalidArgument : public std::invalid_argument {
   std::string reason_;
 };
 
+/// Thrown when a procedure is cancelled through its progress or keep-going callback.
+class Cancelled : public std::runtime_error {
+ public:
+  Cancelled() : std::runtime_error("cancelled") {}
+};
+
 /// A numerical routine failed to produce a result for valid input (e.g. no convergence).
 class NumericalFailure : public std::runtime_error {
  public:

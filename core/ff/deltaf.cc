@@ -3,6 +3,7 @@
 #include <Eigen/QR>
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -23,6 +24,10 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // model over-parameterized.
 constexpr double kRankTolerance = 1e-10;
 constexpr int kMaxOrder = 60;
+
+// Rows per block of the TSQR: at least K (so that one block spans R), at least 1024 (so that
+// the stacked R is a small part of each QR: ≤ (1 + K/1024) × the flops of one QR of all rows).
+Eigen::Index row_block(Eigen::Index columns) { return std::max<Eigen::Index>(columns, 1024); }
 
 struct Data {
   Eigen::VectorXd t, x;
@@ -361,19 +366,44 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
   const Eigen::Index target_col = K - 1;
 
   // Every distinct column, scaled to unit norm (zero columns, e.g. shifts past the data, stay).
-  Eigen::MatrixXd C(N, K);
-  for (int k = 1; k <= Na; ++k) C.col(lag_col(k)) = target_lag(data.t, k);
-  for (int s = s_min; s <= s_max; ++s) C.col(shift_col(s)) = input_shift(data.x, s);
-  C.col(target_col) = data.t;
   Eigen::VectorXd norms(K);
-  for (Eigen::Index j = 0; j < K; ++j) {
-    norms(j) = C.col(j).norm();
-    if (norms(j) > 0.0) C.col(j) /= norms(j);
+  for (int k = 1; k <= Na; ++k) norms(lag_col(k)) = k < N ? data.t.head(N - k).norm() : 0.0;
+  for (int s = s_min; s <= s_max; ++s) {
+    const Eigen::Index a = std::max<Eigen::Index>(0, s), b = std::min<Eigen::Index>(N, N + s);  // x(i + s) for i + s in [0, N)
+    norms(shift_col(s)) = b > a ? data.x.segment(a, b - a).norm() : 0.0;
   }
-  // One Householder QR: for any subset S of columns, min ‖C_S θ − c_t‖ = min ‖R_S θ − r_t‖.
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(C);
-  const Eigen::MatrixXd R = qr.matrixQR().topRows(K).triangularView<Eigen::Upper>();
-  C.resize(0, 0);
+  norms(target_col) = data.t.norm();
+  Eigen::VectorXd inverse(K);
+  for (Eigen::Index j = 0; j < K; ++j) inverse(j) = norms(j) > 0.0 ? 1.0 / norms(j) : 1.0;
+  const auto stop_if_asked = [&spec] {
+    if (spec.keep_going && !spec.keep_going()) throw Cancelled();
+  };
+  // R by row blocks: for any subset S of columns, min ‖C_S θ − c_t‖ = min ‖R_S θ − r_t‖, and the
+  // R of [R_so_far; next rows] is the R of all rows so far (TSQR).
+  const Eigen::Index row_count = row_block(K);
+  Eigen::MatrixXd stack(K + row_count, K);
+  Eigen::Index have = 0;  // rows of stack holding R so far
+  for (Eigen::Index r0 = 0; r0 < N; r0 += row_count) {
+    stop_if_asked();
+    const Eigen::Index rows = std::min(row_count, N - r0);
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      const Eigen::Index row = r0 + i;
+      auto out = stack.row(have + i);
+      for (int k = 1; k <= Na; ++k) out(lag_col(k)) = row >= k ? data.t(row - k) : 0.0;
+      for (int s = s_min; s <= s_max; ++s) {
+        const Eigen::Index at = row + s;
+        out(shift_col(s)) = at >= 0 && at < N ? data.x(at) : 0.0;
+      }
+      out(target_col) = data.t(row);
+    }
+    stack.middleRows(have, rows).array().rowwise() *= inverse.transpose().array();
+    Eigen::Ref<Eigen::MatrixXd> used = stack.topRows(have + rows);
+    Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(used);
+    have = std::min(K, have + rows);
+    stack.topRows(have).triangularView<Eigen::StrictlyLower>().setZero();
+  }
+  Eigen::MatrixXd R = stack.topRows(K).triangularView<Eigen::Upper>();
+  stack.resize(0, 0);
   const Eigen::VectorXd rt = R.col(target_col);
   const double t_norm = norms(target_col);
 
@@ -463,12 +493,21 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
   const int n_count = spec.n_max - spec.n_min + 1;
   const int tasks = (spec.d_max - spec.d_min + 1) * n_count;
   std::vector<std::vector<DeltaFCandidate>> per_task(static_cast<std::size_t>(tasks));
-  const auto task = [&](int i) { search_dn(spec.d_min + i / n_count, spec.n_min + i % n_count, per_task[static_cast<std::size_t>(i)]); };
+  std::atomic<bool> cancelled{false};
+  const auto task = [&](int i) {
+    if (cancelled.load(std::memory_order_relaxed)) return;
+    if (spec.keep_going && !spec.keep_going()) {
+      cancelled = true;
+      return;
+    }
+    search_dn(spec.d_min + i / n_count, spec.n_min + i % n_count, per_task[static_cast<std::size_t>(i)]);
+  };
   if (spec.parallel_for) {
     spec.parallel_for(tasks, task);
   } else {
     for (int i = 0; i < tasks; ++i) task(i);
   }
+  if (cancelled) throw Cancelled();
   DeltaFSearchResult result;
   result.candidates.reserve(static_cast<std::size_t>(tasks) * static_cast<std::size_t>(M - spec.m_min + 1));
   for (auto& block : per_task) result.candidates.insert(result.candidates.end(), block.begin(), block.end());
@@ -558,6 +597,33 @@ DeltaFSearchResult search_deltaf_independent(const Signal& target, const Signal&
   summarize(result, spec, data, input_kind,
             [&](int d, int m, int n) { return fit_deltaf(target, input, input_kind, d, m, n); });
   return result;
+}
+
+DeltaFSearchCost deltaf_search_cost(const DeltaFSearchSpec& spec, Eigen::Index samples, int threads) {
+  DeltaFSearchCost c;
+  const double N = static_cast<double>(samples);
+  const double M = spec.m_max, Na = spec.n_max;
+  const double K = Na + (static_cast<double>(spec.d_max) - spec.d_min + M + 1) + 1;
+  c.columns = static_cast<Eigen::Index>(K);
+  const double block = std::max(K, 1024.0);
+  const double q_max = Na + M + 1;
+  const double workers = std::max(1, threads);
+  const double d_count = static_cast<double>(spec.d_max) - spec.d_min + 1, n_count = static_cast<double>(spec.n_max) - spec.n_min + 1;
+  const double candidates = d_count * n_count * (M - spec.m_min + 1);
+  // Heap: the signals (prepare's copies), the stacked block and its QR's coefficients, R, then per
+  // worker the (d, n) block with its QR copy and R₂, the kLanes output buffers of N samples, and
+  // the candidate lists (per task and merged).
+  c.bytes = 8.0 * (2.0 * N + (K + block + 2.0) * K + K * K + 2.0 * K) +
+            workers * 8.0 * (2.0 * K * q_max + q_max * q_max + 4.0 * K + kLanes * N + 4.0 * N) + 2.0 * 64.0 * candidates;
+  // Flops: the blocks' QRs (2 (K + b) K² each), the (d, n) QRs (2 K q²) and Qᵀ r (4 K q), and
+  // every candidate's output error (its filter over N samples, 2 (m + n + 1) per sample).
+  double per_dn = 0.0;
+  for (int n = spec.n_min; n <= spec.n_max; ++n) per_dn += 2.0 * K * (n + M + 1) * (n + M + 1) + 4.0 * K * (n + M + 1);
+  double filters = 0.0;
+  for (int n = spec.n_min; n <= spec.n_max; ++n)
+    for (int m = spec.m_min; m <= spec.m_max; ++m) filters += 2.0 * N * (m + n + 1);
+  c.flops = std::ceil(N / block) * 2.0 * (K + block) * K * K + d_count * per_dn + d_count * filters;
+  return c;
 }
 
 }  // namespace fftune

@@ -71,7 +71,23 @@ struct DeltaFSearchSpec {
   /// one (the daemon's jobs and the benchmark do). Unset: one after another. The result does not
   /// depend on it; the oracle search_deltaf_independent ignores it.
   std::function<void(int count, const std::function<void(int)>& task)> parallel_for = nullptr;
+  /// Asked between row blocks of the QR and between (d, n) tasks (each a fraction of a second
+  /// at the largest sizes the daemon's budget allows); false: search_deltaf throws Cancelled.
+  /// Called from the threads parallel_for runs tasks on. Unset: never cancelled.
+  std::function<bool()> keep_going = nullptr;
 };
+
+/// What search_deltaf will take for `samples` samples on `threads` threads: its peak heap and
+/// its floating-point operations (the row-block QR, the per-(d, n) QRs of R's columns, the
+/// output errors of every candidate), counted from the spec before anything is allocated, so
+/// that a caller can refuse a search that would not fit (d = [0, 24999] at N = 10⁵ once built a
+/// 20 GB matrix).
+struct DeltaFSearchCost {
+  Eigen::Index columns = 0;  ///< K: distinct regressor columns (n_max + d_max − d_min + m_max + 2)
+  double bytes = 0.0;        ///< upper bound of the heap the search allocates
+  double flops = 0.0;        ///< floating-point operations (multiply-adds count two)
+};
+DeltaFSearchCost deltaf_search_cost(const DeltaFSearchSpec& spec, Eigen::Index samples, int threads = 1);
 /// @throws InvalidArgument("d" | "m" | "n") for an empty range, m or n < 0 or > 60, |d| ≥ N/4,
 ///         or more parameters than samples (n + m + 1 ≥ N), naming the range.
 void validate(const DeltaFSearchSpec& spec, Eigen::Index samples);
@@ -106,12 +122,16 @@ struct DeltaFSearchResult {
   std::string selection_rule;
 };
 
-/// The fast search: one Householder QR of the N × K matrix of every distinct column (the n_max
-/// target lags, the input shifted by d_min − m_max … d_max, the target), then per (d, n) one QR
-/// of the K × (n + m_max + 1) block of R — whose leading columns solve every m at once (order-
-/// recursive least squares). Cost O(N K² + D·N_n·K·(n+M)² + Σ N (m + n)) for the output errors.
+/// The fast search: the R factor of the N × K matrix of every distinct column (the n_max target
+/// lags, the input shifted by d_min − m_max … d_max, the target, each scaled to unit norm),
+/// computed by Householder QR over blocks of max(K, 1024) rows stacked under the R so far (TSQR:
+/// the N × K matrix is never formed, memory O(K² + K·block)); then per (d, n) one QR of the
+/// K × (n + m_max + 1) block of R — whose leading columns solve every m at once (order-recursive
+/// least squares). Cost O(N K² + D·N_n·K·(n+M)² + Σ N (m + n)) for the output errors
+/// (deltaf_search_cost counts it).
 /// @throws InvalidArgument("target" | "input") on length/sample-time mismatch, non-finite or
-///         all-zero signals, more than one channel; as validate().
+///         all-zero signals, more than one channel; as validate(); Cancelled when
+///         spec.keep_going says so.
 DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, DeltaFInput input_kind,
                                  const DeltaFSearchSpec& spec);
 

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/error.h"
 #include "core/ilc/bandwidth_profile.h"
 #include "core/ilc/learner.h"
 #include "core/ilc/wigner_ville.h"
@@ -20,12 +21,6 @@ namespace fftune {
 
 /// progress(fraction 0…1, message) → false cancels.
 using ProgressFn = std::function<bool(double, const std::string&)>;
-
-/// Thrown when a procedure is cancelled through its progress callback.
-class Cancelled : public std::runtime_error {
- public:
-  Cancelled() : std::runtime_error("cancelled") {}
-};
 
 struct LearningSpec {
   int iterations = 10;                 ///< learning iterations per candidate

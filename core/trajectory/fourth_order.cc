@@ -96,8 +96,9 @@ double peak(const std::vector<double>& v) {
 
 }  // namespace
 
-FourthOrderProfile plan_fourth_order(const FourthOrderSpec& spec, double sample_time_s) {
-  require_sample_time(sample_time_s, "sample_time_s");
+namespace {
+
+void check_bounds(const FourthOrderSpec& spec) {
   FFTUNE_CHECK_ARG(std::isfinite(spec.distance) && spec.distance != 0.0, "distance",
                    "must be finite and non-zero, got " + format_number(spec.distance));
   require_positive(spec.velocity, "velocity");
@@ -106,6 +107,19 @@ FourthOrderProfile plan_fourth_order(const FourthOrderSpec& spec, double sample_
   require_positive(spec.snap, "snap");
   FFTUNE_CHECK_ARG(std::isfinite(spec.lead_in_s) && spec.lead_in_s >= 0.0, "lead_in_s", "must be finite and >= 0");
   FFTUNE_CHECK_ARG(std::isfinite(spec.dwell_s) && spec.dwell_s >= 0.0, "dwell_s", "must be finite and >= 0");
+}
+
+}  // namespace
+
+double planned_duration_s(const FourthOrderSpec& spec) {
+  check_bounds(spec);
+  const Durations t = continuous_durations(spec.snap, spec.jerk, spec.acceleration, spec.velocity, std::abs(spec.distance));
+  return 8.0 * t.ts + 4.0 * t.tj + 2.0 * t.ta + t.tv + spec.lead_in_s + spec.dwell_s;
+}
+
+FourthOrderProfile plan_fourth_order(const FourthOrderSpec& spec, double sample_time_s) {
+  require_sample_time(sample_time_s, "sample_time_s");
+  check_bounds(spec);
   const double T = sample_time_s;
   const double D = std::abs(spec.distance);
   const double sign = spec.distance > 0 ? 1.0 : -1.0;

@@ -39,6 +39,12 @@ struct FourthOrderProfile {
   Eigen::Index move_end_sample;       ///< first sample at rest at the target
 };
 
+/// The duration of the planned move in continuous time (8 t_s + 4 t_j + 2 t_a + t_v) plus the
+/// lead-in and the dwell: what plan_fourth_order will generate, to within the rounding of each
+/// phase up to whole samples (at most 15 samples more). Cheap: for checking a size before
+/// anything is generated. @throws InvalidArgument as plan_fourth_order for the bounds.
+double planned_duration_s(const FourthOrderSpec& spec);
+
 /// @throws InvalidArgument naming the offending field ("distance", "velocity", …, "lead_in_s",
 ///         "dwell_s", "sample_time_s") for non-finite, zero or negative values; ("distance")
 ///         if the move would need more than 10^7 samples.

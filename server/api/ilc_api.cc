@@ -112,7 +112,7 @@ void register_ilc_api(Router& router, App& app) {
     require_session(app, id);
     const Json body = parse_object(req.body);
     const std::int64_t n = require_integer(body, "iterations", "", 1, 1000);
-    const storage::JobRecord job = app.jobs->submit("ilc_run", {{"session_id", id}, {"iterations", n}}, req.user);
+    const storage::JobRecord job = app.jobs->submit("ilc_run", {{"session_id", id}, {"iterations", n}}, req.user).record;
     Response r = Response::json(202, dump({{"job_id", job.id}, {"status", job.status}, {"href", "/api/v1/jobs/" + std::to_string(job.id)}}));
     r.headers["Location"] = "/api/v1/jobs/" + std::to_string(job.id);
     return r;

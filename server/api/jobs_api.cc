@@ -54,11 +54,14 @@ void register_jobs_api(Router& router, App& app) {
 
   router.post("/api/v1/jobs", "submit a job {\"kind\",\"params\"} → 202", [&app](const Request& req) {
     const Json body = parse_object(req.body);
+    require_known_fields(body, {"kind", "params"}, "");
     const std::string kind = require_string(body, "kind", "", 64);
     const Json params = body.contains("params") ? body["params"] : Json::object();
-    const storage::JobRecord job = app.jobs->submit(kind, params, req.user);
-    Response r = Response::json(202, dump(job_to_json(job, {})));
-    r.headers["Location"] = "/api/v1/jobs/" + std::to_string(job.id);
+    const Submitted submitted = app.jobs->submit(kind, params, req.user);
+    Json answer = job_to_json(submitted.record, {});
+    answer["estimate"] = submitted.cost.to_json();
+    Response r = Response::json(202, dump(answer));
+    r.headers["Location"] = "/api/v1/jobs/" + std::to_string(submitted.record.id);
     return r;
   }, BodyLimit::kSignals);
 

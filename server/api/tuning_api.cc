@@ -116,7 +116,7 @@ void register_tuning_api(Router& router, App& app) {
                 require_tuning(app, id);
                 Json params = parse_object(req.body);
                 params["session_id"] = id;
-                const storage::JobRecord job = app.jobs->submit("tuning_run", params, req.user);
+                const storage::JobRecord job = app.jobs->submit("tuning_run", params, req.user).record;
                 Response r = Response::json(202, dump({{"job_id", job.id}, {"status", job.status}, {"href", "/api/v1/jobs/" + std::to_string(job.id)}}));
                 r.headers["Location"] = "/api/v1/jobs/" + std::to_string(job.id);
                 return r;

@@ -149,7 +149,14 @@ void validate_history_records(const storage::AxisHistory& h, const InputLimits& 
     one_of(t.source, kStages, "trial", t.id, "source");
     same_sample_time(t.sample_time_s, axis.sample_time_s, "trial", t.id);
     length(t.length, limits, "trial", t.id);
-    if (!t.applied_json.empty()) (void)document(t.applied_json, kMaxAppliedBytes, false, "trial", t.id, "applied_json");
+    if (!t.applied_json.empty()) {
+      const Json applied = document(t.applied_json, kMaxAppliedBytes, false, "trial", t.id, "applied_json");
+      try {
+        require_valid_applied(applied, "applied_json");
+      } catch (const ApiError& e) {
+        refuse("trial", t.id, "applied_json", e.detail());
+      }
+    }
     (void)document(t.metrics_json, kMaxDocumentBytes, false, "trial", t.id, "metrics_json");
     for (const auto& s : t.signals) {
       one_of(s.name, known_trial_signals, "trial", t.id, "signals." + s.name);

@@ -25,13 +25,12 @@
 
 #include "server/io/history_archive.h"
 #include "server/json/json_util.h"
+#include "server/json/trial_json.h"
 #include "storage/history.h"
 
 namespace fftune::server {
 
 inline constexpr std::size_t kMaxDocumentBytes = std::size_t{64} << 20;
-/// The most a trial's "applied" may hold, serialized (the API refuses more with a 400).
-inline constexpr std::size_t kMaxAppliedBytes = std::size_t{16} << 10;
 
 /// @throws HistoryArchiveError naming the first record that breaks a rule, its field and why.
 void validate_history_records(const storage::AxisHistory& history, const InputLimits& limits);

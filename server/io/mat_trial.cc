@@ -7,6 +7,7 @@
 
 #include "server/http/problem.h"
 #include "server/io/mat_file.h"
+#include "server/json/trial_json.h"
 
 namespace fftune::server {
 namespace {
@@ -148,7 +149,7 @@ MatVariableMap parse_mat_map(const std::vector<std::string>& parameters) {
 }
 
 storage::NewTrial trial_from_mat(std::string_view bytes, const TrialContext& c, const MatVariableMap& map, const Json& applied) {
-  if (!applied.is_object()) throw ApiError::bad_request("must be an object", "applied");
+  require_valid_applied(applied);
   try {
     std::set<std::string> mapped_variables;
     for (const auto& [_, v] : map.variables) mapped_variables.insert(v);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/common/format.h"
 #include "core/ff/procedures.h"
 #include "core/lti/stability.h"
 #include "core/metrics/metrics.h"
@@ -278,6 +279,30 @@ ExplicitSearch explicit_search(const Json& p, const InputLimits& limits) {
   return {Signal(t, T), Signal(x, T)};
 }
 
+// ---- costs (server/jobs/job_cost.h) -------------------------------------------------------------
+
+JobCost deltaf_cost(const Json& p, double samples, int threads) {
+  const DeltaFSearchCost d = deltaf_search_cost(search_spec_from(p), static_cast<Eigen::Index>(samples), threads);
+  JobCost c;
+  c.bytes = d.bytes;
+  c.seconds = d.flops / kFlopsPerSecond;
+  c.field = "params.d";
+  c.basis = "ΔF search over " + std::to_string(d.columns) + " regressor columns of " + format_number(samples) + " samples";
+  return c;
+}
+
+/// The shape of an ff_fit / deltaf_search target: an ILC session's reference, or the axis and
+/// reference given, or (explicit form) the target array alone.
+JobShape target_shape(App& app, const Json& p) {
+  if (p.contains("ilc_session_id")) {
+    const auto s = app.repo.get_ilc_session(p.at("ilc_session_id"));
+    if (!s) throw ApiError::unprocessable("ILC session does not exist", "params.ilc_session_id");
+    return job_shape(app, s->axis_id, s->reference_id);
+  }
+  if (p.contains("axis_id")) return job_shape(app, p.at("axis_id"), p.at("reference_id"));
+  return explicit_shape(static_cast<double>(p.at("target").size()));
+}
+
 // ---- the kinds ---------------------------------------------------------------------------------
 
 JobKind pipeline_kind(App& app) {
@@ -324,6 +349,7 @@ JobKind pipeline_kind(App& app) {
         spec.basis.terms = terms_from(p, "terms", spec.basis.terms);
         spec.deltaf_input = input_kind_from(p);
         spec.search = search_spec_from(p, app.compute_threads);
+        spec.search.keep_going = [&ctx] { return ctx.keep_going(); };
         VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
         const PipelineResult r = core_call([&] { return run_pipeline(*ar.axis.model, stage, ar.ref, others, spec, progress_of(ctx)); });
 
@@ -363,6 +389,18 @@ JobKind pipeline_kind(App& app) {
                       {"controller_ids", ids},
                       {"plots", {"basis_fit", "deltaf_per_d", "deltaf_fit", "errors", "bode"}}};
         return out;
+      },
+      [&app](const Json& p) {
+        const JobShape shape = job_shape(app, p.at("axis_id"), p.at("reference_id"));
+        JobShape longest = shape;
+        for (const auto& id : p.at("evaluate_reference_ids")) {
+          const JobShape other = job_shape(app, p.at("axis_id"), id.get<std::int64_t>());
+          longest.samples = std::max(longest.samples, other.samples);
+        }
+        const double iterations = p.at("ilc_iterations").get<double>();
+        const double evaluations = 4.0 * static_cast<double>(1 + p.at("evaluate_reference_ids").size());
+        return trials_cost(shape, 2.0 * iterations, 3.0, "params.ilc_iterations") + trials_cost(longest, evaluations, 1.0, "params.evaluate_reference_ids") +
+               deltaf_cost(p, shape.samples, app.compute_threads);
       }};
 }
 
@@ -394,6 +432,15 @@ JobKind ff_fit_kind(App& app) {
         result["plots"] = {"basis_fit"};
         const double T = t.ar.axis.record.sample_time_s;
         return JobOutput{result, {{"ilc_signal", t.signal}, {"basis_fit", Signal(t.signal.samples() - Eigen::MatrixXd(fit.residual), T)}}};
+      },
+      [&app](const Json& p) {
+        const JobShape shape = target_shape(app, p);
+        JobCost c;
+        c.bytes = 8.0 * shape.samples * 3.0 * (5.0 + 4.0);  // regressor, its QR, target, residual
+        c.seconds = 4.0 * shape.samples * 25.0 / kFlopsPerSecond;
+        c.field = "params.reference_id";
+        c.basis = "a least-squares fit over " + format_number(shape.samples) + " samples";
+        return c;
       }};
 }
 
@@ -424,7 +471,9 @@ JobKind deltaf_kind(App& app) {
         const Json& p = ctx.params();
         if (is_explicit_search(p)) {
           const ExplicitSearch e = explicit_search(p, app.limits);
-          const DeltaFSearchResult r = core_call([&] { return search_deltaf(e.target, e.input, input_kind_from(p), search_spec_from(p, app.compute_threads)); });
+          DeltaFSearchSpec spec = search_spec_from(p, app.compute_threads);
+          spec.keep_going = [&ctx] { return ctx.keep_going(); };
+          const DeltaFSearchResult r = core_call([&] { return search_deltaf(e.target, e.input, input_kind_from(p), spec); });
           JobOutput out;
           out.signals.push_back({"target", e.target});
           if (r.found) out.signals.push_back({"deltaf_output", r.best_model.apply(e.input)});
@@ -434,9 +483,9 @@ JobKind deltaf_kind(App& app) {
         }
         const Target t = load_target(app, p);
         const DeltaFInput kind = input_kind_from(p);
-        const DeltaFSearchResult r = core_call([&] {
-          return search_deltaf(t.signal, t.ar.ref.derivative(kind == DeltaFInput::kSnap ? 4 : 2), kind, search_spec_from(p, app.compute_threads));
-        });
+        DeltaFSearchSpec spec = search_spec_from(p, app.compute_threads);
+        spec.keep_going = [&ctx] { return ctx.keep_going(); };
+        const DeltaFSearchResult r = core_call([&] { return search_deltaf(t.signal, t.ar.ref.derivative(kind == DeltaFInput::kSnap ? 4 : 2), kind, spec); });
         if (!ctx.progress(0.9, "search done")) throw Cancelled();
         Json result = search_json(r);
         JobOutput out;
@@ -455,6 +504,17 @@ JobKind deltaf_kind(App& app) {
         result["plots"] = {"deltaf_per_d", "deltaf_fit"};
         out.result = result;
         return out;
+      },
+      [&app](const Json& p) {
+        const JobShape shape = target_shape(app, p);
+        JobCost data;
+        // Explicit arrays arrive in the params: their text and DOM as the worker reads them and
+        // their copies as signals (measured 380 B a sample); otherwise the target, the
+        // reference's derivatives and the best output.
+        data.bytes = 8.0 * shape.samples * (p.contains("input") ? 64.0 : 16.0);
+        data.field = p.contains("input") ? "params.target" : "params.reference_id";
+        data.basis = "the target and input of " + format_number(shape.samples) + " samples";
+        return deltaf_cost(p, shape.samples, app.compute_threads) + data;
       }};
 }
 
@@ -508,6 +568,18 @@ JobKind evaluate_kind(App& app) {
         }
         out.result = {{"controller_id", c->id}, {"evaluations", evaluations}, {"plots", {"errors"}}};
         return out;
+      },
+      [&app](const Json& p) {
+        const auto c = app.repo.get_controller(p.at("controller_id"));
+        if (!c) throw ApiError::unprocessable("controller does not exist", "params.controller_id");
+        double trials = 0.0;
+        JobShape longest;
+        for (const auto& id : p.at("reference_ids")) {
+          const JobShape one = job_shape(app, c->axis_id, id.get<std::int64_t>());
+          if (one.samples > longest.samples) longest = one;
+          trials += 1.0;
+        }
+        return trials_cost(longest, trials, 2.0, "params.reference_ids");
       }};
 }
 
@@ -590,6 +662,17 @@ JobKind tuning_kind(App& app, TuningMethod method) {
           for (BasisTerm b : terms) result["terms"].push_back(to_string(b));
         }
         return JobOutput{result, {{"final_error", t.e}}};
+      },
+      [&app, mdi](const Json& p) {
+        double tasks = 0.0;
+        const JobShape shape = schedule_shape(app, p.at("axis_id"), p.at("schedule"), tasks);
+        // The instruments, regressors and their bootstrap copies: 4 columns per parameter of θ.
+        const double theta = mdi ? static_cast<double>(optional_integer(p, "taps", "params", 1, 64).value_or(4))
+                                 : static_cast<double>(p.contains("terms") ? p["terms"].size() : 4);
+        JobCost estimator;
+        estimator.bytes = 8.0 * shape.samples * 4.0 * theta;
+        estimator.seconds = tasks * shape.samples * 8.0 * theta * theta / kFlopsPerSecond;
+        return trials_cost(shape, 2.0 * tasks, 3.0, "params.schedule") + estimator;
       }};
 }
 
@@ -647,6 +730,12 @@ JobKind compare_kind(App& app) {
         for (const auto& [m, e] : r.last_errors) out.signals.push_back({"error_" + m, e});
         out.result = {{"methods", spec.methods}, {"iterations", iterations}, {"controller_ids", ids}, {"plots", {"iterations", "errors", "bode"}}};
         return out;
+      },
+      [&app](const Json& p) {
+        double tasks = 0.0;
+        const JobShape shape = schedule_shape(app, p.at("axis_id"), p.at("schedule"), tasks);
+        const double methods = static_cast<double>(p.at("methods").size());
+        return trials_cost(shape, methods * tasks, 3.0, "params.schedule") + noilc_cost(shape, tasks, "params.schedule");
       }};
 }
 
@@ -713,6 +802,16 @@ JobKind tuning_run_kind(App& app) {
         result["session_id"] = id;
         result["plots"] = {"iterations"};
         return JobOutput{result, {}};
+      },
+      [&app](const Json& p) {
+        const auto session = app.repo.get_tuning_session(p.at("session_id"));
+        if (!session) throw ApiError::unprocessable("tuning session does not exist", "params.session_id");
+        double tasks = 0.0;
+        const JobShape shape = schedule_shape(app, session->axis_id, p.at("schedule"), tasks);
+        JobCost estimator;  // as iv_tuning and mdi_ilc, with θ of at most 64 parameters
+        estimator.bytes = 8.0 * shape.samples * 4.0 * static_cast<double>(Json::parse(session->theta_json).size());
+        estimator.seconds = tasks * shape.samples * 8.0 * 64.0 * 64.0 / kFlopsPerSecond;
+        return trials_cost(shape, tasks, 3.0, "params.schedule") + estimator;
       }};
 }
 

@@ -3,8 +3,10 @@
 #include "server/jobs/job_support.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/common/error.h"
+#include "core/common/format.h"
 #include "core/ilc/procedures.h"
 #include "core/ilc/wigner_ville.h"
 #include "core/stage/virtual_stage.h"
@@ -121,6 +123,14 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         Json history = Json::array();
         for (const auto& h : s.learner->history()) history.push_back({{"iteration", h.iteration}, {"rms", per_axis(h.rms)}, {"max", per_axis(h.max_abs)}});
         return JobOutput{{{"session_id", id}, {"status", to_string(s.learner->status())}, {"iteration", s.learner->iteration()}, {"history", history}}, {}};
+      },
+      [&app](const Json& p) {
+        const auto session = app.repo.get_ilc_session(p.at("session_id"));
+        if (!session) throw ApiError::unprocessable("ILC session does not exist", "params.session_id");
+        const JobShape shape = job_shape(app, session->axis_id, session->reference_id);
+        const double iterations = p.at("iterations").get<double>();
+        const JobCost c = trials_cost(shape, iterations, 3.0, "params.iterations");
+        return session->algorithm == "noilc" ? c + noilc_cost(shape, iterations, "params.iterations") : c;
       }});
 
   runner.add_kind(JobKind{
@@ -151,6 +161,14 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         JobOutput out{{{"max_convergent_hz", r.max_convergent_hz}, {"steps", steps}, {"plots", {"bandwidth_search"}}}, {}};
         if (r.best_error.length() > 0) out.signals.push_back({"best_error", r.best_error});
         return out;
+      },
+      [&app](const Json& p) {
+        const JobShape shape = job_shape(app, p.at("axis_id"), p.at("reference_id"));
+        const double T = app.axes.get(app.repo, p.at("axis_id"), app.limits).record.sample_time_s;
+        const double max_hz = optional_number(p, "max_hz", "params").value_or(0.0) > 0 ? p.at("max_hz").get<double>() : 0.5 / T;
+        const double steps = std::max(1.0, std::floor((max_hz - p.at("start_hz").get<double>()) / p.at("step_hz").get<double>()) + 1.0);
+        const LearningSpec learning = learning_spec(p, "params");
+        return trials_cost(shape, steps * learning.iterations, 3.0, "params.step_hz", learning.support);
       }});
 
   runner.add_kind(JobKind{
@@ -185,6 +203,22 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         }
         out.result["frequency_bins"] = out.signals.back().signal.channels();
         return out;
+      },
+      [&app](const Json& p) {
+        const auto t = app.repo.get_trial(p.at("trial_id"), false);
+        if (!t) throw ApiError::unprocessable("trial does not exist", "params.trial_id");
+        const double N = static_cast<double>(t->length);
+        const double window = p.at("window").get<double>();
+        const double M = std::exp2(std::ceil(std::log2(2.0 * window + 1.0)));
+        JobCost c;
+        // The M × N map of one channel at a time (and 10 % for its FFT rows and the allocator),
+        // its decimated copy (1500 columns) and the trial's signals (measured: 0.96 of this).
+        c.bytes = 1.1 * 8.0 * M * N + 8.0 * 1500.0 * M + 8.0 * N * 16.0;
+        const auto axis = app.repo.get_axis(t->axis_id);
+        c.seconds = 6.0 * (axis ? axis->outputs : 1) * N * M * std::log2(M) / kFlopsPerSecond;
+        c.field = "params.window";
+        c.basis = "a Wigner–Ville map of " + format_number(M) + " bins × " + format_number(N) + " samples";
+        return c;
       }});
 
   runner.add_kind(JobKind{
@@ -250,6 +284,23 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
           out.signals.push_back({"wvtf_" + std::to_string(c), wvtf_signal(wigner_ville(r.lti_error, spec.wigner_window, c), T, 1500)});
         }
         return out;
+      },
+      [&app](const Json& p) {
+        const JobShape shape = job_shape(app, p.at("axis_id"), p.at("reference_id"));
+        const LearningSpec learning = learning_spec(p, "params");
+        const double T = app.axes.get(app.repo, p.at("axis_id"), app.limits).record.sample_time_s;
+        // The bandwidth search (unless Ω*_LTI is given), then the candidate profiles (β × α × widths).
+        const double steps = p.contains("lti_bandwidth_hz") ? 0.0 : std::floor(0.5 / T / optional_number(p, "step_hz", "params").value_or(50.0));
+        const auto count = [&](const char* key, double fallback) { return p.contains(key) ? static_cast<double>(p[key].size()) : fallback; };
+        const double candidates = count("beta_fractions", 3.0) * count("alpha_factors", 3.0) * count("alpha_widths", 3.0) + 2.0;
+        const double window = static_cast<double>(optional_integer(p, "wigner_window", "params", 1, 4096).value_or(64));
+        const double M = std::exp2(std::ceil(std::log2(2.0 * window + 1.0)));
+        JobCost map;
+        map.bytes = 1.1 * 8.0 * M * shape.samples + 8.0 * 1500.0 * M;
+        map.seconds = 6.0 * shape.channels * shape.samples * M * std::log2(M) / kFlopsPerSecond;
+        map.field = "params.wigner_window";
+        map.basis = "Wigner–Ville maps of " + format_number(M) + " bins";
+        return trials_cost(shape, (steps + candidates) * learning.iterations, 4.0, "params.iterations", learning.support) + map;
       }});
 
   runner.add_kind(JobKind{
@@ -292,6 +343,11 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         Json history = Json::array();
         for (const auto& h : s.learner->history()) history.push_back({{"iteration", h.iteration}, {"rms", per_axis(h.rms)}, {"max", per_axis(h.max_abs)}});
         return JobOutput{{{"session_id", rec.id}, {"history", history}, {"status", to_string(s.learner->status())}}, {}};
+      },
+      [&app](const Json& p) {
+        const JobShape shape = job_shape(app, p.at("axis_id"), p.at("reference_id"));
+        const double iterations = p.at("iterations").get<double>();
+        return trials_cost(shape, iterations, 3.0, "params.iterations") + noilc_cost(shape, iterations, "params.iterations");
       }});
 }
 

@@ -13,18 +13,43 @@
 namespace fftune::server {
 
 bool JobContext::progress(double fraction, const std::string& message) {
+  {
+    std::lock_guard lock(poll_mutex_);
+    last_fraction_ = fraction;
+    last_message_ = message;
+    last_poll_ = std::chrono::steady_clock::now();
+  }
   const bool cancel = repo_.update_job_progress(job_.id, job_.worker, fraction, message);
+  if (cancel) cancel_seen_ = true;
   return !cancel && !stopping_.load() && !(lost_ != nullptr && lost_->load());
 }
 
-JobRunner::JobRunner(storage::Repository& repo, int workers, std::string worker_name, std::chrono::milliseconds lease)
-    : repo_(repo), workers_(std::max(1, workers)), worker_name_(std::move(worker_name)), lease_(lease) {
+bool JobContext::keep_going() {
+  if (cancel_seen_.load() || stopping_.load() || (lost_ != nullptr && lost_->load())) return false;
+  double fraction = 0.0;
+  std::string message;
+  {
+    std::unique_lock lock(poll_mutex_, std::try_to_lock);  // one thread asks; the others go on
+    if (!lock.owns_lock()) return true;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_poll_ < std::chrono::milliseconds(200)) return true;
+    last_poll_ = now;
+    fraction = last_fraction_;
+    message = last_message_;
+  }
+  if (repo_.update_job_progress(job_.id, job_.worker, fraction, message)) cancel_seen_ = true;
+  return !cancel_seen_.load();
+}
+
+JobRunner::JobRunner(storage::Repository& repo, int workers, std::string worker_name, std::chrono::milliseconds lease, JobBudget budget)
+    : repo_(repo), workers_(std::max(1, workers)), worker_name_(std::move(worker_name)), lease_(lease), budget_(budget) {
   if (lease < std::chrono::milliseconds(100)) throw std::invalid_argument("a job lease must be at least 100 ms (got " + std::to_string(lease.count()) + " ms)");
 }
 
 JobRunner::~JobRunner() { stop(); }
 
 void JobRunner::add_kind(JobKind kind) {
+  if (!kind.cost) throw std::logic_error("job kind " + kind.name + " has no cost model");
   close_object_schemas(kind.schemas.params);
   kinds_.emplace(kind.name, std::move(kind));
 }
@@ -112,7 +137,7 @@ std::uint64_t JobRunner::wait_for_finish(std::uint64_t seen, std::chrono::millis
   return finished_count_;
 }
 
-storage::JobRecord JobRunner::submit(const std::string& kind, const Json& params, const std::string& created_by) {
+Submitted JobRunner::submit(const std::string& kind, const Json& params, const std::string& created_by) {
   const auto it = kinds_.find(kind);
   if (it == kinds_.end()) {
     std::string known;
@@ -126,10 +151,12 @@ storage::JobRecord JobRunner::submit(const std::string& kind, const Json& params
                                 unknown->path);
   }
   auto [normalized, axis_id] = it->second.validate(params);
+  const JobCost cost = it->second.cost(normalized);
+  require_within_budget(cost, budget_, kind);
   storage::NewJob job{kind, dump(normalized), axis_id, created_by};
   storage::JobRecord record = repo_.create_job(job);
   notify();
-  return record;
+  return {std::move(record), cost};
 }
 
 void JobRunner::work(int index) {

@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "server/jobs/job_cost.h"
 #include "server/jobs/job_schemas.h"
 #include "server/json/json_util.h"
 #include "storage/repository.h"
@@ -44,6 +45,11 @@ class JobContext {
   /// as their progress callback.
   bool progress(double fraction, const std::string& message);
   bool stopping() const noexcept { return stopping_.load(); }
+  /// Whether the job may go on: false once its cancel is requested, the daemon stops or the
+  /// lease is lost. For the inner loops of a long kernel (the ΔF search asks between row blocks
+  /// and tasks): thread-safe, and it asks the database at most every 200 ms (storing the last
+  /// progress again), so that a cancel takes effect within that plus one block of work.
+  bool keep_going();
 
  private:
   storage::Repository& repo_;
@@ -51,6 +57,11 @@ class JobContext {
   const std::atomic<bool>& stopping_;
   const std::atomic<bool>* lost_;
   Json params_;
+  std::atomic<bool> cancel_seen_{false};
+  std::mutex poll_mutex_;
+  std::chrono::steady_clock::time_point last_poll_{};  // guarded by poll_mutex_
+  double last_fraction_ = 0.0;                         // guarded by poll_mutex_
+  std::string last_message_;                           // guarded by poll_mutex_
 };
 
 struct JobOutput {
@@ -68,6 +79,15 @@ struct JobKind {
   std::function<std::pair<Json, std::optional<std::int64_t>>(const Json& params)> validate;
   /// Runs the job. Throws ApiError/InvalidArgument (→ failed, message kept), Cancelled.
   std::function<JobOutput(JobContext&)> run;
+  /// The job's cost, from the params validate returned (server/jobs/job_cost.h); checked against
+  /// the runner's budget before the job is queued. Every kind has one.
+  std::function<JobCost(const Json& normalized)> cost;
+};
+
+/// A job just queued, with what it is expected to take.
+struct Submitted {
+  storage::JobRecord record;
+  JobCost cost;
 };
 
 class JobRunner {
@@ -75,12 +95,12 @@ class JobRunner {
   /// `lease`: how long a claimed job is held without a renewal before any daemon may take it back.
   /// @throws std::invalid_argument if lease < 100 ms.
   JobRunner(storage::Repository& repo, int workers, std::string worker_name,
-            std::chrono::milliseconds lease = kDefaultJobLease);
+            std::chrono::milliseconds lease = kDefaultJobLease, JobBudget budget = {});
   ~JobRunner();
   JobRunner(const JobRunner&) = delete;
   JobRunner& operator=(const JobRunner&) = delete;
 
-  /// Registers a kind (before start()).
+  /// Registers a kind (before start()). @throws std::logic_error if it has no cost model.
   void add_kind(JobKind kind);
   const std::map<std::string, JobKind>& kinds() const noexcept { return kinds_; }
 
@@ -92,8 +112,10 @@ class JobRunner {
   /// Wakes an idle worker (call after enqueuing).
   void notify();
 
-  /// Validates and enqueues. @throws ApiError 400 (unknown kind or bad parameters).
-  storage::JobRecord submit(const std::string& kind, const Json& params, const std::string& created_by);
+  /// Validates, checks the cost against the budget, and enqueues. @throws ApiError 400 (unknown
+  /// kind or bad parameters), 422 (over the budget: job_cost.h).
+  Submitted submit(const std::string& kind, const Json& params, const std::string& created_by);
+  const JobBudget& budget() const noexcept { return budget_; }
 
   /// How many jobs this runner's workers have finished (outcome stored); for wait_for_finish.
   std::uint64_t finished_count();
@@ -124,6 +146,7 @@ class JobRunner {
   std::string worker_name_;
   std::map<std::string, JobKind> kinds_;
   std::chrono::milliseconds lease_;
+  JobBudget budget_;
   std::vector<std::thread> threads_;
   std::thread keeper_;
   std::mutex held_mutex_;

@@ -64,18 +64,6 @@ void apply_simulator(const Json& def, AxisModel& axis, const InputLimits& limits
   }
 }
 
-void check_keys(const Json& def, std::initializer_list<const char*> known) {
-  for (const auto& [key, _] : def.items()) {
-    bool ok = false;
-    for (const char* k : known) ok = ok || key == k;
-    if (!ok) {
-      std::string list;
-      for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-      throw ApiError::bad_request("unknown field; known: " + list, key);
-    }
-  }
-}
-
 }  // namespace
 
 std::string structure_name(FeedforwardStructure s) { return s == FeedforwardStructure::kParallel ? "parallel" : "serial"; }
@@ -83,7 +71,7 @@ std::string structure_name(FeedforwardStructure s) { return s == FeedforwardStru
 AxisModel axis_model_from_definition(const std::string& name, const Json& def, const InputLimits& limits) {
   if (!def.is_object()) throw ApiError::bad_request("an axis definition must be an object");
   if (const auto preset = optional_string(def, "preset", "", 64)) {
-    check_keys(def, {"preset", "structure", "simulator", "name"});
+    require_known_fields(def, {"preset", "structure", "simulator", "name"}, "");
     AxisModel axis = [&] {
       try {
         return make_preset(*preset);
@@ -97,7 +85,7 @@ AxisModel axis_model_from_definition(const std::string& name, const Json& def, c
     apply_simulator(def, axis, limits);
     return axis;
   }
-  check_keys(def, {"sample_time", "plant", "feedback", "structure", "simulator", "units", "description", "name"});
+  require_known_fields(def, {"sample_time", "plant", "feedback", "structure", "simulator", "units", "description", "name"}, "");
   const double T = require_sample_time(def, "sample_time", "");
   StateSpace plant = model_from_json(require_field(def, "plant", ""), T, "plant", limits);
   StateSpace feedback = model_from_json(require_field(def, "feedback", ""), T, "feedback", limits);

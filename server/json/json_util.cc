@@ -109,6 +109,18 @@ Json parse_object(const std::string& body) {
   return j;
 }
 
+void require_known_fields(const Json& object, std::initializer_list<const char*> known, const std::string& path) {
+  if (!object.is_object()) return;
+  for (const auto& [key, _] : object.items()) {
+    bool ok = false;
+    for (const char* k : known) ok = ok || key == k;
+    if (ok) continue;
+    std::string list;
+    for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+    throw ApiError::bad_request("unknown field; known: " + list, join_path(path, key));
+  }
+}
+
 std::string join_path(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 
 const Json& require_field(const Json& object, const std::string& key, const std::string& path) {

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <cstddef>
+#include <initializer_list>
 #include <optional>
 #include <string_view>
 #include <string>
@@ -48,6 +49,10 @@ std::size_t max_parse_bytes(std::size_t body_bytes);
 /// a body whose DOM would exceed max_parse_bytes (ApiError 413), before anything is built.
 /// @throws ApiError 400 for malformed JSON or a non-object.
 Json parse_object(const std::string& body);
+
+/// @throws ApiError 400 naming path.key for the first key of `object` that is not in `known`
+///        ("unknown field; known: …"): an unknown field is an error, never a silent default.
+void require_known_fields(const Json& object, std::initializer_list<const char*> known, const std::string& path);
 
 /// "path.key" (or "key" when path is empty).
 std::string join_path(const std::string& path, const std::string& key);

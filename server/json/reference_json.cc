@@ -24,7 +24,7 @@ void check_length(double duration_s, double T, const InputLimits& limits, const 
 }
 
 template <typename F>
-Reference core_call(F&& f) {
+auto core_call(F&& f) -> decltype(f()) {
   try {
     return f();
   } catch (const InvalidArgument& e) {
@@ -49,6 +49,7 @@ storage::NewReference new_reference_from_json(const Json& body, const InputLimit
   Json params = {{"sample_time", T}};
   Reference ref = [&]() -> Reference {
     if (out.kind == "fourth_order") {
+      require_known_fields(body, {"name", "kind", "sample_time", "distance", "velocity", "acceleration", "jerk", "snap", "lead_in", "dwell"}, "");
       FourthOrderSpec s{require_number(body, "distance", ""),
                         require_positive_number(body, "velocity", ""),
                         require_positive_number(body, "acceleration", ""),
@@ -56,12 +57,13 @@ storage::NewReference new_reference_from_json(const Json& body, const InputLimit
                         require_positive_number(body, "snap", ""),
                         nonnegative(body, "lead_in", 0.0),
                         nonnegative(body, "dwell", 0.0)};
-      check_length(std::abs(s.distance) / s.velocity + s.lead_in_s + s.dwell_s, T, limits, "distance");
+      check_length(core_call([&] { return planned_duration_s(s); }) + 16 * T, T, limits, "distance");
       params.update({{"distance", s.distance}, {"velocity", s.velocity}, {"acceleration", s.acceleration}, {"jerk", s.jerk},
                      {"snap", s.snap}, {"lead_in", s.lead_in_s}, {"dwell", s.dwell_s}});
       return core_call([&] { return plan_fourth_order(s, T).reference; });
     }
     if (out.kind == "triangle") {
+      require_known_fields(body, {"name", "kind", "sample_time", "period", "amplitude", "periods", "delay", "dwell"}, "");
       TriangleSpec s{require_positive_number(body, "period", ""), require_number(body, "amplitude", ""),
                      static_cast<int>(optional_integer(body, "periods", "", 1, 100000).value_or(1)),
                      nonnegative(body, "delay", 0.0), nonnegative(body, "dwell", 0.0)};
@@ -74,6 +76,7 @@ storage::NewReference new_reference_from_json(const Json& body, const InputLimit
       });
     }
     if (out.kind == "star") {
+      require_known_fields(body, {"name", "kind", "sample_time", "points", "outer_radius", "inner_ratio", "speed", "inner_acceleration", "lead_in", "dwell"}, "");
       StarSpec s;
       s.points = static_cast<int>(optional_integer(body, "points", "", 3, 64).value_or(s.points));
       s.outer_radius_m = optional_number(body, "outer_radius", "").value_or(s.outer_radius_m);
@@ -91,6 +94,7 @@ storage::NewReference new_reference_from_json(const Json& body, const InputLimit
       return core_call([&] { return star_reference(s, T); });
     }
     if (out.kind == "samples") {
+      require_known_fields(body, {"name", "kind", "sample_time", "position"}, "");
       const Eigen::MatrixXd p = as_channels(require_field(body, "position", ""), "position", limits);
       return core_call([&] { return reference_from_samples(p, T); });
     }

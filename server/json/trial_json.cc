@@ -107,7 +107,7 @@ storage::NewTrial assemble(std::map<std::string, Eigen::MatrixXd> signals, const
 /// The "applied" object of an upload body ({} when absent).
 Json upload_applied(const Json& body) {
   Json applied = body.contains("applied") ? body["applied"] : Json::object();
-  if (!applied.is_object()) throw ApiError::bad_request("must be an object", "applied");
+  require_valid_applied(applied);
   return applied;
 }
 
@@ -180,7 +180,7 @@ storage::NewTrial trial_from_upload(TrialUploadBody upload, const TrialContext& 
 }
 
 storage::NewTrial trial_from_csv(const std::string& csv, const TrialContext& c, const Json& applied) {
-  if (!applied.is_object()) throw ApiError::bad_request("must be an object", "applied");
+  require_valid_applied(applied);
   std::string_view text(csv);
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // a UTF-8 byte-order mark (Excel writes one)
   std::vector<std::string_view> lines;
@@ -389,5 +389,18 @@ std::string trial_signals_to_csv(const storage::TrialRecord& t) {
 }
 
 std::string feedforward_csv(const Signal& u) { return signals_csv({{"u_ff", &u}}, u.sample_time_s()); }
+
+void require_valid_applied(const Json& applied, const std::string& field) {
+  if (!applied.is_object()) throw ApiError::bad_request("must be an object", field);
+  const std::string text = dump(applied);
+  if (text.size() > kMaxAppliedBytes) {
+    throw ApiError::bad_request("holds " + std::to_string(text.size()) + " bytes; at most " + std::to_string(kMaxAppliedBytes) +
+                                    " (what was applied, not data: upload signals as signals)",
+                                field);
+  }
+  if (scan_json_shape(text).max_depth > kMaxAppliedDepth) {
+    throw ApiError::bad_request("nests deeper than " + std::to_string(kMaxAppliedDepth) + " levels", field);
+  }
+}
 
 }  // namespace fftune::server

@@ -33,6 +33,14 @@ struct TrialContext {
 
 /// The signals a trial can carry, in storage order: r, y, e, u_ff, u_fb.
 const std::vector<std::string>& trial_signal_names();
+
+/// The most a trial's "applied" (what was applied: controller, session, notes) may hold,
+/// serialized, and how deep it may nest: it is free-form, but bounded (issue 19: 150 MB and
+/// 100 000 levels were stored verbatim).
+inline constexpr std::size_t kMaxAppliedBytes = std::size_t{16} << 10;
+inline constexpr int kMaxAppliedDepth = 16;
+/// @throws ApiError 400 naming `field` unless `applied` is an object within those bounds.
+void require_valid_applied(const Json& applied, const std::string& field = "applied");
 /// How many channels the axis needs for that signal: plant outputs for r, y, e; plant inputs for
 /// u_fb; u_ff as u_fb on a parallel structure, as r on a serial one.
 int expected_channels(const std::string& signal, const TrialContext& context);

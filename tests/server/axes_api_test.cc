@@ -124,6 +124,38 @@ Json ss_json(const StateSpace& sys) {
 // 2.3·10⁻⁵, the zero −0.5) behind a 7-sample delay. It was refused with a 422 while its delay went
 // through the eigen- and zero solves; the delay is now kept as structure (core/lti/delay.h), so
 // the plant is shown: 7 poles at exactly 0, the zero, the gain.
+// A PATCH of the preset once left the record's preset and sample time as they were (the filter
+// wrong, simulate failing), and one to a 3 × 3 preset broke the axis's lab sessions.
+TEST_F(AxesApi, PatchOfPresetOrSampleTimeKeepsTheRecordInStepAndIsRefusedOnceThereIsHistory) {
+  const int axis = body_json(d().post_json("/api/v1/axes", {{"name", "switching"}, {"preset", "dai-double-mass"}}))["id"];
+  const std::string path = "/api/v1/axes/" + std::to_string(axis);
+  // No history yet: the preset changes, and the record with it.
+  const auto patched = d().patch_json(path, {{"preset", "feng-piezo"}});
+  ASSERT_EQ(patched->status, 200) << patched->body;
+  const Json a = body_json(d().get(path));
+  EXPECT_EQ(a["preset"], "feng-piezo");
+  EXPECT_DOUBLE_EQ(a["sample_time"].get<double>(), 1e-4);
+  const int ref = body_json(d().post_json("/api/v1/references", {{"name", "tri"}, {"sample_time", 1e-4}, {"kind", "triangle"}, {"period", 0.1},
+                                                                 {"amplitude", 1e-6}}))["id"];
+  ASSERT_EQ(d().post_json(path + "/simulate", {{"reference_id", ref}})->status, 201);  // it simulates at its new sample time
+  // Now it has a trial: preset, sample time and dimensions are fixed; the name and the simulator are not.
+  const std::string before = d().get(path)->body;
+  for (const Json& change : {Json{{"preset", "bristow-pkm"}}, Json{{"preset", "dai-double-mass"}}}) {
+    const auto refused = d().patch_json(path, change);
+    ASSERT_TRUE(is_problem(refused, 409)) << change.dump();
+    EXPECT_NE(body_json(refused)["detail"].get<std::string>().find("has trials"), std::string::npos) << refused->body;
+  }
+  EXPECT_EQ(d().get(path)->body, before);
+  EXPECT_EQ(d().patch_json(path, {{"name", "switching, renamed"}})->status, 200);
+  const int explicit_id = body_json(d().post_json("/api/v1/axes", explicit_axis("explicit with history")))["id"];
+  const std::string explicit_path = "/api/v1/axes/" + std::to_string(explicit_id);
+  const int ref3 = body_json(d().post_json("/api/v1/references", {{"name", "tri3"}, {"sample_time", 1e-3}, {"kind", "triangle"}, {"period", 1.0},
+                                                                  {"amplitude", 1e-6}}))["id"];
+  ASSERT_EQ(d().post_json(explicit_path + "/simulate", {{"reference_id", ref3}})->status, 201);
+  EXPECT_TRUE(is_problem(d().patch_json(explicit_path, {{"sample_time", 2e-3}}), 409));
+  EXPECT_DOUBLE_EQ(body_json(d().get(explicit_path))["sample_time"].get<double>(), 1e-3);
+}
+
 TEST_F(AxesApi, ADelayedBadlyScaledPlantIsShownWithItsDelayPolesAtTheOrigin) {
   Json body = explicit_axis("delayed, badly scaled");
   body["sample_time"] = 2e-4;

@@ -210,6 +210,52 @@ std::string sqlite_integrity_check(const std::string& db_path) {
   return result;
 }
 
+std::string sqlite_contents(const std::string& db_path) {
+  sqlite3* h = nullptr;
+  if (sqlite3_open_v2(db_path.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(h);
+    return "cannot open " + db_path;
+  }
+  sqlite3_busy_timeout(h, 5000);
+  const auto rows = [h](const std::string& sql) {
+    std::string out;
+    sqlite3_stmt* stmt = nullptr;
+    if (sqlite3_prepare_v2(h, sql.c_str(), -1, &stmt, nullptr) != SQLITE_OK) return std::string("cannot read: ") + sql;
+    while (sqlite3_step(stmt) == SQLITE_ROW) {
+      for (int i = 0; i < sqlite3_column_count(stmt); ++i) {
+        const void* blob = sqlite3_column_blob(stmt, i);
+        out.append(static_cast<const char*>(blob ? blob : ""), static_cast<std::size_t>(sqlite3_column_bytes(stmt, i)));
+        out += '\x1f';
+      }
+      out += '\n';
+    }
+    sqlite3_finalize(stmt);
+    return out;
+  };
+  std::string contents;
+  std::string tables = rows("SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name");
+  for (std::size_t start = 0; start < tables.size();) {
+    const std::size_t end = tables.find('\n', start);
+    const std::string name = tables.substr(start, tables.find('\x1f', start) - start);
+    contents += "== " + name + "\n" + rows("SELECT * FROM \"" + name + "\" ORDER BY rowid");
+    start = end + 1;
+  }
+  sqlite3_close(h);
+  return contents;
+}
+
+double rss_mib(int pid, bool peak) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  const std::string key = peak ? "VmHWM:" : "VmRSS:";
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(key, 0) == 0) return std::stod(line.substr(key.size())) / 1024.0;
+  }
+  return -1.0;
+}
+
+void reset_peak_rss(int pid) { std::ofstream("/proc/" + std::to_string(pid) + "/clear_refs") << "5"; }
+
 Json body_json(const httplib::Result& r) {
   if (!r) {
     ADD_FAILURE() << "no response";

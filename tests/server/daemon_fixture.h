@@ -69,6 +69,15 @@ std::string html_unescape(std::string s);
 /// PRAGMA integrity_check on an SQLite file no daemon has open: "ok", or what SQLite reports.
 std::string sqlite_integrity_check(const std::string& db_path);
 
+/// Every row of every table of an SQLite file, in rowid order, as one text: equal before and
+/// after a request exactly when it wrote nothing. Read-only (the daemon may keep it open).
+std::string sqlite_contents(const std::string& db_path);
+
+/// A process's resident set (VmRSS) or its peak (VmHWM) in MiB, from /proc (−1 if unreadable).
+double rss_mib(int pid, bool peak = false);
+/// Starts a new peak-RSS count for the process (echo 5 > /proc/PID/clear_refs).
+void reset_peak_rss(int pid);
+
 /// Parses a response body as JSON (fails the test on error).
 Json body_json(const httplib::Result& r);
 

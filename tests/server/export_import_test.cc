@@ -358,6 +358,43 @@ TEST_F(ExportImportCli, HostileFilesAreRefusedNamingWhatIsWrongAndWriteNothing) 
   fs::remove_all(dir);
 }
 
+// Records the API would refuse are refused by import too, naming the record and field (issue 19:
+// a trial whose "applied" nested 100 000 arrays imported and crashed GET /trials/1 on every
+// restart; an unbuildable axis made GET /axes answer 400; bad statuses, negative sample times
+// and a trial 30 x the sample limit imported).
+TEST_F(ExportImportCli, RecordsTheApiWouldRefuseAreRefusedNamingThemAndWriteNothing) {
+  const std::string dir = make_temp_dir("invalid");
+  // edit: Python applied to the manifest's records r (json), as the archive holds them.
+  const auto edited = [&](const std::string& name, const std::string& edit) {
+    return repacked(*archive_, dir, name,
+                    "python3 -c \"import json; m = json.load(open('manifest.json')); r = m['records']; " + edit +
+                        "; json.dump(m, open('manifest.json', 'w'))\"");
+  };
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {edited("deep", "r['trials'][0]['applied_json'] = '{\\\"a\\\": ' + '[' * 8000 + ']' * 8000 + '}'"), "applied_json: JSON nested deeper than 64 levels"},
+      {edited("big_applied", "r['trials'][0]['applied_json'] = '{\\\"a\\\": \\\"' + 'x' * 20000 + '\\\"}'"), "applied_json: holds 20009 bytes, more than 16384"},
+      {edited("preset", "r['axis']['definition_json'] = '{\\\"preset\\\": \\\"no-such\\\"}'"), "axis 1: definition_json.preset:"},
+      {edited("order", "r['axis']['definition_json'] = json.dumps({'sample_time': 2e-4, 'plant': {'type': 'tf', 'num': [1], 'den': [1] + [0] * 5000 + [1]}, 'feedback': {'type': 'tf', 'num': [1], 'den': [1]}})"),
+       "definition_json.plant"},
+      {edited("status", "r['ilc_sessions'][0]['status'] = 'bogus'"), "status: 'bogus' is not one of"},
+      {edited("negative", "r['references'][0]['sample_time_s'] = -1"), "sample_time_s: must lie between 1e-07 s and 10 s"},
+      {edited("long", "r['trials'][0]['length'] = 30000000"), "length: 30000000 samples; the limit is 1"},
+      {edited("job_kind", "r['jobs'][0]['kind'] = 'mine'"), "kind: 'mine' is not a job kind"},
+      {edited("job_param", "p = json.loads(r['jobs'][0]['params_json']); p['term'] = ['snap']; r['jobs'][0]['params_json'] = json.dumps(p)"),
+       "params.term: is not a field of a"},
+  };
+  for (const auto& [file, words] : cases) {
+    CommandResult result;
+    const std::string target = import_into_fresh_sqlite(file, result);
+    EXPECT_EQ(result.status, 1) << file << ": " << result.output;
+    EXPECT_NE(result.output.find(words), std::string::npos) << file << ": expected \"" << words << "\" in: " << result.output.substr(0, 600);
+    EXPECT_NE(result.output.find("nothing was imported"), std::string::npos) << result.output.substr(0, 600);
+    EXPECT_FALSE(fs::exists(target + "/fftune.db")) << file << ": the target was touched";
+    fs::remove_all(target);
+  }
+  fs::remove_all(dir);
+}
+
 TEST_F(ExportImportCli, AConflictingTargetIsRefusedAndKeptAsItWas) {
   const std::string target = make_temp_dir("conflict");
   {

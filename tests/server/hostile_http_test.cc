@@ -11,6 +11,7 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <thread>
 
 #include "server/auth/access.h"
 #include "server/http/utf8.h"
@@ -52,6 +53,11 @@ class HostileHttp : public ::testing::Test {
     daemon_ = new Daemon("--auth on --max-connections-per-peer 0", *dir_);
   }
   static void TearDownTestSuite() {
+    // docs/reliability.md: peak RSS under the hostile suite at the default limits ≤ 1 GiB.
+    const double peak = rss_mib(daemon_->pid(), true);
+    std::printf("[ memory ] HostileHttp: fftuned's peak RSS %.0f MiB\n", peak);
+    EXPECT_LT(peak, 1024.0);
+    EXPECT_TRUE(daemon_->running());
     delete daemon_;
     std::system(("rm -rf '" + *dir_ + "'").c_str());
     delete dir_;
@@ -244,6 +250,52 @@ TEST_F(HostileHttp, TheLoginFormSendsABrowserOnlyToAPathOfThisServer) {
   }
   const RawResponse kept = login("%2Freports%2Faxes%2F1%3Fwindow%3D5");
   EXPECT_EQ(kept.headers.find("location")->second, "/reports/axes/1?window=5");
+}
+
+TEST_F(HostileHttp, ClientsWithoutATokenCannotMakeTheDaemonGrow) {
+  // Eight clients announcing 256 MiB each took the daemon to 3.2 GB before the token check.
+  const double before = rss_mib(daemon_->pid());
+  reset_peak_rss(daemon_->pid());
+  std::vector<std::thread> clients;
+  for (int i = 0; i < 8; ++i) {
+    clients.emplace_back([] {
+      const int fd = connect_from(daemon_->port());
+      if (fd < 0) return;
+      send_all(fd, "POST /api/v1/axes/1/trials HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 268435456\r\n\r\n");
+      const std::string block(1 << 20, '1');
+      for (int k = 0; k < 32 && send_all(fd, block); ++k) {
+      }
+      read_until_closed(fd, 5.0);
+      ::close(fd);
+    });
+  }
+  for (auto& c : clients) c.join();
+  const double grew = rss_mib(daemon_->pid(), true) - before;
+  std::printf("[ memory ] 8 clients without a token, 256 MiB announced each: peak RSS grew %.1f MiB\n", grew);
+  EXPECT_LT(grew, 64.0);
+  EXPECT_EQ(client().Get("/api/v1/health")->status, 200);
+}
+
+TEST_F(HostileHttp, ARefusedOversizedUploadCostsLittleMoreThanItsBody) {
+  // A refused 200 MB trial upload took 4.4 GB and 19 s: its signal, 30 × the sample limit, was
+  // parsed into a DOM to be refused.
+  const Json axis = body_json(client().Post("/api/v1/axes", bearer(), Json{{"name", "big"}, {"preset", "dai-double-mass"}}.dump(), "application/json"));
+  std::string body = "{\"signals\": {\"e\": [";
+  body.reserve(100u << 20);
+  while (body.size() < (100u << 20)) body += "1.234567890123e-05,";
+  body.back() = ']';
+  body += "}}";
+  const double before = rss_mib(daemon_->pid());
+  reset_peak_rss(daemon_->pid());
+  const auto start = Clock::now();
+  const auto r = client().Post("/api/v1/axes/" + std::to_string(axis["id"].get<int>()) + "/trials", bearer(), body, "application/json");
+  const double took = seconds_since(start);
+  const double grew = rss_mib(daemon_->pid(), true) - before;
+  std::printf("[ memory ] refused %.0f MiB trial upload: %.2f s, peak RSS grew %.0f MiB\n", body.size() / 1048576.0, took, grew);
+  ASSERT_TRUE(r);
+  EXPECT_TRUE(is_problem(r, 400, "signals.e"));
+  EXPECT_LT(grew, 1.6 * static_cast<double>(body.size()) / 1048576.0);
+  EXPECT_LT(took, 10.0);
 }
 
 TEST(LoopbackAddress, IsDecidedOnTheAddressNotItsSpelling) {

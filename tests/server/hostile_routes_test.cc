@@ -247,5 +247,74 @@ TEST_F(HostileRoutes, EveryRouteCredentialAndSpellingGetsTheRoleItNeedsOrA400) {
   EXPECT_EQ(Json::parse(tokens.body)["items"].size(), 4u) << tokens.body;
 }
 
+// Whatever a read token GETs, nothing stored changes (issue 19: GET …/tuning-sessions/{id}/
+// feedforward above u_limit marked another user's session diverged). Every GET route of the
+// table, filled with the ids of real records of each kind, with and without a reference_id,
+// against an SQLite snapshot taken before and after.
+TEST_F(HostileRoutes, NoGetAReadTokenCanMakeChangesAnythingStored) {
+  const std::string admin = "Authorization: Bearer " + tokens_->at("admin") + "\r\n";
+  const auto post = [&](const std::string& path, const Json& body) {
+    const std::string text = body.dump();
+    const RawResponse r = raw_exchange(daemon_->port(), "POST " + path + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n" + admin +
+                                                            "Content-Type: application/json\r\nContent-Length: " + std::to_string(text.size()) +
+                                                            "\r\n\r\n" + text, 120.0);
+    EXPECT_LT(r.status, 300) << path << ": " << r.body.substr(0, 300);
+    return r.status < 300 ? Json::parse(r.body) : Json::object();
+  };
+  const auto get = [&](const std::string& path, const std::string& credential) {
+    return send("GET", path, credential);
+  };
+  const int axis = post("/api/v1/axes", {{"name", "dai"}, {"preset", "dai-double-mass"}})["id"];
+  const int ref = post("/api/v1/references", {{"name", "move"}, {"sample_time", 2e-4}, {"kind", "fourth_order"}, {"distance", 0.01},
+                                               {"velocity", 0.2}, {"acceleration", 10}, {"jerk", 1000}, {"snap", 1e6}, {"dwell", 0.02}})["id"];
+  const Json trial = post("/api/v1/axes/" + std::to_string(axis) + "/simulate", {{"reference_id", ref}});
+  const int ilc = post("/api/v1/axes/" + std::to_string(axis) + "/ilc-sessions", {{"reference_id", ref}, {"stage", "sim"}})["id"];
+  const int run = post("/api/v1/ilc-sessions/" + std::to_string(ilc) + "/run", {{"iterations", 2}})["job_id"];
+  EXPECT_EQ(Json::parse(get("/api/v1/jobs/" + std::to_string(run) + "?wait=60", "admin").body)["status"], "succeeded");
+  const int fit = post("/api/v1/jobs", {{"kind", "ff_fit"}, {"params", {{"ilc_session_id", ilc}}}})["id"];
+  const Json fitted = Json::parse(get("/api/v1/jobs/" + std::to_string(fit) + "?wait=60", "admin").body);
+  const int controller = fitted["result"]["controller_id"];
+  // A lab tuning session one task in, whose next feedforward is above its u_limit.
+  const int tuning = post("/api/v1/axes/" + std::to_string(axis) + "/tuning-sessions",
+                          {{"method", "basis"}, {"stage", "lab"}, {"estimator", "least_squares"}, {"u_limit", 1e-9}})["id"];
+  const Json signals = Json::parse(get("/api/v1/trials/" + std::to_string(trial["id"].get<int>()) + "/signals", "admin").body);
+  post("/api/v1/tuning-sessions/" + std::to_string(tuning) + "/trials", {{"reference_id", ref}, {"signals", {{"e", signals["e"]}, {"y", signals["y"]}}}});
+  EXPECT_EQ(get("/api/v1/tuning-sessions/" + std::to_string(tuning) + "/feedforward?reference_id=" + std::to_string(ref), "read").status, 409);
+
+  const std::map<std::string, int> ids = {{"axes", axis},   {"references", ref}, {"trials", trial["id"]}, {"ilc-sessions", ilc},
+                                          {"jobs", fit},    {"controllers", controller}, {"tuning-sessions", tuning}};
+  const std::string before = sqlite_contents(*dir_ + "/fftune.db");
+  int requests = 0;
+  for (const RouteKey& route : route_table()) {
+    if (route.method != "GET") continue;
+    std::string path;
+    std::string kind;
+    for (const std::string& seg : server::split_path(route.pattern)) {
+      path += "/";
+      if (seg == "{id}") {
+        const auto it = ids.find(kind);
+        path += it != ids.end() ? std::to_string(it->second) : "1";
+      } else if (seg == "{name}") {
+        path += "error.png";
+      } else if (seg.front() == '{') {
+        path += "axes";
+      } else {
+        path += seg;
+        kind = seg;
+      }
+    }
+    if (path.empty()) path = "/";
+    for (const std::string& query : std::vector<std::string>{"", "?reference_id=" + std::to_string(ref), "?reference_id=" + std::to_string(ref) + "&format=csv"}) {
+      const RawResponse r = get(path + query, "read");
+      ++requests;
+      EXPECT_NE(r.status, 0) << path + query;
+      EXPECT_LT(r.status, 500) << path + query << ": " << r.body.substr(0, 300);
+    }
+  }
+  EXPECT_GT(requests, 100);
+  EXPECT_EQ(sqlite_contents(*dir_ + "/fftune.db"), before) << "a GET changed what is stored";
+  EXPECT_EQ(Json::parse(get("/api/v1/tuning-sessions/" + std::to_string(tuning), "read").body)["status"], "waiting_for_trial");
+}
+
 }  // namespace
 }  // namespace fftune::testing

@@ -143,6 +143,18 @@ TEST_F(NumericalHostility, TrialsAtTheEndsOfTheDoubleRangeGetTheirTrueMetricsOrA
     EXPECT_NEAR(m["rms"].get<double>(), a, 1e-14 * a) << a;
     EXPECT_EQ(m["max"].get<double>(), a) << a;
     EXPECT_NEAR(m["two_norm"].get<double>(), 20.0 * a, 20e-14 * a) << a;
+    // Its error plot is drawn (it once answered 400 at 1e200: e² of the moving MSD overflowed).
+    const auto plot = d.get("/api/v1/trials/" + std::to_string(body_json(r)["id"].get<int>()) + "/plots/error.png");
+    ASSERT_TRUE(plot);
+    EXPECT_EQ(plot->status, 200) << a << ": " << plot->body.substr(0, 300);
+    EXPECT_EQ(plot->get_header_value("Content-Type"), "image/png") << a;
+  }
+  {
+    std::vector<double> swinging(400);
+    for (std::size_t k = 0; k < swinging.size(); ++k) swinging[k] = 1e200 * std::sin(0.1 * static_cast<double>(k));
+    const auto r = d.post_json(trials, {{"signals", {{"e", swinging}, {"y", std::vector<double>(400, 0.0)}}}});
+    ASSERT_EQ(r->status, 201) << r->body;
+    EXPECT_EQ(d.get("/api/v1/trials/" + std::to_string(body_json(r)["id"].get<int>()) + "/plots/error.png")->status, 200);
   }
   // y + e beyond the largest double: r would be inf — refused, naming r; nothing stored.
   const double big = 0.9 * std::numeric_limits<double>::max();
