@@ -44,6 +44,7 @@ if(FFTUNE_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
+  include(cmake/gtest_suites.cmake)
   add_subdirectory(tests)
 endif()
 

@@ -5,4 +5,4 @@ target_compile_definitions(core_tests PRIVATE FFTUNE_DATA_DIR="${PROJECT_SOURCE_
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(core_tests PRIVATE nlohmann_json::nlohmann_json)
 fftune_test_target(core_tests Eigen/Dense nlohmann/json.hpp)
-gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+fftune_add_suites(core_tests core)

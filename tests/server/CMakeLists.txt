@@ -6,4 +6,4 @@ target_link_libraries(api_tests PRIVATE fftune_server GTest::gtest_main SQLite::
 target_compile_definitions(api_tests PRIVATE FFTUNED_BINARY="$<TARGET_FILE:fftuned>" FFTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(api_tests fftuned)
 fftune_test_target(api_tests Eigen/Dense nlohmann/json.hpp httplib.h)
-gtest_discover_tests(api_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
+fftune_add_suites(api_tests api)

@@ -6,5 +6,5 @@ if(FFTUNE_STORAGE_TESTS)
   fftune_test_target(storage_tests Eigen/Core pqxx/pqxx)
   # FFTUNE_TEST_POSTGRES (the server URL of the PostgreSQL instances) passes through from the
   # environment of ctest; without it those instances are skipped.
-  gtest_discover_tests(storage_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS storage)
+  fftune_add_suites(storage_tests storage)
 endif()

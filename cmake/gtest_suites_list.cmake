@@ -1,0 +1,36 @@
+# Run by fftune_add_suites (cmake/gtest_suites.cmake) after a test binary is built: lists its
+# GoogleTest suites (BINARY --gtest_list_tests) and writes OUTPUT, one add_test per suite.
+# Suites whose every test is DISABLED_ are left out (GoogleTest would run nothing). A suite whose
+# tests all skip (no PostgreSQL) passes with "[  SKIPPED ]" in its output: a skip pattern would
+# also match a suite whose tests all fail ("[  PASSED  ] 0 tests"), so there is none.
+execute_process(COMMAND ${BINARY} --gtest_list_tests OUTPUT_VARIABLE listing RESULT_VARIABLE status
+                WORKING_DIRECTORY ${WORKING_DIRECTORY} TIMEOUT 60)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "${BINARY} --gtest_list_tests failed (${status}):\n${listing}")
+endif()
+string(REPLACE "\n" ";" lines "${listing}")
+set(out "")
+set(suite "")
+set(enabled FALSE)
+macro(flush)
+  if(suite AND enabled)
+    string(APPEND out "add_test([=[${TARGET}.${suite}]=] [==[${BINARY}]==] [==[--gtest_filter=${suite}.*]==])\n")
+    string(APPEND out "set_tests_properties([=[${TARGET}.${suite}]=] PROPERTIES LABELS ${LABEL} WORKING_DIRECTORY [==[${WORKING_DIRECTORY}]==])\n")
+  endif()
+endmacro()
+foreach(line IN LISTS lines)
+  if(line MATCHES "^([^ #][^ ]*)\\.( .*)?$")
+    flush()
+    set(suite "${CMAKE_MATCH_1}")
+    set(enabled FALSE)
+    if(suite MATCHES "(^|/)DISABLED_")
+      set(suite "")
+    endif()
+  elseif(line MATCHES "^  ([^ ]+)")
+    if(NOT CMAKE_MATCH_1 MATCHES "^DISABLED_")
+      set(enabled TRUE)
+    endif()
+  endif()
+endforeach()
+flush()
+file(WRITE ${OUTPUT} "${out}")
