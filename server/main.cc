@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <optional>
 #include <thread>
 #include <variant>
@@ -28,6 +30,28 @@
 #include "storage/repository.h"
 
 namespace {
+
+/// The storage URL the commands use by default: $FFTUNE_STORAGE, else sqlite:var/fftune.db
+/// (relative to the working directory). The daemon and `fftuned token` find the same database
+/// when both are started from the same directory or with the same FFTUNE_STORAGE.
+std::string default_storage_url() {
+  const char* env = std::getenv("FFTUNE_STORAGE");
+  return env != nullptr && *env != '\0' ? std::string(env) : std::string("sqlite:var/fftune.db");
+}
+
+/// The storage as a message names it: an SQLite file by its absolute path, a PostgreSQL URL
+/// without its password.
+std::string storage_description(const std::string& url) {
+  if (url.rfind("sqlite:", 0) == 0) {
+    std::error_code ignored;
+    return "sqlite:" + std::filesystem::absolute(url.substr(7), ignored).lexically_normal().string();
+  }
+  const std::size_t scheme = url.find("://"), at = url.find('@');
+  if (scheme == std::string::npos || at == std::string::npos) return url;
+  const std::size_t colon = url.find(':', scheme + 3);
+  if (colon == std::string::npos || colon > at) return url;
+  return url.substr(0, colon + 1) + "***" + url.substr(at);
+}
 
 struct AuthOptions {
   std::string mode;               ///< "" (default: off on loopback, tokens elsewhere), off, on, tokens, proxy
@@ -119,7 +143,7 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   const int bound = http.bind();
   jobs.start();
   spdlog::info("fftuned {} listening on http://{}:{} (storage {}, schema v{}, {} job worker(s), auth {})", FFTUNE_VERSION_STRING, listen, bound,
-               repo->backend(), repo->schema_version(), workers, auth_options.mode.empty() ? (guard.mode() == server::AuthMode::kOff ? "off" : "on") : auth_options.mode);
+               storage_description(storage_url), repo->schema_version(), workers, auth_options.mode.empty() ? (guard.mode() == server::AuthMode::kOff ? "off" : "on") : auth_options.mode);
   if (!port_file.empty()) {
     if (FILE* f = std::fopen(port_file.c_str(), "w")) {
       std::fprintf(f, "%d\n", bound);
@@ -153,6 +177,7 @@ int token_create(const std::string& storage_url, const std::string& user, const 
   const server::IssuedToken issued = server::issue_token(*repo, user, *role, valid_days, "cli");
   std::printf("token for user %s, role %s, key id %s, %s\n", issued.record.user.c_str(), issued.record.role.c_str(), issued.record.key_id.c_str(),
               issued.record.expires_at.empty() ? "valid until revoked" : ("expires " + issued.record.expires_at).c_str());
+  std::printf("stored in %s (fftuned serve must use the same storage: --storage or FFTUNE_STORAGE)\n", storage_description(storage_url).c_str());
   std::printf("it is shown only now; keep it secret (send it as Authorization: Bearer <token>):\n%s\n", issued.token.c_str());
   return 0;
 }
@@ -184,7 +209,7 @@ int token_revoke(const std::string& storage_url, const std::string& key_id) {
 int main(int argc, char** argv) {
   CLI::App cli{"fftuned — feedforward autotuning daemon"};
   cli.require_subcommand(1);
-  std::string storage_url = "sqlite:var/fftune.db";
+  std::string storage_url = default_storage_url();
 
   auto* serve_cmd = cli.add_subcommand("serve", "serve the HTTP API and report pages");
   std::string listen = "127.0.0.1";
@@ -198,7 +223,7 @@ int main(int argc, char** argv) {
   std::string port_file;
   serve_cmd->add_option("--listen", listen, "address to listen on")->capture_default_str();
   serve_cmd->add_option("--port", port, "port (0: any free port)")->capture_default_str()->check(CLI::Range(0, 65535));
-  serve_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://user@host:port/db")->capture_default_str();
+  serve_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://user@host:port/db (default: $FFTUNE_STORAGE, else sqlite:var/fftune.db)")->capture_default_str();
   serve_cmd->add_option("--http-threads", http_threads, "connection threads kept ready (more start on demand, up to --max-connections)")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
@@ -250,10 +275,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
 
   auto* migrate_cmd = cli.add_subcommand("migrate", "apply pending schema migrations and exit");
-  migrate_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://user@host:port/db")->capture_default_str();
+  migrate_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://user@host:port/db (default: $FFTUNE_STORAGE, else sqlite:var/fftune.db)")->capture_default_str();
   auto* token_cmd = cli.add_subcommand("token", "manage bearer tokens (create prints the token once; the database keeps a salted hash)");
   token_cmd->require_subcommand(1);
-  token_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://…")->capture_default_str();
+  token_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://… (default: $FFTUNE_STORAGE, else sqlite:var/fftune.db)")->capture_default_str();
   auto* token_create_cmd = token_cmd->add_subcommand("create", "issue a token for a user with a role");
   std::string token_user, token_role, token_key;
   std::optional<int> token_days;
@@ -269,12 +294,12 @@ int main(int argc, char** argv) {
   auto* export_cmd = cli.add_subcommand("export", "write an axis's whole history to a file (docs/export-format.md)");
   std::int64_t export_axis_id = 0;
   std::string export_output = "-";
-  export_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://…")->capture_default_str();
+  export_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://… (default: $FFTUNE_STORAGE, else sqlite:var/fftune.db)")->capture_default_str();
   export_cmd->add_option("--axis", export_axis_id, "the axis's id")->required()->check(CLI::PositiveNumber);
   export_cmd->add_option("--output,-o", export_output, "the file to write (-: standard output)")->capture_default_str();
   auto* import_cmd = cli.add_subcommand("import", "import a history written by fftuned export, keeping its ids (one transaction)");
   std::string import_input;
-  import_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://…")->capture_default_str();
+  import_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://… (default: $FFTUNE_STORAGE, else sqlite:var/fftune.db)")->capture_default_str();
   import_cmd->add_option("file", import_input, "the file to read (-: standard input)")->required();
   cli.add_subcommand("version", "print the version");
 

@@ -407,6 +407,13 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
   const Eigen::VectorXd rt = R.col(target_col);
   const double t_norm = norms(target_col);
 
+  // Set once keep_going says stop: every task and batch then returns, and the search throws.
+  std::atomic<bool> cancelled{false};
+  const auto asked_to_stop = [&] {
+    if (cancelled.load(std::memory_order_relaxed)) return true;
+    if (spec.keep_going && !spec.keep_going()) cancelled = true;
+    return cancelled.load(std::memory_order_relaxed);
+  };
   // The candidates of one (d, n), in m order; the (d, n) are independent (threads share R, rt).
   auto search_dn = [&](int d, int n, std::vector<DeltaFCandidate>& out) {
     // Columns in nesting order: target lags 1…n, then x(i+d), x(i+d−1), …, x(i+d−M).
@@ -451,6 +458,7 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
       const DeltaFModel* batch[kLanes];
       double errors[kLanes];
       for (std::size_t start = 0; start < pending.size(); start += kLanes) {
+        if (asked_to_stop()) return;  // a batch of N-sample filters: the cancel's grain
         const int count = static_cast<int>(std::min<std::size_t>(kLanes, pending.size() - start));
         for (int l = 0; l < count; ++l) batch[l] = &pending_models[start + static_cast<std::size_t>(l)];
         output_error_rms_batch(batch, count, data, errors);
@@ -493,13 +501,8 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
   const int n_count = spec.n_max - spec.n_min + 1;
   const int tasks = (spec.d_max - spec.d_min + 1) * n_count;
   std::vector<std::vector<DeltaFCandidate>> per_task(static_cast<std::size_t>(tasks));
-  std::atomic<bool> cancelled{false};
   const auto task = [&](int i) {
-    if (cancelled.load(std::memory_order_relaxed)) return;
-    if (spec.keep_going && !spec.keep_going()) {
-      cancelled = true;
-      return;
-    }
+    if (asked_to_stop()) return;
     search_dn(spec.d_min + i / n_count, spec.n_min + i % n_count, per_task[static_cast<std::size_t>(i)]);
   };
   if (spec.parallel_for) {

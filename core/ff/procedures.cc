@@ -204,6 +204,30 @@ double divergence_baseline(const std::vector<TuningIteration>& history) {
   return std::isfinite(best) ? best : history.front().rms;
 }
 
+TaskVerdict judge_last_task(const std::vector<TuningIteration>& history, double growth) {
+  TaskVerdict v;
+  if (history.empty()) return v;
+  const TuningIteration& last = history.back();
+  const double baseline = divergence_baseline(history);
+  if (std::isfinite(last.rms) && !(last.rms > growth * baseline)) return v;
+  v.diverged = true;
+  // Back to the θ of the best earlier task on this reference (or the first task's).
+  bool seen = false;
+  for (std::size_t k = 0; k + 1 < history.size(); ++k) {
+    if (history[k].reference_index == last.reference_index && (!seen || history[k].rms < history[v.restore].rms)) {
+      v.restore = k;
+      seen = true;
+    }
+  }
+  const std::size_t task = history.size() - 1;
+  v.reason = "task " + std::to_string(task) + " ended with an RMS error of " + format_number(last.rms) +
+             (std::isfinite(last.rms) ? ", " + format_number(last.rms / baseline) + " times " +
+                                            (seen ? "the best earlier task on this reference" : "the first task's (a new reference)")
+                                      : "") +
+             " (more than " + format_number(growth) + " times is divergence); θ is back to that of task " + std::to_string(v.restore);
+  return v;
+}
+
 TuningOutcome run_tuning(IterativeTuner& tuner, Stage& stage, const std::vector<ScheduleEntry>& schedule, const ProgressFn& progress) {
   validate_schedule(schedule, stage.sample_time_s());
   require_siso(stage, "axis");
@@ -221,16 +245,9 @@ TuningOutcome run_tuning(IterativeTuner& tuner, Stage& stage, const std::vector<
       const TrialSignals t = stage.run({schedule[s].reference->position, u, std::nullopt});
       tuner.submit(t, static_cast<int>(s));
       const auto& h = tuner.history();
-      const double baseline = divergence_baseline(h);
-      if (!std::isfinite(h.back().rms) || h.back().rms > tuner.spec().divergence_growth * baseline) {
-        const std::string reason = "diverged: task " + std::to_string(task) + " ended with an RMS error of " + format_number(h.back().rms) +
-                                   ", " + format_number(h.back().rms / baseline) + " times the baseline of divergence_baseline()";
-        // Back to the θ of the best earlier task on this reference (or the first task's).
-        const TuningIteration* best = &h.front();
-        for (std::size_t k = 0; k + 1 < h.size(); ++k)
-          if (h[k].reference_index == h.back().reference_index && h[k].rms < best->rms) best = &h[k];
-        tuner.restore(best->theta, h);
-        return {false, true, reason};
+      if (const TaskVerdict v = judge_last_task(h, tuner.spec().divergence_growth); v.diverged) {
+        tuner.restore(h[v.restore].theta, h);
+        return {false, true, v.reason};
       }
       report(progress, static_cast<double>(task + 1) / total, "task " + std::to_string(task + 1));
     }

@@ -139,6 +139,17 @@ void validate_schedule(const std::vector<ScheduleEntry>& schedule, double sample
 /// no sign of divergence — the first task (θ as started, feedback only). +inf for one task.
 double divergence_baseline(const std::vector<TuningIteration>& history);
 
+/// Whether the last task of `history` diverged: its RMS error is not finite or exceeds `growth`
+/// times divergence_baseline. The one rule of both stages (run_tuning on the virtual stage, the
+/// server's lab uploads): a diverged session goes back to θ of `restore` — the best earlier task
+/// on that reference, or the first task's — and `reason` says so in the user's words.
+struct TaskVerdict {
+  bool diverged = false;
+  std::string reason;       ///< empty unless diverged
+  std::size_t restore = 0;  ///< index into history of the task whose θ to go back to
+};
+TaskVerdict judge_last_task(const std::vector<TuningIteration>& history, double growth);
+
 /// How a run ended: "completed", or why it stopped early.
 struct TuningOutcome {
   bool completed = true;

@@ -62,14 +62,7 @@ ComparisonRequest comparison_request(const Request& req, const std::string& refe
     if (*s != "sim" && *s != "stored") throw ApiError::bad_request("source must be 'sim' (run on the virtual stage now) or 'stored' (the newest stored evaluations); got '" + *s + "'", "source");
     r.source = *s;
   }
-  if (auto w = req.query_value("window")) {
-    int window = 0;
-    const auto [end, ec] = std::from_chars(w->data(), w->data() + w->size(), window);
-    if (ec != std::errc() || end != w->data() + w->size() || window < 1 || window > 100000) {
-      throw ApiError::bad_request("window must be an integer number of samples from 1 to 100000; got '" + *w + "'", "window");
-    }
-    r.window = window;
-  }
+  r.moving = moving_window(req);
   return r;
 }
 
@@ -92,6 +85,7 @@ Comparison compare_controllers(App& app, const ComparisonRequest& request) {
     controllers.push_back(controller_from_record(c, u));
   }
   Comparison out{app.axes.get(app.repo, records.front().axis_id, app.limits), request, {}};
+  out.request.window = request.moving.at(out.axis.record.sample_time_s);
   for (const std::int64_t ref_id : request.reference_ids) {
     if (!app.repo.get_reference(ref_id, false)) throw ApiError::bad_request("reference " + std::to_string(ref_id) + " does not exist", "references");
     AxisAndReference ar = [&] {
@@ -130,8 +124,8 @@ Comparison compare_controllers(App& app, const ComparisonRequest& request) {
         const ErrorMetrics m = error_metrics(*cell.error);
         cell.rms = m.rms(0);
         cell.max_abs = m.max_abs(0);
-        cell.ma = max_abs_of(moving_average(*cell.error, request.window).channel(0));
-        cell.msd = max_abs_of(moving_std(*cell.error, request.window).channel(0));
+        cell.ma = max_abs_of(moving_average(*cell.error, out.request.window).channel(0));
+        cell.msd = max_abs_of(moving_std(*cell.error, out.request.window).channel(0));
       }
       row.cells.push_back(std::move(cell));
     }

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "server/api/plot_support.h"
 #include "server/app/app.h"
 #include "server/http/request.h"
 
@@ -23,7 +24,8 @@ struct ComparisonRequest {
   std::vector<std::int64_t> controller_ids;  ///< 1 … 8, distinct, one axis
   std::vector<std::int64_t> reference_ids;   ///< 1 … 4, distinct
   std::string source = "sim";                ///< "sim" | "stored"
-  int window = 210;                          ///< MA/MSD window in samples
+  MovingWindow moving;                       ///< ?window_s= or ?window= (server/api/plot_support.h)
+  int window = 0;                            ///< the MA/MSD window in samples at the axis's rate (set by compare_controllers)
 };
 
 /// Parses ?controllers=1,2&references=3[&source=][&window=] (the API and the page share it).

@@ -1,5 +1,6 @@
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 
 #include "server/api/api.h"
 #include "server/api/plot_support.h"
@@ -9,6 +10,40 @@
 #include "web/figures/ff_figures.h"
 
 namespace fftune::server {
+
+MovingWindow moving_window(const Request& req) {
+  const auto seconds = req.query_value("window_s");
+  const auto samples = req.query_value("window");
+  if (seconds && samples) throw ApiError::bad_request("give window_s (seconds) or window (samples), not both", "window");
+  MovingWindow w;
+  if (samples) {
+    int n = 0;
+    const auto [end, ec] = std::from_chars(samples->data(), samples->data() + samples->size(), n);
+    if (ec != std::errc() || end != samples->data() + samples->size() || n < 1 || n > 100000) {
+      throw ApiError::bad_request("window must be an integer number of samples from 1 to 100000 (or give window_s in seconds); got '" +
+                                      samples->substr(0, 40) + "'",
+                                  "window");
+    }
+    w.samples = n;
+  } else if (seconds) {
+    const char* begin = seconds->c_str();
+    char* end = nullptr;
+    w.seconds = std::strtod(begin, &end);
+    if (end == begin || *end != '\0' || !(w.seconds > 0.0 && w.seconds <= 100.0)) {
+      throw ApiError::bad_request("window_s must be a duration in seconds, > 0 and ≤ 100", "window_s");
+    }
+  }
+  return w;
+}
+
+int MovingWindow::at(double sample_time_s) const {
+  if (samples) return *samples;
+  const double n = std::round(seconds / sample_time_s);
+  if (n > 100000) throw ApiError::bad_request("window_s spans more than 100000 samples at this sample time", "window_s");
+  return std::max(1, static_cast<int>(n));
+}
+
+int moving_window_samples(const Request& req, double sample_time_s) { return moving_window(req).at(sample_time_s); }
 
 int size_param(const Request& req, const char* name, int fallback) {
   const auto v = req.query_value(name);
@@ -127,7 +162,8 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
     if (name == "spectrum.png")
       return figure_response(req, figures::cumulative_spectrum_figure(curves, out, title + ": cumulative power spectrum of the error, " + which,
                                                      size_of(req, 1000, 550)));
-    return figure_response(req, figures::stage_errors_figure(curves, out, 210, title + ": tracking error per stage, " + which,
+    return figure_response(req, figures::stage_errors_figure(curves, out, moving_window_samples(req, axis_view ? axis_view->record.sample_time_s : 2e-4),
+                                                             title + ": tracking error per stage, " + which,
                                             size_of(req, 1000, 260 * static_cast<int>(curves.size()))));
   }
   if (name == "bode.png" && result.contains("controller_ids")) {
@@ -177,7 +213,8 @@ std::optional<Response> ff_job_plot(App& app, const Request& req, const storage:
     if (curves.empty()) throw ApiError::not_found("the job stored no errors");
     if (req.query_value("spectrum"))
       return figure_response(req, figures::cumulative_spectrum_figure(curves, out, title + ": cumulative power spectrum of the last errors", size_of(req, 1000, 550)));
-    return figure_response(req, figures::stage_errors_figure(curves, out, 210, title + ": tracking errors", size_of(req, 1000, std::min(4000, 240 * static_cast<int>(curves.size())))));
+    return figure_response(req, figures::stage_errors_figure(curves, out, moving_window_samples(req, axis_view ? axis_view->record.sample_time_s : 2e-4), title + ": tracking errors",
+                                                             size_of(req, 1000, std::min(4000, 240 * static_cast<int>(curves.size())))));
   }
   return std::nullopt;
 }

@@ -111,7 +111,7 @@ void pipeline_sections(App& app, report::DocumentView& v, const Json& r, const s
   v.sections.push_back(fit_section(r.at("basis"), base, true, unit_in));
   v.sections.push_back(search_section(r.at("deltaf"), base, unit_in));
   report::Section errors{"Tracking error (seed 000 Fig. 9, 16)", "Each stage in its own panel (the errors span four decades), with the moving "
-                         "average ± moving standard deviation over 210 samples (eq. 17–18).", {}, {}, {}};
+                         "average ± moving standard deviation over 42 ms (eq. 17–18: seed 000's 210 samples at 5 kHz; ?window_s= changes it).", {}, {}, {}};
   const auto& ids = r.at("reference_ids");
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const std::string q = "&reference=" + std::to_string(i);

@@ -170,14 +170,7 @@ void register_plots_api(Router& router, App& app) {
     o.width_px = size_param(req, "width", 1000);
     o.height_px = size_param(req, "height", e->channels() > 1 ? 300 * static_cast<int>(e->channels()) : 500);
     o.height_px = std::min(o.height_px, plot::kMaxFigureSizePx);
-    if (auto w = req.query_value("window")) {
-      int win = 0;
-      const auto [end, ec] = std::from_chars(w->data(), w->data() + w->size(), win);
-      if (ec != std::errc() || end != w->data() + w->size() || win < 1 || win > 100000) {
-        throw ApiError::bad_request("window must be an integer number of samples between 1 and 100000", "window");
-      }
-      o.moving_window = win;
-    }
+    o.moving_window = moving_window_samples(req, axis.record.sample_time_s);
     o.title = "Trial " + std::to_string(id) + " on " + axis.record.name + ": tracking error";
     o.output_unit = axis.model->output_unit;
     o.channel_names = channel_names(*axis.model);

@@ -122,13 +122,21 @@ void register_tuning_api(Router& router, App& app) {
                 return r;
               });
 
-  router.post("/api/v1/tuning-sessions/{id}/controller", "store the session's current θ as a candidate controller {\"name\"?}",
+  router.post("/api/v1/tuning-sessions/{id}/controller",
+              "store the session's θ as a candidate controller {\"name\"?, \"iteration\"?: the θ task k ran with (default: the current θ)}",
               [&app](const Request& req) {
                 LoadedTuning s = load_tuning(app, req.path_id("id"));
                 const Json body = req.body.empty() ? Json::object() : parse_object(req.body);
+                require_known_fields(body, {"name", "iteration"}, "");
+                const int current = s.record.iteration;
+                const int iteration = static_cast<int>(optional_integer(body, "iteration", "", 0, current).value_or(current));
+                if (iteration < current) {
+                  // θ as task k ran with it (the history holds each task's θ).
+                  s.tuner->restore(s.tuner->history()[static_cast<std::size_t>(iteration)].theta, s.tuner->history());
+                }
                 const std::string name = optional_string(body, "name", "").value_or(s.record.method + " tuning session " + std::to_string(s.record.id) +
-                                                                                    ", task " + std::to_string(s.record.iteration));
-                const Json provenance = {{"tuning_session_id", s.record.id}, {"iteration", s.record.iteration}, {"method", s.record.method},
+                                                                                    ", task " + std::to_string(iteration));
+                const Json provenance = {{"tuning_session_id", s.record.id}, {"iteration", iteration}, {"method", s.record.method},
                                          {"stage", s.record.stage}};
                 const storage::ControllerRecord c = app.repo.create_controller(
                     new_controller(s.tuner->controller(), *s.axis.model, s.axis.record.id, name, provenance, std::nullopt, std::nullopt, req.user));

@@ -142,12 +142,12 @@ std::int64_t learn_from_task(App& app, LoadedTuning& s, const storage::Reference
   }
   const TuningIteration& last = s.tuner->history().back();
   const Json p = Json::parse(s.record.settings_json);
-  const double baseline = divergence_baseline(s.tuner->history());
   std::string status = s.record.status == "running" ? "running" : "waiting_for_trial", reason;
-  if (!std::isfinite(last.rms) || last.rms > p.at("divergence_growth").get<double>() * baseline) {
+  // The one divergence rule (core: judge_last_task), as on the virtual stage.
+  const TaskVerdict verdict = judge_last_task(s.tuner->history(), p.at("divergence_growth").get<double>());
+  if (verdict.diverged) {
     status = "diverged";
-    reason = "task " + std::to_string(iteration) + " ended with an RMS error " + std::to_string(last.rms / baseline) +
-             " times the best earlier task on this reference (or the first task, on a new reference)";
+    reason = verdict.reason;
   } else if (iteration + 1 >= p.at("max_tasks").get<int>()) {
     status = "stopped";
     reason = "max_tasks reached";
@@ -163,8 +163,9 @@ std::int64_t learn_from_task(App& app, LoadedTuning& s, const storage::Reference
   step.trial = std::move(trial);
   step.task_theta_json = dump(vector_to_json(theta));
   step.metrics_json = dump({{"rms", last.rms}, {"max", last.max_abs}, {"condition_number", last.condition_number}});
-  // After a divergence the session keeps the θ the task ran with (the last one that was safe to run).
-  step.next_theta_json = dump(vector_to_json(status == "diverged" ? theta : s.tuner->theta()));
+  // After a divergence the session goes back to the θ of the task the verdict names.
+  const Eigen::VectorXd next = verdict.diverged ? s.tuner->history()[verdict.restore].theta : s.tuner->theta();
+  step.next_theta_json = dump(vector_to_json(next));
   step.status = status;
   step.status_reason = reason;
   std::int64_t trial_id = 0;
@@ -174,7 +175,7 @@ std::int64_t learn_from_task(App& app, LoadedTuning& s, const storage::Reference
     if (e.kind() == storage::StorageError::Kind::kConflict) throw ApiError::conflict(e.what());
     throw;
   }
-  if (status == "diverged") s.tuner->restore(theta, s.tuner->history());
+  if (verdict.diverged) s.tuner->restore(next, s.tuner->history());
   s.record.iteration = iteration + 1;
   s.record.status = status;
   s.record.status_reason = reason;

@@ -467,6 +467,15 @@ struct HttpServer::Impl {
           a.refusal = problem(413, "Payload Too Large", body_limit_detail(limit));
           a.route = nullptr;
         } else {
+          // curl -d sends its body as a form; only the login form is one. Elsewhere the body is
+          // read as what the endpoint takes (JSON), on every endpoint alike, and cpp-httplib
+          // neither parses it as a form nor caps it at its 8 KiB form limit.
+          const auto type = in.headers.find("Content-Type");
+          if (type != in.headers.end() && lower(type->second).find("application/x-www-form-urlencoded") != std::string::npos &&
+              a.route->pattern != "/login" && a.route->pattern != "/logout") {
+            type->second = "application/json";
+            request.headers["content-type"] = "application/json";
+          }
           if (t_budget != nullptr) t_budget->limit_body(limit);
           if (content_length) in.body.reserve(static_cast<std::size_t>(*content_length));
         }

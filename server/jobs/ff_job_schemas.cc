@@ -180,8 +180,8 @@ constexpr std::string_view kTuningResult = R"json({
     "final": {"type": "object", "required": ["reference_id", "rms", "max"], "additionalProperties": false,
               "description": "the tuned controller evaluated once more on the last reference of the schedule (stored as an evaluation)",
               "properties": {"reference_id": {"@": "Id"}, "rms": {"@": "Real"}, "max": {"@": "Real"}}},
-    "status": {"enum": ["completed", "diverged", "stopped"],
-               "description": "stopped: u_limit would have been exceeded; diverged: a task's error grew past 3 × the best"},
+    "status": {"enum": ["completed", "stopped"],
+               "description": "stopped: u_limit would have been exceeded (the θ stored is the last one that was safe). A run whose error grew past 3 × the best is not a result: the job fails, saying so, and stores no controller"},
     "reason": {"type": "string", "description": "empty when completed"},
     "plots": {"type": "array", "items": {"enum": ["iterations", "errors", "bode"]}}
   }

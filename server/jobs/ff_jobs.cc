@@ -635,8 +635,15 @@ JobKind tuning_kind(App& app, TuningMethod method) {
         VirtualStage stage = job_stage(*axis.model, ctx.job().id);
         IterativeTuner tuner = core_call([&] { return IterativeTuner(*axis.model, spec); });
         const TuningOutcome outcome = core_call([&] { return run_tuning(tuner, stage, s.entries(), progress_of(ctx)); });
+        std::string reason = outcome.reason;
+        const auto& terms = spec.iv.terms;
+        if (!mdi && outcome.diverged && std::find(terms.begin(), terms.end(), BasisTerm::kPosition) == terms.end()) {
+          if (roots_at_z_one(axis.model->plant.poles()) == 0)
+            reason += "; the basis has no position term but this plant has a static gain (no pole at z = 1): add \"position\" to terms";
+        }
+        // A diverged tuning is a failure, not a result: no candidate controller comes of it.
+        if (outcome.diverged) throw ApiError::unprocessable("the tuning diverged: " + reason + "; no controller was stored", "params.schedule");
         const FeedforwardController c = tuner.controller();
-        // The tuned controller, evaluated once more on the last reference of the schedule.
         const AxisAndReference& last = s.references.back();
         const TrialSignals t = run_controller(c, stage, last.ref);
         const ErrorMetrics m = error_metrics(t.e);
@@ -644,17 +651,9 @@ JobKind tuning_kind(App& app, TuningMethod method) {
         const std::int64_t id = store_controller(app, ctx, c, axis, std::string(mdi ? "MDI-ILC" : "IV basis") + " (job " + std::to_string(ctx.job().id) + ")",
                                                  prov, std::nullopt);
         store_evaluation(app, ctx, id, last.reference.id, t.e, std::nullopt);
-        std::string reason = outcome.reason;
-        const auto& terms = spec.iv.terms;
-        if (!mdi && outcome.diverged && std::find(terms.begin(), terms.end(), BasisTerm::kPosition) == terms.end()) {
-          // Seed 001's velocity … snap has zero static gain; a plant without an integrator (a piezo)
-          // has a static gain, and its inverse needs the position term (docs/reproductions.md).
-          if (roots_at_z_one(axis.model->plant.poles()) == 0)
-            reason += "; the basis has no position term but this plant has a static gain (no pole at z = 1): add \"position\" to terms";
-        }
         Json result = {{"history", tuning_history_json(tuner.history(), s)}, {"theta", vector_to_json(tuner.theta())}, {"controller_id", id},
                        {"final", {{"reference_id", last.reference.id}, {"rms", m.rms(0)}, {"max", m.max_abs(0)}}},
-                       {"status", outcome.completed ? std::string("completed") : outcome.diverged ? "diverged" : "stopped"},
+                       {"status", outcome.completed ? std::string("completed") : "stopped"},
                        {"reason", reason},
                        {"plots", {"iterations", "errors", "bode"}}};
         if (!mdi) {

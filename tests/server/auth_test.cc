@@ -98,6 +98,20 @@ class AuthTest : public ::testing::Test {
   std::unique_ptr<Daemon> daemon_;
 };
 
+// `fftuned token` without --storage wrote another database than the daemon's when run from
+// another directory: FFTUNE_STORAGE is the default of every command, and the token's output
+// names the database it went to.
+TEST_F(AuthTest, TokenCreateFindsTheDatabaseOfFftuneStorageAndNamesIt) {
+  const std::string db = dir_ + "/by-env.db";
+  const auto [status, out] = run("cd / && FFTUNE_STORAGE='sqlite:" + db + "' " + std::string(FFTUNED_BINARY) + " token create --user env --role read");
+  ASSERT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("stored in sqlite:" + db), std::string::npos) << out;
+  EXPECT_EQ(query(db, "SELECT user_name FROM tokens")[0][0], "env");
+  const auto [pg_status, pg_out] = run("FFTUNE_STORAGE='postgresql://u:secret@127.0.0.1:1/none' " + std::string(FFTUNED_BINARY) + " token list");
+  EXPECT_NE(pg_status, 0);
+  EXPECT_EQ(pg_out.find("secret"), std::string::npos) << pg_out;
+}
+
 TEST_F(AuthTest, TokenCreatePrintsATokenOfTheDocumentedForm) {
   for (const std::string& t : {reader_, writer_, admin_}) {
     ASSERT_EQ(t.size(), 7u + 12u + 1u + 64u) << t;

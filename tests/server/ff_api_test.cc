@@ -558,14 +558,20 @@ TEST_F(FfApiTest, IvTuningOnFengPiezoRunsTheWholeSchedule) {
 }
 
 // With seed 001's default basis (velocity … snap: zero static gain) the piezo's tuning diverges
-// (docs/reproductions.md: ≈ 5 µm); the job says so, names the missing term, and keeps θ = 0.
+// (docs/reproductions.md: ≈ 5 µm): the job fails, in the user's words, names the missing term,
+// and stores no controller (it reported "succeeded" with an all-zero controller before).
 TEST_F(FfApiTest, IvTuningWithoutAPositionTermOnThePiezoSaysWhatIsMissing) {
-  Json job = succeeded("iv_tuning", {{"axis_id", feng_}, {"reference_id", tri1_}, {"iterations", 6}});
-  Json& r = job["result"];
-  EXPECT_EQ(r["terms"], Json({"velocity", "acceleration", "jerk", "snap"}));
-  ASSERT_EQ(r["status"], "diverged") << r["reason"];
-  EXPECT_NE(r["reason"].get<std::string>().find("add \"position\" to terms"), std::string::npos) << r["reason"];
-  EXPECT_EQ(max_abs(doubles(r["theta"])), 0.0);  // the diverging θ is not handed out
+  const std::size_t controllers = body_json(d().get(id_path("axes", feng_, "/controllers")))["total"];
+  const auto submitted = d().post_json("/api/v1/jobs", {{"kind", "iv_tuning"}, {"params", {{"axis_id", feng_}, {"reference_id", tri1_}, {"iterations", 6}}}});
+  ASSERT_EQ(submitted->status, 202) << submitted->body;
+  const Json job = body_json(d().get("/api/v1/jobs/" + std::to_string(body_json(submitted)["id"].get<int>()) + "?wait=60"));
+  ASSERT_EQ(job["status"], "failed") << job.dump().substr(0, 400);
+  const std::string error = job["error"];
+  EXPECT_NE(error.find("the tuning diverged: task "), std::string::npos) << error;
+  EXPECT_NE(error.find("add \"position\" to terms"), std::string::npos) << error;
+  EXPECT_NE(error.find("no controller was stored"), std::string::npos) << error;
+  EXPECT_EQ(error.find("()"), std::string::npos) << error;  // no internal function's name
+  EXPECT_EQ(body_json(d().get(id_path("axes", feng_, "/controllers")))["total"], controllers);
   // With the position term (seed 003's C_3) it is not diverged and names its terms.
   Json with = succeeded("iv_tuning", {{"axis_id", feng_}, {"reference_id", tri1_}, {"iterations", 4}, {"terms", {"position", "velocity", "acceleration", "jerk"}}});
   EXPECT_EQ(with["result"]["status"], "completed") << with["result"]["reason"];

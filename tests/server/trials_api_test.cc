@@ -228,3 +228,42 @@ TEST(Daemon, RejectsOversizedBodiesWithProblemJson) {
 
 }  // namespace
 }  // namespace fftune::testing
+
+namespace fftune::testing {
+namespace {
+
+// curl -d sends a JSON body as a form (application/x-www-form-urlencoded): it was accepted by
+// /axes, /references and /jobs but refused with 415 by trial uploads (and capped at 8 KiB by
+// cpp-httplib). Every JSON endpoint now reads it alike.
+TEST_F(TrialsApi, AJsonBodySentAsAFormIsReadAsJsonOnEveryEndpoint) {
+  const std::size_t n = body_json(d().get("/api/v1/references/" + std::to_string(ref_id_)))["length"];
+  Json e = Json::array();
+  for (std::size_t k = 0; k < n; ++k) e.push_back(1e-6 * std::sin(0.01 * static_cast<double>(k)));
+  const std::string body = Json{{"reference_id", ref_id_}, {"signals", {{"e", e}}}}.dump();
+  ASSERT_GT(body.size(), 8192u);
+  const auto upload = d().post(axis_path("/trials"), body, "application/x-www-form-urlencoded");
+  ASSERT_TRUE(upload);
+  EXPECT_EQ(upload->status, 201) << upload->body.substr(0, 300);
+  const auto axis = d().post("/api/v1/axes", Json{{"name", "form"}, {"preset", "dai-double-mass"}}.dump(), "application/x-www-form-urlencoded");
+  EXPECT_EQ(axis->status, 201) << axis->body.substr(0, 300);
+  const auto csv_as_form = d().post(axis_path("/trials?reference_id=" + std::to_string(ref_id_)), "t,e\n0,0\n", "application/x-www-form-urlencoded");
+  EXPECT_TRUE(is_problem(csv_as_form, 400)) << csv_as_form->body;
+}
+
+// The MA/MSD window is a duration (seed 000's 210 samples at 5 kHz = 42 ms), converted at the
+// axis's rate; ?window= (samples) stays.
+TEST_F(TrialsApi, TheMovingWindowIsGivenInSecondsOrSamples) {
+  const Json trial = body_json(d().post_json(axis_path("/simulate"), {{"reference_id", ref_id_}}));
+  const std::string plot = "/api/v1/trials/" + std::to_string(trial["id"].get<int>()) + "/plots/error.png?width=600&height=400";
+  const std::string by_default = d().get(plot)->body;
+  EXPECT_EQ(d().get(plot + "&window_s=0.042")->body, by_default);  // 42 ms at 5 kHz: 210 samples
+  EXPECT_EQ(d().get(plot + "&window=210")->body, by_default);
+  EXPECT_EQ(d().get(plot + "&window_s=0.01")->body, d().get(plot + "&window=50")->body);
+  EXPECT_NE(d().get(plot + "&window=50")->body, by_default);
+  EXPECT_TRUE(is_problem(d().get(plot + "&window=50&window_s=0.01"), 400, "window"));
+  EXPECT_TRUE(is_problem(d().get(plot + "&window_s=-1"), 400, "window_s"));
+  EXPECT_TRUE(is_problem(d().get(plot + "&window_s=30"), 400, "window_s"));  // 150 000 samples
+}
+
+}  // namespace
+}  // namespace fftune::testing

@@ -106,6 +106,16 @@ TEST_F(TuningApi, LabStageBasisTuningTaskByTaskOnVaryingReferences) {
   EXPECT_EQ(controller["kind"], "iv_basis");
   EXPECT_EQ(controller["provenance"]["tuning_session_id"], s["id"]);
   EXPECT_EQ(controller["provenance"]["iteration"], 6);
+  EXPECT_EQ(controller["definition"]["basis"]["coefficients"], body_json(d().get(path))["theta"]);
+  // The θ a named task ran with (it was ignored before: the current θ was stored).
+  const Json history = body_json(d().get(path))["history"];
+  const auto third = d().post_json(path + "/controller", {{"iteration", 3}, {"name", "task 3"}});
+  ASSERT_EQ(third->status, 201) << third->body;
+  EXPECT_EQ(body_json(third)["provenance"]["iteration"], 3);
+  EXPECT_EQ(body_json(third)["definition"]["basis"]["coefficients"], history[3]["theta"]);
+  EXPECT_NE(history[3]["theta"], body_json(d().get(path))["theta"]);
+  EXPECT_TRUE(is_problem(d().post_json(path + "/controller", {{"iteration", 7}}), 400, "iteration"));
+  EXPECT_TRUE(is_problem(d().post_json(path + "/controller", {{"iterations", 3}}), 400, "iterations"));
   // A sim-stage run is refused on a lab session, and vice versa below.
   EXPECT_TRUE(is_problem(d().post_json(path + "/trials", {{"signals", {{"e", {0.0}}}}}), 400, "reference_id"));
   EXPECT_TRUE(is_problem(d().get(path + "/feedforward?reference_id=" + std::to_string(other_rate_)), 400, "reference_id"));

@@ -13,7 +13,7 @@ namespace fftune::figures {
 struct ErrorFigureOptions {
   int width_px = 1000;
   int height_px = 600;
-  int moving_window = 210;          ///< samples (seed 000 uses N = 210)
+  int moving_window = 210;          ///< samples (seed 000 uses N = 210 at 5 kHz: 42 ms; the API passes 42 ms at the axis's rate)
   std::string title;
   std::string output_unit = "m";    ///< SI unit of the error
   std::vector<std::string> channel_names;  ///< e.g. {"X", "Y", "Z"}; default "channel i"
