@@ -3,6 +3,7 @@
 #include "server/io/formats.h"
 #include "server/io/mat_trial.h"
 #include "server/app/ilc_service.h"
+#include "server/app/issued_feedforward.h"
 #include "server/http/problem.h"
 #include "server/jobs/job_runner.h"
 #include "server/json/ilc_json.h"
@@ -71,14 +72,22 @@ void register_ilc_api(Router& router, App& app) {
   router.get("/api/v1/ilc-sessions/{id}/feedforward", "the feedforward to apply in the next trial (JSON or CSV)", [&app](const Request& req) {
     const LoadedSession s = load_session(app, req.path_id("id"));
     const Signal u = s.learner->feedforward();
-    if (req.accepts("text/csv")) return Response::text(200, "text/csv", feedforward_csv(u));
-    return Response::json(200, dump({{"session_id", s.record.id},
-                                     {"iteration", s.record.iteration},
-                                     {"status", s.record.status},
-                                     {"sample_time", u.sample_time_s()},
-                                     {"length", u.length()},
-                                     {"channels", u.channels()},
-                                     {"u_ff", channels_to_json(u.samples())}}));
+    const IssuedFeedforward issued = issued_ilc(s.record.id, s.record.iteration, u);
+    if (req.accepts("text/csv")) {
+      Response r = Response::text(200, "text/csv", feedforward_csv(u));
+      r.headers["Fftune-Feedforward-Id"] = issued.id;
+      r.headers["Fftune-Feedforward-Digest"] = issued.digest;
+      return r;
+    }
+    Json out = {{"session_id", s.record.id},
+                {"iteration", s.record.iteration},
+                {"status", s.record.status},
+                {"sample_time", u.sample_time_s()},
+                {"length", u.length()},
+                {"channels", u.channels()},
+                {"u_ff", channels_to_json(u.samples())}};
+    out.update(issued.to_json());
+    return Response::json(200, dump(out));
   });
 
   router.post("/api/v1/ilc-sessions/{id}/trials", "lab stage: upload the trial just run with the session's feedforward", [&app](const Request& req) {
@@ -91,19 +100,33 @@ void register_ilc_api(Router& router, App& app) {
     }
     const TrialContext ctx{s.axis.record, *s.axis.model, &s.reference, app.limits};
     const SignalFormat format = upload_format(req);
+    TrialUploadBody upload = format == SignalFormat::kJson ? read_trial_upload(req.body, app.limits) : TrialUploadBody{Json::object(), std::nullopt};
+    if (format == SignalFormat::kJson) require_known_fields(upload.body, {"signals", "applied", "feedforward_id", "accept_mismatch"}, "");
+    const AppliedClaim claim = applied_claim(req, format == SignalFormat::kJson, upload.body);
     storage::NewTrial trial = format == SignalFormat::kMat   ? trial_from_mat(req.body, ctx, mat_map_of(req), Json::object())
                               : format == SignalFormat::kCsv ? trial_from_csv(req.body, ctx)
-                                                             : trial_from_upload(read_trial_upload(req.body, app.limits), ctx);
+                                                             : trial_from_upload(std::move(upload), ctx);
     trial.created_by = req.user;
     if (s.record.algorithm == "tc_inversion") {
       bool has_ufb = false;
       for (const auto& sig : trial.signals) has_ufb = has_ufb || sig.name == "u_fb";
       if (!has_ufb) throw ApiError::bad_request("tc_inversion learns from the feedback control signal: upload u_fb", "signals.u_fb");
     }
+    const Signal issued_u = s.learner->feedforward();
+    const IssuedFeedforward issued = issued_ilc(s.record.id, s.record.iteration, issued_u);
+    AppliedClaim with_signal = claim;
+    for (const auto& sig : trial.signals) {
+      if (sig.name == "u_ff") with_signal.u_ff = sig.signal;
+    }
+    const AppliedCheck check = check_applied(with_signal, issued_u, issued);
+    Json applied = Json::parse(trial.applied_json.empty() ? "{}" : trial.applied_json);
+    applied.update(check.applied_json(issued));
+    trial.applied_json = dump(applied);
     const TrialSignals signals = trial_signals_of(trial, *s.axis.model);
-    const std::int64_t trial_id = learn_from_trial(app, s, signals, std::move(trial));
+    const std::int64_t trial_id = learn_from_trial(app, s, signals, std::move(trial), !check.mismatch);
     Json out = session_json(app, require_session(app, s.record.id));
     out["trial_id"] = trial_id;
+    if (check.mismatch) out["warning"] = check.warning;
     return Response::json(200, dump(out));
   }, BodyLimit::kSignals);
 

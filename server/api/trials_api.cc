@@ -99,6 +99,7 @@ void register_trials_api(Router& router, App& app) {
       return created_trial(app, std::move(trial), req.user);
     }
     TrialUploadBody upload = read_trial_upload(req.body, app.limits);
+    require_known_fields(upload.body, {"reference_id", "signals", "applied"}, "");
     const auto ref_id = optional_integer(upload.body, "reference_id", "", 1, std::int64_t{1} << 62);
     const auto ref = load_reference(app, ref_id, "reference_id");
     const TrialContext ctx{axis.record, *axis.model, ref ? &*ref : nullptr, app.limits};

@@ -6,6 +6,7 @@
 #include "server/io/formats.h"
 #include "server/io/mat_trial.h"
 #include "server/app/ilc_service.h"
+#include "server/app/issued_feedforward.h"
 #include "server/app/tuning_service.h"
 #include "server/http/problem.h"
 #include "server/jobs/job_runner.h"
@@ -78,9 +79,17 @@ void register_tuning_api(Router& router, App& app) {
     LoadedTuning s = load_tuning(app, req.path_id("id"));
     const storage::ReferenceRecord ref = require_reference(app, id_param(req, "reference_id"), "reference_id");
     const Signal u = tuning_feedforward(app, s, ref, "reference_id", OverLimit::kRefuse);
-    if (req.accepts("text/csv")) return Response::text(200, "text/csv", feedforward_csv(u));
-    return Response::json(200, dump({{"session_id", s.record.id}, {"iteration", s.record.iteration}, {"reference_id", ref.id},
-                                     {"sample_time", u.sample_time_s()}, {"length", u.length()}, {"u_ff", channels_to_json(u.samples())}}));
+    const IssuedFeedforward issued = issued_tuning(s.record.id, s.record.iteration, ref.id, u);
+    if (req.accepts("text/csv")) {
+      Response r = Response::text(200, "text/csv", feedforward_csv(u));
+      r.headers["Fftune-Feedforward-Id"] = issued.id;
+      r.headers["Fftune-Feedforward-Digest"] = issued.digest;
+      return r;
+    }
+    Json out = {{"session_id", s.record.id}, {"iteration", s.record.iteration}, {"reference_id", ref.id},
+                {"sample_time", u.sample_time_s()}, {"length", u.length()}, {"u_ff", channels_to_json(u.samples())}};
+    out.update(issued.to_json());
+    return Response::json(200, dump(out));
   });
 
   router.post("/api/v1/tuning-sessions/{id}/trials", "lab stage: upload the task just run (JSON with reference_id, or CSV with ?reference_id=)",
@@ -94,6 +103,8 @@ void register_tuning_api(Router& router, App& app) {
                 const SignalFormat format = upload_format(req);
                 const bool json = format == SignalFormat::kJson;  // CSV and .mat name the reference in the query
                 TrialUploadBody upload = json ? read_trial_upload(req.body, app.limits) : TrialUploadBody{Json::object(), std::nullopt};
+                if (json) require_known_fields(upload.body, {"reference_id", "signals", "applied", "feedforward_id", "accept_mismatch"}, "");
+                const AppliedClaim claim = applied_claim(req, json, upload.body);
                 const std::optional<std::int64_t> ref_id =
                     json ? optional_integer(upload.body, "reference_id", "", 1, kMaxId) : id_param(req, "reference_id");
                 const storage::ReferenceRecord ref = require_reference(app, ref_id, "reference_id");
@@ -103,10 +114,22 @@ void register_tuning_api(Router& router, App& app) {
                                           : format == SignalFormat::kCsv ? trial_from_csv(req.body, ctx)
                                                                          : trial_from_upload(std::move(upload), ctx);
                 trial.created_by = req.user;
+                // What the rig applied against what the session issued for this reference.
+                const Signal issued_u = tuning_feedforward(app, s, ref, "reference_id", OverLimit::kRefuse);
+                const IssuedFeedforward issued = issued_tuning(s.record.id, s.record.iteration, ref.id, issued_u);
+                AppliedClaim with_signal = claim;
+                for (const auto& sig : trial.signals) {
+                  if (sig.name == "u_ff") with_signal.u_ff = sig.signal;
+                }
+                const AppliedCheck check = check_applied(with_signal, issued_u, issued);
+                Json applied = Json::parse(trial.applied_json.empty() ? "{}" : trial.applied_json);
+                applied.update(check.applied_json(issued));
+                trial.applied_json = dump(applied);
                 const TrialSignals signals = trial_signals_of(trial, *s.axis.model);  // before trial is moved from
                 const std::int64_t trial_id = learn_from_task(app, s, ref, signals, std::move(trial));
                 Json out = session_json(app, require_tuning(app, s.record.id));
                 out["trial_id"] = trial_id;
+                if (check.mismatch) out["warning"] = check.warning;
                 return Response::json(200, dump(out));
               }, BodyLimit::kSignals);
 

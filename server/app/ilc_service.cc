@@ -40,7 +40,7 @@ TrialSignals trial_signals_of(const storage::NewTrial& trial, const AxisModel& a
           get("u_fb", axis.plant.inputs())};
 }
 
-std::int64_t learn_from_trial(App& app, LoadedSession& s, const TrialSignals& signals, storage::NewTrial trial) {
+std::int64_t learn_from_trial(App& app, LoadedSession& s, const TrialSignals& signals, storage::NewTrial trial, bool may_converge) {
   if (s.learner->status() != IlcStatus::kWaitingForTrial) {
     throw ApiError::conflict("ILC session " + std::to_string(s.record.id) + " is " + s.record.status + ", not waiting for a trial");
   }
@@ -60,6 +60,10 @@ std::int64_t learn_from_trial(App& app, LoadedSession& s, const TrialSignals& si
   step.metrics_json = dump(ilc_iteration_metrics(s.learner->history().back()));
   step.status = to_string(s.learner->status());
   step.status_reason = s.learner->status_reason();
+  if (!may_converge && s.learner->status() == IlcStatus::kConverged) {
+    step.status = to_string(IlcStatus::kWaitingForTrial);
+    step.status_reason = "not declared converged: the trial's applied feedforward differed from the one issued (accept_mismatch)";
+  }
   // After a divergence the learner kept the last safe signal: that one is stored as the next.
   step.next_signal = s.learner->learned();
   step.trial = std::move(trial);

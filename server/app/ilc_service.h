@@ -23,10 +23,12 @@ LoadedSession load_session(App& app, std::int64_t session_id);
 
 /// Learns from one trial measured with the session's current feedforward and stores it all
 /// (trial, iteration, next ILC signal, status) atomically. `trial` is the record to store; its
-/// "applied" is completed with the session id and iteration.
+/// "applied" is completed with the session id and iteration. `may_converge` false (a lab trial
+/// whose applied u_ff differed from the one issued, accepted with accept_mismatch): the session
+/// learns from it but is not declared converged by it.
 /// @return the stored trial's id. @throws ApiError 409 if the session is not waiting for a
 ///         trial or another step was recorded first; 400 for a trial that does not fit.
-std::int64_t learn_from_trial(App& app, LoadedSession& session, const TrialSignals& signals, storage::NewTrial trial);
+std::int64_t learn_from_trial(App& app, LoadedSession& session, const TrialSignals& signals, storage::NewTrial trial, bool may_converge = true);
 
 /// The TrialSignals of a stored-trial draft (missing u_ff/u_fb become zeros of the right shape).
 TrialSignals trial_signals_of(const storage::NewTrial& trial, const AxisModel& axis);

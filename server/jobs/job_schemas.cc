@@ -202,7 +202,8 @@ constexpr std::string_view kShared = R"json({
       "created_at": {"@": "Timestamp"},
       "created_by": {"type": "string"},
       "updated_at": {"@": "Timestamp"},
-      "trial_id": {"@": "Id", "description": "in the answer to an upload (POST /api/v1/tuning-sessions/{id}/trials): the stored trial of the task"}
+      "trial_id": {"@": "Id", "description": "in the answer to an upload (POST /api/v1/tuning-sessions/{id}/trials): the stored trial of the task"},
+      "warning": {"type": "string", "description": "in the answer to an upload accepted with accept_mismatch: how its applied u_ff differed from the one issued"}
     }
   }
 })json";

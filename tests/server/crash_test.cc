@@ -144,7 +144,7 @@ TEST(CrashSafety, KillNineDuringLabIlcUploadsResumesAtTheStoredIteration) {
         const TrialSignals run = rig.run({ref.position, Signal(u, 2e-4), std::nullopt});
         std::vector<double> e(run.e.samples().col(0).data(), run.e.samples().col(0).data() + run.e.length());
         std::vector<double> ufb(run.u_fb.samples().col(0).data(), run.u_fb.samples().col(0).data() + run.u_fb.length());
-        const auto r = d.post_json(session + "/trials", {{"signals", {{"e", e}, {"u_fb", ufb}}}});
+        const auto r = d.post_json(session + "/trials", {{"signals", {{"e", e}, {"u_fb", ufb}}}, {"feedforward_id", f["feedforward_id"]}});
         if (!r) break;  // killed
         ASSERT_EQ(r->status, 200) << r->body;
         EXPECT_EQ(body_json(r)["iteration"], j + 1);

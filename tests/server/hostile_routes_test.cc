@@ -278,7 +278,9 @@ TEST_F(HostileRoutes, NoGetAReadTokenCanMakeChangesAnythingStored) {
   const int tuning = post("/api/v1/axes/" + std::to_string(axis) + "/tuning-sessions",
                           {{"method", "basis"}, {"stage", "lab"}, {"estimator", "least_squares"}, {"u_limit", 1e-9}})["id"];
   const Json signals = Json::parse(get("/api/v1/trials/" + std::to_string(trial["id"].get<int>()) + "/signals", "admin").body);
-  post("/api/v1/tuning-sessions/" + std::to_string(tuning) + "/trials", {{"reference_id", ref}, {"signals", {{"e", signals["e"]}, {"y", signals["y"]}}}});
+  const std::string issued = "tuning-" + std::to_string(tuning) + "-0-" + std::to_string(ref);
+  post("/api/v1/tuning-sessions/" + std::to_string(tuning) + "/trials",
+       {{"reference_id", ref}, {"signals", {{"e", signals["e"]}, {"y", signals["y"]}}}, {"feedforward_id", issued}});
   EXPECT_EQ(get("/api/v1/tuning-sessions/" + std::to_string(tuning) + "/feedforward?reference_id=" + std::to_string(ref), "read").status, 409);
 
   const std::map<std::string, int> ids = {{"axes", axis},   {"references", ref}, {"trials", trial["id"]}, {"ilc-sessions", ilc},

@@ -91,7 +91,7 @@ TEST_F(IlcApi, LabSessionLearnsFromUploadedTrialsAndRejectsMisfits) {
       e.push_back(t.e.samples()(k, 0));
       ufb.push_back(t.u_fb.samples()(k, 0));
     }
-    return Json{{"signals", {{"e", e}, {"u_fb", ufb}}}};
+    return Json{{"signals", {{"e", e}, {"u_fb", ufb}}}, {"feedforward_id", ff["feedforward_id"]}};
   };
   const Json first = run_on_rig();
   const auto r1 = d().post_json(path + "/trials", first);
@@ -112,6 +112,90 @@ TEST_F(IlcApi, LabSessionLearnsFromUploadedTrialsAndRejectsMisfits) {
   EXPECT_TRUE(is_problem(d().post_json(path + "/trials", run_on_rig()), 409));
   const Json sim = body_json(d().post_json(sessions(dai_), {{"reference_id", t1_}}));
   EXPECT_TRUE(is_problem(d().post_json("/api/v1/ilc-sessions/" + std::to_string(sim["id"].get<int>()) + "/trials", first), 400, "stage"));
+}
+
+// The issued feedforward is part of the contract (issue 21): a trial run without it (the rig
+// applied nothing where 15.5 N was issued) was accepted and the session declared itself
+// converged at 942 nm, the error unchanged.
+TEST_F(IlcApi, ALabUploadMustSayWhatItAppliedAndAMismatchIsRefused) {
+  const Json s = body_json(d().post_json(sessions(dai_), {{"reference_id", t1_}, {"stage", "lab"}, {"u_limit", 2000.0}}));
+  const std::string path = "/api/v1/ilc-sessions/" + std::to_string(s["id"].get<int>());
+  const AxisModel axis = dai_double_mass();
+  VirtualStage rig(axis.simulator);
+  const Reference ref = plan_fourth_order({0.06, 0.6, 30.0, 2000.0, 6e6, 0.01, 0.05}, 2e-4).reference;
+  const auto trial_with = [&](const Eigen::VectorXd& applied) {
+    const TrialSignals t = rig.run({ref.position, Signal(applied, 2e-4), std::nullopt});
+    Json e = Json::array(), ufb = Json::array(), uff = Json::array();
+    for (Eigen::Index k = 0; k < t.e.length(); ++k) {
+      e.push_back(t.e.samples()(k, 0));
+      ufb.push_back(t.u_fb.samples()(k, 0));
+      uff.push_back(applied(k));
+    }
+    return Json{{"signals", {{"e", e}, {"u_fb", ufb}, {"u_ff", uff}}}};
+  };
+  const auto issued = [&] {
+    const Json ff = body_json(d().get(path + "/feedforward"));
+    Eigen::VectorXd u(static_cast<Eigen::Index>(ff["u_ff"].size()));
+    for (Eigen::Index k = 0; k < u.size(); ++k) u(k) = ff["u_ff"][static_cast<std::size_t>(k)];
+    return std::make_pair(u, ff);
+  };
+  // Iteration 0 issues zeros; the rig applies them: learned.
+  auto [u0, ff0] = issued();
+  EXPECT_EQ(ff0["feedforward_id"], "ilc-" + std::to_string(s["id"].get<int>()) + "-0");
+  EXPECT_EQ(ff0["digest"].get<std::string>().size(), 64u);
+  ASSERT_EQ(d().post_json(path + "/trials", trial_with(u0))->status, 200);
+  // Iteration 1 issues a real feedforward; the rig applies nothing.
+  auto [u1, ff1] = issued();
+  ASSERT_GT(u1.cwiseAbs().maxCoeff(), 1.0);
+  const std::string before = d().get(path)->body;
+  Json nothing = trial_with(Eigen::VectorXd::Zero(u1.size()));
+  const auto refused = d().post_json(path + "/trials", nothing);
+  EXPECT_TRUE(is_problem(refused, 409, "signals.u_ff")) << refused->body;
+  // Neither u_ff nor feedforward_id: it does not say what ran.
+  Json silent = nothing;
+  silent["signals"].erase("u_ff");
+  EXPECT_TRUE(is_problem(d().post_json(path + "/trials", silent), 400, "u_ff"));
+  Json stale = silent;
+  stale["feedforward_id"] = ff0["feedforward_id"];
+  EXPECT_TRUE(is_problem(d().post_json(path + "/trials", stale), 409, "feedforward_id"));
+  EXPECT_EQ(d().get(path)->body, before);  // nothing stored
+  // Within the tolerance (a float32 log of the issued signal) it is the issued one.
+  Eigen::VectorXd logged = u1.cast<float>().cast<double>();
+  ASSERT_EQ(d().post_json(path + "/trials", trial_with(logged))->status, 200);
+  EXPECT_TRUE(is_problem(d().post_json(path + "/trials", Json{{"signals", {{"e", {0.0}}}}, {"feedforward", 1}}), 400, "feedforward"));
+  // Accepted on request: stored with a warning, never the trial that declares convergence.
+  auto [u2, ff2] = issued();
+  Json accepted = trial_with(0.5 * u2);
+  accepted["accept_mismatch"] = true;
+  const auto stored = d().post_json(path + "/trials", accepted);
+  ASSERT_EQ(stored->status, 200) << stored->body;
+  EXPECT_NE(body_json(stored)["warning"].get<std::string>().find("differs from the one issued"), std::string::npos);
+  EXPECT_NE(body_json(stored)["status"], "converged");
+  const Json trial = body_json(d().get("/api/v1/trials/" + std::to_string(body_json(stored)["trial_id"].get<int>())));
+  EXPECT_EQ(trial["applied"]["feedforward_id"], ff2["feedforward_id"]);
+  EXPECT_GT(trial["applied"]["u_ff_mismatch"].get<double>(), 0.1);
+  // A session that would call the next trial converged (any change under 1000 %) does not, when
+  // that trial's applied feedforward was not the one issued.
+  const Json loose = body_json(d().post_json(sessions(dai_), {{"reference_id", t1_}, {"stage", "lab"}, {"u_limit", 2000.0}, {"convergence_tolerance", 10.0}}));
+  const std::string loose_path = "/api/v1/ilc-sessions/" + std::to_string(loose["id"].get<int>());
+  const Json zero_ff = body_json(d().get(loose_path + "/feedforward"));
+  ASSERT_EQ(d().post_json(loose_path + "/trials", trial_with(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(zero_ff["u_ff"].size()))))->status, 200);
+  const Json next = body_json(d().get(loose_path + "/feedforward"));
+  Eigen::VectorXd u_next(static_cast<Eigen::Index>(next["u_ff"].size()));
+  for (Eigen::Index k = 0; k < u_next.size(); ++k) u_next(k) = next["u_ff"][static_cast<std::size_t>(k)];
+  Json off = trial_with(1.02 * u_next);
+  off["accept_mismatch"] = true;
+  const Json after_off = body_json(d().post_json(loose_path + "/trials", off));
+  EXPECT_EQ(after_off["status"], "waiting_for_trial") << after_off.dump().substr(0, 300);
+  EXPECT_NE(after_off["status_reason"].get<std::string>().find("accept_mismatch"), std::string::npos) << after_off["status_reason"];
+  // The same trial, applied as issued, converges it.
+  ASSERT_EQ(body_json(d().post_json(loose_path + "/trials", [&] {
+              const Json f = body_json(d().get(loose_path + "/feedforward"));
+              Eigen::VectorXd u(static_cast<Eigen::Index>(f["u_ff"].size()));
+              for (Eigen::Index k = 0; k < u.size(); ++k) u(k) = f["u_ff"][static_cast<std::size_t>(k)];
+              return trial_with(u);
+            }()))["status"],
+            "converged");
 }
 
 TEST_F(IlcApi, BadSessionParametersNameTheField) {

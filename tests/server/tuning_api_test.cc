@@ -87,7 +87,10 @@ TEST_F(TuningApi, LabStageBasisTuningTaskByTaskOnVaryingReferences) {
     for (Eigen::Index k = 0; k < p.size(); k += 97) EXPECT_NEAR(u[static_cast<std::size_t>(k)], expected(k), 1e-9 * (1.0 + expected.cwiseAbs().maxCoeff()));
     const TrialSignals t = rig.run({ref.position, Signal(Eigen::Map<const Eigen::VectorXd>(u.data(), static_cast<Eigen::Index>(u.size())), 1e-4),
                                     std::nullopt});
-    const auto posted = d().post_json(path + "/trials", upload(t, ref_id));
+    Json body = upload(t, ref_id);
+    body["feedforward_id"] = ff["feedforward_id"];
+    EXPECT_EQ(ff["feedforward_id"], "tuning-" + std::to_string(s["id"].get<int>()) + "-" + std::to_string(task) + "-" + std::to_string(ref_id));
+    const auto posted = d().post_json(path + "/trials", body);
     ASSERT_EQ(posted->status, 200) << posted->body;
     const Json after = body_json(posted);
     EXPECT_EQ(after["iteration"], task + 1);
