@@ -16,6 +16,10 @@ struct AxisEvaluation {
   double best_so_far;        ///< smallest finite RMS up to and including this one (∞ if none)
 };
 
+/// "lab" for an evaluation a rig's uploaded trial made (its metrics say so), "sim" for one the
+/// virtual stage ran (evaluate, pipeline, tuning jobs).
+std::string evaluation_source(const storage::ControllerEvaluationRecord& evaluation);
+
 /// The newest `limit` evaluations of the axis's controllers, oldest first.
 std::vector<AxisEvaluation> axis_evaluations(App& app, std::int64_t axis_id, int limit);
 

@@ -40,6 +40,15 @@ std::string optional_id(const std::optional<std::int64_t>& id) { return id ? std
 
 }  // namespace
 
+std::string evaluation_source(const storage::ControllerEvaluationRecord& e) {
+  try {
+    const Json m = Json::parse(e.metrics_json.empty() ? "{}" : e.metrics_json);
+    if (m.is_object() && m.value("source", "") == "lab") return "lab";
+  } catch (const Json::exception&) {
+  }
+  return "sim";
+}
+
 std::vector<AxisEvaluation> axis_evaluations(App& app, std::int64_t axis_id, int limit) {
   std::vector<AxisEvaluation> out;
   std::map<std::int64_t, std::string> kinds;
@@ -65,11 +74,11 @@ void register_evaluations_api(Router& router, App& app) {
                if (!app.repo.get_axis(axis)) throw ApiError::not_found("axis " + std::to_string(axis) + " does not exist");
                const auto rows = axis_evaluations(app, axis, limit_param(req));
                if (req.accepts("text/csv")) {
-                 std::string csv = "evaluation_id,created_at,controller_id,kind,reference_id,trial_id,job_id,rms,max_abs,best_rms_so_far\n";
+                 std::string csv = "evaluation_id,created_at,controller_id,kind,source,reference_id,trial_id,job_id,rms,max_abs,best_rms_so_far\n";
                  for (const auto& r : rows) {
                    const auto& e = r.record;
                    csv += std::to_string(e.id) + "," + e.created_at + "," + std::to_string(e.controller_id) + "," + r.kind + "," +
-                          std::to_string(e.reference_id) + "," + optional_id(e.trial_id) + "," + optional_id(e.job_id) + "," + number(e.rms) +
+                          evaluation_source(e) + "," + std::to_string(e.reference_id) + "," + optional_id(e.trial_id) + "," + optional_id(e.job_id) + "," + number(e.rms) +
                           "," + number(e.max_abs) + "," + number(r.best_so_far) + "\n";
                  }
                  return Response::text(200, "text/csv", csv);
@@ -79,6 +88,7 @@ void register_evaluations_api(Router& router, App& app) {
                for (const auto& r : rows) {
                  const auto& e = r.record;
                  items.push_back({{"id", e.id}, {"created_at", e.created_at}, {"controller_id", e.controller_id}, {"kind", r.kind},
+                                  {"source", evaluation_source(e)},
                                   {"reference_id", e.reference_id}, {"trial_id", e.trial_id ? Json(*e.trial_id) : Json(nullptr)},
                                   {"job_id", e.job_id ? Json(*e.job_id) : Json(nullptr)}, {"rms", finite_or_null(e.rms)},
                                   {"max_abs", finite_or_null(e.max_abs)}, {"best_rms_so_far", finite_or_null(r.best_so_far)}});

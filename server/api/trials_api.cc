@@ -20,9 +20,39 @@ std::optional<storage::ReferenceRecord> load_reference(App& app, std::optional<s
   return r;
 }
 
+/// The controller a lab trial says it ran (applied.controller_id), checked before anything is
+/// stored: it exists, is on this axis, and the trial names its reference.
+std::optional<std::int64_t> evaluated_controller(App& app, const storage::NewTrial& trial) {
+  const Json applied = Json::parse(trial.applied_json.empty() ? "{}" : trial.applied_json);
+  const auto id = optional_integer(applied, "controller_id", "applied", 1, std::int64_t{1} << 62);
+  if (!id) return std::nullopt;
+  const auto c = app.repo.get_controller(*id);
+  if (!c) throw ApiError::unprocessable("controller " + std::to_string(*id) + " does not exist", "applied.controller_id");
+  if (c->axis_id != trial.axis_id) {
+    throw ApiError::bad_request("controller " + std::to_string(*id) + " belongs to axis " + std::to_string(c->axis_id) + ", not this one",
+                                "applied.controller_id");
+  }
+  if (!trial.reference_id) {
+    throw ApiError::bad_request("an evaluation of controller " + std::to_string(*id) + " needs the reference the trial ran: give reference_id",
+                                "reference_id");
+  }
+  return id;
+}
+
+/// Stores an uploaded trial; one with applied.controller_id is an evaluation of that controller
+/// as well (source lab), listed with the virtual stage's in GET /axes/{id}/evaluations and used
+/// by compare?source=stored.
 Response created_trial(App& app, storage::NewTrial trial, const std::string& created_by) {
   trial.created_by = created_by;
+  const std::optional<std::int64_t> controller = evaluated_controller(app, trial);
   const storage::TrialRecord rec = app.repo.create_trial(trial);
+  if (controller) {
+    Json metrics = Json::parse(rec.metrics_json);
+    const auto first = [](const Json& v) { return v.is_array() ? v.at(0).get<double>() : v.get<double>(); };
+    const double rms = first(metrics.at("rms")), max = first(metrics.at("max"));
+    metrics["source"] = "lab";
+    app.repo.add_controller_evaluation({*controller, *trial.reference_id, rec.id, std::nullopt, rms, max, dump(metrics)});
+  }
   Response r = Response::json(201, dump(trial_to_json(rec)));
   r.headers["Location"] = "/api/v1/trials/" + std::to_string(rec.id);
   return r;

@@ -187,3 +187,47 @@ TEST_F(Compare, ThePageShowsTheTablesBestMarkedAndFiguresThatLoad) {
 
 }  // namespace
 }  // namespace fftune::testing
+
+namespace fftune::testing {
+namespace {
+
+// A lab trial uploaded with applied.controller_id is an evaluation of that controller (issue 21):
+// stored, listed with source lab beside the virtual stage's, and what compare?source=stored shows.
+TEST_F(Compare, ALabTrialOfAControllerIsAnEvaluationWithSourceLab) {
+  const int axis = body_json(d().get("/api/v1/controllers/" + std::to_string(ids_[0])))["axis_id"];
+  const std::string evaluations = "/api/v1/axes/" + std::to_string(axis) + "/evaluations";
+  const std::size_t before = body_json(d().get(evaluations))["total"];
+  const std::size_t n = body_json(d().get("/api/v1/references/" + std::to_string(tri_)))["length"];
+  Json e = Json::array();
+  for (std::size_t k = 0; k < n; ++k) e.push_back(3e-8 * std::sin(0.02 * static_cast<double>(k)));
+  const Json body = {{"reference_id", tri_}, {"signals", {{"e", e}}}, {"applied", {{"controller_id", ids_[0]}, {"rig", "stage 2"}}}};
+  const auto stored = d().post_json("/api/v1/axes/" + std::to_string(axis) + "/trials", body);
+  ASSERT_EQ(stored->status, 201) << stored->body;
+  const Json trial = body_json(stored);
+  const Json list = body_json(d().get(evaluations));
+  ASSERT_EQ(list["total"].get<std::size_t>(), before + 1);
+  const Json& last = list["items"].back();
+  EXPECT_EQ(last["source"], "lab");
+  EXPECT_EQ(last["controller_id"], ids_[0]);
+  EXPECT_EQ(last["trial_id"], trial["id"]);
+  EXPECT_DOUBLE_EQ(last["rms"].get<double>(), trial["metrics"]["rms"].get<double>());
+  EXPECT_EQ(list["items"].front()["source"], "sim");
+  const Json compared = body_json(d().get("/api/v1/compare?controllers=" + std::to_string(ids_[0]) + "&references=" + std::to_string(tri_) + "&source=stored"));
+  EXPECT_EQ(compared["references"][0]["controllers"][0]["trial_id"], trial["id"]) << compared.dump().substr(0, 400);
+  // A controller of another axis, an unknown one, or no reference: refused, nothing stored.
+  const std::size_t trials = body_json(d().get("/api/v1/axes/" + std::to_string(axis) + "/trials"))["total"];
+  Json other = body;
+  other["applied"]["controller_id"] = other_axis_controller_;
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/axes/" + std::to_string(axis) + "/trials", other), 400, "applied.controller_id"));
+  other["applied"]["controller_id"] = 987654;
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/axes/" + std::to_string(axis) + "/trials", other), 422, "applied.controller_id"));
+  Json no_reference = body;  // a valid trial (y given), but not of a reference: not an evaluation
+  no_reference.erase("reference_id");
+  no_reference["signals"]["y"] = e;
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/axes/" + std::to_string(axis) + "/trials", no_reference), 400, "reference_id"));
+  EXPECT_EQ(body_json(d().get("/api/v1/axes/" + std::to_string(axis) + "/trials"))["total"], trials);
+  EXPECT_EQ(body_json(d().get(evaluations))["total"].get<std::size_t>(), before + 1);
+}
+
+}  // namespace
+}  // namespace fftune::testing

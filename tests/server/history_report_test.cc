@@ -169,7 +169,7 @@ TEST_F(History, AxisEvaluationsOverTimeWithTheBestSoFar) {
   EXPECT_LT(evaluated_rms_[0], evaluated_rms_[1]);  // MDI (learned) beats ZPETC on the piezo
   const auto csv = d().get(base + "/evaluations?format=csv");
   ASSERT_EQ(csv->status, 200);
-  EXPECT_EQ(csv->body.rfind("evaluation_id,created_at,controller_id,kind,reference_id,trial_id,job_id,rms,max_abs,best_rms_so_far\n", 0), 0u);
+  EXPECT_EQ(csv->body.rfind("evaluation_id,created_at,controller_id,kind,source,reference_id,trial_id,job_id,rms,max_abs,best_rms_so_far\n", 0), 0u);
   EXPECT_EQ(count(csv->body, "\n"), 3u);
   EXPECT_EQ(body_json(d().get(base + "/evaluations?limit=1"))["items"].size(), 1u);
   EXPECT_TRUE(is_problem(d().get(base + "/evaluations?limit=0"), 400, "limit"));

@@ -764,6 +764,8 @@ TEST_F(MatApi, LabSessionsLearnFromMatUploads) {
   EXPECT_TRUE(is_problem(r, 400, "mat.e")) << r->body;  // "e" is called "err" in this file
   EXPECT_EQ(body_json(d().get(ilc_path))["iteration"], 0);
   r = d().post(ilc_path + "/trials?map=e:err,y:pos", bytes, "application/x-matlab-data");
+  EXPECT_TRUE(is_problem(r, 400, "u_ff")) << r->body;  // it must say what it applied
+  r = d().post(ilc_path + "/trials?map=e:err,y:pos&feedforward_id=ilc-" + std::to_string(ilc["id"].get<int>()) + "-0", bytes, "application/x-matlab-data");
   ASSERT_EQ(r->status, 200) << r->body;  // the session after the step, as for JSON and CSV uploads
   EXPECT_EQ(body_json(d().get(ilc_path))["iteration"], 1);
 
@@ -772,7 +774,9 @@ TEST_F(MatApi, LabSessionsLearnFromMatUploads) {
   const std::string tuning_path = "/api/v1/tuning-sessions/" + std::to_string(tuning["id"].get<int>());
   r = d().post(tuning_path + "/trials?map=e:err,y:pos", bytes, "application/x-matlab-data");
   EXPECT_TRUE(is_problem(r, 400, "reference_id")) << r->body;  // the reference is named in the query
-  r = d().post(tuning_path + "/trials?map=e:err,y:pos&reference_id=" + std::to_string(ref_), bytes, "application/x-matlab-data");
+  r = d().post(tuning_path + "/trials?map=e:err,y:pos&reference_id=" + std::to_string(ref_) + "&feedforward_id=tuning-" +
+                   std::to_string(tuning["id"].get<int>()) + "-0-" + std::to_string(ref_),
+               bytes, "application/x-matlab-data");
   ASSERT_EQ(r->status, 200) << r->body;
   EXPECT_EQ(body_json(d().get(tuning_path))["iteration"], 1);
 }
