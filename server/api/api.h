@@ -33,9 +33,6 @@ void register_ff_reports(Router& router, App& app);
 /// GET /api/v1/openapi.json and /openapi.json: the OpenAPI document of every route (register anywhere: it reads the router when asked).
 void register_openapi_api(Router& router, App& app);
 
-/// A stored controller as its core value (with its signal for "ilc_signal").
-FeedforwardController load_controller(App& app, const storage::ControllerRecord& record);
-
 /// All of the above.
 void register_all(Router& router, App& app);
 

@@ -27,11 +27,6 @@ storage::ControllerOrder order_param(const Request& req) {
 
 }  // namespace
 
-FeedforwardController load_controller(App& app, const storage::ControllerRecord& c) {
-  const auto u = c.kind == "ilc_signal" ? app.repo.get_controller_signal(c.id, "u_ff") : std::nullopt;
-  return controller_from_record(c, u);
-}
-
 void register_controllers_api(Router& router, App& app) {
   router.get("/api/v1/controllers/{id}", "a candidate feedforward controller with its definition, provenance and evaluations",
              [&app](const Request& req) {

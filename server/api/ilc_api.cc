@@ -35,8 +35,9 @@ void register_ilc_api(Router& router, App& app) {
     // Build the learner once: the model must be invertible by the chosen algorithm.
     const Reference reference = reference_from_record(*ref);
     const int channels = axis.model->structure == FeedforwardStructure::kParallel ? axis.record.inputs : axis.record.outputs;
+    const Signal base = base_feedforward(app, parameters, axis, reference);
     try {
-      IlcLearner probe(*axis.model, reference, ilc_settings_from_json(parameters, axis.record.sample_time_s, ref->length));
+      IlcLearner probe(*axis.model, reference, ilc_settings_from_json(parameters, axis.record.sample_time_s, ref->length), base);
     } catch (const InvalidArgument& e) {
       // A parameter out of range is a bad request; a model the algorithm cannot invert is not.
       if (e.field() == "plant" || e.field() == "algorithm") throw ApiError::unprocessable(e.reason(), e.field());

@@ -39,9 +39,9 @@ std::optional<std::int64_t> evaluated_controller(App& app, const storage::NewTri
   return id;
 }
 
-/// Stores an uploaded trial; one with applied.controller_id is an evaluation of that controller
-/// as well (source lab), listed with the virtual stage's in GET /axes/{id}/evaluations and used
-/// by compare?source=stored.
+/// Stores a trial; one with applied.controller_id is an evaluation of that controller as well
+/// (source lab for an upload, sim for simulate), listed in GET /axes/{id}/evaluations and used by
+/// compare?source=stored.
 Response created_trial(App& app, storage::NewTrial trial, const std::string& created_by) {
   trial.created_by = created_by;
   const std::optional<std::int64_t> controller = evaluated_controller(app, trial);
@@ -50,7 +50,7 @@ Response created_trial(App& app, storage::NewTrial trial, const std::string& cre
     Json metrics = Json::parse(rec.metrics_json);
     const auto first = [](const Json& v) { return v.is_array() ? v.at(0).get<double>() : v.get<double>(); };
     const double rms = first(metrics.at("rms")), max = first(metrics.at("max"));
-    metrics["source"] = "lab";
+    metrics["source"] = trial.source;
     app.repo.add_controller_evaluation({*controller, *trial.reference_id, rec.id, std::nullopt, rms, max, dump(metrics)});
   }
   Response r = Response::json(201, dump(trial_to_json(rec)));
@@ -144,8 +144,8 @@ void register_trials_api(Router& router, App& app) {
         throw ApiError::bad_request("unknown field; known: reference_id, feedforward, noise_std, seed, controller_id", key);
       }
     }
-    if (body.contains("controller_id")) {
-      throw ApiError::unprocessable("no controller with that id: candidate controllers are not stored yet", "controller_id");
+    if (body.contains("controller_id") && body.contains("feedforward")) {
+      throw ApiError::bad_request("give feedforward or controller_id, not both", "controller_id");
     }
     const auto ref = load_reference(app, require_integer(body, "reference_id", "", 1, std::int64_t{1} << 62), "reference_id");
     require_reference_fits(*ref, axis.record, "reference_id");
@@ -166,6 +166,19 @@ void register_trials_api(Router& router, App& app) {
     if (body.contains("feedforward")) {
       feedforward = Signal(as_channels(body["feedforward"], "feedforward", app.limits), axis.record.sample_time_s);
       applied["feedforward"] = "explicit";
+    }
+    if (body.contains("controller_id")) {
+      // The controller's feedforward for this reference: a run of it on the virtual stage.
+      const std::int64_t id = require_integer(body, "controller_id", "", 1, std::int64_t{1} << 62);
+      const auto c = app.repo.get_controller(id);
+      if (!c) throw ApiError::unprocessable("controller " + std::to_string(id) + " does not exist", "controller_id");
+      if (c->axis_id != axis.record.id) throw ApiError::bad_request("controller " + std::to_string(id) + " belongs to another axis", "controller_id");
+      try {
+        feedforward = load_controller(app, *c).feedforward(reference);
+      } catch (const InvalidArgument& e) {
+        throw ApiError::bad_request(e.reason(), "controller_id");
+      }
+      applied["controller_id"] = id;
     }
     // A trial without a seed gets a fresh one (like a real measurement), recorded so that it
     // can be reproduced.

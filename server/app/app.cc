@@ -5,6 +5,7 @@
 #include "core/lti/loop_analysis.h"
 #include "server/http/problem.h"
 #include "server/json/axis_json.h"
+#include "server/json/controller_json.h"
 
 namespace fftune::server {
 namespace {
@@ -12,6 +13,11 @@ namespace {
 Json number_or_null(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
 
 }  // namespace
+
+FeedforwardController load_controller(App& app, const storage::ControllerRecord& c) {
+  const auto u = c.kind == "ilc_signal" ? app.repo.get_controller_signal(c.id, "u_ff") : std::nullopt;
+  return controller_from_record(c, u);
+}
 
 Json loop_summary(const AxisModel& model) {
   const LoopAnalysis a = analyze_loop(model.plant, model.feedback, 0.1, 0.0, 4000);

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <string>
 
+#include "core/ff/controller.h"
 #include "core/presets/presets.h"
 #include "server/auth/access.h"
 #include "server/json/json_util.h"
@@ -60,6 +61,10 @@ struct App {
   /// between the job workers (main(): cores / workers, at least 1).
   int compute_threads = 1;
 };
+
+/// A stored controller as its core value (with its stored signal for "ilc_signal").
+/// @throws ApiError 500 if its definition does not decode.
+FeedforwardController load_controller(App& app, const storage::ControllerRecord& record);
 
 /// The loop summary of an axis (analysis on a 4000-point grid).
 Json loop_summary(const AxisModel& model);

@@ -17,13 +17,29 @@ LoadedSession load_session(App& app, std::int64_t id) {
   Reference ref = reference_from_record(*reference);
   const Json parameters = Json::parse(record->settings_json);
   IlcSettings settings = ilc_settings_from_json(parameters, axis.record.sample_time_s, ref.length());
-  auto learner = std::make_unique<IlcLearner>(*axis.model, ref, settings);
+  auto learner = std::make_unique<IlcLearner>(*axis.model, ref, settings, base_feedforward(app, parameters, axis, ref));
   const auto signal = app.repo.get_ilc_signal(id, record->iteration);
   if (!signal) throw std::runtime_error("ILC session " + std::to_string(id) + " lacks its signal of iteration " + std::to_string(record->iteration));
   std::vector<IlcIteration> history;
   for (const auto& it : app.repo.list_ilc_iterations(id)) history.push_back(ilc_iteration_from_record(it));
   learner->restore(*signal, std::move(history), ilc_status_from_string(record->status), record->status_reason);
   return {*record, std::move(axis), *reference, std::move(learner)};
+}
+
+Signal base_feedforward(App& app, const Json& parameters, const AxisView& axis, const Reference& reference) {
+  if (!parameters.contains("base_controller_id")) return Signal::zeros(0, 1, axis.record.sample_time_s);
+  const std::int64_t id = parameters.at("base_controller_id");
+  const auto c = app.repo.get_controller(id);
+  if (!c) throw ApiError::unprocessable("controller " + std::to_string(id) + " does not exist", "base_controller_id");
+  if (c->axis_id != axis.record.id) {
+    throw ApiError::bad_request("controller " + std::to_string(id) + " belongs to axis " + std::to_string(c->axis_id) + ", not this one",
+                                "base_controller_id");
+  }
+  try {
+    return load_controller(app, *c).feedforward(reference);
+  } catch (const InvalidArgument& e) {
+    throw ApiError::bad_request(e.reason(), "base_controller_id");
+  }
 }
 
 TrialSignals trial_signals_of(const storage::NewTrial& trial, const AxisModel& axis) {

@@ -21,6 +21,13 @@ struct LoadedSession {
 /// @throws ApiError 404 if the session (or its axis/reference) no longer exists.
 LoadedSession load_session(App& app, std::int64_t session_id);
 
+/// The feedforward applied underneath the learned signal in every trial of a session with
+/// "base_controller_id" (a stored controller of the same axis, e.g. seed 000's acc/jerk/snap
+/// fit): the controller's u_ff for the session's reference; an empty signal without one.
+/// @throws ApiError 422 naming base_controller_id if the controller does not exist (any more),
+///         400 if it is of another axis or cannot produce feedforward for the reference.
+Signal base_feedforward(App& app, const Json& parameters, const AxisView& axis, const Reference& reference);
+
 /// Learns from one trial measured with the session's current feedforward and stores it all
 /// (trial, iteration, next ILC signal, status) atomically. `trial` is the record to store; its
 /// "applied" is completed with the session id and iteration. `may_converge` false (a lab trial

@@ -125,6 +125,7 @@ JobSchemas deltaf_search() {
                   {"name": "deltaf_output", "description": "the best candidate's output (when one is ranked)"}],
     "properties": {
       "controller_id": {"@": "Id", "description": "the stored basis + ΔF controller (only with base_controller_id, when a candidate is ranked)"},
+      "fitted": {"type": "string", "description": "with an axis: what the target was — the learned signal, or with base_controller_id the residual the base controller leaves (the session's own signal if it ran on top of that controller, else the signal minus the base's feedforward)"},
       "plots": {"type": "array", "items": {"enum": ["deltaf_per_d", "deltaf_fit"]}}
     }
   })json");

@@ -481,13 +481,39 @@ JobKind deltaf_kind(App& app) {
           out.result["plots"] = {"deltaf_per_d", "deltaf_fit"};
           return out;
         }
-        const Target t = load_target(app, p);
+        Target t = load_target(app, p);
+        // On a base controller ΔF fits what the base leaves: the learned signal of a session that
+        // ran on top of that very controller is that already; any other signal has the base's
+        // feedforward for the reference subtracted (it was fitted whole before: a controller
+        // 3.6 × worse than the base alone).
+        std::string fitted = "the learned signal";
+        if (p.contains("base_controller_id")) {
+          const std::int64_t base_id = p.at("base_controller_id");
+          const auto base = app.repo.get_controller(base_id);
+          if (!base) throw ApiError::not_found("controller " + std::to_string(base_id) + " was deleted");
+          std::optional<std::int64_t> session_base;
+          if (p.contains("ilc_session_id")) {
+            if (const auto session = app.repo.get_ilc_session(p.at("ilc_session_id"))) {
+              const Json settings = Json::parse(session->settings_json);
+              if (settings.contains("base_controller_id")) session_base = settings.at("base_controller_id").get<std::int64_t>();
+            }
+          }
+          if (session_base == base_id) {
+            fitted = "the learned signal of ILC session " + std::to_string(p.at("ilc_session_id").get<std::int64_t>()) +
+                     ", which ran on top of controller " + std::to_string(base_id) + ": the residual it leaves";
+          } else {
+            const Signal u_base = core_call([&] { return load_controller(app, *base).feedforward(t.ar.ref); });
+            t.signal = Signal(t.signal.samples() - u_base.samples(), t.signal.sample_time_s());
+            fitted = "the learned signal minus controller " + std::to_string(base_id) + "'s feedforward: the residual it leaves";
+          }
+        }
         const DeltaFInput kind = input_kind_from(p);
         DeltaFSearchSpec spec = search_spec_from(p, app.compute_threads);
         spec.keep_going = [&ctx] { return ctx.keep_going(); };
         const DeltaFSearchResult r = core_call([&] { return search_deltaf(t.signal, t.ar.ref.derivative(kind == DeltaFInput::kSnap ? 4 : 2), kind, spec); });
         if (!ctx.progress(0.9, "search done")) throw Cancelled();
         Json result = search_json(r);
+        result["fitted"] = fitted;
         JobOutput out;
         out.signals.push_back({"target", t.signal});
         if (r.found) out.signals.push_back({"deltaf_output", r.best_model.apply(t.ar.ref.derivative(kind == DeltaFInput::kSnap ? 4 : 2))});

@@ -96,11 +96,10 @@ Json normalize_ilc_parameters(const Json& body, const AxisModel& axis, Eigen::In
     for (const char* k : known) ok = ok || key == k;
     if (!ok) throw ApiError::bad_request("unknown field", key);
   }
-  if (body.contains("base_controller_id")) {
-    throw ApiError::unprocessable("no controller with that id: candidate controllers are not stored yet", "base_controller_id");
-  }
   const double T = axis.sample_time_s;
   Json p;
+  // Checked against the repository by the caller (it exists, on this axis): base_feedforward().
+  if (body.contains("base_controller_id")) p["base_controller_id"] = require_integer(body, "base_controller_id", "", 1, std::int64_t{1} << 62);
   p["stage"] = optional_string(body, "stage", "", 10).value_or("sim");
   if (p["stage"] != "sim" && p["stage"] != "lab") throw ApiError::bad_request("must be sim or lab", "stage");
   const bool siso_parallel = axis.plant.is_siso() && axis.structure == FeedforwardStructure::kParallel;

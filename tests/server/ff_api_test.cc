@@ -831,3 +831,61 @@ TEST_F(FfApiTest, ControllerFeedforwardRefusesOtherSampleTimesAndUnknownIds) {
 
 }  // namespace
 }  // namespace fftune::testing
+
+namespace fftune::testing {
+namespace {
+
+// ΔF on top of a basis controller fits what the basis leaves (issue 21: it fitted the whole ILC
+// signal and stored a controller 3.6 × worse than the basis alone), and an ILC session learns on
+// top of a stored controller (it answered 422 "candidate controllers are not stored yet").
+TEST_F(FfApiTest, DeltaFOnABaseControllerFitsItsResidualAndIlcLearnsOnTopOfIt) {
+  // Seed 000's first phase by hand: learn on trajectory one, fit acc/jerk/snap.
+  const Json s = body_json(d().post_json(id_path("axes", dai_, "/ilc-sessions"), {{"reference_id", t1_}}));
+  const int session = s["id"];
+  ASSERT_EQ(succeeded("ilc_run", {{"session_id", session}, {"iterations", 8}})["status"], "succeeded");
+  const int base = succeeded("ff_fit", {{"ilc_session_id", session}})["result"]["controller_id"];
+  const auto evaluated = [&](int controller) {
+    return succeeded("evaluate", {{"controller_id", controller}, {"reference_ids", {t1_}}})["result"]["evaluations"][0]["rms"].get<double>();
+  };
+  const double base_rms = evaluated(base);
+  // ΔF on the whole learned signal, with the base: the residual is what is fitted.
+  const Json on_base = succeeded("deltaf_search", {{"ilc_session_id", session}, {"base_controller_id", base}});
+  EXPECT_NE(on_base["result"]["fitted"].get<std::string>().find("minus controller " + std::to_string(base)), std::string::npos)
+      << on_base["result"]["fitted"];
+  ASSERT_TRUE(on_base["result"].contains("controller_id")) << on_base.dump().substr(0, 400);
+  EXPECT_LT(evaluated(on_base["result"]["controller_id"]), base_rms);
+  // An ILC session on top of the base learns the residual; ΔF of its signal says so and helps too.
+  const auto created = d().post_json(id_path("axes", dai_, "/ilc-sessions"), {{"reference_id", t1_}, {"base_controller_id", base}});
+  ASSERT_EQ(created->status, 201) << created->body;
+  const int residual = body_json(created)["id"];
+  const Json ff0 = get(id_path("ilc-sessions", residual, "/feedforward"));
+  const Json base_ff = body_json(d().post_json(id_path("controllers", base, "/feedforward"), {{"reference_id", t1_}}));
+  EXPECT_EQ(ff0["u_ff"], base_ff["u_ff"]);  // iteration 0: the base alone
+  succeeded("ilc_run", {{"session_id", residual}, {"iterations", 5}});
+  const Json learned = get(id_path("ilc-sessions", residual));
+  EXPECT_LT(learned["history"].back()["rms"].get<double>(), base_rms);
+  const Json residual_fit = succeeded("deltaf_search", {{"ilc_session_id", residual}, {"base_controller_id", base}});
+  EXPECT_NE(residual_fit["result"]["fitted"].get<std::string>().find("ran on top of controller " + std::to_string(base)), std::string::npos)
+      << residual_fit["result"]["fitted"];
+  ASSERT_TRUE(residual_fit["result"].contains("controller_id"));
+  EXPECT_LT(evaluated(residual_fit["result"]["controller_id"]), base_rms);
+  std::printf("[ residual ] base %.3g m rms; basis + ΔF on the residual %.3g m (session without base), %.3g m (session on the base)\n", base_rms,
+              evaluated(on_base["result"]["controller_id"]), evaluated(residual_fit["result"]["controller_id"]));
+  // simulate runs a stored controller too (it answered 422 "not stored yet"): an evaluation, source sim.
+  const auto simulated = d().post_json(id_path("axes", dai_, "/simulate"), {{"reference_id", t1_}, {"controller_id", base}});
+  ASSERT_EQ(simulated->status, 201) << simulated->body;
+  const Json sim_trial = body_json(simulated);
+  EXPECT_EQ(sim_trial["applied"]["controller_id"], base);
+  EXPECT_NEAR(sim_trial["metrics"]["rms"].get<double>(), base_rms, 0.5 * base_rms);
+  const Json evaluations = get(id_path("axes", dai_, "/evaluations"));
+  EXPECT_EQ(evaluations["items"].back()["trial_id"], sim_trial["id"]);
+  EXPECT_EQ(evaluations["items"].back()["source"], "sim");
+  // The base must exist and be on the session's axis.
+  EXPECT_TRUE(is_problem(d().post_json(id_path("axes", dai_, "/ilc-sessions"), {{"reference_id", t1_}, {"base_controller_id", 987654}}), 422,
+                         "base_controller_id"));
+  EXPECT_TRUE(is_problem(d().post_json(id_path("axes", feng_, "/ilc-sessions"), {{"reference_id", tri1_}, {"base_controller_id", base}}), 400,
+                         "base_controller_id"));
+}
+
+}  // namespace
+}  // namespace fftune::testing
