@@ -422,15 +422,23 @@ TEST_F(FfApiTest, DeltaFSearchRecoversAKnownFilterOnTopOfABaseController) {
   // at rest, so the forward shift loses nothing).
   const double b0 = 1e-7, b1 = -0.5e-7, pole = 0.6;
   const std::size_t shift = 3;
-  std::vector<double> w(N), target(N, 0.0);
+  std::vector<double> w(N), delta(N, 0.0);
   for (std::size_t k = 0; k < N; ++k) w[k] = b0 * x[k] + (k ? b1 * x[k - 1] + pole * w[k - 1] : 0.0);
-  for (std::size_t i = 0; i + shift < N; ++i) target[i] = w[i + shift];
+  for (std::size_t i = 0; i + shift < N; ++i) delta[i] = w[i + shift];
+  // The target is a learned signal whole: the base's feedforward plus what it leaves (delta); on a
+  // base controller ΔF fits the residual.
+  const auto without = body_json(d().post_json(id_path("controllers", base, "/feedforward"), {{"reference_id", t1_}}));
+  const std::vector<double> uo = doubles(without["u_ff"]);
+  ASSERT_EQ(uo.size(), N);
+  std::vector<double> target(N);
+  for (std::size_t k = 0; k < N; ++k) target[k] = uo[k] + delta[k];
   Json job = succeeded("deltaf_search", {{"axis_id", dai_}, {"reference_id", t1_}, {"target", target}, {"base_controller_id", base},
                                                 {"d", {0, 6}}, {"m", {0, 3}}, {"n", {0, 3}}});
   Json& r = job["result"];
   ASSERT_TRUE(r["best"].is_object()) << r.dump().substr(0, 1000);
   EXPECT_TRUE(r["best"]["stable"].get<bool>());
-  EXPECT_LT(r["best"]["fit_error"].get<double>(), 1e-6 * rms(target));
+  EXPECT_LT(r["best"]["fit_error"].get<double>(), 1e-6 * rms(delta));
+  EXPECT_NE(r["fitted"].get<std::string>().find("minus controller " + std::to_string(base)), std::string::npos) << r["fitted"];
   EXPECT_EQ(r["candidates_evaluated"], 7 * 4 * 4);
   EXPECT_EQ(r["per_d"].size(), 7u);
   ASSERT_TRUE(r.contains("controller_id"));
@@ -441,19 +449,18 @@ TEST_F(FfApiTest, DeltaFSearchRecoversAKnownFilterOnTopOfABaseController) {
   Json base_def = get(id_path("controllers", base))["definition"]["basis"];
   EXPECT_EQ(c["definition"]["basis"]["coefficients"], base_def["coefficients"]);
   EXPECT_EQ(c["definition"]["deltaf"]["input"], "snap");
-  // On the rig it adds ΔF's output to the base's: u(basis + ΔF) − u(basis) = the target.
+  // On the rig it adds ΔF's output to the base's: u(basis + ΔF) − u(basis) = delta, so
+  // u(basis + ΔF) = the target.
   const auto with = body_json(d().post_json(id_path("controllers", c["id"], "/feedforward"), {{"reference_id", t1_}}));
-  const auto without = body_json(d().post_json(id_path("controllers", base, "/feedforward"), {{"reference_id", t1_}}));
-  const std::vector<double> uw = doubles(with["u_ff"]), uo = doubles(without["u_ff"]);
+  const std::vector<double> uw = doubles(with["u_ff"]);
   ASSERT_EQ(uw.size(), N);
-  ASSERT_EQ(uo.size(), N);
   double worst = 0.0;
-  for (std::size_t k = 0; k < N; ++k) worst = std::max(worst, std::abs(uw[k] - uo[k] - target[k]));
-  EXPECT_LT(worst, 1e-6 * max_abs(target));
+  for (std::size_t k = 0; k < N; ++k) worst = std::max(worst, std::abs(uw[k] - uo[k] - delta[k]));
+  EXPECT_LT(worst, 1e-6 * max_abs(delta));
   for (auto& name : r["plots"]) EXPECT_TRUE(is_png(d().get(id_path("jobs", job["id"], "/plots/" + name.get<std::string>() + ".png")))) << name;
   // Without a base controller: the search only, nothing stored.
   const int before = controller_total(dai_);
-  Json plain = succeeded("deltaf_search", {{"axis_id", dai_}, {"reference_id", t1_}, {"target", target}, {"d", {2, 4}}, {"m", {0, 2}}, {"n", {0, 2}}});
+  Json plain = succeeded("deltaf_search", {{"axis_id", dai_}, {"reference_id", t1_}, {"target", delta}, {"d", {2, 4}}, {"m", {0, 2}}, {"n", {0, 2}}});
   EXPECT_FALSE(plain["result"].contains("controller_id"));
   EXPECT_EQ(controller_total(dai_), before);
 }
