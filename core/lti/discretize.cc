@@ -1,6 +1,8 @@
 #include "core/lti/discretize.h"
 
+#include <Eigen/LU>
 #include <cmath>
+#include <numbers>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "core/common/checks.h"
@@ -54,6 +56,29 @@ StateSpace discretize_zoh(const TransferFunction& continuous, double sample_time
 StateSpace discretize_zoh(const Zpk& continuous, double sample_time_s) {
   FFTUNE_CHECK_ARG(continuous.time_base().is_continuous(), "system", "ZOH discretization needs a continuous-time model");
   return discretize_zoh(to_state_space(continuous), sample_time_s);
+}
+
+StateSpace discretize_tustin(const StateSpace& continuous, double sample_time_s, double prewarp_hz) {
+  FFTUNE_CHECK_ARG(continuous.time_base().is_continuous(), "system", "Tustin discretization needs a continuous-time system");
+  require_positive(sample_time_s, "sample_time_s");
+  const double nyquist_hz = 0.5 / sample_time_s;
+  FFTUNE_CHECK_ARG(std::isfinite(prewarp_hz) && prewarp_hz >= 0.0 && prewarp_hz < nyquist_hz, "prewarp_hz",
+                   "must be >= 0 and below the Nyquist frequency " + format_number(nyquist_hz) + " Hz, got " + format_number(prewarp_hz));
+  const double alpha = prewarp_hz > 0.0 ? 2.0 * std::numbers::pi * prewarp_hz / std::tan(std::numbers::pi * prewarp_hz * sample_time_s)
+                                        : 2.0 / sample_time_s;
+  const int n = continuous.states();
+  if (n == 0) return StateSpace::gain(continuous.D(), TimeBase::discrete(sample_time_s));
+  Eigen::MatrixXd shifted = -continuous.A();
+  shifted.diagonal().array() += alpha;
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(shifted);
+  FFTUNE_CHECK_ARG(lu.rcond() > 1e-14, "system",
+                   "has a pole at s = 2/T (or at the prewarped α = " + format_number(alpha) + " rad/s), which Tustin maps to z = ∞");
+  Eigen::MatrixXd plus = continuous.A();
+  plus.diagonal().array() += alpha;
+  const double root = std::sqrt(2.0 * alpha);
+  const Eigen::MatrixXd MB = lu.solve(continuous.B());
+  const Eigen::MatrixXd CM = continuous.C() * lu.inverse();
+  return StateSpace::discrete(lu.solve(plus), root * MB, root * CM, continuous.D() + continuous.C() * MB, sample_time_s);
 }
 
 }  // namespace fftune

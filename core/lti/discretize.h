@@ -28,4 +28,17 @@ StateSpace discretize_zoh(const TransferFunction& continuous, double sample_time
 /// Continuous zpk discretized by ZOH (via its well-conditioned cascade realization).
 StateSpace discretize_zoh(const Zpk& continuous, double sample_time_s);
 
+/// Bilinear (Tustin) discretization, G_d(z) = G(α (z − 1)/(z + 1)), with α = 2/T, or — with a
+/// prewarp frequency f_w > 0 — α = 2π f_w / tan(π f_w T), so that G_d(e^{j2πf_wT}) = G(j2πf_w)
+/// exactly. In state space, with M = (αI − A)^{-1} (one LU of a matrix whose eigenvalues are
+/// α − λ_i, well conditioned for the poles of a controller, which lie far from s = α):
+///   A_d = M (αI + A),  B_d = √(2α) M B,  C_d = √(2α) C M,  D_d = D + C M B
+/// (the symmetric scaling of B_d and C_d keeps them of one size; the transfer function does not
+/// depend on it). Poles map s → (α + s)/(α − s): the left half-plane onto the unit disc, s = 0
+/// onto z = 1 exactly (integrators stay integrators).
+/// @throws InvalidArgument("system") if not continuous or if A has an eigenvalue at s = α (it
+///         would map to z = ∞); ("sample_time_s") unless T > 0; ("prewarp_hz") unless
+///         0 ≤ f_w < 1/(2T) (the Nyquist frequency).
+StateSpace discretize_tustin(const StateSpace& continuous, double sample_time_s, double prewarp_hz = 0.0);
+
 }  // namespace fftune

@@ -139,5 +139,60 @@ TEST(DiscretizeZoh, Seed000PlantInverseHasMassAndDelayCoefficients) {
   EXPECT_NEAR(c(2), s4, 1e-3 * s4);                       // s⁴: eq. 10, 5.75e-6 kg s²
 }
 
+
+/// A PID with filtered derivative and a lightly damped notch, 5 states: a controller of the
+/// kind a lab enters in s (issue 18 item 5).
+StateSpace pid_notch_continuous() {
+  const double wc = 2 * std::numbers::pi * 80.0, wn = 2 * std::numbers::pi * 300.0;
+  const TransferFunction pid = TransferFunction::continuous((Eigen::VectorXd(3) << 1.0 / (wc / 3), 1.0 + wc / 5 / (wc / 3), wc / 5).finished() * 1e4,
+                                                            (Eigen::VectorXd(3) << 1.0 / (3 * wc), 1.0, 0.0).finished());
+  const TransferFunction notch = TransferFunction::continuous((Eigen::VectorXd(3) << 1.0, 2 * 0.02 * wn, wn * wn).finished(),
+                                                              (Eigen::VectorXd(3) << 1.0, 2 * 0.5 * wn, wn * wn).finished());
+  return series(to_state_space(pid), to_state_space(notch));
+}
+
+TEST(DiscretizeTustin, EqualsTheBilinearSubstitutionAtEveryPoint) {
+  const double T = 1e-4;
+  const StateSpace c = pid_notch_continuous();
+  const StateSpace d = discretize_tustin(c, T);
+  ASSERT_EQ(d.states(), c.states());
+  for (const std::complex<double> z : {std::complex<double>(0.3, 0.7), std::polar(1.0, 0.05), std::polar(1.0, 2.9), std::complex<double>(-2.0, 0.1)}) {
+    const std::complex<double> s = 2.0 / T * (z - 1.0) / (z + 1.0);
+    const std::complex<double> expected = c.evaluate(s)(0, 0);
+    EXPECT_LT(std::abs(d.evaluate(z)(0, 0) - expected), 1e-11 * std::abs(expected)) << z;
+  }
+}
+
+TEST(DiscretizeTustin, PrewarpedResponseIsExactAtThePrewarpFrequency) {
+  const double T = 5e-4, fw = 300.0;  // the notch frequency, 30 % of Nyquist: plain Tustin moves it
+  const StateSpace c = pid_notch_continuous();
+  const Eigen::VectorXd f = Eigen::VectorXd::Constant(1, fw);
+  const std::complex<double> exact = c.frequency_response_siso(f)(0);
+  const std::complex<double> warped = discretize_tustin(c, T, fw).frequency_response_siso(f)(0);
+  const std::complex<double> plain = discretize_tustin(c, T).frequency_response_siso(f)(0);
+  EXPECT_LT(std::abs(warped - exact), 1e-10 * std::abs(exact));
+  EXPECT_GT(std::abs(plain - exact), 0.1 * std::abs(exact));  // the notch's depth is lost without prewarp
+}
+
+TEST(DiscretizeTustin, KeepsAnIntegratorExactlyAtZOne) {
+  const auto integrator = StateSpace::continuous(Eigen::MatrixXd::Zero(1, 1), Eigen::MatrixXd::Ones(1, 1),
+                                                 Eigen::MatrixXd::Constant(1, 1, 50.0), Eigen::MatrixXd::Zero(1, 1));
+  const StateSpace d = discretize_tustin(integrator, 1e-3);
+  EXPECT_EQ(d.A()(0, 0), 1.0);
+  // 50/s → 50 (T/2) (z + 1)/(z − 1).
+  const std::complex<double> z(0.2, 0.9);
+  EXPECT_LT(std::abs(d.evaluate(z)(0, 0) - 50.0 * 0.5e-3 * (z + 1.0) / (z - 1.0)), 1e-13);
+}
+
+TEST(DiscretizeTustin, RejectsAPoleAtTwoOverTAndABadPrewarp) {
+  const double T = 1e-3;
+  const auto at_alpha = StateSpace::continuous(Eigen::MatrixXd::Constant(1, 1, 2.0 / T), Eigen::MatrixXd::Ones(1, 1),
+                                               Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Zero(1, 1));
+  EXPECT_TRUE(throws_invalid([&] { discretize_tustin(at_alpha, T); }, "system", "z = ∞"));
+  EXPECT_TRUE(throws_invalid([&] { discretize_tustin(pid_notch_continuous(), T, 500.0); }, "prewarp_hz", "Nyquist"));
+  EXPECT_TRUE(throws_invalid([&] { discretize_tustin(pid_notch_continuous(), T, -1.0); }, "prewarp_hz"));
+  EXPECT_TRUE(throws_invalid([&] { discretize_tustin(discretize_zoh(pid_notch_continuous(), T), T); }, "system"));
+}
+
 }  // namespace
 }  // namespace fftune
