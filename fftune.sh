@@ -370,6 +370,7 @@ cmd_bench() {
   run_bench "$bin/bench/deltaf_bench" --benchmark_min_time=0.2
   run_bench "$bin/bench/mdi_bench" --benchmark_min_time=0.2
   run_bench "$bin/bench/kernels_bench" --benchmark_min_time=0.2
+  run_bench "$bin/bench/plant_family_bench" --loops 1000
   run_bench /usr/bin/python3 "$ROOT/bench/api_driver.py" "$bin/server/fftuned"
   # Load: 8 clients for 60 s, job workers saturated in the second half (docs/reliability.md "Load").
   run_bench /usr/bin/python3 "$ROOT/bench/loadtest.py" "$bin/server/fftuned" --seconds 60 --clients 8

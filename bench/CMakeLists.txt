@@ -39,3 +39,9 @@ add_executable(kernels_peer kernels_peer.cc)
 target_link_libraries(kernels_peer PRIVATE fftune_core nlohmann_json::nlohmann_json)
 target_compile_definitions(kernels_peer PRIVATE FFTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 fftune_set_warnings(kernels_peer)
+
+# The generated plant family of issue 18 (tests/core/plant_family/) at ≥ 1000 loops: the success
+# rate per algorithm and every failure with its reason (docs/reproductions.md).
+add_executable(plant_family_bench plant_family_bench.cc ${PROJECT_SOURCE_DIR}/tests/core/plant_family/plant_family.cc)
+target_link_libraries(plant_family_bench PRIVATE fftune_core nlohmann_json::nlohmann_json)
+fftune_set_warnings(plant_family_bench)
