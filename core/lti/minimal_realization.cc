@@ -3,6 +3,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 
+#include "core/lti/conversions.h"
 #include "core/lti/delay.h"
 #include "core/lti/interconnect.h"
 
@@ -36,13 +37,20 @@ StateSpace project(const StateSpace& sys, const Eigen::MatrixXd& V) {
   return StateSpace(V.transpose() * sys.A() * V, V.transpose() * sys.B(), sys.C() * V, sys.D(), sys.time_base());
 }
 
-StateSpace minimal_by_projection(const StateSpace& sys, double tol) {
-  if (sys.states() == 0) return sys;
-  const double scale = std::max({sys.A().norm(), sys.B().norm(), sys.C().norm(), 1.0});
-  const double threshold = tol * scale;
-  const StateSpace controllable = project(sys, reachable_basis(sys.A(), sys.B(), threshold));
+StateSpace minimal_by_projection(const StateSpace& given, double tol) {
+  if (given.states() == 0) return given;
+  // The rank decisions are taken on a scale-free problem: the reachable subspace of (A, B) does
+  // not change when A or B is multiplied by a scalar, nor under the diagonal similarity of
+  // balance(). Thresholds relative to max(‖A‖, ‖B‖, ‖C‖, 1) of the system as given judged every
+  // state of a plant with B of 1e-10 (a 1000 kg mass sampled at 50 µs: T²/2m ~ 1e-12) a rounding
+  // residue and returned the zero system.
+  const StateSpace sys = balance(given);
+  const double a = sys.A().norm() > 0.0 ? sys.A().norm() : 1.0;
+  const double b = sys.B().norm(), c = sys.C().norm();
+  if (b == 0.0 || c == 0.0) return StateSpace::gain(sys.D(), sys.time_base());
+  const StateSpace controllable = project(sys, reachable_basis(sys.A() / a, sys.B() / b, tol));
   if (controllable.states() == 0) return StateSpace::gain(sys.D(), sys.time_base());
-  const Eigen::MatrixXd W = reachable_basis(controllable.A().transpose(), controllable.C().transpose(), threshold);
+  const Eigen::MatrixXd W = reachable_basis(controllable.A().transpose() / a, controllable.C().transpose() / c, tol);
   if (W.cols() == 0) return StateSpace::gain(sys.D(), sys.time_base());
   return project(controllable, W);
 }

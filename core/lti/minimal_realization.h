@@ -9,8 +9,10 @@ namespace fftune {
 
 /// A minimal realization with the same transfer function: first the controllable subspace
 /// (orthonormal Krylov basis of [B, AB, A²B, …] with SVD rank decisions), then the observable
-/// subspace of that (same on the dual). Rank tolerance: singular values below
-/// tol · max(‖A‖, ‖B‖, ‖C‖, 1) count as zero.
+/// subspace of that (same on the dual). Rank tolerance: on the balanced realization
+/// (conversions.h balance) with A, B and C each scaled to unit norm — the subspaces do not depend
+/// on those scalings, so the decision does not depend on the units of the input and output (a
+/// 1000 kg mass sampled at 50 µs has ‖B‖ ~ 1e-12) — singular values below tol count as zero.
 /// The input-decoupling and output-decoupling zeros of the original (its removed modes) are
 /// gone, so transmission zeros and inverses of the result are the system's own.
 /// A discrete SISO system's pure delay (lti/delay.h factor_delay) is kept out of the projections:

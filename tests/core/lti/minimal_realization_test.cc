@@ -4,6 +4,7 @@
 
 #include "core/lti/conversions.h"
 #include "core/lti/delay.h"
+#include "core/lti/discretize.h"
 #include "core/lti/interconnect.h"
 #include "core/lti/transmission_zeros.h"
 #include "tests/core/test_util.h"
@@ -74,6 +75,27 @@ TEST(MinimalRealization, AZeroAtTheOriginCancelsOneDelayPole) {
     EXPECT_LT(std::abs(m.evaluate(z)(0, 0) - expected), 1e-12 * std::abs(expected));
   }
   EXPECT_EQ(factor_delay(m).samples, 2);
+}
+
+
+// A heavy stage sampled fast: the non-collocated double mass of 1000 kg (300 kg load, mode at
+// 2 kHz, ζ 0.02) at T = 50 µs has ‖B‖ of ZOH ~ 1e-9 and first Markov parameter ~ 1e-12. Every
+// state is controllable and observable; thresholds relative to max(‖A‖, ‖B‖, ‖C‖, 1) once
+// returned the zero system (issue 18: such a plant typed as "tf" became G = 0).
+TEST(MinimalRealization, KeepsEveryStateOfABadlyScaledPlant) {
+  const double M = 1000.0, m2 = 300.0, m1 = M - m2, wr = 2 * M_PI * 2000.0, zeta = 0.02, T = 50e-6;
+  const double k = wr * wr * m1 * m2 / M, c = 2 * zeta * wr * m1 * m2 / M;
+  const auto G = TransferFunction::continuous(Eigen::Vector2d(c, k), (Eigen::VectorXd(5) << m1 * m2, c * M, k * M, 0, 0).finished());
+  const StateSpace d = discretize_zoh(to_state_space(G), T);
+  for (const StateSpace& scaled : {d, StateSpace(d.A(), 1e-6 * d.B(), d.C(), d.D(), d.time_base())}) {
+    const StateSpace m = minimal_realization(scaled);
+    ASSERT_EQ(m.states(), 4);
+    for (double f : {1.0, 300.0, 2000.0, 9000.0}) {
+      const std::complex<double> z = d.time_base().frequency_point(f);
+      const std::complex<double> expected = scaled.evaluate(z)(0, 0);
+      EXPECT_LT(std::abs(m.evaluate(z)(0, 0) - expected), 1e-9 * std::abs(expected)) << f << " Hz";
+    }
+  }
 }
 
 }  // namespace
