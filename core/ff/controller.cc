@@ -89,7 +89,8 @@ Signal FeedforwardController::feedforward(const Reference& reference) const {
     return *signal_;
   }
   if (mdi_) return mdi_->feedforward(reference.position);
-  if (inverse_) return inverse_->apply(reference.position);
+  // A reference is at rest after its end (trajectory/reference.h): held, not stepped to zero.
+  if (inverse_) return inverse_->apply(reference.position, SignalExtension::kHoldLast);
   Eigen::VectorXd u = basis_regressor(reference, spec_, 0) * coefficients_;
   if (deltaf_) {
     const int order = deltaf_->input == DeltaFInput::kSnap ? 4 : 2;

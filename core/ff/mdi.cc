@@ -111,16 +111,21 @@ Eigen::MatrixXd toeplitz(const Eigen::VectorXd& h) {
 
 MdiModelPart mdi_model_part(const StateSpace& nominal_plant, double radius) {
   FFTUNE_CHECK_ARG(nominal_plant.is_siso(), "plant", "MDI-ILC is SISO (seed 003)");
-  const Zpk zpk = siso_zpk(nominal_plant);
-  const ZeroFactorization f = factorize_zeros(zpk, radius);
-  FFTUNE_CHECK_ARG(f.poles.size() >= 1, "plant", "the plant has no poles: C_mb = A/(z^d B_s) is undefined");
-  const Eigen::Index delay = f.poles.size() - f.stable_zeros.size();
-  FFTUNE_CHECK_ARG(delay >= 0, "plant", "the plant is improper");
-  MdiModelPart part{Zpk(f.poles, concatenate_roots({f.stable_zeros, Eigen::VectorXcd::Zero(delay)}), 1.0,
-                        TimeBase::discrete(f.sample_time_s)),
-                    static_cast<int>(delay) - 1, f.unstable_zeros, f.gain};
-  return part;
+  FFTUNE_CHECK_ARG(nominal_plant.states() >= 1, "plant", "the plant has no poles: C_mb = A/(z^d B_s) is undefined");
+  const CancellableInverse inv = cancellable_inverse(nominal_plant, radius);
+  // G₀ = A/(z^{r+n_u} B_s) = k G_c, and deg A − deg B_s = r + n_u.
+  const StateSpace& Gc = inv.causal;
+  StateSpace g0(Gc.A(), Gc.B(), inv.plant_gain * Gc.C(), inv.plant_gain * Gc.D(), Gc.time_base());
+  const int delay = inv.relative_degree + static_cast<int>(inv.uncancelled_zeros.size());
+  Zpk shown = Zpk(Eigen::VectorXcd(0), Eigen::VectorXcd(0), 1.0, Gc.time_base());
+  try {
+    shown = factored_form(g0).zpk;
+  } catch (const NumericalFailure&) {  // the display form only
+  }
+  return MdiModelPart{std::move(shown), delay - 1, inv.uncancelled_zeros, inv.plant_gain, std::move(g0)};
 }
+
+StateSpace MdiModelPart::g0_system() const { return realization ? *realization : to_state_space(g0); }
 
 Signal MdiController::feedforward(const Signal& reference) const {
   require_sample_time(reference, model.g0.time_base().sample_time_s(), "reference");
@@ -130,12 +135,12 @@ Signal MdiController::feedforward(const Signal& reference) const {
 
 StateSpace MdiController::system() const {
   const double T = model.g0.time_base().sample_time_s();
-  return series(to_state_space(model.g0), fir_system(theta, T));
+  return series(model.g0_system(), fir_system(theta, T));
 }
 
 Eigen::VectorXcd MdiController::frequency_response(const Eigen::Ref<const Eigen::VectorXd>& frequencies_hz) const {
   const double T = model.g0.time_base().sample_time_s();
-  Eigen::VectorXcd h = model.g0.frequency_response(frequencies_hz);
+  Eigen::VectorXcd h = model.realization ? model.realization->frequency_response_siso(frequencies_hz) : model.g0.frequency_response(frequencies_hz);
   for (Eigen::Index i = 0; i < h.size(); ++i) {
     std::complex<double> fir = 0.0;
     for (Eigen::Index j = 0; j < theta.size(); ++j)
@@ -159,7 +164,7 @@ MdiUpdate mdi_update(const StateSpace& feedback, const MdiController& current, c
   now.theta = d.theta;
   const Eigen::Index N = d.r.size();
   const int n = settings.taps;
-  const StateSpace g0 = to_state_space(current.model.g0);
+  const StateSpace g0 = current.model.g0_system();
   const LoopInverse inverse = apply_loop_inverse(feedback, now.system(), y);
   const Eigen::VectorXd gw = filter_causal(g0, inverse.signal).channel(0);
   const Eigen::VectorXd gr = filter_causal(g0, r).channel(0);
@@ -191,7 +196,7 @@ MdiUpdate mdi_update_lifted(const StateSpace& feedback, const MdiController& cur
   const int n = settings.taps;
   MdiController now = current;
   now.theta = d.theta;
-  const Eigen::MatrixXd Gmb = toeplitz(impulse_response(to_transfer_function(current.model.g0), N));
+  const Eigen::MatrixXd Gmb = toeplitz(impulse_response(to_transfer_function(current.model.g0_system()), N));
   const Eigen::VectorXd h_C = impulse_response(to_transfer_function(feedback), N) +
                               impulse_response(to_transfer_function(now.system()), N);
   FFTUNE_CHECK_ARG(std::abs(h_C(0)) > 0.0, "feedback", "the lifted oracle needs a biproper C_fb + C_ff");

@@ -30,6 +30,7 @@
 /// Assumptions: SISO plant with at least one pole, parallel feedforward, r, y, e of one task at
 /// the plant's sample time, at rest before k = 0.
 #include <Eigen/Core>
+#include <optional>
 #include "core/ff/iv_tuning.h"
 #include "core/lti/state_space.h"
 #include "core/lti/zpk.h"
@@ -39,11 +40,19 @@ namespace fftune {
 
 /// G₀ = A / (z^{deg A − deg B_s} B_s), monic over monic.
 struct MdiModelPart {
-  Zpk g0;
+  Zpk g0;                          ///< the factored form (display, storage); see realization
   int paper_d = 0;                 ///< d of eq. 16 (deg A − deg B_s − 1)
   Eigen::VectorXcd excluded_zeros; ///< B_u: zeros not inverted (|z| ≥ radius)
   double plant_gain = 0.0;         ///< k of the nominal plant
+  /// G₀ in state space, what the controller runs when set: k · G_c of
+  /// inversion/approximate_inverse.h cancellable_inverse (G_c = A/(k z^{r+n_u} B_s)), computed
+  /// without a factored form. Unset for a part rebuilt from its stored zpk: then g0 is realized.
+  std::optional<StateSpace> realization = std::nullopt;
+  /// The system the controller runs: realization, or g0 realized.
+  StateSpace g0_system() const;
 };
+/// From the nominal plant in state space (cancellable_inverse); g0 is its factored form for
+/// display (approximate where the plant's own zpk would be).
 /// @param radius zeros with |z| ≥ radius go to B_u (1: the non-minimum-phase zeros).
 /// @throws InvalidArgument("plant") unless SISO and discrete with a pole.
 MdiModelPart mdi_model_part(const StateSpace& nominal_plant, double radius = 1.0);

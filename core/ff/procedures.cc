@@ -257,7 +257,6 @@ CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::ve
   require_siso(stage, "axis");
   validate_methods(spec.methods);
   const double T = axis.sample_time_s;
-  const Zpk plant = siso_zpk(axis.plant);
   std::map<std::string, FeedforwardController> fixed;
   std::map<std::string, IterativeTuner> tuners;
   std::optional<Signal> noilc_u;
@@ -269,10 +268,17 @@ CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::ve
   IlcSettings ilc_settings;
   ilc_settings.algorithm = IlcAlgorithm::kTcInversion;
   ilc_settings.convergence_tolerance = 0.0;  // keep learning: the comparison runs a fixed schedule
+  // The fixed inverses in state space (inversion/approximate_inverse.h), the plant named.
+  const auto inverse_of_plant = [&axis](const std::string& m) {
+    try {
+      return m == "zpetc" ? zpetc(axis.plant) : m == "zmetc" ? zmetc(axis.plant) : nmpzitc(axis.plant);
+    } catch (const InvalidArgument& e) {
+      if (e.field() != "plant") throw;
+      throw InvalidArgument("methods", m + ": the nominal plant " + e.reason());
+    }
+  };
   for (const std::string& m : spec.methods) {
-    if (m == "zpetc") fixed.emplace(m, FeedforwardController::model_inverse(m, zpetc(plant)));
-    if (m == "zmetc") fixed.emplace(m, FeedforwardController::model_inverse(m, zmetc(plant)));
-    if (m == "nmpzitc") fixed.emplace(m, FeedforwardController::model_inverse(m, nmpzitc(plant)));
+    if (m == "zpetc" || m == "zmetc" || m == "nmpzitc") fixed.emplace(m, FeedforwardController::model_inverse(m, inverse_of_plant(m)));
     if (m == "noilc" || m == "ilc") {
       const Eigen::Index N = schedule.front().reference->length();
       for (const ScheduleEntry& s : schedule)

@@ -49,13 +49,8 @@ struct StableInverse {
 /// @throws as delayed_inverse(); NumericalFailure if the modal split fails.
 StableInverse stable_inverse(const StateSpace& plant);
 
-/// What a finite signal is taken to be beyond its last sample.
-enum class SignalExtension {
-  kZero,     ///< zero (an error or a feedforward signal)
-  kHoldLast  ///< its last value, held (a position or output that ends at rest, not at zero)
-};
-
-/// Applies the stable inverse to a whole signal θ (N samples, one channel per plant output):
+/// Applies the stable inverse to a whole signal θ (N samples, one channel per plant output;
+/// `extension`: signal/signal.h SignalExtension):
 ///   θ̃ = shift_forward(θ, r),  ζ = causal(θ̃) + anticausal(θ̃)
 /// so that P ζ ≈ θ. Assumptions: θ is zero before k = 0, and beyond k = N − 1 as `extension`
 /// says; the result is exact for that extension, so P applied causally to ζ (zero initial state)

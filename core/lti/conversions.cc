@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -201,23 +202,31 @@ Eigen::VectorXd check_frequencies(const StateSpace& ss, const Eigen::VectorXcd& 
 
 namespace {
 
-/// to_zpk of a system without a structural delay (see to_zpk(StateSpace)).
-Zpk undelayed_zpk(const StateSpace& ss) {
+/// factored_form of a system without a structural delay (see to_zpk(StateSpace)).
+FactoredForm undelayed_form(const StateSpace& ss) {
   const Eigen::VectorXcd poles = ss.poles();
   const int r = ss.relative_degree();
-  if (r < 0) return Zpk(Eigen::VectorXcd(0), poles, 0.0, ss.time_base());  // zero system
+  if (r < 0) return {Zpk(Eigen::VectorXcd(0), poles, 0.0, ss.time_base()), 0.0, 0.0, true, ""};  // zero system
   // A nonzero system of n states has r ≤ n; r = n + 1 means every Markov parameter up to n was
   // judged a rounding residue (fuzz/regressions/model_json/tf_pade_relative_degree_above_order.json).
   if (r > ss.states()) {
-    throw NumericalFailure("the relative degree of the model cannot be determined (its first " + std::to_string(ss.states()) +
-                           " Markov parameters are all at the rounding level of A^k B)");
+    return {Zpk(Eigen::VectorXcd(0), poles, 0.0, ss.time_base()), std::numeric_limits<double>::infinity(), 0.0, false,
+            "the relative degree of the model cannot be determined (its first " + std::to_string(ss.states()) +
+                " Markov parameters are all at the rounding level of A^k B)"};
   }
   const double gain = ss.markov_parameter(r)(0, 0);
-  Eigen::VectorXcd zeros = transmission_zeros(ss);
-  const Eigen::Index expected = ss.states() - r;
-  // More finite zeros than n − r: the extra ones are numerically finite images of infinite zeros.
-  if (zeros.size() > expected) zeros = smallest_conjugate_closed(zeros, expected);
-  Zpk zpk(zeros, poles, gain, ss.time_base());
+  Eigen::VectorXcd zeros(0);
+  std::string zeros_failed;
+  try {
+    zeros = transmission_zeros(ss);
+    const Eigen::Index expected = ss.states() - r;
+    // More finite zeros than n − r: the extra ones are numerically finite images of infinite zeros.
+    if (zeros.size() > expected) zeros = smallest_conjugate_closed(zeros, expected);
+  } catch (const NumericalFailure& e) {  // the display shows the poles and the gain, and says why
+    zeros = Eigen::VectorXcd(0);
+    zeros_failed = e.what();
+  }
+  FactoredForm out{Zpk(zeros, poles, gain, ss.time_base()), 0.0, 0.0, true, ""};
   // The relative degree (first Markov parameter above rounding) and the finite zeros (QZ) can
   // both be wrong for a badly scaled system — e.g. a pole far outside the unit circle behind a
   // delay, where C A^{k−1} B of the true zero coefficients is a residue against the norm of
@@ -225,33 +234,49 @@ Zpk undelayed_zpk(const StateSpace& ss) {
   // well-conditioned solve per frequency); where it does not, there is no reliable zpk form.
   const Eigen::VectorXd f = check_frequencies(ss, poles);
   const Eigen::VectorXcd reference = ss.frequency_response_siso(f);
-  const Eigen::VectorXcd factored = zpk.frequency_response(f);
+  const Eigen::VectorXcd factored = out.zpk.frequency_response(f);
   const double scale = reference.cwiseAbs().maxCoeff();
   for (Eigen::Index k = 0; k < f.size(); ++k) {
     const double size = std::abs(reference(k));
     if (!std::isfinite(size) || size <= 1e-12 * scale) continue;  // at a pole, or a zero on the grid
     const double error = std::abs(factored(k) - reference(k)) / size;
-    if (!(error <= kZpkCheckTolerance)) {
-      throw NumericalFailure("the factored (zpk) form does not reproduce the state-space model: relative error " +
-                             format_number(error) + " at " + format_number(f(k)) +
-                             " Hz (the model is too badly scaled for its zeros and gain to be computed)");
+    if (!(error <= out.relative_error)) {  // NaN counts as the worst
+      out.relative_error = std::isnan(error) ? std::numeric_limits<double>::infinity() : error;
+      out.worst_frequency_hz = f(k);
     }
   }
-  return zpk;
+  if (!zeros_failed.empty()) {
+    out.verified = false;
+    out.problem = zeros_failed;
+  } else if (!(out.relative_error <= kZpkCheckTolerance)) {
+    out.verified = false;
+    out.problem = "the factored (zpk) form does not reproduce the state-space model: relative error " +
+                  format_number(out.relative_error) + " at " + format_number(out.worst_frequency_hz) +
+                  " Hz (the model is too badly scaled for its zeros and gain to be computed)";
+  }
+  return out;
 }
 
 }  // namespace
 
-Zpk to_zpk(const StateSpace& ss) {
-  FFTUNE_CHECK_ARG(ss.is_siso(), "system", "to_zpk needs a SISO system");
-  if (!ss.time_base().is_discrete()) return undelayed_zpk(ss);
+FactoredForm factored_form(const StateSpace& ss) {
+  FFTUNE_CHECK_ARG(ss.is_siso(), "system", "a factored (zpk) form needs a SISO system");
+  if (!ss.time_base().is_discrete()) return undelayed_form(ss);
   // z^{-k} · rest: the k poles at z = 0 exactly, rest's own factored form (lti/delay.h).
   const DelayFactor delay = factor_delay(ss);
-  const Zpk rest = undelayed_zpk(delay.rest);
+  FactoredForm rest = undelayed_form(delay.rest);
   if (delay.samples == 0) return rest;
-  Eigen::VectorXcd poles(rest.poles().size() + delay.samples);
-  poles << rest.poles(), Eigen::VectorXcd::Zero(delay.samples);
-  return Zpk(rest.zeros(), poles, rest.gain(), ss.time_base());
+  Eigen::VectorXcd poles(rest.zpk.poles().size() + delay.samples);
+  poles << rest.zpk.poles(), Eigen::VectorXcd::Zero(delay.samples);
+  rest.zpk = Zpk(rest.zpk.zeros(), poles, rest.zpk.gain(), ss.time_base());
+  return rest;
+}
+
+Zpk to_zpk(const StateSpace& ss) {
+  FFTUNE_CHECK_ARG(ss.is_siso(), "system", "to_zpk needs a SISO system");
+  FactoredForm form = factored_form(ss);
+  if (!form.verified) throw NumericalFailure(form.problem);
+  return std::move(form.zpk);
 }
 
 TransferFunction to_transfer_function(const Zpk& zpk) {

@@ -13,6 +13,8 @@
 ///  - StateSpace → TransferFunction: den = ∏(x − λ_i(A)), num from det(xI − A + BC) − det(xI − A)
 ///    (plus D·den); accurate for low and moderate orders.
 
+#include <string>
+
 #include "core/lti/state_space.h"
 #include "core/lti/transfer_function.h"
 #include "core/lti/zpk.h"
@@ -36,9 +38,25 @@ inline constexpr double kZpkCheckTolerance = 1e-6;
 /// the n − r smallest finite transmission zeros (conjugate pairs kept whole), gain = the first
 /// nonzero Markov parameter C A^{r−1} B. The rest's form is checked against its state space's frequency response at 16
 /// frequencies (relative error ≤ kZpkCheckTolerance where the response is not ~0 or infinite).
+/// The factored form is for display: computations use the state space (issue 18; a T_c whose
+/// zeros cannot be shown to 1e-6 still has a perfectly good state-space inverse).
 /// @throws InvalidArgument("system") if not SISO; NumericalFailure if the check fails (a model
-///         too badly scaled for its relative degree or zeros to be computed).
+///         too badly scaled for its relative degree or zeros to be computed); factored_form
+///         is the variant that reports instead of throwing.
 Zpk to_zpk(const StateSpace& ss);
+
+/// to_zpk's result with its check as a value: never throws for an unverified form (only for a
+/// MIMO system or a failed eigen solve), so that a display can show the factored form and say
+/// that it is approximate.
+struct FactoredForm {
+  Zpk zpk;
+  double relative_error = 0.0;  ///< worst relative error of zpk against the state space on the check grid
+  double worst_frequency_hz = 0.0;
+  bool verified = true;         ///< relative_error ≤ kZpkCheckTolerance and the relative degree determined
+  std::string problem;          ///< why not verified, in to_zpk's words; empty when verified
+};
+/// @throws InvalidArgument("system") if not SISO.
+FactoredForm factored_form(const StateSpace& ss);
 
 /// Expanded polynomials of a zpk.
 TransferFunction to_transfer_function(const Zpk& zpk);

@@ -31,19 +31,10 @@ void swap_adjacent(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U, Eigen::Index k) {
   T(k + 1, k) = 0.0;
 }
 
-}  // namespace
-
-Eigen::MatrixXd invariant_subspace_by_modulus(const Eigen::Ref<const Eigen::MatrixXd>& A, double radius, bool inner) {
-  const Eigen::Index n = A.rows();
-  if (n == 0) return Eigen::MatrixXd(0, 0);
-  Eigen::ComplexSchur<Eigen::MatrixXcd> schur(A.cast<Complex>());
-  if (schur.info() != Eigen::Success) throw NumericalFailure("complex Schur decomposition did not converge");
-  Eigen::MatrixXcd T = schur.matrixT();
-  Eigen::MatrixXcd U = schur.matrixU();
-  auto selected = [&](Complex lambda) { return inner ? std::abs(lambda) <= radius : std::abs(lambda) > radius; };
-  // Decide the selection once from the original eigenvalues (swaps perturb them by rounding).
-  std::vector<char> select(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) select[static_cast<std::size_t>(i)] = selected(T(i, i));
+/// Orthonormal real basis of the invariant subspace of the Schur form (T, U) for the flagged
+/// eigenvalues (T's diagonal order): swaps the flagged ones to the front (T, U are copies).
+Eigen::MatrixXd flagged_subspace(Eigen::MatrixXcd T, Eigen::MatrixXcd U, std::vector<char> select) {
+  const Eigen::Index n = T.rows();
   Eigen::Index placed = 0;
   for (Eigen::Index k = 0; k < n; ++k) {
     if (!select[static_cast<std::size_t>(k)]) continue;
@@ -60,7 +51,46 @@ Eigen::MatrixXd invariant_subspace_by_modulus(const Eigen::Ref<const Eigen::Matr
   both.leftCols(k) = U.leftCols(k).real();
   both.rightCols(k) = U.leftCols(k).imag();
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(both, Eigen::ComputeThinU);
+  const auto& sv = svd.singularValues();
+  // A real subspace of dimension k: the (k+1)-th singular value is at rounding level.
+  if (sv.size() > k && sv(k) > 1e-6 * sv(0)) {
+    throw NumericalFailure("the selected modes are not closed under complex conjugation: their invariant subspace is not real");
+  }
   return svd.matrixU().leftCols(k);
+}
+
+struct Schur {
+  Eigen::MatrixXcd T, U;
+};
+
+Schur complex_schur(const Eigen::Ref<const Eigen::MatrixXd>& A) {
+  Eigen::ComplexSchur<Eigen::MatrixXcd> schur(A.cast<Complex>());
+  if (schur.info() != Eigen::Success) throw NumericalFailure("complex Schur decomposition did not converge");
+  return {schur.matrixT(), schur.matrixU()};
+}
+
+}  // namespace
+
+Eigen::MatrixXd invariant_subspace_by_modulus(const Eigen::Ref<const Eigen::MatrixXd>& A, double radius, bool inner) {
+  const Eigen::Index n = A.rows();
+  if (n == 0) return Eigen::MatrixXd(0, 0);
+  const Schur s = complex_schur(A);
+  // Decide the selection once from the original eigenvalues (swaps perturb them by rounding).
+  std::vector<char> select(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double m = std::abs(s.T(i, i));
+    select[static_cast<std::size_t>(i)] = inner ? m <= radius : m > radius;
+  }
+  return flagged_subspace(s.T, s.U, std::move(select));
+}
+
+Eigen::MatrixXd invariant_subspace(const Eigen::Ref<const Eigen::MatrixXd>& A, const ModeSelection& choose) {
+  const Eigen::Index n = A.rows();
+  if (n == 0) return Eigen::MatrixXd(0, 0);
+  const Schur s = complex_schur(A);
+  std::vector<char> selected = choose(s.T.diagonal());
+  if (static_cast<Eigen::Index>(selected.size()) != n) throw std::logic_error("invariant_subspace: one flag per eigenvalue expected");
+  return flagged_subspace(s.T, s.U, std::move(selected));
 }
 
 ModulusSplit split_by_modulus(const StateSpace& sys, double radius, double tolerance) {

@@ -5,6 +5,8 @@
 /// eq. 24 ("stabsep"). One routine serves both.
 
 #include <Eigen/Core>
+#include <functional>
+#include <vector>
 
 #include "core/lti/state_space.h"
 
@@ -38,5 +40,19 @@ ModulusSplit split_by_modulus(const StateSpace& sys, double radius = 1.0, double
 /// |λ| ≤ radius (inner = true) or |λ| > radius (inner = false).
 /// (split_by_modulus passes radius + tolerance.)
 Eigen::MatrixXd invariant_subspace_by_modulus(const Eigen::Ref<const Eigen::MatrixXd>& A, double radius, bool inner);
+
+/// Chooses modes: receives the eigenvalues of A (the diagonal of its complex Schur form) and
+/// returns one flag per eigenvalue, in that order. The choice must be closed under conjugation
+/// (both members of a pair flagged alike) and should keep clusters (the numerical images of a
+/// multiple eigenvalue) together, or the two subspaces nearly touch.
+using ModeSelection = std::function<std::vector<char>(const Eigen::VectorXcd& eigenvalues)>;
+
+/// Orthonormal real basis (n × k) of the invariant subspace of A for the eigenvalues `select`
+/// flags, from one complex Schur form of A reordered by Givens swaps (as split_by_modulus).
+/// When B lies in it, the orthogonal projection onto it removes the other modes exactly (they
+/// cannot be reached from the input).
+/// @throws NumericalFailure if the Schur iteration fails or the flagged eigenvalues are not
+///         closed under conjugation (the subspace would not be real).
+Eigen::MatrixXd invariant_subspace(const Eigen::Ref<const Eigen::MatrixXd>& A, const ModeSelection& select);
 
 }  // namespace fftune

@@ -36,6 +36,12 @@ class Signal {
   double sample_time_s_;
 };
 
+/// What a finite signal is taken to be beyond its last sample (by filters that look ahead).
+enum class SignalExtension {
+  kZero,     ///< zero (an error or a feedforward signal)
+  kHoldLast  ///< its last value, held (a position, an output or a control signal that ends at rest, not at zero)
+};
+
 /// @throws InvalidArgument(field) unless a and b have the same sample time (to 1e-12 relative)
 ///         and length.
 void require_compatible(const Signal& a, const Signal& b, const std::string& field);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "core/inversion/approximate_inverse.h"
+#include "core/lti/polynomial.h"
 #include "core/lti/zpk.h"
 #include "core/metrics/metrics.h"
 #include "core/presets/presets.h"
@@ -31,6 +32,23 @@ TEST(MdiTest, ModelPartOfThePiezoPlantKeepsPolesAndStableZeros) {
   EXPECT_EQ(part.g0.poles().size(), plant.poles().size());
   // G₀ = z^{-1} C_mb is biproper and stable for every θ: poles = the stable zeros and the origin.
   for (Eigen::Index i = 0; i < part.g0.poles().size(); ++i) EXPECT_LT(std::abs(part.g0.poles()(i)), 1.0);
+}
+
+// G₀ is computed in state space (cancellable_inverse, no factored form): it equals the paper's
+// A/(z^{deg A − deg B_s} B_s) assembled from the factored form of eq. 32 where that exists.
+TEST(MdiTest, ModelPartInStateSpaceEqualsTheFactoredConstruction) {
+  const AxisModel axis = make_preset("feng-piezo");
+  const MdiModelPart part = mdi_model_part(axis.plant);
+  ASSERT_TRUE(part.realization);
+  const ZeroFactorization f = factorize_zeros(siso_zpk(axis.plant));
+  const Eigen::Index delay = f.poles.size() - f.stable_zeros.size();
+  const Zpk g0(f.poles, concatenate_roots({f.stable_zeros, Eigen::VectorXcd::Zero(delay)}), 1.0, TimeBase::discrete(axis.sample_time_s));
+  const Eigen::VectorXd freq = Eigen::VectorXd::LinSpaced(50, 1.0, 4900.0);
+  const Eigen::VectorXcd a = part.g0_system().frequency_response_siso(freq), b = g0.frequency_response(freq);
+  EXPECT_LT(((a - b).array() / b.array()).abs().maxCoeff(), 1e-9);
+  EXPECT_EQ(part.paper_d, static_cast<int>(delay) - 1);
+  EXPECT_TRUE(same_roots(part.excluded_zeros, f.unstable_zeros, 1e-9));
+  EXPECT_NEAR(part.plant_gain, f.gain, 1e-12 * std::abs(f.gain));
 }
 
 // A biproper, minimum-phase loop small enough for the lifted oracle.

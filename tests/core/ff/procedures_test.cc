@@ -227,7 +227,9 @@ TEST(FeedforwardControllerTest, ModelInverseAndMdiApplyTheirFilters) {
   const Reference r = triangle_reference({0.1, 2e-6, 2, 0.01, 0.03}, axis.sample_time_s);
   const PreviewFilter f = zpetc(siso_zpk(axis.plant));
   const FeedforwardController z = FeedforwardController::model_inverse("zpetc", f);
-  EXPECT_LT((z.feedforward(r).samples() - f.apply(r.position).samples()).norm(), 1e-12 * f.apply(r.position).samples().norm());
+  // The reference is at rest after its end: held, not stepped to zero, under the preview.
+  const Signal held = f.apply(r.position, SignalExtension::kHoldLast);
+  EXPECT_LT((z.feedforward(r).samples() - held.samples()).norm(), 1e-12 * held.samples().norm());
   EXPECT_TRUE(throws_invalid([&] { FeedforwardController::model_inverse("lqg", f); }, "kind"));
   MdiController m{mdi_model_part(axis.plant), Eigen::Vector4d(1e6, 2e6, -1e6, 0.5e6)};
   const FeedforwardController c = FeedforwardController::mdi(m);

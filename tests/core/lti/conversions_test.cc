@@ -116,6 +116,33 @@ TEST(Conversions, BadlyScaledDelayedModelIsFactoredCorrectlyOrRefused) {
   std::cout << refused << " of " << cases << " badly scaled delayed models refused once rotated\n";
 }
 
+// The display form reports instead of throwing: for a model to_zpk refuses (a pole at 300
+// behind 24 samples, rotated so the delay is no longer structure) factored_form says why, in
+// to_zpk's words, with the error it measured; for a well-scaled one it is verified to 1e-12.
+TEST(FactoredForm, ReportsWhatToZpkWouldRefuse) {
+  const double T = 2e-4;
+  const StateSpace plant = to_state_space(TransferFunction::discrete(Eigen::Vector2d(0.1, 0.05), Eigen::Vector3d(1, -300.5, 0.7), T));
+  const StateSpace G = minimal_realization(series(delay_chain(24, 1, TimeBase::discrete(T)), plant));
+  const int n = G.states();
+  const Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(n, 1.0, 2.0).normalized();
+  const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(n, n) - 2.0 * v * v.transpose();
+  const StateSpace rotated(H * G.A() * H, H * G.B(), G.C() * H, G.D(), G.time_base());
+  std::string refusal;
+  try {
+    to_zpk(rotated);
+  } catch (const NumericalFailure& e) {
+    refusal = e.what();
+  }
+  ASSERT_FALSE(refusal.empty()) << "the premise: to_zpk refuses this model";
+  const FactoredForm form = factored_form(rotated);
+  EXPECT_FALSE(form.verified);
+  EXPECT_EQ(form.problem, refusal);
+  const FactoredForm good = factored_form(plant);
+  EXPECT_TRUE(good.verified);
+  EXPECT_LT(good.relative_error, 1e-12);
+  EXPECT_TRUE(good.problem.empty());
+}
+
 TEST(Conversions, ImproperTransferFunctionHasNoStateSpace) {
   const auto G = TransferFunction::discrete(Eigen::Vector3d(1, 0, 0), Eigen::Vector2d(1, -0.5), 1e-3);
   EXPECT_TRUE(testing::throws_invalid([&] { to_state_space(G); }, "num", "improper"));
