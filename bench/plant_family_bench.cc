@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
     }
   }
   const std::vector<std::string> order{"tc_inversion", "model_inversion", "noilc", "pipeline", "coefficient", "iv_tuning"};
-  std::map<std::string, int> ok, refused;
+  std::map<std::string, int> ok, refused, noted;
   std::map<std::string, std::map<std::string, int>> by_kind;  // check → plant kind → failures
   std::vector<std::pair<std::string, std::string>> failures;  // loop, what failed
   int all_ok = 0;
@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
     for (const CheckOutcome& c : o.checks) {
       if (c.ok) ++ok[c.name];
       if (c.refused) ++refused[c.name];
+      if (!c.note.empty()) ++noted[c.name];
       if (!c.ok) {
         ++by_kind[c.name][to_string(loop.spec.plant)];
         failures.emplace_back(loop.description, c.name + ": " + c.reason);
@@ -81,11 +82,12 @@ int main(int argc, char** argv) {
   for (const auto& [k, v] : rejections) std::printf(" %s %d;", k.c_str(), v);
   std::printf("\n\nΔF search d 0…%d, m 0…%d, n 0…%d; pipeline ILC %d iterations per stage.\n\n", spec.deltaf_d_max, spec.deltaf_m_max,
               spec.deltaf_n_max, spec.pipeline_ilc_iterations);
-  std::printf("| check | succeeded | rate | refused (structural) |\n|---|---|---|---|\n");
+  std::printf("| check | succeeded | rate | refused (structural) | with a note |\n|---|---|---|---|---|\n");
   for (const std::string& c : order) {
-    std::printf("| %s | %d / %zu | %.1f %% | %d |\n", c.c_str(), ok[c], kept.size(), 100.0 * ok[c] / n, refused[c]);
+    std::printf("| %s | %d / %zu | %.1f %% | %d | %d |\n", c.c_str(), ok[c], kept.size(), 100.0 * ok[c] / n, refused[c], noted[c]);
   }
-  std::printf("| every check | %d / %zu | %.1f %% | |\n\n", all_ok, kept.size(), 100.0 * all_ok / n);
+  std::printf("| every check | %d / %zu | %.1f %% | | |\n\n", all_ok, kept.size(), 100.0 * all_ok / n);
+  std::printf("A note: the learner changed its method and said why (tc_inversion: T_c⁻¹ u_fb through S G where NMPZITC would not converge).\n\n");
   std::printf("Failures by plant kind:");
   for (const auto& [check, kinds] : by_kind) {
     std::printf(" %s (", check.c_str());

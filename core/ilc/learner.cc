@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <functional>
+#include <numbers>
 
 #include "core/common/error.h"
 #include "core/common/format.h"
@@ -31,6 +32,46 @@ std::string to_string(IlcStatus s) {
 }
 
 namespace {
+
+/// Learning needs a stable closed loop: every process it inverts or optimizes over is one of
+/// the loop's closed-loop maps. Said as a control engineer says it, with the worst pole.
+void require_stable_loop(const AxisModel& axis) {
+  const Eigen::VectorXcd poles = feedback(axis.plant, axis.feedback).poles();
+  Eigen::Index worst = 0;
+  for (Eigen::Index i = 1; i < poles.size(); ++i)
+    if (std::abs(poles(i)) > std::abs(poles(worst))) worst = i;
+  if (poles.size() == 0 || std::abs(poles(worst)) < 1.0) return;
+  const std::complex<double> p = poles(worst);
+  const std::string where = std::abs(p.imag()) < 1e-12 * std::abs(p)
+                                ? "z = " + format_number(p.real())
+                                : "z = " + format_number(p.real()) + " ± " + format_number(std::abs(p.imag())) + "j (" +
+                                      format_number(std::abs(std::arg(p)) / (2.0 * std::numbers::pi * axis.sample_time_s)) + " Hz)";
+  throw InvalidArgument("plant", "the closed loop has a pole at " + where + ", |z| = " + format_number(std::abs(p)) +
+                                     " >= 1: the loop is unstable and no learning converges on it; fix the feedback first");
+}
+
+/// max over the frequencies up to Nyquist of |Q| |1 − γ F T_c|: the contraction of the T_c
+/// update (seed 002 eq. 5 with L = γ F K and P = S G, so I − L P = 1 − γ F T_c). An LTV Q
+/// counts as 1 (its frozen responses all lie below).
+struct Contraction {
+  double value = 0.0;
+  double frequency_hz = 0.0;
+};
+
+Contraction tc_contraction(const PreviewFilter& F, const StateSpace& tc, const QFilter& q, double gamma) {
+  constexpr int kPoints = 2048;
+  const double nyquist = tc.time_base().nyquist_hz();
+  Eigen::VectorXd f(kPoints);
+  for (int i = 0; i < kPoints; ++i) f(i) = nyquist * (i + 1) / kPoints;
+  const Eigen::VectorXcd Fr = F.frequency_response(f), Tr = tc.frequency_response_siso(f);
+  const Eigen::VectorXd Qr = q.kind() == "none" || q.is_time_varying() ? Eigen::VectorXd::Ones(kPoints) : q.frequency_response(f);
+  Contraction worst;
+  for (int i = 0; i < kPoints; ++i) {
+    const double c = std::abs(Qr(i)) * std::abs(1.0 - gamma * Fr(i) * Tr(i));
+    if (!(c <= worst.value)) worst = {c, f(i)};
+  }
+  return worst;
+}
 
 /// The nominal process from the feedforward input to the error (seed 002 eq. 1):
 /// P = S G (parallel) or T (serial). The error is e = S r − P w.
@@ -64,6 +105,7 @@ IlcLearner::IlcLearner(const AxisModel& axis, const Reference& reference, IlcSet
   if (base_.length() == 0) base_ = Signal::zeros(N, channels, T);
   FFTUNE_CHECK_ARG(base_.length() == N && base_.channels() == channels, "base_feedforward",
                    "must have " + std::to_string(N) + " samples and " + std::to_string(channels) + " channels");
+  require_stable_loop(axis);
   const StateSpace process = nominal_process(axis);
   try {
     switch (settings_.algorithm) {
@@ -73,9 +115,27 @@ IlcLearner::IlcLearner(const AxisModel& axis, const Reference& reference, IlcSet
       case IlcAlgorithm::kTcInversion: {
         FFTUNE_CHECK_ARG(axis.plant.is_siso(), "algorithm", "tc_inversion (seed 000) is SISO; use model_inversion for MIMO axes");
         FFTUNE_CHECK_ARG(axis.structure == FeedforwardStructure::kParallel, "algorithm", "tc_inversion needs the parallel structure");
-        const Zpk tc = siso_zpk(loop_systems(axis.plant, axis.feedback).complementary);
-        tc_inverse_ = settings_.tc_inverse == TcInverse::kZpetc ? zpetc(tc) : nmpzitc(tc);
-        FFTUNE_CHECK_ARG(tc_inverse_->is_stable(), "plant", "the approximate inverse of T_c is unstable (T_c has zeros on the unit circle)");
+        // In state space (inversion/approximate_inverse.h): T_c's factored form is for display.
+        const StateSpace tc = loop_systems(axis.plant, axis.feedback).complementary;
+        try {
+          const char* asked = settings_.tc_inverse == TcInverse::kZpetc ? "ZPETC" : "NMPZITC";
+          tc_inverse_ = settings_.tc_inverse == TcInverse::kZpetc ? zpetc(tc) : nmpzitc(tc);
+          const Contraction c = tc_contraction(*tc_inverse_, tc, settings_.q, settings_.gamma);
+          if (c.value > 1.0 + 1e-9) {
+            // T_c^{-1} u_fb = T_c^{-1} K e = (S G)^{-1} e: the same update through the stable inverse
+            // of S G, whose zeros are the plant's — the controller's zeros (a Tustin controller's at
+            // z = −1, a notch's) cancel in it, so nothing needs to be left uncancelled.
+            tc_inverse_.reset();
+            inverse_ = stable_inverse(loop_systems(axis.plant, axis.feedback).process_sensitivity);
+            notes_.push_back(std::string("T_c inverse: ") + asked + " would not converge (|Q| |1 - gamma F T_c| reaches " +
+                             format_number(c.value) + " at " + format_number(c.frequency_hz) +
+                             " Hz, where T_c's zeros on or near the unit circle are left uncancelled); the update T_c^-1 u_fb = (S G)^-1 e is "
+                             "computed through the stable inverse of S G instead, in which the controller's zeros cancel");
+          }
+        } catch (const InvalidArgument& e) {
+          if (e.field() != "plant") throw;
+          throw InvalidArgument("plant", "T_c (the complementary sensitivity) " + e.reason());
+        }
         break;
       }
       case IlcAlgorithm::kNoilc:
@@ -85,6 +145,7 @@ IlcLearner::IlcLearner(const AxisModel& axis, const Reference& reference, IlcSet
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(e.field() == "plant" || e.field() == "algorithm" ? e.field() : "plant", e.reason());
   }
+  for (const std::string& n : notes_) reason_ += (reason_.empty() ? "" : "; ") + n;
 }
 
 Signal IlcLearner::feedforward() const { return Signal(base_.samples() + learned_.samples(), learned_.sample_time_s()); }
@@ -97,7 +158,9 @@ Signal IlcLearner::learning_step(const TrialSignals& trial) const {
       return settings_.q.apply(Signal(learned_.samples() + g * correction.samples(), learned_.sample_time_s()));
     }
     case IlcAlgorithm::kTcInversion: {
-      const Signal correction = tc_inverse_->apply(trial.u_fb);
+      // u_fb is held beyond the trial: it ends at rest, where it holds a static-gain plant's force.
+      const Signal correction = tc_inverse_ ? tc_inverse_->apply(trial.u_fb, SignalExtension::kHoldLast)
+                                            : apply_stable_inverse(*inverse_, trial.e);
       return settings_.q.apply(Signal(learned_.samples() + g * correction.samples(), learned_.sample_time_s()));
     }
     case IlcAlgorithm::kNoilc: {
@@ -172,6 +235,9 @@ void IlcLearner::restore(Signal learned, std::vector<IlcIteration> history, IlcS
   history_ = std::move(history);
   status_ = status;
   reason_ = std::move(reason);
+  // A session stored before its first trial has no reason yet: it keeps the learner's notes.
+  if (reason_.empty() && status_ == IlcStatus::kWaitingForTrial)
+    for (const std::string& n : notes_) reason_ += (reason_.empty() ? "" : "; ") + n;
   best_rms_ = 0.0;
   for (std::size_t i = 0; i < history_.size(); ++i) {
     const double r = history_[i].rms.norm();

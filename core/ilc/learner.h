@@ -11,7 +11,15 @@
 ///    P̂_inv its stable inverse (1-step delayed inverse, stable/anticausal split, forward shift).
 ///  - kTcInversion (seed 000 sec. III): u_{k+1} = Q (u_k + γ T̂_c⁻¹ u_fb,k), with T̂_c⁻¹ the
 ///    NMPZITC (default) or ZPETC inverse of the nominal complementary sensitivity (SISO,
-///    parallel). Since u_fb = K e, T_c⁻¹ u_fb = S_i⁻¹ e: the same ideal update, a different inverse.
+///    parallel), computed in state space (inversion/approximate_inverse.h), u_fb held beyond
+///    the trial. Since u_fb = K e, T_c⁻¹ u_fb = S_i⁻¹ e: the same ideal update, a different
+///    inverse. The error contracts per iteration by |Q| |1 − γ F T_c| (seed 002 eq. 5 with
+///    L = γ F K); NMPZITC leaves F T_c = B_u(z)/B_u(1), which exceeds that bound where T_c keeps
+///    zeros on or near the unit circle (a Tustin controller's k zeros at z = −1: 1.29 for k = 3).
+///    Where the chosen inverse's contraction exceeds 1 (NMPZITC on a T_c with a zero at z = 1.5;
+///    with a Tustin controller's zeros at −1), the same update T_c⁻¹ u_fb = (S G)⁻¹ e is computed
+///    through the stable inverse of S G (as kModelInversion), in which the controller's zeros
+///    cancel, and the learner says so in notes() — the session's status reason.
 ///  - kNoilc (seed 003 Theorem 1): u_{i+1} = argmin J with weights w_e, w_u, w_du (ilc/noilc.h).
 ///
 /// Safety (a stage must never be handed a runaway signal): a candidate feedforward whose
@@ -83,6 +91,9 @@ class IlcLearner {
 
   IlcStatus status() const noexcept { return status_; }
   const std::string& status_reason() const noexcept { return reason_; }
+  /// What the learner decided while it was built (e.g. ZPETC instead of NMPZITC, and why);
+  /// also the status reason until a status change replaces it.
+  const std::vector<std::string>& notes() const noexcept { return notes_; }
   int iteration() const noexcept { return static_cast<int>(history_.size()); }
   const std::vector<IlcIteration>& history() const noexcept { return history_; }
   const IlcSettings& settings() const noexcept { return settings_; }
@@ -104,11 +115,12 @@ class IlcLearner {
   IlcSettings settings_;
   Signal base_;
   Signal learned_;
-  std::optional<StableInverse> inverse_;      // model inversion
+  std::optional<StableInverse> inverse_;      // model inversion; tc_inversion through S G
   std::optional<PreviewFilter> tc_inverse_;   // seed 000
   std::optional<StateSpace> process_;         // NOILC
   IlcStatus status_ = IlcStatus::kWaitingForTrial;
   std::string reason_;
+  std::vector<std::string> notes_;
   std::vector<IlcIteration> history_;
   double best_rms_ = 0.0;
 };

@@ -46,6 +46,19 @@ Aligned align(const StateSpace& G) {
   return a;
 }
 
+/// w_u floored at kInputWeightFloor · w_e · Σ‖h_k‖² (noilc.h).
+constexpr double kInputWeightFloor = 1e-12;
+
+double input_weight(const StateSpace& G, const Aligned& a, const NoilcWeights& w) {
+  double energy = a.Dt.squaredNorm();
+  Eigen::MatrixXd AkB = G.B();
+  for (int k = 0; k <= 2 * G.states() + 1; ++k) {
+    energy += (a.Ct * AkB).squaredNorm();
+    AkB = G.A() * AkB;
+  }
+  return std::max(w.wu, kInputWeightFloor * w.we * energy);
+}
+
 /// ẽ[k] = e[k + r], zero beyond the trial, and the weight per sample (0 for the last r).
 Eigen::MatrixXd shifted_error(const Signal& e, int r) {
   const Eigen::Index N = e.length();
@@ -81,9 +94,10 @@ Signal noilc_update_lifted(const StateSpace& G, const Signal& u_i, const Signal&
     uv.segment(k * m, m) = u_i.samples().row(k).transpose();
     we.segment(k * p, p).setConstant(k + a.shift < N ? w.we : 0.0);
   }
+  const double wu = input_weight(G, a, w);
   Eigen::MatrixXd H = L.transpose() * we.asDiagonal() * L;
-  H.diagonal().array() += w.wu + w.wdu;
-  const Eigen::VectorXd rhs = L.transpose() * we.cwiseProduct(ev) - w.wu * uv;
+  H.diagonal().array() += wu + w.wdu;
+  const Eigen::VectorXd rhs = L.transpose() * we.cwiseProduct(ev) - wu * uv;
   const Eigen::VectorXd delta = H.ldlt().solve(rhs);
   Eigen::MatrixXd out(N, m);
   for (Eigen::Index k = 0; k < N; ++k) out.row(k) = (uv.segment(k * m, m) + delta.segment(k * m, m)).transpose();
@@ -94,6 +108,7 @@ Signal noilc_update(const StateSpace& G, const Signal& u_i, const Signal& e_i, c
   check(G, u_i, e_i, w);
   const Eigen::Index N = u_i.length();
   const Aligned al = align(G);
+  const double wu = input_weight(G, al, w);
   const int n = G.states(), m = G.inputs();
   const Eigen::MatrixXd& A = G.A();
   const Eigen::MatrixXd& B = G.B();
@@ -123,7 +138,7 @@ Signal noilc_update(const StateSpace& G, const Signal& u_i, const Signal& e_i, c
       PA.noalias() = P * A;
       Huu.noalias() = wk * Dtt * D;
       Huu.noalias() += Bt * PB;
-      Huu.diagonal().array() += w.wu + w.wdu;
+      Huu.diagonal().array() += wu + w.wdu;
       Hux.noalias() = wk * Dtt * C;
       Hux.noalias() += Bt * PA;
       ldlt.compute(Huu);
@@ -141,7 +156,7 @@ Signal noilc_update(const StateSpace& G, const Signal& u_i, const Signal& e_i, c
     }
     gain_of[static_cast<std::size_t>(k)] = gains.size() - 1;
     // h_u = −w Dᵀ r + w_u a + Bᵀ p;  κ = −Huu⁻¹ h_u;  p_k = −w Cᵀ r + Aᵀ p + Huxᵀ κ
-    hu.noalias() = w.wu * U.row(k).transpose();
+    hu.noalias() = wu * U.row(k).transpose();
     hu.noalias() -= wk * Dtt * et.row(k).transpose();
     hu.noalias() += Bt * pv;
     kap = -ldlt.solve(hu);

@@ -11,6 +11,15 @@
 /// error is taken as ẽ[k] = e[k + r] and its last r samples, which no input of the trial can
 /// reach, carry no weight. Assumptions: SP discrete, stable, its relative degree the same for
 /// every output (else the smallest is used); u_i and e_i of equal length N.
+///
+/// Input-weight floor: w_u is taken as max(w_u, 1e-12 · w_e · Σ_k ‖h_k‖²), h_k the aligned
+/// Markov parameters over 2n + 3 samples. With w_u = 0 the optimum is the lifted inverse of the
+/// process, which for a zero z_u outside the unit circle grows as |z_u|^N — for the zero at
+/// z ≈ 100 that ZOH makes of a 3rd-order Padé delay of 1.03 T, the first update reached 6.6 m
+/// and the second 4e10 m; with the floor the same loop learns 2.8e-5 → 2.4e-13 m in one
+/// iteration. The floor bounds the condition of the quadratic problem by about 10¹²; on the
+/// dai-double-mass S G the update with w_u = 0 still inverts the process to 1e-12
+/// (noilc_test.cc). Both implementations apply it.
 
 #include <Eigen/Core>
 

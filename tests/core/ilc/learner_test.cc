@@ -2,12 +2,19 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include "core/ilc/convergence.h"
+#include "core/lti/conversions.h"
+#include "core/lti/discretize.h"
+#include "core/lti/interconnect.h"
+#include "core/lti/minimal_realization.h"
 #include "core/presets/presets.h"
 #include "core/stage/virtual_stage.h"
 #include "core/trajectory/fourth_order.h"
 #include "core/trajectory/star.h"
 #include "core/trajectory/triangle.h"
+#include "core/lti/delay.h"
 #include "tests/core/test_util.h"
 
 namespace fftune {
@@ -201,6 +208,104 @@ TEST(IlcLearner, ANonInvertibleModelIsRefusedNamingThePlant) {
                  VirtualStageConfig{plant, feedback, FeedforwardStructure::kParallel, Eigen::VectorXd::Zero(2), 1, std::nullopt}, "V", "m"};
   const Reference r = reference_from_samples(Eigen::MatrixXd::Zero(50, 2), T);
   EXPECT_TRUE(testing::throws_invalid([&] { IlcLearner l(axis, r, IlcSettings{}); }, "plant", "singular"));
+}
+
+
+/// The reproducible instance of issue 18: a 3.2 kg double mass (595 Hz, ζ 0.061) with an input
+/// delay of 1.8 T by 2nd-order Padé at 200 µs, its PI + double lead loop typed as tf
+/// coefficients — realized as model_from_json does (companion form, Padé, ZOH, minimal).
+AxisModel issue18_axis(double feedback_gain = 1.0) {
+  const double T = 2e-4;
+  const auto plant_s = TransferFunction::continuous(Eigen::Vector2d(456.09642144816615, 13976346.792382639),
+                                                    (Eigen::VectorXd(5) << 3.2, 1459.5085486341318, 44724309.73562445, 0, 0).finished());
+  const StateSpace plant = minimal_realization(discretize_zoh(series(to_state_space(pade(0.00036, 2)), to_state_space(plant_s)), T));
+  Eigen::VectorXd num(6), den(6);
+  num << 647232.940307, -593365.596433, -1293073.23997, 1188134.33978, 645861.308544, -594747.732049;
+  den << 1.0, -3.36573862853, 4.54690408954, -3.13724488254, 1.1280117737, -0.171932352168;
+  const StateSpace feedback = minimal_realization(to_state_space(TransferFunction::discrete(feedback_gain * num, den, T)));
+  return AxisModel{"example", "", T, plant, feedback, FeedforwardStructure::kParallel,
+                   VirtualStageConfig{plant, feedback, FeedforwardStructure::kParallel, Eigen::VectorXd::Zero(1), 1, std::nullopt}, "N", "m"};
+}
+
+// Issue 18: POST /axes/{id}/ilc-sessions on this axis answered 422 "the factored (zpk) form does
+// not reproduce the state-space model: relative error 1.98e-06". In state space the session
+// starts, and every algorithm learns the move to the rounding floor within two iterations.
+TEST(IlcLearner, EveryAlgorithmLearnsOnTheIssue18Axis) {
+  const AxisModel axis = issue18_axis();
+  const Reference r = plan_fourth_order({0.01, 0.1, 2.0, 100.0, 1e4, 0.005, 0.05}, axis.sample_time_s).reference;
+  for (const IlcAlgorithm a : {IlcAlgorithm::kTcInversion, IlcAlgorithm::kModelInversion, IlcAlgorithm::kNoilc}) {
+    SCOPED_TRACE(to_string(a));
+    IlcSettings s;
+    s.algorithm = a;
+    s.max_iterations = 3;
+    s.convergence_tolerance = 0.0;
+    IlcLearner learner(axis, r, s);
+    VirtualStage stage(axis.simulator);
+    run_ilc(learner, stage, 3);
+    const auto& h = learner.history();
+    ASSERT_EQ(h.size(), 3u);
+    EXPECT_GT(h[0].rms(0), 1e-5);
+    EXPECT_LT(h[2].rms(0), 1e-9 * h[0].rms(0));
+  }
+}
+
+// The learner says how it inverted T_c. On this loop NMPZITC's learning would not converge (its
+// F T_c leaves the zeros near z = −1 of the Tustin controller and of the ZOH, |1 − F T_c| = 1.23
+// at 1.3 kHz), so the same update T_c⁻¹ u_fb = (S G)⁻¹ e runs through the stable inverse of S G;
+// seed 000's own loop keeps NMPZITC.
+TEST(IlcLearner, TcInversionSaysWhenNmpzitcWouldNotConverge) {
+  const AxisModel axis = issue18_axis();
+  const Reference r = plan_fourth_order({0.01, 0.1, 2.0, 100.0, 1e4, 0.005, 0.05}, axis.sample_time_s).reference;
+  IlcSettings s;
+  s.algorithm = IlcAlgorithm::kTcInversion;
+  const IlcLearner learner(axis, r, s);
+  ASSERT_EQ(learner.notes().size(), 1u);
+  EXPECT_NE(learner.notes()[0].find("NMPZITC would not converge"), std::string::npos) << learner.notes()[0];
+  EXPECT_EQ(learner.status_reason(), learner.notes()[0]);
+  const IlcLearner dai(dai_double_mass(), trajectory_one(), s);
+  EXPECT_TRUE(dai.notes().empty()) << dai.notes()[0];
+}
+
+// A 422 for what is structurally impossible, in a control engineer's words: with 4× the gain
+// (GM 4.2 dB) the issue's loop is unstable, and every algorithm names the closed-loop pole.
+TEST(IlcLearner, AnUnstableClosedLoopIsRefusedNamingItsPole) {
+  const AxisModel axis = issue18_axis(4.0);
+  const Reference r = plan_fourth_order({0.01, 0.1, 2.0, 100.0, 1e4, 0.005, 0.05}, axis.sample_time_s).reference;
+  for (const IlcAlgorithm a : {IlcAlgorithm::kTcInversion, IlcAlgorithm::kModelInversion, IlcAlgorithm::kNoilc}) {
+    IlcSettings s;
+    s.algorithm = a;
+    EXPECT_TRUE(testing::throws_invalid([&] { IlcLearner l(axis, r, s); }, "plant", "the closed loop has a pole at z = ")) << to_string(a);
+    EXPECT_TRUE(testing::throws_invalid([&] { IlcLearner l(axis, r, s); }, "plant", "the loop is unstable"));
+  }
+}
+
+// A stage with a static gain (a piezo: 1 µm/V, one mode at 150 Hz, integral control): at rest
+// after the move the feedback holds u_fb = y/g ≠ 0. T_c's inverse looks r samples ahead, so the
+// update is computed with u_fb held beyond the trial; with zeros there, the learned feedforward
+// dropped to 0 in its last r samples and the error stayed at 1.6× its first value.
+TEST(IlcLearner, TcInversionHoldsTheFeedbackBeyondTheTrialOfAStaticGainStage) {
+  const double T = 5e-4, w = 2 * std::numbers::pi * 150.0, g = 1e-6;
+  const StateSpace plant = series(delay_chain(2, 1, TimeBase::discrete(T)),
+                                  discretize_zoh(to_state_space(TransferFunction::continuous(Eigen::VectorXd::Constant(1, g),
+                                                                                             Eigen::Vector3d(1 / (w * w), 2 * 0.07 / w, 1))),
+                                                 T));
+  const double ki = 2 * std::numbers::pi * 15.0 / g;  // crossover ~15 Hz
+  const StateSpace feedback = to_state_space(TransferFunction::discrete(Eigen::VectorXd::Constant(1, ki * T), Eigen::Vector2d(1, -1), T));
+  const AxisModel axis{"piezo", "", T, plant, feedback, FeedforwardStructure::kParallel,
+                       VirtualStageConfig{plant, feedback, FeedforwardStructure::kParallel, Eigen::VectorXd::Zero(1), 1, std::nullopt}, "V", "m"};
+  const Reference r = plan_fourth_order({1e-5, 1e-3, 0.1, 20.0, 5e3, 0.01, 0.3}, T).reference;
+  IlcSettings s;
+  s.algorithm = IlcAlgorithm::kTcInversion;
+  s.max_iterations = 3;
+  s.convergence_tolerance = 0.0;
+  IlcLearner learner(axis, r, s);
+  VirtualStage stage(axis.simulator);
+  run_ilc(learner, stage, 3);
+  const auto& h = learner.history();
+  ASSERT_EQ(h.size(), 3u);
+  EXPECT_LT(h[2].rms(0), 1e-9 * h[0].rms(0));
+  // The learned signal holds the static force at the end: u = y_end/g.
+  EXPECT_NEAR(learner.learned().samples()(r.length() - 1, 0), 1e-5 / g, 1e-6 * 1e-5 / g);
 }
 
 }  // namespace

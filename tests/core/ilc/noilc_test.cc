@@ -6,6 +6,7 @@
 #include "core/lti/interconnect.h"
 #include "core/presets/presets.h"
 #include "core/stage/virtual_stage.h"
+#include "tests/core/plant_family/plant_family.h"
 #include "tests/core/test_util.h"
 
 namespace fftune {
@@ -58,6 +59,25 @@ TEST(Noilc, WithOnlyAnErrorWeightItInvertsThePlantOnARepeatedTask) {
                          Eigen::VectorXd::Zero(1), 1, std::nullopt};
   const Eigen::MatrixXd response = VirtualStage(cfg).run({Signal::zeros(300, 1, axis.sample_time_s), next, 0}).y.samples();
   EXPECT_LT((ev - response).topRows(299).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+// The generated loop of tests/core/plant_family seed 277: a 1.71 kg rigid mass behind a delay of
+// 1.03 T by 3rd-order Padé, which ZOH turns into a zero at z ≈ 100, under PI + double lead at
+// 1.46 ms. Its S G starts with a Markov parameter of −6.2e-9 against 6e-7 for the next: with
+// w_u = 0 the optimum is the lifted inverse, which grows as 100^N, and the first update reached
+// 6.6 m (the error was 28 µm). With the input-weight floor the next error — the loop itself run
+// with the update, an independent simulation — is 10⁶ below this one.
+TEST(Noilc, TheInputWeightFloorKeepsANonMinimumPhaseProcessBounded) {
+  const testing::GeneratedLoop loop = testing::build_loop(testing::draw_loop(277));
+  ASSERT_TRUE(loop.kept);
+  const StateSpace SG = loop_systems(loop.plant, loop.feedback).process_sensitivity;
+  ASSERT_LT(std::abs(SG.markov_parameter(1)(0, 0)), 0.02 * std::abs(SG.markov_parameter(2)(0, 0)));  // the premise
+  VirtualStage stage(VirtualStageConfig{loop.plant, loop.feedback, FeedforwardStructure::kParallel, Eigen::VectorXd::Zero(1), 1, std::nullopt});
+  const TrialSignals first = stage.run({loop.reference.position, Signal::zeros(0, 1, loop.spec.sample_time_s), 0});
+  const Signal u = noilc_update(SG, Signal::zeros(first.e.length(), 1, first.e.sample_time_s()), first.e, {1.0, 0.0, 0.0});
+  ASSERT_TRUE(u.samples().allFinite());
+  const TrialSignals second = stage.run({loop.reference.position, u, 0});
+  EXPECT_LT(second.e.samples().norm(), 1e-6 * first.e.samples().norm());
 }
 
 TEST(Noilc, RejectsBadWeightsAndShapes) {

@@ -23,6 +23,8 @@ namespace fftune::testing {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+// A kept loop settles within a trial this long (its slowest closed-loop pole, 8 time constants).
+constexpr double kMaxSettlingSamples = 4000.0;
 
 /// Uniform doubles from the 53 high bits of mt19937_64 (whose sequence the standard fixes).
 class Draw {
@@ -172,7 +174,15 @@ StateSpace discrete_controller(const LoopSpec& s, const StateSpace& plant) {
   return minimal_realization(d);
 }
 
-Reference loop_reference(const LoopSpec& s, double duration_scale) {
+/// Samples the closed loop needs to settle: 8 time constants of its slowest pole.
+double settling_samples(const GeneratedLoop& loop) {
+  const Eigen::VectorXcd p = feedback(loop.plant, loop.feedback).poles();
+  double slowest = 0.0;
+  for (Eigen::Index i = 0; i < p.size(); ++i) slowest = std::max(slowest, std::abs(p(i)));
+  return slowest <= 0.0 ? 0.0 : 8.0 / -std::log(slowest);
+}
+
+Reference loop_reference(const LoopSpec& s, double duration_scale, double settle_samples) {
   const double T = s.sample_time_s;
   // The move: 15 equal phases of length t (snap, jerk, acceleration and velocity plateaus of one
   // length), slow against the loop (≥ 3 crossover periods) and the first flexible mode.
@@ -182,8 +192,9 @@ Reference loop_reference(const LoopSpec& s, double duration_scale) {
   const double t = move_s / 15.0;
   const double distance = s.static_gain > 0.0 ? 1e-5 : 1e-2;
   const double snap = distance / (64.0 * std::pow(t, 4)) * 1.0001;
+  // Rest after the move until the loop has settled: learning assumes a trial that ends at rest.
   FourthOrderSpec spec{distance, 8 * snap * t * t * t * 1.0001, 2 * snap * t * t * 1.0001, snap * t * 1.0001, snap, 25 * T,
-                       std::clamp(5.0 / s.crossover_hz, 150 * T, 1500 * T)};
+                       std::max(150.0, settle_samples) * T};
   return plan_fourth_order(spec, T).reference;
 }
 
@@ -329,7 +340,7 @@ GeneratedLoop build_loop(const LoopSpec& spec) {
   const double T = spec.sample_time_s;
   GeneratedLoop loop{spec, "", StateSpace::gain(Eigen::MatrixXd::Ones(1, 1), TimeBase::discrete(T)),
                      StateSpace::gain(Eigen::MatrixXd::Ones(1, 1), TimeBase::discrete(T)), false, "", 0.0, 0.0, 0.0,
-                     empty_reference(T), 0.0, 0.0};
+                     0.0, empty_reference(T), 0.0, 0.0};
   std::string d = "seed " + std::to_string(spec.seed) + ": " + to_string(spec.plant);
   if (std::isfinite(spec.mass_kg)) d += ", " + format("%.3g", spec.mass_kg) + " kg";
   if (spec.resonance_hz > 0) d += ", mode " + format("%.4g", spec.resonance_hz) + " Hz";
@@ -369,9 +380,13 @@ GeneratedLoop build_loop(const LoopSpec& spec) {
       loop.rejection = "PM " + format("%.1f", loop.phase_margin_deg) + " deg < 25";
     } else if (loop.gain_margin_db < 3.0) {
       loop.rejection = "GM " + format("%.2f", loop.gain_margin_db) + " dB < 3";
+    } else if (const double settle = settling_samples(loop); settle > kMaxSettlingSamples) {
+      loop.rejection = "the closed loop needs " + format("%.0f", settle) + " samples to settle (more than " +
+                       format("%.0f", kMaxSettlingSamples) + " for a trial)";
     } else {
       loop.kept = true;
-      loop.reference = loop_reference(spec, 1.0);
+      loop.settling_samples = settle;
+      loop.reference = loop_reference(spec, 1.0, settle);
     }
   } catch (const std::exception& e) {
     loop.rejection = std::string("design failed: ") + e.what();
@@ -398,10 +413,11 @@ namespace {
 
 template <typename F>
 CheckOutcome guarded(const std::string& name, F&& f) {
-  CheckOutcome out{name, false, false, "", 0.0};
+  CheckOutcome out{name, false, false, "", "", 0.0};
   try {
     f(out);
   } catch (const InvalidArgument& e) {
+    out.note.clear();
     out.ok = false;
     out.refused = e.field() == "plant" || e.field() == "algorithm";
     out.reason = std::string(out.refused ? "refused: " : "error: ") + e.what();
@@ -425,6 +441,7 @@ LoopOutcome check_loop(const GeneratedLoop& loop, const CheckSpec& spec) {
       settings.max_iterations = spec.ilc_iterations + 1;
       settings.convergence_tolerance = 0.0;
       IlcLearner learner(axis, reference, settings);
+      if (!learner.notes().empty()) c.note = learner.notes().front();
       VirtualStage stage(axis.simulator);
       run_ilc(learner, stage, spec.ilc_iterations + 1);
       const auto& h = learner.history();
@@ -452,7 +469,7 @@ LoopOutcome check_loop(const GeneratedLoop& loop, const CheckSpec& spec) {
     ps.search.n_max = spec.deltaf_n_max;
     ps.basis = basis;
     VirtualStage stage(axis.simulator);
-    const Reference other = loop_reference(loop.spec, 0.7);
+    const Reference other = loop_reference(loop.spec, 0.7, loop.settling_samples);
     pipeline = run_pipeline(axis, stage, reference, {other}, ps, nullptr);
     pipeline_ran = true;
     // The recommended controller is never worse than the basis alone on any reference.

@@ -76,12 +76,15 @@ struct GeneratedLoop {
   std::string description;       ///< one line: kind, mass, resonance, ζ, delay, T, controller
   StateSpace plant;              ///< discrete nominal plant (= the simulator's true plant)
   StateSpace feedback;           ///< discrete controller
-  bool kept = false;             ///< stable, PM ≥ 25°, |GM| ≥ 3 dB by analyze_loop
+  bool kept = false;             ///< stable, PM ≥ 25°, |GM| ≥ 3 dB by analyze_loop, and settling
+                                 ///< within 4000 samples (learning assumes a trial that ends at rest)
   std::string rejection;         ///< why not kept
   double phase_margin_deg = 0.0; ///< the smallest over every gain crossover
   double gain_margin_db = 0.0;   ///< the smallest |GM| over every phase crossover (+inf if none)
   double bandwidth_hz = 0.0;     ///< crossover of the smallest phase margin
-  Reference reference;           ///< a 4th-order move sized to the loop, with a short rest before it
+  double settling_samples = 0.0; ///< 8 time constants of the slowest closed-loop pole
+  Reference reference;           ///< a 4th-order move sized to the loop, 25 samples at rest before
+                                 ///< it and at rest after it until the loop has settled
   /// M for plants with a rigid-body mode (u = M a + higher derivatives), else 0. A plant with a
   /// static gain has u = k y + c ẏ + m ÿ + …, whose acceleration coefficient in the planned
   /// alignment also takes k τ²/2 from the half-sample leads and the delay: its truth is k.
@@ -115,6 +118,7 @@ struct CheckOutcome {
   bool ok = false;
   bool refused = false;        ///< fftune said why it cannot (InvalidArgument on the model)
   std::string reason;          ///< why not ok (or the refusal), empty when ok
+  std::string note;            ///< what the learner decided and said (IlcLearner::notes), if anything
   double figure = 0.0;         ///< ILC: the rms reduction; coefficient: relative error; pipeline: rms ratio recommended/basis
 };
 
