@@ -52,6 +52,7 @@ SegmentDetection detection_rule(const Json& p, double lti_bandwidth_hz) {
   r.min_fraction = optional_number(p, "min_fraction", "params").value_or(r.min_fraction);
   r.merge_gap_s = optional_number(p, "merge_gap_s", "params").value_or(r.merge_gap_s);
   r.frequency_fraction = optional_number(p, "frequency_fraction", "params").value_or(r.frequency_fraction);
+  r.smoothing_samples = static_cast<int>(optional_integer(p, "smoothing_samples", "params", 1, 1000).value_or(r.smoothing_samples));
   return r;
 }
 

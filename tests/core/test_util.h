@@ -62,4 +62,21 @@ template <typename F>
   return ::testing::AssertionFailure() << "did not throw";
 }
 
+/// The analytic signal x + i H{x} by direct convolution with the ideal discrete Hilbert transformer
+/// h[n] = 2/(πn) for odd n, 0 for even n (Oppenheim & Schafer, sec. 12.2), x zero outside its
+/// support: O(N²), an oracle independent of the FFT.
+inline Eigen::VectorXcd slow_analytic_signal(const Eigen::VectorXd& x) {
+  const Eigen::Index n = x.size();
+  Eigen::VectorXcd z(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    double h = 0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const Eigen::Index d = k - j;
+      if (d % 2 != 0) h += 2.0 / (3.14159265358979323846 * static_cast<double>(d)) * x(j);
+    }
+    z(k) = {x(k), h};
+  }
+  return z;
+}
+
 }  // namespace fftune::testing

@@ -47,8 +47,10 @@ TEST_F(Seed002Story, BandwidthSearchFindsAFewHundredHertz) {
 }
 
 TEST_F(Seed002Story, AlphaSegmentsAtTheOuterCornersAcrossAxes) {
-  // Every outer corner of the star (where the reference turns within a sample, |a| > 1 m/s²)
-  // has a detected α-segment within 1 ms, reaching far above Ω*_LTI (seed 002 Table I: 2 kHz).
+  // Seed 002 Table I: one α-segment at each of the 5 outer corners of the star (where the
+  // reference turns within a sample, |a| > 1 m/s²), combined over the axes, and none at the
+  // inner corners (0.1 m/s², rounded: their error lies below Ω*_LTI). Each is found within 1 ms
+  // of its corner and holds energy well above Ω*_LTI (its top frequency above 2 Ω*_LTI).
   const Eigen::VectorXd acc = star_->acceleration.samples().rowwise().norm();
   std::vector<double> corners;
   for (Eigen::Index k = 0; k < acc.size(); ++k) {
@@ -56,10 +58,13 @@ TEST_F(Seed002Story, AlphaSegmentsAtTheOuterCornersAcrossAxes) {
     if (acc(k) > 1.0 && (corners.empty() || t - corners.back() > 0.005)) corners.push_back(t);
   }
   ASSERT_EQ(corners.size(), 5u);
-  for (double t : corners) {
-    bool found = false;
-    for (const auto& s : result_->alpha_segments) found = found || (std::abs(s.time_s - t) < 0.001 && s.frequency_hz > 1500.0);
-    EXPECT_TRUE(found) << "no α-segment at the corner at " << t << " s";
+  ASSERT_EQ(result_->alpha_segments.size(), 5u);
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    const DetectedSegment& s = result_->alpha_segments[i];
+    EXPECT_NEAR(s.time_s, corners[i], 0.001) << "corner " << i;
+    EXPECT_GT(s.peak_frequency_hz, result_->lti_bandwidth_hz) << "corner " << i;
+    EXPECT_GT(s.frequency_hz, 2 * result_->lti_bandwidth_hz) << "corner " << i;
+    EXPECT_LT(s.frequency_hz, 0.5 / axis_->sample_time_s) << "corner " << i;
   }
 }
 
