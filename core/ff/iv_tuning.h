@@ -14,6 +14,23 @@
 ///
 /// Assumptions: SISO, parallel feedforward (u = C_fb e + C_ff r); r, y, e of one task, equal
 /// length and sample time, the system at rest before k = 0.
+///
+/// Uncertainty. The regression residual ε = e_j − Φ_j θ^Δ is not white: with y = y° + S v (white
+/// sensor noise v of variance σ² seen through the loop) it is ε = r − (C_fb + C_ff^{j+1})
+/// (C_fb + C_ff^j)^{-1} y, whose noise part is −(C_fb + C_ff^{j+1})(C_fb + C_ff^j)^{-1} S v; where
+/// the basis holds P^{-1} (the IV's own hypothesis, under which it is unbiased) and θ_{j+1} is
+/// near it, (C_fb + C_ff^{j+1}) S = C_ff^{j+1}, so
+///   ε = −H v,   H = C_ff(θ_{j+1}) (C_fb + C_ff^j)^{-1}     — known, no model of P or S.
+/// H is a differentiator (ψ_a ~ 4/T², ψ_s ~ 16/T⁴ at Nyquist): ε is dominated by amplified
+/// high-frequency noise that the smooth instruments hardly see, and the white-residual formula
+/// σ̂²(ZᵀΦ)^{-1}ZᵀZ(ΦᵀZ)^{-1} overstates the spread by orders of magnitude (600× on the
+/// mass–damper test loop). The covariance of the IV estimate with coloured noise (Söderström &
+/// Stoica, Instrumental Variable Methods for System Identification, the filtered-instrument form) is
+///   Cov θ^Δ = σ̂² (ZᵀΦ)^{-1} Z̄ᵀZ̄ (ΦᵀZ)^{-1},   Z̄ = Hᵀ Z,   σ̂² = ‖ε̂‖² / ‖H‖_F²,
+/// Hᵀ applied as time-reverse, filter, time-reverse (H is Toeplitz up to the trial's ends), ‖H‖_F²
+/// over the fitted rows as V Σ h_k² with h the response to an impulse in mid-trial. Where the
+/// residual also holds unmodelled (deterministic) error, σ̂ and so the intervals are conservative;
+/// a process disturbance (force noise) instead of sensor noise has another H and is not covered.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -36,13 +53,30 @@ struct IvSettings {
 /// @throws InvalidArgument("terms" | "bootstrap_iterations" | "bootstrap_tolerance").
 void validate(const IvSettings& settings);
 
+/// | field | size | meaning |
+/// |-------|------|---------|
+/// | theta_delta, theta_next | p | θ^Δ, θ_{j+1} |
+/// | covariance | p × p | Cov θ^Δ of the file comment (IV); for least squares diag of the white-residual formula (its bias not included) |
+/// | fit.standard_errors | p | √diag(covariance) |
 struct IvUpdate {
   Eigen::VectorXd theta_delta;   ///< θ^Δ
   Eigen::VectorXd theta_next;    ///< θ_{j+1}
-  LeastSquaresFit fit;           ///< of the last solve (standard errors, condition number)
+  LeastSquaresFit fit;           ///< of the last solve (standard errors as `covariance`, condition number)
+  Eigen::MatrixXd covariance;
+  /// σ̂ of the white sensor noise the residual implies (output unit); NaN for least squares.
+  double noise_std = 0.0;
   int bootstrap_iterations = 0;  ///< solves done (1 for least squares)
-  bool bootstrap_converged = false;
+  bool bootstrap_converged = false;  ///< the last change met bootstrap_tolerance within M
+  double bootstrap_change = 0.0;     ///< ‖θ^Δ_<M> − θ^Δ_<M−1>‖ / ‖θ^Δ_<M>‖ of the last solve (0 for one solve)
+  /// max_k |θ^Δ_<M>,k − θ^Δ_<M−1>,k| / SE_k: the last change in units of the estimate's own
+  /// standard errors (below ~0.1 further solves cannot matter; near 1 the bootstrap wanders
+  /// within the noise). 0 for one solve.
+  double bootstrap_change_se = 0.0;
   std::vector<Eigen::VectorXd> bootstrap_history;  ///< θ^Δ after each solve
+  /// Empty, or why the update deserves a look: the bootstrap stopped at M > 1 without meeting
+  /// bootstrap_tolerance (M = 1, the plain IV of eq. 17 with the instruments of θ_j, is no
+  /// bootstrap and has no warning).
+  std::string warning;
 };
 
 /// One update of Procedure 1 from the data of task j.

@@ -155,7 +155,12 @@ FeedforwardController IterativeTuner::controller() const {
 
 void IterativeTuner::submit(const TrialSignals& trial, int reference_index) {
   const auto [rms, mx] = rms_max(trial.e);
-  TuningIteration it{static_cast<int>(history_.size()), reference_index, rms, mx, theta_, 0.0};
+  TuningIteration it;
+  it.iteration = static_cast<int>(history_.size());
+  it.reference_index = reference_index;
+  it.rms = rms;
+  it.max_abs = mx;
+  it.theta = theta_;
   if (model_) {
     const MdiUpdate up = mdi_update(axis_->feedback, MdiController{*model_, theta_}, trial.r, trial.y, trial.e, spec_.mdi);
     it.condition_number = up.condition_number;
@@ -163,6 +168,12 @@ void IterativeTuner::submit(const TrialSignals& trial, int reference_index) {
   } else {
     const IvUpdate up = iv_update(axis_->feedback, theta_, trial.r, trial.y, trial.e, spec_.iv);
     it.condition_number = up.fit.condition_number;
+    it.standard_errors = up.fit.standard_errors;
+    it.noise_std = up.noise_std;
+    it.bootstrap_iterations = up.bootstrap_iterations;
+    it.bootstrap_converged = up.bootstrap_converged;
+    it.bootstrap_change_se = up.bootstrap_change_se;
+    it.warning = up.warning;
     theta_ = up.theta_next;
   }
   history_.push_back(std::move(it));

@@ -100,6 +100,13 @@ struct TuningIteration {
   double rms = 0.0, max_abs = 0.0;
   Eigen::VectorXd theta;       ///< the parameters the task ran with
   double condition_number = 0.0;  ///< of the update computed from this task
+  // The IV / basis update computed from this task (empty / 0 for MDI):
+  Eigen::VectorXd standard_errors{};  ///< of θ^Δ (IvUpdate::fit.standard_errors)
+  double noise_std = 0.0;            ///< IvUpdate::noise_std
+  int bootstrap_iterations = 0;
+  bool bootstrap_converged = false;
+  double bootstrap_change_se = 0.0;
+  std::string warning{};             ///< IvUpdate::warning
 };
 
 /// The state of one tuning run: the current θ, and the update from each measured task.

@@ -196,7 +196,24 @@ JobSchemas iv_tuning() {
   })json"));
   Json result = schema(kTuningResult);
   result["properties"]["terms"] = schema(R"json({"@": "BasisTerms", "description": "the basis terms θ belongs to, in its order"})json");
+  result["properties"]["updates"] = schema(R"json({
+    "type": "array", "description": "the update computed from each task (one per history row)",
+    "items": {"type": "object", "additionalProperties": false,
+              "required": ["iteration", "standard_errors", "noise_std", "bootstrap_iterations", "bootstrap_converged", "bootstrap_change_se"],
+              "properties": {
+                "iteration": {"type": "integer", "minimum": 0},
+                "standard_errors": {"type": "array", "items": {"@": "Real"},
+                                    "description": "of θ^Δ per term (SI units), right under IV: the coloured residual of the loop (docs/algorithms.md); least squares: the white-residual formula"},
+                "noise_std": {"@": "Real", "description": "σ of the white sensor noise the residual implies (output unit); null for least squares"},
+                "bootstrap_iterations": {"type": "integer", "minimum": 1, "description": "solves done (≤ M)"},
+                "bootstrap_converged": {"type": "boolean", "description": "the last solve changed θ^Δ by ≤ 1e-6 relative within M"},
+                "bootstrap_change_se": {"@": "Real", "description": "the last solve's change in units of the standard errors"}}}
+  })json");
+  result["properties"]["warnings"] = schema(R"json({"type": "array", "items": {"type": "string"},
+    "description": "e.g. a task whose instrument bootstrap stopped at M without converging"})json");
   result["required"].push_back("terms");
+  result["required"].push_back("updates");
+  result["required"].push_back("warnings");
   return {params, result};
 }
 

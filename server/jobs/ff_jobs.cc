@@ -588,6 +588,18 @@ JobKind tuning_kind(App& app, TuningMethod method) {
         if (!mdi) {
           result["terms"] = Json::array();
           for (BasisTerm b : terms) result["terms"].push_back(to_string(b));
+          // Each task's update: its uncertainty (right under IV, core/ff/iv_tuning.h) and whether
+          // the instrument bootstrap converged within M.
+          Json updates = Json::array(), warnings = Json::array();
+          for (const TuningIteration& it : tuner.history()) {
+            updates.push_back({{"iteration", it.iteration}, {"standard_errors", vector_to_json(it.standard_errors)},
+                               {"noise_std", it.noise_std},
+                               {"bootstrap_iterations", it.bootstrap_iterations}, {"bootstrap_converged", it.bootstrap_converged},
+                               {"bootstrap_change_se", it.bootstrap_change_se}});
+            if (!it.warning.empty()) warnings.push_back("task " + std::to_string(it.iteration) + ": " + it.warning);
+          }
+          result["updates"] = updates;
+          result["warnings"] = warnings;
         }
         return JobOutput{result, {{"final_error", t.e}}};
       }};

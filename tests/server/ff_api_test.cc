@@ -548,6 +548,19 @@ TEST_F(FfApiTest, IvTuningOnFengPiezoRunsTheWholeSchedule) {
   // θ_position ≈ 1 / the plant's static gain: far from zero.
   EXPECT_GT(r["theta"][0].get<double>(), 0.0);
   EXPECT_LT(r["final"]["rms"].get<double>(), 0.5 * r["history"][0]["rms"].get<double>());
+  // Each update's uncertainty and its bootstrap: the first update's σ̂ is the preset's 1 nm sensor
+  // noise (±30 %); later residuals also hold the error the basis cannot follow (the resonance),
+  // so σ̂ only grows (conservative; measured 78–240 nm). Every bootstrap that stopped at M = 10 is
+  // named in the warnings.
+  ASSERT_EQ(r["updates"].size(), 7u);
+  EXPECT_NEAR(r["updates"][0]["noise_std"].get<double>(), 1e-9, 0.3e-9);
+  std::size_t stopped = 0;
+  for (const Json& u : r["updates"]) {
+    EXPECT_EQ(u["standard_errors"].size(), 3u);
+    EXPECT_GT(u["noise_std"].get<double>(), 0.7e-9) << u;
+    stopped += !u["bootstrap_converged"].get<bool>();
+  }
+  EXPECT_EQ(r["warnings"].size(), stopped);
   Json c = get(id_path("controllers", r["controller_id"]));
   EXPECT_EQ(c["kind"], "iv_basis");
   EXPECT_EQ(c["axis_id"], feng_);

@@ -3,8 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "core/ff/basis.h"
+#include "core/ff/controller.h"
 #include "core/metrics/metrics.h"
+#include "core/presets/presets.h"
+#include "core/trajectory/fourth_order.h"
 #include "tests/core/ff/ff_fixtures.h"
 #include "tests/core/test_util.h"
 
@@ -101,6 +106,105 @@ TEST(IvTuningTest, PredictedErrorMatchesTheNextTaskOutsideTheBasis) {
   ASSERT_EQ(up.fit.residual.size(), V);
   EXPECT_LT((up.fit.residual - t1.e.channel(0).head(V)).norm(), 1e-6 * t1.e.channel(0).norm());
   EXPECT_LT(error_metrics(t1.e).rms(0), 0.2 * error_metrics(t0.e).rms(0));
+}
+
+// The standard errors are right under IV: over 300 noise seeds (σ = 10 µm, the exact-basis loop,
+// one update from θ = 0) the intervals θ̂ ± 1.96 SE and θ̂ ± SE cover the true θ° = (c, m, 0, 0)
+// at their nominal 95 % and 68.3 %, within 3 binomial standard deviations (1.26 and 2.7 points
+// for n = 300); the implied σ̂ is the stage's σ within 3 %. Measured: 97.0/93.7/95.0/94.3 % and
+// 71.3/69.7/68.7/69.7 %. The white-residual formula gave SE(m) = 2.33 against a spread of
+// 0.0039 — 100 % coverage.
+TEST(IvTuningTest, IntervalsCoverTheTrueThetaAtTheirNominalRate) {
+  const auto loop = exact_basis_loop();
+  const double sigma = 1e-5;
+  const int seeds = 300;
+  VirtualStage stage = stage_for(loop, sigma);
+  const Eigen::Vector4d truth(loop.damping, loop.mass, 0.0, 0.0);
+  Eigen::Vector4i inside95 = Eigen::Vector4i::Zero(), inside68 = Eigen::Vector4i::Zero();
+  double noise_std = 0.0;
+  for (int s = 0; s < seeds; ++s) {
+    const Eigen::VectorXd theta0 = Eigen::VectorXd::Zero(4);
+    const TrialSignals t = stage.run({loop.reference.position, basis_feedforward(loop.reference, theta0), 100 + s});
+    const IvUpdate up = iv_update(loop.feedback, theta0, t.r, t.y, t.e, IvSettings{});
+    ASSERT_EQ(up.covariance.rows(), 4);
+    for (int k = 0; k < 4; ++k) {
+      const double miss = std::abs(up.theta_next(k) - truth(k)), se = up.fit.standard_errors(k);
+      ASSERT_NEAR(se * se, up.covariance(k, k), 1e-12 * se * se);
+      inside95(k) += miss <= 1.96 * se;
+      inside68(k) += miss <= se;
+    }
+    noise_std += up.noise_std / seeds;
+  }
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(inside95(k) / double(seeds), 0.95, 3 * std::sqrt(0.95 * 0.05 / seeds)) << "parameter " << k;
+    EXPECT_NEAR(inside68(k) / double(seeds), 0.6827, 3 * std::sqrt(0.6827 * 0.3173 / seeds)) << "parameter " << k;
+  }
+  EXPECT_NEAR(noise_std, sigma, 0.03 * sigma);
+}
+
+// Procedure 1's bootstrap is monitored: converged ⇔ the last solve changed θ^Δ by at most the
+// tolerance (recomputed here from the history), a warning names M when it stopped there, and
+// M = 1 (no bootstrap) warns of nothing. At σ = 10 µm some seeds do not settle within M = 10
+// (measured: 44 of 300).
+TEST(IvTuningTest, BootstrapConvergenceIsReportedWithAWarningWhenItStopsAtM) {
+  const auto loop = exact_basis_loop();
+  VirtualStage stage = stage_for(loop, 1e-5);
+  int stopped = 0;
+  for (int s = 0; s < 60; ++s) {
+    const Eigen::VectorXd theta0 = Eigen::VectorXd::Zero(4);
+    const TrialSignals t = stage.run({loop.reference.position, basis_feedforward(loop.reference, theta0), 100 + s});
+    IvSettings settings;
+    const IvUpdate up = iv_update(loop.feedback, theta0, t.r, t.y, t.e, settings);
+    const auto& h = up.bootstrap_history;
+    ASSERT_EQ(static_cast<int>(h.size()), up.bootstrap_iterations);
+    ASSERT_GE(h.size(), 2u);
+    const double change = (h.back() - h[h.size() - 2]).norm() / h.back().norm();
+    EXPECT_NEAR(up.bootstrap_change, change, 1e-12 * change + 1e-300);
+    EXPECT_EQ(up.bootstrap_converged, change <= settings.bootstrap_tolerance) << s;
+    if (up.bootstrap_converged) {
+      EXPECT_TRUE(up.warning.empty()) << up.warning;
+      EXPECT_LT(up.bootstrap_iterations, settings.bootstrap_iterations + 1);
+    } else {
+      ++stopped;
+      EXPECT_EQ(up.bootstrap_iterations, settings.bootstrap_iterations);
+      EXPECT_NE(up.warning.find("stopped at M = 10"), std::string::npos) << up.warning;
+      EXPECT_GT(up.bootstrap_change_se, 0.0);
+    }
+    settings.bootstrap_iterations = 1;
+    const IvUpdate plain = iv_update(loop.feedback, theta0, t.r, t.y, t.e, settings);
+    EXPECT_EQ(plain.bootstrap_iterations, 1);
+    EXPECT_TRUE(plain.warning.empty());
+  }
+  EXPECT_GT(stopped, 0);
+  EXPECT_LT(stopped, 30);
+}
+
+// The bootstrap helps on boeren-two-mass (σ = 0.002 rad; a 2 rad fourth-order move, 3 rad/s,
+// 30 rad/s²): over 20 noise seeds, one update from θ = 0 with M = 1 (the instruments of θ = 0,
+// i.e. of C_fb alone) leaves task 1 at a median 0.64 of task 0's RMS error (worse than task 0 in
+// a quarter of the seeds), with M = 10 at 0.039 (all seeds below 0.06): measured over 40 seeds.
+TEST(IvTuningTest, BootstrapHelpsOnTheTwoMass) {
+  const AxisModel axis = boeren_two_mass();
+  const Reference ref = plan_fourth_order({2.0, 3.0, 30.0, 600.0, 3e4, 0.05, 1.0}, axis.sample_time_s).reference;
+  VirtualStage stage(axis.simulator);
+  const auto rms = [](const Signal& e) { return error_metrics(e).rms(0); };
+  std::map<int, std::vector<double>> ratio;
+  for (int s = 0; s < 20; ++s) {
+    const TrialSignals t0 = stage.run({ref.position, Signal::zeros(ref.length(), 1, axis.sample_time_s), 1000 + s});
+    for (int M : {1, 10}) {
+      IvSettings settings;
+      settings.bootstrap_iterations = M;
+      const IvUpdate up = iv_update(axis.feedback, Eigen::VectorXd::Zero(4), t0.r, t0.y, t0.e, settings);
+      const FeedforwardController c = FeedforwardController::iv_basis(settings.terms, up.theta_next, axis.sample_time_s);
+      const TrialSignals t1 = stage.run({ref.position, c.feedforward(ref), 5000 + s});
+      ratio[M].push_back(rms(t1.e) / rms(t0.e));
+      EXPECT_NEAR(up.noise_std, 0.002, 0.0002) << "M " << M << ", seed " << s;  // the preset's σ
+    }
+  }
+  for (auto& [M, r] : ratio) std::sort(r.begin(), r.end());
+  EXPECT_GT(ratio[1][10], 0.3);
+  EXPECT_LT(ratio[10][10], 0.06);
+  EXPECT_LT(ratio[10].back(), 0.1);
 }
 
 TEST(IvTuningTest, BadInputNamesTheField) {
