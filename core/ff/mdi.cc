@@ -109,16 +109,27 @@ Eigen::MatrixXd toeplitz(const Eigen::VectorXd& h) {
 
 }  // namespace
 
-MdiModelPart mdi_model_part(const StateSpace& nominal_plant, double radius) {
+std::string to_string(MdiStructure structure) { return structure == MdiStructure::kLiteral ? "literal" : "shifted"; }
+
+MdiStructure mdi_structure_from_string(const std::string& name) {
+  if (name == "literal") return MdiStructure::kLiteral;
+  if (name == "shifted") return MdiStructure::kShifted;
+  throw InvalidArgument("structure", "expected literal or shifted, got '" + name + "'");
+}
+
+MdiModelPart mdi_model_part(const StateSpace& nominal_plant, double radius, MdiStructure structure) {
   FFTUNE_CHECK_ARG(nominal_plant.is_siso(), "plant", "MDI-ILC is SISO (seed 003)");
   const Zpk zpk = siso_zpk(nominal_plant);
   const ZeroFactorization f = factorize_zeros(zpk, radius);
   FFTUNE_CHECK_ARG(f.poles.size() >= 1, "plant", "the plant has no poles: C_mb = A/(z^d B_s) is undefined");
-  const Eigen::Index delay = f.poles.size() - f.stable_zeros.size();
-  FFTUNE_CHECK_ARG(delay >= 0, "plant", "the plant is improper");
-  MdiModelPart part{Zpk(f.poles, concatenate_roots({f.stable_zeros, Eigen::VectorXcd::Zero(delay)}), 1.0,
+  const Eigen::Index excess = f.poles.size() - f.stable_zeros.size();  // deg A − deg B_s
+  FFTUNE_CHECK_ARG(excess >= 0, "plant", "the plant is improper");
+  const Eigen::Index d = structure == MdiStructure::kLiteral ? excess : excess - 1;
+  FFTUNE_CHECK_ARG(d >= 0, "structure",
+                   "the shifted structure needs deg A > deg B_s (C_mb = A/(z^d B_s) with d = " + std::to_string(excess) + " − 1 < 0)");
+  MdiModelPart part{Zpk(f.poles, concatenate_roots({f.stable_zeros, Eigen::VectorXcd::Zero(d + 1)}), 1.0,
                         TimeBase::discrete(f.sample_time_s)),
-                    static_cast<int>(delay) - 1, f.unstable_zeros, f.gain};
+                    static_cast<int>(d), f.unstable_zeros, f.gain};
   return part;
 }
 

@@ -3,14 +3,19 @@
 /// Model-data integrated ILC, seed 003 Procedure 1 and Theorem 2.
 ///
 /// Controller (eq. 16–20): from the nominal plant P = k B_s B_u / A (inversion/
-/// approximate_inverse.h factorize_zeros), the model-based part C_mb = A / (z^d B_s) with
-/// d = deg A − deg B_s − 1 (seed 003 eq. 33 prints z³ for the piezo plant), and the data-based
-/// FIR C_db = Σ_{j=1}^{n} θ_j z^{-j}, so that
-///   u_ff = C_db C_mb r = Σ_j θ_j z^{-(j−1)} G₀ r,   G₀ = z^{-1} C_mb = A / (z^{deg A − deg B_s} B_s),
-/// G₀ biproper and stable (B_s holds the zeros strictly inside the unit circle), so C_ff is
+/// approximate_inverse.h factorize_zeros), the model-based part C_mb = A / (z^d B_s) and the
+/// data-based FIR C_db = Σ_{j=1}^{n} θ_j z^{-j}, so that
+///   u_ff = C_db C_mb r = Σ_j θ_j z^{-(j−1)} G₀ r,   G₀ = z^{-1} C_mb = A / (z^{d+1} B_s),
+/// G₀ proper and stable (B_s holds the zeros strictly inside the unit circle), so C_ff is
 /// causal and stable for every θ; the FIR compensates the uninverted B_u, the gain 1/k and the
-/// model error.
-///
+/// model error. Two structures (MdiStructure):
+///  - kLiteral: d = deg A − deg B_s, the smallest d that makes C_mb causal, as eq. 16 defines it
+///    and eq. 33 prints it for the piezo (z³); with taps z^{-1} … z^{-n}, C_ff = z^{-1} · (a
+///    biproper filter): u_ff(k) uses r up to k − 1.
+///  - kShifted: d one less (z² for the piezo), i.e. the same taps one sample earlier, z⁰ … z^{-(n−1)}
+///    on the literal C_mb: C_ff biproper, u_ff(k) uses r(k). For a plant of relative degree 1 with
+///    a NMP pair (the piezo) the inverse wants a preview, which neither FIR can give; the shifted
+///    one is one sample nearer to it (docs/reproductions.md: the measured comparison).
 /// Update (Theorem 2, eq. 23–28) from the task just run (r_i, y_i, e_i, θ_i):
 ///   w   = (C_fb + C_ff(θ_i))^{-1} y_i                 (eq. 22, by stable inversion, eq. 24)
 ///   R_j = z^{-(j−1)} G₀ w       (N × n: the change of the predicted error per unit θ_j)
@@ -30,6 +35,7 @@
 /// Assumptions: SISO plant with at least one pole, parallel feedforward, r, y, e of one task at
 /// the plant's sample time, at rest before k = 0.
 #include <Eigen/Core>
+#include <string>
 #include "core/ff/iv_tuning.h"
 #include "core/lti/state_space.h"
 #include "core/lti/zpk.h"
@@ -37,16 +43,25 @@
 
 namespace fftune {
 
-/// G₀ = A / (z^{deg A − deg B_s} B_s), monic over monic.
+/// Where the FIR sits relative to the model part (file comment).
+enum class MdiStructure { kLiteral, kShifted };
+/// "literal" | "shifted".
+std::string to_string(MdiStructure structure);
+/// @throws InvalidArgument("structure") for another name.
+MdiStructure mdi_structure_from_string(const std::string& name);
+
+/// G₀ = z^{-1} C_mb = A / (z^{d+1} B_s), monic over monic. The structure is in G₀ and d alone:
+/// the controller applies Σ_j θ_j z^{-(j−1)} G₀ either way.
 struct MdiModelPart {
   Zpk g0;
-  int paper_d = 0;                 ///< d of eq. 16 (deg A − deg B_s − 1)
+  int paper_d = 0;                 ///< d of eq. 16: deg A − deg B_s (literal) or one less (shifted)
   Eigen::VectorXcd excluded_zeros; ///< B_u: zeros not inverted (|z| ≥ radius)
   double plant_gain = 0.0;         ///< k of the nominal plant
 };
 /// @param radius zeros with |z| ≥ radius go to B_u (1: the non-minimum-phase zeros).
-/// @throws InvalidArgument("plant") unless SISO and discrete with a pole.
-MdiModelPart mdi_model_part(const StateSpace& nominal_plant, double radius = 1.0);
+/// @throws InvalidArgument("plant") unless SISO and discrete with a pole; ("structure") for
+///         kShifted when deg A = deg B_s (C_mb would be improper).
+MdiModelPart mdi_model_part(const StateSpace& nominal_plant, double radius = 1.0, MdiStructure structure = MdiStructure::kShifted);
 
 struct MdiController {
   MdiModelPart model;
@@ -70,6 +85,9 @@ struct MdiSettings {
   /// (with n taps and w_u = w_du = 0 it solves Zᵀ ê = 0, not min ‖ê‖); kLeastSquares: ‖ê‖²
   /// over the whole trial (biased by noise in w, seed 001 sec. 3.3), offered for comparison.
   BasisEstimator estimator = BasisEstimator::kInstrumentalVariable;
+  /// The structure IterativeTuner builds its model part with (the update itself takes the one of
+  /// the controller it is given).
+  MdiStructure structure = MdiStructure::kShifted;
 };
 /// @throws InvalidArgument("taps" | "we" | "wu" | "wdu").
 void validate(const MdiSettings& settings);

@@ -139,7 +139,7 @@ IterativeTuner::IterativeTuner(const AxisModel& axis, TuningSpec spec) : axis_(&
                    "IV and MDI tuning assume parallel feedforward (u = C_fb e + C_ff r)");
   if (spec_.method == TuningMethod::kMdi) {
     validate(spec_.mdi);
-    model_ = mdi_model_part(axis.plant);
+    model_ = mdi_model_part(axis.plant, 1.0, spec_.mdi.structure);
     theta_ = Eigen::VectorXd::Zero(spec_.mdi.taps);
   } else {
     validate(spec_.iv);
@@ -305,6 +305,7 @@ CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::ve
         ts.mdi.estimator = BasisEstimator::kLeastSquares;
       }
       ts.mdi.taps = spec.mdi_taps;
+      ts.mdi.structure = spec.mdi_structure;
       tuners.emplace(m, IterativeTuner(axis, ts));
     }
   }

@@ -171,6 +171,7 @@ struct CompareSpec {
   std::vector<std::string> methods;
   NoilcWeights noilc;
   int mdi_taps = 4;
+  MdiStructure mdi_structure = MdiStructure::kShifted;
 };
 
 struct CompareIteration {

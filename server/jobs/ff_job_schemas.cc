@@ -223,7 +223,9 @@ JobSchemas mdi_ilc() {
     "taps": {"type": "integer", "minimum": 1, "maximum": 64, "default": 4, "description": "FIR taps n"},
     "we": {"type": "number", "exclusiveMinimum": 0, "default": 1, "description": "error weight"},
     "wu": {"type": "number", "minimum": 0, "default": 0, "description": "input weight"},
-    "wdu": {"type": "number", "minimum": 0, "default": 0, "description": "input-change weight"}
+    "wdu": {"type": "number", "minimum": 0, "default": 0, "description": "input-change weight"},
+    "structure": {"enum": ["shifted", "literal"], "default": "shifted",
+                  "description": "literal: C_mb = A/(z^d B_s) with d = deg A − deg B_s (seed 003 eq. 16, 33) and taps z^-1 … z^-n (eq. 17); shifted: the same taps one sample earlier (d one less), the default: on feng-piezo the paper's IV estimator diverges with the literal form (docs/reproductions.md)"}
   })json"));
   return {params, schema(kTuningResult)};
 }
@@ -243,7 +245,8 @@ JobSchemas compare() {
       "we": {"type": "number", "default": 1, "description": "NOILC error weight"},
       "wu": {"type": "number", "default": 0, "description": "NOILC input weight"},
       "wdu": {"type": "number", "default": 0, "description": "NOILC input-change weight"},
-      "taps": {"type": "integer", "minimum": 1, "maximum": 64, "default": 4, "description": "MDI FIR taps"}
+      "taps": {"type": "integer", "minimum": 1, "maximum": 64, "default": 4, "description": "MDI FIR taps"},
+      "mdi_structure": {"enum": ["shifted", "literal"], "default": "shifted", "description": "MDI structure, as mdi_ilc's structure"}
     }
   })json"),
           schema(R"json({

@@ -68,6 +68,13 @@ BasisEstimator estimator_from(const Json& p) {
   throw ApiError::bad_request("expected instrumental_variable or least_squares", "params.estimator");
 }
 
+MdiStructure mdi_structure_from(const Json& p, const std::string& field) {
+  const std::string v = optional_string(p, field, "params").value_or(to_string(MdiSettings{}.structure));
+  if (v == "literal") return MdiStructure::kLiteral;
+  if (v == "shifted") return MdiStructure::kShifted;
+  throw ApiError::bad_request("expected literal or shifted", "params." + field);
+}
+
 /// A schedule: either "schedule": [{reference_id, iterations}] or reference_id + iterations.
 struct LoadedSchedule {
   std::vector<AxisAndReference> references;
@@ -540,6 +547,7 @@ JobKind tuning_kind(App& app, TuningMethod method) {
           MdiSettings m{static_cast<int>(optional_integer(p, "taps", "params", 1, 64).value_or(4)), optional_number(p, "we", "params").value_or(1.0),
                         optional_number(p, "wu", "params").value_or(0.0), optional_number(p, "wdu", "params").value_or(0.0)};
           core_call([&] { validate(m); });
+          mdi_structure_from(p, "structure");
         } else {
           terms_from(p, "terms", {});
           optional_integer(p, "bootstrap_iterations", "params", 1, 100);
@@ -558,7 +566,7 @@ JobKind tuning_kind(App& app, TuningMethod method) {
         spec.iv.bootstrap_iterations = static_cast<int>(optional_integer(p, "bootstrap_iterations", "params", 1, 100).value_or(10));
         spec.mdi = MdiSettings{static_cast<int>(optional_integer(p, "taps", "params", 1, 64).value_or(4)), optional_number(p, "we", "params").value_or(1.0),
                                optional_number(p, "wu", "params").value_or(0.0), optional_number(p, "wdu", "params").value_or(0.0),
-                               spec.mdi.estimator};
+                               spec.mdi.estimator, mdi_structure_from(p, "structure")};
         spec.u_limit = optional_number(p, "u_limit", "params").value_or(1e300);
         VirtualStage stage = job_stage(*axis.model, ctx.job().id);
         IterativeTuner tuner = core_call([&] { return IterativeTuner(*axis.model, spec); });
@@ -642,6 +650,7 @@ JobKind compare_kind(App& app) {
         spec.noilc = NoilcWeights{optional_number(p, "we", "params").value_or(1.0), optional_number(p, "wu", "params").value_or(0.0),
                                   optional_number(p, "wdu", "params").value_or(0.0)};
         spec.mdi_taps = static_cast<int>(optional_integer(p, "taps", "params", 1, 64).value_or(4));
+        spec.mdi_structure = mdi_structure_from(p, "mdi_structure");
         VirtualStage stage = job_stage(*axis.model, ctx.job().id);
         const CompareResult r = core_call([&] { return compare_methods(*axis.model, stage, s.entries(), spec, progress_of(ctx)); });
         Json iterations = Json::array();

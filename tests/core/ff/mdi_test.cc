@@ -3,7 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
+#include "core/ff/procedures.h"
 #include "core/inversion/approximate_inverse.h"
+#include "core/lti/conversions.h"
+#include "core/lti/polynomial.h"
+#include "core/signal/filter.h"
 #include "core/lti/zpk.h"
 #include "core/metrics/metrics.h"
 #include "core/presets/presets.h"
@@ -18,19 +24,59 @@ using testing::same_roots;
 using testing::throws_invalid;
 
 // Seed 003 eq. 33: C_mb holds the poles and the stable zeros of eq. 32; the NMP pair
-// z² − 2.03z + 5.045 stays out. G₀ = z^{-1} C_mb.
+// z² − 2.03z + 5.045 stays out. 8 poles, 5 stable zeros: the literal structure has d = 3 (eq. 33
+// prints z³), the shifted one d = 2; G₀ = z^{-1} C_mb either way.
 TEST(MdiTest, ModelPartOfThePiezoPlantKeepsPolesAndStableZeros) {
   const AxisModel axis = make_preset("feng-piezo");
-  const MdiModelPart part = mdi_model_part(axis.plant);
   const Zpk plant = siso_zpk(axis.plant);
-  EXPECT_TRUE(same_roots(part.g0.zeros(), plant.poles(), 1e-9));
-  ASSERT_EQ(part.excluded_zeros.size(), 2);
-  for (Eigen::Index i = 0; i < 2; ++i) EXPECT_NEAR(std::abs(part.excluded_zeros(i)), std::sqrt(5.045), 1e-9);
-  // 7 poles, 5 stable zeros: C_mb = A/(z² B_s) here (the paper prints z³, one sample more delay).
-  EXPECT_EQ(part.paper_d, static_cast<int>(plant.poles().size()) - 5 - 1);
-  EXPECT_EQ(part.g0.poles().size(), plant.poles().size());
-  // G₀ = z^{-1} C_mb is biproper and stable for every θ: poles = the stable zeros and the origin.
-  for (Eigen::Index i = 0; i < part.g0.poles().size(); ++i) EXPECT_LT(std::abs(part.g0.poles()(i)), 1.0);
+  ASSERT_EQ(plant.poles().size(), 8);
+  for (MdiStructure structure : {MdiStructure::kLiteral, MdiStructure::kShifted}) {
+    const MdiModelPart part = mdi_model_part(axis.plant, 1.0, structure);
+    EXPECT_TRUE(same_roots(part.g0.zeros(), plant.poles(), 1e-9));
+    ASSERT_EQ(part.excluded_zeros.size(), 2);
+    for (Eigen::Index i = 0; i < 2; ++i) EXPECT_NEAR(std::abs(part.excluded_zeros(i)), std::sqrt(5.045), 1e-9);
+    const int d = structure == MdiStructure::kLiteral ? 3 : 2;
+    EXPECT_EQ(part.paper_d, d) << to_string(structure);
+    // G₀ = A/(z^{d+1} B_s): the 5 stable zeros and d + 1 poles at the origin, all inside.
+    EXPECT_EQ(part.g0.poles().size(), 5 + d + 1);
+    for (Eigen::Index i = 0; i < part.g0.poles().size(); ++i) EXPECT_LT(std::abs(part.g0.poles()(i)), 1.0);
+  }
+  EXPECT_EQ(mdi_model_part(axis.plant).paper_d, 2);  // the default: shifted
+}
+
+// The controller is eq. 17 + 19 written out: u_ff = Σ_j θ_j z^{-j} C_mb r with C_mb = A/(z^d B_s)
+// built here from the plant's own poles and stable zeros as transfer functions (d = 3 literal,
+// 2 shifted), filtered tap by tap — independent of MdiController's G₀ and FIR. The expanded
+// 8th-order polynomials with poles at |z| ≈ 0.9998 lose about 8 digits: 1e-6 relative (a
+// one-sample shift changes u_ff by ~1e-2).
+TEST(MdiTest, BothStructuresAreEquation17AfterEquation16) {
+  const AxisModel axis = make_preset("feng-piezo");
+  const Reference r = triangle_reference({0.1, 2e-6, 1, 0.01, 0.03}, axis.sample_time_s);
+  const ZeroFactorization f = factorize_zeros(siso_zpk(axis.plant), 1.0);
+  const Eigen::Vector4d theta(3e6, 4e6, -1e6, -2e6);
+  for (MdiStructure structure : {MdiStructure::kLiteral, MdiStructure::kShifted}) {
+    const int d = structure == MdiStructure::kLiteral ? 3 : 2;
+    // C_mb = A(z) / (z^d B_s(z)) in descending powers; improper by one when d = 2: apply
+    // A/(z^{d+1} B_s) and advance the result by one sample.
+    Eigen::VectorXd den = poly_from_roots(f.stable_zeros);
+    den.conservativeResize(den.size() + d + 1);
+    den.tail(d + 1).setZero();
+    const TransferFunction delayed_cmb = TransferFunction::discrete(poly_from_roots(f.poles), den, axis.sample_time_s);
+    const Eigen::VectorXd c = filter_causal(to_state_space(delayed_cmb), r.position).channel(0);  // z^{-1} C_mb r
+    const Eigen::Index N = c.size();
+    Eigen::VectorXd expected = Eigen::VectorXd::Zero(N);
+    for (int j = 1; j <= 4; ++j)  // θ_j z^{-j} C_mb r = θ_j z^{-(j−1)} (z^{-1} C_mb r)
+      expected.tail(N - (j - 1)) += theta(j - 1) * c.head(N - (j - 1));
+    const MdiController mdi{mdi_model_part(axis.plant, 1.0, structure), theta};
+    const Eigen::VectorXd got = mdi.feedforward(r.position).channel(0);
+    EXPECT_LT((got - expected).cwiseAbs().maxCoeff(), 1e-6 * expected.cwiseAbs().maxCoeff()) << to_string(structure);
+  }
+  // The two differ by one sample: shifted(k) = literal(k + 1).
+  const Eigen::VectorXd lit = MdiController{mdi_model_part(axis.plant, 1.0, MdiStructure::kLiteral), theta}.feedforward(r.position).channel(0);
+  const Eigen::VectorXd sh = MdiController{mdi_model_part(axis.plant, 1.0, MdiStructure::kShifted), theta}.feedforward(r.position).channel(0);
+  EXPECT_LT((sh.head(sh.size() - 1) - lit.tail(lit.size() - 1)).cwiseAbs().maxCoeff(), 1e-9 * sh.cwiseAbs().maxCoeff());
+  EXPECT_EQ(mdi_structure_from_string("literal"), MdiStructure::kLiteral);
+  EXPECT_TRUE(throws_invalid([] { mdi_structure_from_string("z3"); }, "structure"));
 }
 
 // A biproper, minimum-phase loop small enough for the lifted oracle.
@@ -63,22 +109,61 @@ TEST(MdiTest, FilteredUpdateEqualsLiftedOracle) {
   const SmallLoop l = small_loop();
   VirtualStage stage(VirtualStageConfig{l.plant, l.feedback, FeedforwardStructure::kParallel,
                                         Eigen::VectorXd::Constant(1, 1e-6), 3, std::nullopt});
-  MdiController c{mdi_model_part(l.plant), Eigen::VectorXd::Zero(4)};
-  c.theta << 24.0, 10.0, -7.0, -8.0;  // near the first update from θ = 0
-  const TrialSignals t = stage.run({l.reference.position, c.feedforward(l.reference.position), std::nullopt});
-  for (const MdiSettings& s : {MdiSettings{4, 1.0, 0.0, 0.0}, MdiSettings{4, 1.0, 1e-3, 0.0}, MdiSettings{4, 1.0, 0.0, 1e-2},
-                               MdiSettings{4, 2.0, 1e-4, 1e-3}}) {
-    const MdiUpdate fast = mdi_update(l.feedback, c, t.r, t.y, t.e, s);
-    const MdiUpdate slow = mdi_update_lifted(l.feedback, c, t.r, t.y, t.e, s);
-    EXPECT_LT((fast.theta_next - slow.theta_next).norm(), 1e-9 * slow.theta_next.norm())
-        << "we " << s.we << " wu " << s.wu << " wdu " << s.wdu;
+  // The oracle inverts C = C_fb + C_ff as a lower-triangular Toeplitz matrix, so C must be
+  // minimum phase. Shifted: θ near its first update from θ = 0 (max |zero of C| 0.984). Literal:
+  // C_ff is strictly proper and C_fb's feedthrough small (0.05), so C_fb + C_ff has a zero
+  // outside the circle for any θ that matters (1.25 at θ/1000, 107 at its first update) — the
+  // stable inversion of the fast path handles that, the oracle cannot: the literal update is
+  // compared from θ_i = 0 (C = C_fb), where its R and U already carry the literal G₀.
+  for (MdiStructure structure : {MdiStructure::kShifted, MdiStructure::kLiteral}) {
+    MdiController c{mdi_model_part(l.plant, 1.0, structure), Eigen::VectorXd::Zero(4)};
+    if (structure == MdiStructure::kShifted) c.theta << 24.0, 10.0, -7.0, -8.0;
+    const TrialSignals t = stage.run({l.reference.position, c.feedforward(l.reference.position), std::nullopt});
+    for (const MdiSettings& s : {MdiSettings{4, 1.0, 0.0, 0.0}, MdiSettings{4, 1.0, 1e-3, 0.0}, MdiSettings{4, 1.0, 0.0, 1e-2},
+                                 MdiSettings{4, 2.0, 1e-4, 1e-3}}) {
+      const MdiUpdate fast = mdi_update(l.feedback, c, t.r, t.y, t.e, s);
+      const MdiUpdate slow = mdi_update_lifted(l.feedback, c, t.r, t.y, t.e, s);
+      EXPECT_LT((fast.theta_next - slow.theta_next).norm(), 1e-9 * slow.theta_next.norm())
+          << to_string(structure) << ": we " << s.we << " wu " << s.wu << " wdu " << s.wdu;
+    }
+    MdiSettings ls;
+    ls.estimator = BasisEstimator::kLeastSquares;
+    ls.wdu = 1e-3;
+    const MdiUpdate fast = mdi_update(l.feedback, c, t.r, t.y, t.e, ls);
+    const MdiUpdate slow = mdi_update_lifted(l.feedback, c, t.r, t.y, t.e, ls);
+    EXPECT_LT((fast.theta_next - slow.theta_next).norm(), 1e-9 * slow.theta_next.norm()) << to_string(structure);
   }
-  MdiSettings ls;
-  ls.estimator = BasisEstimator::kLeastSquares;
-  ls.wdu = 1e-3;
-  const MdiUpdate fast = mdi_update(l.feedback, c, t.r, t.y, t.e, ls);
-  const MdiUpdate slow = mdi_update_lifted(l.feedback, c, t.r, t.y, t.e, ls);
-  EXPECT_LT((fast.theta_next - slow.theta_next).norm(), 1e-9 * slow.theta_next.norm());
+}
+
+// The default structure, by measurement on feng-piezo (fixed r2, 8 tasks from θ = 0, seed 003
+// Table 1's setting): with the paper's IV estimator the literal structure diverges — 7.5 nm at
+// task 2, then 88 → 450 nm rms and 10.7 µm max by task 7, its IV equations 10–70× worse
+// conditioned (9·10⁴ → 1.7·10⁶) than the shifted one's (2·10⁴), which holds 10.1 nm rms (255 nm
+// max). With least squares both converge: literal 3.2 nm / 32 nm max, shifted 2.8 / 23 nm.
+TEST(MdiTest, ShiftedStructureIsTheDefaultBecauseTheLiteralOneDivergesUnderIv) {
+  const AxisModel axis = feng_piezo();
+  const Reference r2 = triangle_reference({0.1, 2e-6, 2, 0.01, 0.03}, axis.sample_time_s);
+  std::map<std::string, CompareResult> runs;
+  for (MdiStructure structure : {MdiStructure::kLiteral, MdiStructure::kShifted}) {
+    VirtualStage stage(axis.simulator);
+    CompareSpec spec;
+    spec.methods = {"mdi", "mdi_ls"};
+    spec.mdi_structure = structure;
+    runs.emplace(to_string(structure), compare_methods(axis, stage, {{&r2, 8}}, spec, nullptr));
+  }
+  const auto rms = [&](const std::string& s, const std::string& m, int it) { return runs.at(s).iterations[static_cast<std::size_t>(it)].rms.at(m); };
+  const auto max_abs = [&](const std::string& s, const std::string& m) { return runs.at(s).iterations.back().max_abs.at(m); };
+  // Literal + IV: good at task 2, then grows past the feedback-only error.
+  EXPECT_LT(rms("literal", "mdi", 2), 10e-9);
+  EXPECT_GT(rms("literal", "mdi", 7), rms("literal", "mdi", 0));
+  EXPECT_GT(max_abs("literal", "mdi"), 5e-6);
+  // Shifted + IV: converged at the level of Table 1's MDI row (paper 16.0 nm rms, 62 nm max).
+  EXPECT_NEAR(rms("shifted", "mdi", 7), 10.1e-9, 2e-9);
+  EXPECT_LT(std::abs(rms("shifted", "mdi", 7) - rms("shifted", "mdi", 4)), 1e-9);
+  // Least squares: both converge, the shifted one lower.
+  EXPECT_LT(rms("literal", "mdi_ls", 7), 4e-9);
+  EXPECT_LT(rms("shifted", "mdi_ls", 7), rms("literal", "mdi_ls", 7));
+  EXPECT_LT(max_abs("shifted", "mdi_ls"), max_abs("literal", "mdi_ls"));
 }
 
 // The predicted error ê(θ) = e_i − R(θ − θ_i) of eq. 23 is what the next task measures on a
