@@ -78,11 +78,12 @@ std::vector<DetectedSegment> detect_alpha_segments(const Signal& e, int window, 
   FFTUNE_CHECK_ARG(rule.smoothing_samples >= 1, "smoothing_samples", "must be ≥ 1, got " + std::to_string(rule.smoothing_samples));
   std::vector<DetectedSegment> all;
   for (Eigen::Index c = 0; c < e.channels(); ++c) {
-    const WignerVille w = wigner_ville(e, window, c, rule.lti_bandwidth_hz);
+    const double edge_hz = rule.lti_bandwidth_hz;
+    const WignerVille w = wigner_ville(e, window, c, edge_hz);
     const Eigen::Index M = w.frequencies_hz.size(), N = w.times_s.size();
     const double df = w.frequencies_hz(1) - w.frequencies_hz(0);
     Eigen::Index m0 = 0;
-    while (m0 < M && w.frequencies_hz(m0) <= rule.lti_bandwidth_hz) ++m0;
+    while (m0 < M && w.frequencies_hz(m0) <= edge_hz) ++m0;
     std::vector<double> energy(static_cast<std::size_t>(N), 0.0);
     for (Eigen::Index k = 0; k < N; ++k) {
       double s = 0.0;
@@ -132,7 +133,7 @@ std::vector<DetectedSegment> detect_alpha_segments(const Signal& e, int window, 
           m_peak = m;
         }
       }
-      double f_top = rule.lti_bandwidth_hz;
+      double f_top = edge_hz;
       for (Eigen::Index m = M - 1; m >= m0; --m) {
         if (w.values(m, peak) > rule.frequency_fraction * column_max) {
           f_top = w.frequencies_hz(m);
@@ -140,7 +141,7 @@ std::vector<DetectedSegment> detect_alpha_segments(const Signal& e, int window, 
         }
       }
       all.push_back({static_cast<double>(peak) * T, static_cast<double>(start) * T, static_cast<double>(end) * T, f_top,
-                     w.frequencies_hz(std::min(m_peak, M - 1)), energy[static_cast<std::size_t>(peak)], {static_cast<int>(c)}});
+                     {static_cast<int>(c)}, w.frequencies_hz(std::min(m_peak, M - 1)), energy[static_cast<std::size_t>(peak)]});
       k = end + 1;
     }
   }

@@ -53,9 +53,9 @@ struct DetectedSegment {
   double time_s;              ///< where the high-frequency energy peaks
   double start_s, end_s;      ///< extent in time
   double frequency_hz;        ///< the highest frequency that holds energy in the segment (rule 4)
-  double peak_frequency_hz;   ///< the frequency of the largest W(k_peak, f) above Ω_LTI
-  double energy;              ///< E(k_peak) of rule 1, after smoothing (signal² · Hz)
   std::vector<int> channels;  ///< channels (axes) in which it was found
+  double peak_frequency_hz = 0.0;  ///< the frequency of the largest W(k_peak, f) above Ω_LTI
+  double energy = 0.0;             ///< E(k_peak) of rule 1, after smoothing (signal² · Hz)
 };
 
 /// Detection rule, stated so that it can be checked:
@@ -80,11 +80,11 @@ struct DetectedSegment {
 ///     energetic part, and the mean of the parts' peak times.
 struct SegmentDetection {
   double lti_bandwidth_hz;
-  double mad_factor = 8.0;
+  double mad_factor = 6.0;
   double min_fraction = 0.1;
   double merge_gap_s = 0.003;
   double frequency_fraction = 0.1;
-  int smoothing_samples = 5;
+  int smoothing_samples = 3;
 };
 
 /// Detects α-segments in every channel of e. @throws as wigner_ville; InvalidArgument

@@ -20,11 +20,11 @@ constexpr std::string_view kLearning = R"json({
 
 // detection_rule() in ilc_jobs.cc: the α-segment detection of docs/algorithms.md.
 constexpr std::string_view kDetection = R"json({
-  "mad_factor": {"type": "number", "default": 8, "description": "threshold: median + mad_factor · 1.4826 · MAD of the high-band energy"},
+  "mad_factor": {"type": "number", "default": 6, "description": "threshold: median + mad_factor · 1.4826 · MAD of the high-band energy"},
   "min_fraction": {"type": "number", "default": 0.1, "description": "… and at least this fraction of its maximum"},
   "merge_gap_s": {"type": "number", "default": 0.003, "description": "segments closer than this are joined (s)"},
   "frequency_fraction": {"type": "number", "default": 0.1, "description": "a segment's frequency: the highest above Ω*_LTI holding this fraction of the column's peak"},
-  "smoothing_samples": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 5, "description": "centred moving average of the high-band energy before the threshold (samples)"}
+  "smoothing_samples": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 3, "description": "centred moving average of the high-band energy before the threshold (samples)"}
 })json";
 
 constexpr std::string_view kIlcStatus = R"json({"enum": ["waiting_for_trial", "converged", "diverged", "stopped"]})json";
