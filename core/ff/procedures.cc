@@ -12,6 +12,7 @@
 #include "core/inversion/approximate_inverse.h"
 #include "core/lti/interconnect.h"
 #include "core/metrics/metrics.h"
+#include "core/signal/filter.h"
 
 namespace fftune {
 
@@ -273,6 +274,8 @@ CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::ve
   std::map<std::string, IterativeTuner> tuners;
   std::optional<Signal> noilc_u;
   std::optional<StateSpace> process;
+  NoilcWeights noilc_weights = spec.noilc;
+  std::optional<NoilcWeightChoice> noilc_choice;
   // "ilc": seed 000's model-inversion ILC (T_c^{-1} u_fb, NMPZITC), its learned signal carried
   // across reference changes like NOILC's (a new learner on the new reference starts from it).
   bool use_ilc = false;
@@ -292,7 +295,17 @@ CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::ve
     }
     if (m == "noilc") {
       noilc_u = Signal::zeros(schedule.front().reference->length(), 1, T);
-      process = loop_systems(axis.plant, axis.feedback).process_sensitivity;
+      const LoopSystems loops = loop_systems(axis.plant, axis.feedback);
+      process = loops.process_sensitivity;
+      noilc_weights = spec.noilc;
+      if (spec.noilc_within_range && axis.simulator.input_range) {
+        std::vector<Signal> feedback_errors;  // nominal: e₀ = S r
+        for (const ScheduleEntry& s : schedule) feedback_errors.push_back(filter_causal(loops.sensitivity, s.reference->position));
+        const InputRange& range = *axis.simulator.input_range;
+        const Eigen::VectorXd limit = range.max.cwiseMin(-range.min);
+        noilc_choice = noilc_weights_within(*process, feedback_errors, limit, spec.noilc);
+        noilc_weights = noilc_choice->weights;
+      }
     }
     if (m == "ilc") use_ilc = true;
     if (m == "basis" || m == "iv" || m == "mdi" || m == "basis_ls" || m == "mdi_ls") {
@@ -310,24 +323,32 @@ CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::ve
     }
   }
   CompareResult out;
+  out.noilc_weights = noilc_weights;
+  out.noilc_choice = noilc_choice;
   const int total = schedule_length(schedule);
   int iteration = 0;
   for (std::size_t s = 0; s < schedule.size(); ++s) {
     const Reference& r = *schedule[s].reference;
     for (int i = 0; i < schedule[s].iterations; ++i, ++iteration) {
-      CompareIteration row{iteration, static_cast<int>(s), {}, {}};
+      CompareIteration row;
+      row.iteration = iteration;
+      row.reference_index = static_cast<int>(s);
       const std::uint64_t seed = 1000003ull * static_cast<std::uint64_t>(iteration + 1);  // same noise for every method
       auto record = [&](const std::string& m, const TrialSignals& t) {
         const auto [rms, mx] = rms_max(t.e);
         row.rms[m] = rms;
         row.max_abs[m] = mx;
+        row.max_u[m] = t.command_peak.size() > 0 ? t.command_peak.maxCoeff()
+                       : t.u_ff.length() == t.u_fb.length() ? (t.u_fb.samples() + t.u_ff.samples()).cwiseAbs().maxCoeff()
+                                                            : t.u_fb.samples().cwiseAbs().maxCoeff();
+        row.saturated_samples[m] = t.saturated_samples.size() > 0 ? t.saturated_samples.sum() : 0;
         if (iteration + 1 == total) out.last_errors.insert_or_assign(m, t.e);
       };
       for (const auto& [m, c] : fixed) record(m, run_controller(c, stage, r, seed));
       if (noilc_u) {
         const TrialSignals t = stage.run({r.position, *noilc_u, seed});
         record("noilc", t);
-        noilc_u = noilc_update(*process, *noilc_u, t.e, spec.noilc);
+        noilc_u = noilc_update(*process, *noilc_u, t.e, noilc_weights);
       }
       if (use_ilc) {
         if (i == 0) {

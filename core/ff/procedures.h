@@ -23,6 +23,7 @@
 #include "core/ff/least_squares.h"
 #include "core/ff/mdi.h"
 #include "core/ilc/learner.h"
+#include "core/ilc/noilc.h"
 #include "core/ilc/procedures.h"
 #include "core/presets/presets.h"
 #include "core/stage/stage.h"
@@ -172,15 +173,27 @@ struct CompareSpec {
   NoilcWeights noilc;
   int mdi_taps = 4;
   MdiStructure mdi_structure = MdiStructure::kShifted;
+  /// When the axis's stage has an input range (axis.simulator.input_range): raise noilc.wu to the
+  /// smallest value that keeps NOILC's feedforward within 80 % of it on the nominal model
+  /// (noilc_weights_within over the schedule's references, 5 iterations each). With W_u = 0 the
+  /// update inverts the last samples without bound (330 V against ±5 V on feng-piezo).
+  bool noilc_within_range = true;
 };
 
 struct CompareIteration {
   int iteration = 0;
   int reference_index = 0;
   std::map<std::string, double> rms, max_abs;
+  /// Per method: the largest |u| commanded (u_fb + u_ff, over inputs and samples; input unit)
+  /// and the samples the stage clipped (0 without an input range).
+  std::map<std::string, double> max_u;
+  std::map<std::string, int> saturated_samples;
 };
 
 struct CompareResult {
+  /// The NOILC weights used (noilc, or as chosen within the input range) and the choice.
+  NoilcWeights noilc_weights;
+  std::optional<NoilcWeightChoice> noilc_choice;
   std::vector<CompareIteration> iterations;
   std::map<std::string, Signal> last_errors;   ///< each method's error in the last iteration
   std::map<std::string, FeedforwardController> controllers;  ///< final controllers (not noilc)

@@ -1,12 +1,18 @@
 #include "core/ilc/noilc.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <Eigen/LU>
 #include <algorithm>
 #include <vector>
 
+#include <Eigen/SVD>
+#include <cmath>
+#include <numbers>
+
 #include "core/common/error.h"
 #include "core/common/format.h"
+#include "core/signal/filter.h"
 
 namespace fftune {
 namespace {
@@ -59,7 +65,7 @@ Eigen::MatrixXd shifted_error(const Signal& e, int r) {
 Signal noilc_update_lifted(const StateSpace& G, const Signal& u_i, const Signal& e_i, const NoilcWeights& w) {
   check(G, u_i, e_i, w);
   const Eigen::Index N = u_i.length();
-  FFTUNE_CHECK_ARG(N <= 20000, "signal", "the lifted oracle is limited to 20000 samples (it needs N² memory)");
+  FFTUNE_CHECK_ARG(N * G.inputs() <= 4000, "signal", "the lifted oracle is limited to 4000 samples × inputs (it needs 3 (N m)² memory)");
   const Aligned a = align(G);
   const int m = G.inputs(), p = G.outputs();
   // G̃ block (k, j) = C̃ A^{k−j−1} B for k > j, D̃ for k = j: output sample k (ẽ index) vs input j.
@@ -81,10 +87,23 @@ Signal noilc_update_lifted(const StateSpace& G, const Signal& u_i, const Signal&
     uv.segment(k * m, m) = u_i.samples().row(k).transpose();
     we.segment(k * p, p).setConstant(k + a.shift < N ? w.we : 0.0);
   }
-  Eigen::MatrixXd H = L.transpose() * we.asDiagonal() * L;
-  H.diagonal().array() += w.wu + w.wdu;
-  const Eigen::VectorXd rhs = L.transpose() * we.cwiseProduct(ev) - w.wu * uv;
-  const Eigen::VectorXd delta = H.ldlt().solve(rhs);
+  // min ‖√W_e (G̃Δ − ẽ)‖² + w_u ‖u_i + Δ‖² + w_du ‖Δ‖² as one stacked least squares, by a complete
+  // orthogonal decomposition (not the normal equations, whose condition is the square); with
+  // w_u = w_du = 0 its minimum-norm solution (the inputs that reach only unweighted samples: 0).
+  const Eigen::Index n = N * m, rows = N * p + (w.wu > 0 ? n : 0) + (w.wdu > 0 ? n : 0);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, n);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(rows);
+  const Eigen::VectorXd sw = we.cwiseSqrt();
+  A.topRows(N * p) = sw.asDiagonal() * L;
+  b.head(N * p) = sw.cwiseProduct(ev);
+  Eigen::Index at = N * p;
+  if (w.wu > 0) {
+    A.block(at, 0, n, n).diagonal().setConstant(std::sqrt(w.wu));
+    b.segment(at, n) = -std::sqrt(w.wu) * uv;
+    at += n;
+  }
+  if (w.wdu > 0) A.block(at, 0, n, n).diagonal().setConstant(std::sqrt(w.wdu));
+  const Eigen::VectorXd delta = A.completeOrthogonalDecomposition().solve(b);
   Eigen::MatrixXd out(N, m);
   for (Eigen::Index k = 0; k < N; ++k) out.row(k) = (uv.segment(k * m, m) + delta.segment(k * m, m)).transpose();
   return Signal(std::move(out), u_i.sample_time_s());
@@ -163,6 +182,57 @@ Signal noilc_update(const StateSpace& G, const Signal& u_i, const Signal& e_i, c
     x.swap(x_next);
   }
   return Signal(std::move(out), u_i.sample_time_s());
+}
+
+double hinf_norm_on_grid(const StateSpace& process) {
+  FFTUNE_CHECK_ARG(process.time_base().is_discrete(), "process", "must be discrete-time");
+  double peak = 0.0;
+  const int points = 4096;
+  for (int i = 1; i <= points; ++i) {
+    const double omega = std::numbers::pi * static_cast<double>(i) / points;
+    const Eigen::MatrixXcd g = process.evaluate(std::polar(1.0, omega));
+    peak = std::max(peak, Eigen::JacobiSVD<Eigen::MatrixXcd>(g).singularValues()(0));
+  }
+  return peak;
+}
+
+NoilcWeightChoice noilc_weights_within(const StateSpace& process, const std::vector<Signal>& feedback_errors,
+                                       const Eigen::Ref<const Eigen::VectorXd>& limit, const NoilcWeights& base, int iterations,
+                                       double margin) {
+  FFTUNE_CHECK_ARG(limit.size() == process.inputs() && (limit.array() > 0.0).all() && limit.allFinite(), "limit",
+                   "needs one positive limit per input (" + std::to_string(process.inputs()) + ")");
+  FFTUNE_CHECK_ARG(margin > 0.0 && margin <= 1.0, "margin", "must be in (0, 1], got " + format_number(margin));
+  FFTUNE_CHECK_ARG(iterations >= 1, "iterations", "must be >= 1");
+  FFTUNE_CHECK_ARG(!feedback_errors.empty(), "e", "no error to predict from");
+  const double scale = base.we * std::pow(hinf_norm_on_grid(process), 2);
+  std::vector<double> grid;
+  if (base.wu > 0) grid.push_back(base.wu);
+  for (int e = -12; e <= 0; ++e) {
+    const double wu = std::pow(10.0, e) * scale;
+    if (wu > base.wu) grid.push_back(wu);
+  }
+  NoilcWeightChoice choice;
+  for (double wu : grid) {
+    NoilcWeights w = base;
+    w.wu = wu;
+    // The predicted peak |u_k,i| / limit_i over the schedule.
+    double worst = 0.0;
+    Signal u = Signal::zeros(feedback_errors.front().length(), process.inputs(), feedback_errors.front().sample_time_s());
+    for (const Signal& e0 : feedback_errors) {
+      require_compatible(e0, u, "e");
+      Signal e(e0.samples() - filter_causal(process, u).samples(), e0.sample_time_s());
+      for (int i = 0; i < iterations; ++i) {
+        const Signal next = noilc_update(process, u, e, w);
+        const Signal du(next.samples() - u.samples(), u.sample_time_s());
+        e = Signal(e.samples() - filter_causal(process, du).samples(), e.sample_time_s());
+        u = next;
+        for (Eigen::Index c = 0; c < u.channels(); ++c) worst = std::max(worst, u.samples().col(c).cwiseAbs().maxCoeff() / limit(c));
+      }
+    }
+    choice = {w, wu / scale, worst, worst <= margin};
+    if (choice.within) break;
+  }
+  return choice;
 }
 
 }  // namespace fftune

@@ -15,6 +15,9 @@ inline constexpr double kResonanceHz = 29.3;        ///< seed 003
 inline constexpr double kTotalInertia = 0.1;        ///< J1 + J2 (kg m²), chosen
 inline constexpr double kAntiResonanceDamping = 0.02;
 inline constexpr double kNoiseStdRad = 0.002;       ///< seed 003
+/// The papers give no actuator limit. Chosen: ±10 N m, 3.3× what a 30 rad/s² move asks of
+/// J1 + J2 = 0.1 kg m² (docs/presets.md).
+inline constexpr double kTorqueLimitNm = 10.0;
 // Feedback: lead + PI + roll-off around a 2 Hz crossover, well below the anti-resonance, so
 // that the collocated resonance at 29.3 Hz stays ~10 dB below 0 dB.
 inline constexpr double kGain = 5.4;                ///< N m / rad
@@ -60,6 +63,7 @@ AxisModel boeren_two_mass() {
   const StateSpace feedback = to_state_space(controller);
   VirtualStageConfig sim{plant, feedback, FeedforwardStructure::kParallel, Eigen::VectorXd::Constant(1, kNoiseStdRad), 7,
                          std::nullopt};
+  sim.input_range = InputRange{Eigen::VectorXd::Constant(1, -kTorqueLimitNm), Eigen::VectorXd::Constant(1, kTorqueLimitNm)};
   return AxisModel{"boeren-two-mass",
                    "Seed 003 simulation case (after Boeren et al. 2015): collocated two-mass rotary system, "
                    "J1 + J2 = 0.1 kg m^2 split so that the anti-resonance is 16.3 Hz and the resonance 29.3 Hz, "

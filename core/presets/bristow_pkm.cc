@@ -13,6 +13,7 @@ namespace bristow {
 
 inline constexpr double kSampleTimeS = 1.0 / 4000.0;  ///< 4 kHz, seed 002 sec. VI
 inline constexpr double kStaticGain = 8.5e-6;         ///< m/V: ~85 um over a 10 V command
+inline constexpr double kInputHalfRangeV = 5.0;       ///< 0 … 10 V per actuator, the model about mid-range
 // Leg modes (region II) of the nominal model and their damping.
 inline constexpr double kModeHz[3] = {450.0, 505.0, 560.0};
 inline constexpr double kModeDamping = 0.02;
@@ -129,10 +130,12 @@ AxisModel bristow_pkm() {
   const StateSpace feedback = bristow_feedback();
   VirtualStageConfig sim{truth, feedback, FeedforwardStructure::kParallel, Eigen::VectorXd::Constant(3, kNoiseStdM), 11,
                          std::nullopt};
+  // 0 … 10 V per actuator (≈ 85 µm, seed 002 sec. VI), the linear model about mid-range.
+  sim.input_range = InputRange{Eigen::VectorXd::Constant(3, -kInputHalfRangeV), Eigen::VectorXd::Constant(3, kInputHalfRangeV)};
   return AxisModel{"bristow-pkm",
                    "Seed 002 sec. VI: 3x3 parallel-kinematic piezo stage at 4 kHz (inputs: actuators A, B, C in V; "
                    "outputs X, Y, Z in m). Flat region I (8.5 um/V, strongly coupled kinematics), lightly damped leg "
-                   "modes at 640/700/780 Hz and a common mode at 1350 Hz (region II), amplifier roll-off and one sample "
+                   "modes at 450/505/560 Hz and a common mode at 1350 Hz (region II), amplifier roll-off and one sample "
                    "of computational delay (region III). Feedback: static decoupling and per-axis integral control with "
                    "roll-off, about 40 Hz bandwidth. True plant: modes 3.5 % lower and 10 % less damped, slower amplifier, "
                    "coupling perturbed by 4 % and an extra 0.35-sample delay.",

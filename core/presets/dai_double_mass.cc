@@ -42,6 +42,9 @@ AxisModel dai_double_mass() {
   const StateSpace plant = discretize_zoh(dai_continuous_plant(), dai::kSampleTimeS);
   const StateSpace feedback = dai_gc_dis_176hz();
   VirtualStageConfig sim{plant, feedback, FeedforwardStructure::kParallel, Eigen::VectorXd::Zero(1), 1, std::nullopt};
+  // The paper gives no actuator limit. Chosen: a linear motor of ±2 kN peak, 2.7× the 730 N that
+  // trajectory one's 30 m/s² asks of 25 kg (docs/presets.md).
+  sim.input_range = InputRange{Eigen::VectorXd::Constant(1, -dai::kForceLimitN), Eigen::VectorXd::Constant(1, dai::kForceLimitN)};
   return AxisModel{
       "dai-double-mass",
       "Seed 000 sec. IV: non-collocated double mass G0(s) = (1/m)(1/s^2 - 1/(s^2 + 2 zeta w s + w^2)), "

@@ -16,6 +16,8 @@ inline constexpr double kSampleTimeS = 200e-6;  ///< T, seed 000 sec. IV
 inline constexpr double kMass1Kg = 5.0;         ///< m1, Table I
 inline constexpr double kMass2Kg = 20.0;        ///< m2, Table I
 inline constexpr double kResonanceHz = 700.0;   ///< ω_n / 2π, Table I
+/// Actuator limit (N): the paper gives none; chosen 2.7× the 730 N trajectory one asks for.
+inline constexpr double kForceLimitN = 2000.0;
 inline constexpr double kDamping = 0.03;        ///< ζ_n, Table I
 inline constexpr double kDelaySamples = 2.5;    ///< τ = 2.5 T, sec. IV
 

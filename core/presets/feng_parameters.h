@@ -25,6 +25,9 @@ inline constexpr double kTrueGainScale = 1.10;
 inline constexpr double kTrueResonanceHz = 210.0;
 inline constexpr double kTrueAntiResonanceHz = 158.5;
 inline constexpr double kNoiseStdM = 1e-9;  ///< 1 nm rms measurement noise (18-bit ADC on 100 um)
+/// Input range: seed 003's DAC gives 0 … 10 V (to an amplifier of gain 10); the linear model is
+/// taken about mid-range, so ±5 V about the operating point.
+inline constexpr double kInputHalfRangeV = 5.0;
 
 }  // namespace feng
 

@@ -40,6 +40,8 @@ AxisModel feng_piezo() {
   const StateSpace feedback = to_state_space(feng_feedback_zpk());
   VirtualStageConfig sim{truth, feedback, FeedforwardStructure::kParallel, Eigen::VectorXd::Constant(1, kNoiseStdM), 3,
                          std::nullopt};
+  // Seed 003: the DAC gives 0 … 10 V to the amplifier (gain 10); the model holds about mid-range.
+  sim.input_range = InputRange{Eigen::VectorXd::Constant(1, -kInputHalfRangeV), Eigen::VectorXd::Constant(1, kInputHalfRangeV)};
   return AxisModel{"feng-piezo",
                    "Seed 003 eq. 32: identified x axis of a P-561.3CD piezo nanopositioner at 10 kHz, input in V, "
                    "output scaled to metres by the sensor's 10 um/V. The printed pairs z^2 - 2z + 0.9996 (zeros) and "

@@ -27,6 +27,11 @@ enum class FeedforwardStructure {
 /// | u_fb   | inputs   | feedback controller output |
 struct TrialSignals {
   Signal r, y, e, u_ff, u_fb;
+  /// Per plant input, from a stage that knows its actuators' range (the virtual stage with an
+  /// InputRange); empty otherwise: samples at which the commanded input (u_fb + u_ff in
+  /// parallel, u_fb in serial) was clipped, and the largest |command| (input unit).
+  Eigen::VectorXi saturated_samples{};
+  Eigen::VectorXd command_peak{};
 };
 
 /// Input of one trial.

@@ -1,6 +1,7 @@
 #include "core/stage/virtual_stage.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -59,6 +60,16 @@ VirtualStage::VirtualStage(VirtualStageConfig config) : config_(std::move(config
       require_sample_time(*d.input_profile, sample_time_s(), "disturbance.input_profile");
     }
   }
+  if (config_.input_range) {
+    const InputRange& range = *config_.input_range;
+    FFTUNE_CHECK_ARG(range.min.size() == P.inputs() && range.max.size() == P.inputs(), "input_range",
+                     "needs min and max per input (" + std::to_string(P.inputs()) + ")");
+    for (Eigen::Index i = 0; i < range.min.size(); ++i) {
+      FFTUNE_CHECK_ARG(std::isfinite(range.min(i)) && std::isfinite(range.max(i)) && range.min(i) < 0.0 && range.max(i) > 0.0,
+                       "input_range", "needs min < 0 < max (about the operating point), got [" + format_number(range.min(i)) + ", " +
+                                          format_number(range.max(i)) + "] for input " + std::to_string(i));
+    }
+  }
   const Eigen::MatrixXd loop = Eigen::MatrixXd::Identity(P.inputs(), P.inputs()) + K.D() * P.D();
   Eigen::FullPivLU<Eigen::MatrixXd> lu(loop);
   FFTUNE_CHECK_ARG(lu.isInvertible() && lu.rcond() > 1e-12, "controller",
@@ -115,7 +126,10 @@ TrialSignals VirtualStage::run(const TrialInput& input) {
   Eigen::VectorXd xp = Eigen::VectorXd::Zero(P.states());
   Eigen::VectorXd xc = Eigen::VectorXd::Zero(K.states());
   Eigen::MatrixXd Y(N, p), E(N, p), Ufb(N, m);
-  Eigen::VectorXd u(m), ufb(m), e_ctrl(p), y(p), dk(m), y_free(p);
+  Eigen::VectorXd u(m), ufb(m), e_ctrl(p), y(p), dk(m), y_free(p), command(m);
+  const InputRange* range = config_.input_range ? &*config_.input_range : nullptr;
+  Eigen::VectorXi clipped = Eigen::VectorXi::Zero(m);
+  Eigen::VectorXd peak = Eigen::VectorXd::Zero(m);
   for (Eigen::Index k = 0; k < N; ++k) {
     y_free = P.C() * xp;  // plant output without this sample's input
     dk = d.row(k).transpose();
@@ -125,7 +139,7 @@ TrialSignals VirtualStage::run(const TrialInput& input) {
         dk(i) += dist->cogging_amplitude(i) * std::sin(2.0 * std::numbers::pi * position / dist->cogging_pitch_m);
       }
     }
-    // Controller input c = r (+ w if serial) − (y_free + D_p u + n), u = u_fb + (w if parallel) + d.
+    // Controller input c = r (+ w if serial) − (y_free + D_p u + n), u = sat(u_fb + (w if parallel)) + d.
     Eigen::VectorXd u_extra = dk;
     Eigen::VectorXd c_base = r.row(k).transpose() - noise.row(k).transpose() - y_free;
     if (config_.structure == FeedforwardStructure::kParallel) {
@@ -136,6 +150,15 @@ TrialSignals VirtualStage::run(const TrialInput& input) {
     // u_fb = C_K x_c + D_K (c_base − D_p (u_fb + u_extra))
     ufb = loop_inv * (K.C() * xc + K.D() * (c_base - P.D() * u_extra));
     u = ufb + u_extra;
+    if (range) {
+      command = u - dk;  // what the amplifier is asked for
+      for (int i = 0; i < m; ++i) {
+        peak(i) = std::max(peak(i), std::abs(command(i)));
+        const double applied = std::clamp(command(i), range->min(i), range->max(i));
+        if (applied != command(i)) ++clipped(i);
+        u(i) = applied + dk(i);
+      }
+    }
     y = y_free + P.D() * u;
     e_ctrl = c_base - P.D() * u;
     Y.row(k) = (y + noise.row(k).transpose()).transpose();
@@ -144,7 +167,12 @@ TrialSignals VirtualStage::run(const TrialInput& input) {
     xp = P.A() * xp + P.B() * u;
     xc = K.A() * xc + K.B() * e_ctrl;
   }
-  return TrialSignals{Signal(r, T), Signal(Y, T), Signal(E, T), Signal(w, T), Signal(Ufb, T)};
+  TrialSignals out{Signal(r, T), Signal(Y, T), Signal(E, T), Signal(w, T), Signal(Ufb, T)};
+  if (range) {
+    out.saturated_samples = clipped;
+    out.command_peak = peak;
+  }
+  return out;
 }
 
 }  // namespace fftune

@@ -246,7 +246,9 @@ JobSchemas compare() {
       "wu": {"type": "number", "default": 0, "description": "NOILC input weight"},
       "wdu": {"type": "number", "default": 0, "description": "NOILC input-change weight"},
       "taps": {"type": "integer", "minimum": 1, "maximum": 64, "default": 4, "description": "MDI FIR taps"},
-      "mdi_structure": {"enum": ["shifted", "literal"], "default": "shifted", "description": "MDI structure, as mdi_ilc's structure"}
+      "mdi_structure": {"enum": ["shifted", "literal"], "default": "shifted", "description": "MDI structure, as mdi_ilc's structure"},
+      "noilc_within_range": {"type": "boolean", "default": true,
+                             "description": "raise NOILC's wu to the smallest value (10^-12 … 1 × we ‖SP‖²∞) that keeps its feedforward within 80 % of the axis's input range on the nominal model (with wu = wdu = 0 the update inverts the trial's last samples without bound)"}
     }
   })json"),
           schema(R"json({
@@ -258,7 +260,16 @@ JobSchemas compare() {
                      "items": {"type": "object", "required": ["iteration", "reference_id", "rms", "max"], "additionalProperties": false,
                                "properties": {"iteration": {"type": "integer", "minimum": 0}, "reference_id": {"@": "Id"},
                                               "rms": {"type": "object", "additionalProperties": {"@": "Real"}, "description": "per method: RMS error (output unit)"},
-                                              "max": {"type": "object", "additionalProperties": {"@": "Real"}, "description": "per method: max |e| (output unit)"}}}},
+                                              "max": {"type": "object", "additionalProperties": {"@": "Real"}, "description": "per method: max |e| (output unit)"},
+                                              "max_u": {"type": "object", "additionalProperties": {"@": "Real"}, "description": "per method: the largest |u_fb + u_ff| commanded (input unit)"},
+                                              "saturated_samples": {"type": "object", "additionalProperties": {"type": "integer", "minimum": 0}, "description": "per method: samples the stage's amplifier clipped"}}}},
+      "noilc_weights": {"type": "object", "additionalProperties": false, "required": ["we", "wu", "wdu", "chosen_within_range"],
+                        "description": "with noilc: the weights it ran with",
+                        "properties": {"we": {"type": "number"}, "wu": {"type": "number"}, "wdu": {"type": "number"},
+                                       "chosen_within_range": {"type": "boolean", "description": "wu was chosen against the axis's input range"},
+                                       "relative_wu": {"type": "number", "description": "wu / (we ‖SP‖²∞)"},
+                                       "predicted_peak_fraction": {"type": "number", "description": "the predicted max |u_ff| / the range (nominal model)"},
+                                       "within": {"type": "boolean", "description": "the prediction stayed within 80 % of the range"}}},
       "controller_ids": {"type": "object", "additionalProperties": {"@": "Id"},
                          "description": "per method, the stored final controller (every method but noilc and ilc)"},
       "plots": {"type": "array", "items": {"enum": ["iterations", "errors", "bode"]}}

@@ -630,6 +630,8 @@ JobKind compare_kind(App& app) {
           if (!p["methods"][i].is_string()) throw ApiError::bad_request("must be a method name", "params.methods[" + std::to_string(i) + "]");
         const auto methods = p["methods"].get<std::vector<std::string>>();
         core_call([&] { validate_methods(methods); });
+        optional_bool(p, "noilc_within_range", "params");
+        mdi_structure_from(p, "mdi_structure");
         const bool carries = std::find(methods.begin(), methods.end(), "noilc") != methods.end() ||
                              std::find(methods.begin(), methods.end(), "ilc") != methods.end();
         if (carries)
@@ -651,12 +653,13 @@ JobKind compare_kind(App& app) {
                                   optional_number(p, "wdu", "params").value_or(0.0)};
         spec.mdi_taps = static_cast<int>(optional_integer(p, "taps", "params", 1, 64).value_or(4));
         spec.mdi_structure = mdi_structure_from(p, "mdi_structure");
+        spec.noilc_within_range = optional_bool(p, "noilc_within_range", "params").value_or(true);
         VirtualStage stage = job_stage(*axis.model, ctx.job().id);
         const CompareResult r = core_call([&] { return compare_methods(*axis.model, stage, s.entries(), spec, progress_of(ctx)); });
         Json iterations = Json::array();
         for (const auto& it : r.iterations) {
           iterations.push_back({{"iteration", it.iteration}, {"reference_id", s.references[static_cast<std::size_t>(it.reference_index)].reference.id},
-                                {"rms", it.rms}, {"max", it.max_abs}});
+                                {"rms", it.rms}, {"max", it.max_abs}, {"max_u", it.max_u}, {"saturated_samples", it.saturated_samples}});
         }
         Json ids = Json::object();
         for (const auto& [m, c] : r.controllers) {
@@ -667,6 +670,15 @@ JobKind compare_kind(App& app) {
         JobOutput out;
         for (const auto& [m, e] : r.last_errors) out.signals.push_back({"error_" + m, e});
         out.result = {{"methods", spec.methods}, {"iterations", iterations}, {"controller_ids", ids}, {"plots", {"iterations", "errors", "bode"}}};
+        if (std::find(spec.methods.begin(), spec.methods.end(), "noilc") != spec.methods.end()) {
+          Json w = {{"we", r.noilc_weights.we}, {"wu", r.noilc_weights.wu}, {"wdu", r.noilc_weights.wdu}, {"chosen_within_range", r.noilc_choice.has_value()}};
+          if (r.noilc_choice) {
+            w["relative_wu"] = r.noilc_choice->relative_wu;
+            w["predicted_peak_fraction"] = r.noilc_choice->predicted_peak_fraction;
+            w["within"] = r.noilc_choice->within;
+          }
+          out.result["noilc_weights"] = w;
+        }
         return out;
       }};
 }

@@ -166,12 +166,21 @@ JobSchemas ltv_q_tuning() {
 
 JobSchemas noilc() {
   Json result = schema(R"json({
-    "type": "object", "required": ["session_id", "history", "status"], "additionalProperties": false,
+    "type": "object", "required": ["session_id", "history", "status", "weights", "max_u", "saturated_samples"], "additionalProperties": false,
     "x-signals": [],
     "properties": {
       "session_id": {"@": "Id", "description": "the ILC session the job created (algorithm noilc, stage sim)"},
       "history": {"type": "array", "items": {"@": "IlcRunHistoryRow"}},
-      "status": {"description": "the session's status after the run"}
+      "status": {"description": "the session's status after the run"},
+      "weights": {"type": "object", "additionalProperties": false, "required": ["we", "wu", "wdu", "chosen_within_range"],
+                  "description": "the weights the session ran with",
+                  "properties": {"we": {"type": "number"}, "wu": {"type": "number"}, "wdu": {"type": "number"},
+                                 "chosen_within_range": {"type": "boolean", "description": "wu was not given and was chosen against the axis's input range"},
+                                 "relative_wu": {"type": "number", "description": "wu / (we ‖SP‖²∞)"},
+                                 "predicted_peak_fraction": {"type": "number", "description": "predicted max |u_ff| / the range (nominal model)"},
+                                 "within": {"type": "boolean"}}},
+      "max_u": {"type": "array", "items": {"@": "Real"}, "description": "per trial: the largest |u_fb + u_ff| commanded (input unit)"},
+      "saturated_samples": {"type": "array", "items": {"type": "integer", "minimum": 0}, "description": "per trial: samples the amplifier clipped (all inputs)"}
     }
   })json");
   result["properties"]["status"].update(schema(kIlcStatus));
@@ -182,7 +191,7 @@ JobSchemas noilc() {
       "reference_id": {"@": "Id", "description": "a reference of the axis"},
       "iterations": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 10, "description": "learning iterations (trials) on the virtual stage"},
       "we": {"type": "number", "exclusiveMinimum": 0, "default": 1, "description": "error weight W_e (seed 003 Theorem 1)"},
-      "wu": {"type": "number", "minimum": 0, "default": 0, "description": "input weight W_u"},
+      "wu": {"type": "number", "minimum": 0, "description": "input weight W_u; absent: the smallest that keeps the feedforward within 80 % of the axis's input range (0 on an axis without one)"},
       "wdu": {"type": "number", "minimum": 0, "default": 0, "description": "input-change weight W_Δu"},
       "gamma": {"type": "number", "exclusiveMinimum": 0, "maximum": 1, "default": 1, "description": "learning gain (checked when the job runs)"}
     }

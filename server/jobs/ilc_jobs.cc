@@ -5,7 +5,10 @@
 #include <algorithm>
 
 #include "core/common/error.h"
+#include "core/ilc/noilc.h"
 #include "core/ilc/procedures.h"
+#include "core/lti/interconnect.h"
+#include "core/signal/filter.h"
 #include "core/ilc/wigner_ville.h"
 #include "core/stage/virtual_stage.h"
 #include "server/app/ilc_service.h"
@@ -262,17 +265,39 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         Json n = p;
         n["iterations"] = optional_integer(p, "iterations", "params", 1, 1000).value_or(10);
         n["we"] = optional_number(p, "we", "params").value_or(1.0);
-        n["wu"] = optional_number(p, "wu", "params").value_or(0.0);
+        // wu absent: chosen when the job runs, within the axis's input range.
+        if (auto wu = optional_number(p, "wu", "params")) n["wu"] = *wu;
         n["wdu"] = optional_number(p, "wdu", "params").value_or(0.0);
         if (!(n["we"].get<double>() > 0)) throw ApiError::bad_request("must be > 0", "params.we");
-        if (n["wu"].get<double>() < 0) throw ApiError::bad_request("must be >= 0", "params.wu");
+        if (n.contains("wu") && n["wu"].get<double>() < 0) throw ApiError::bad_request("must be >= 0", "params.wu");
         if (n["wdu"].get<double>() < 0) throw ApiError::bad_request("must be >= 0", "params.wdu");
         return {n, axis};
       },
       [&app](JobContext& ctx) {
         const Json& p = ctx.params();
         const AxisAndReference ar = load_axis_and_reference(app, p.at("axis_id"), p.at("reference_id"));
-        const Json body = {{"stage", "sim"}, {"algorithm", "noilc"}, {"we", p.at("we")}, {"wu", p.at("wu")}, {"wdu", p.at("wdu")},
+        // W_u: as given, or the smallest that keeps the feedforward within 80 % of the axis's
+        // input range on the nominal model (core/ilc/noilc.h noilc_weights_within).
+        const AxisModel& model = *ar.axis.model;
+        NoilcWeights weights{p.at("we").get<double>(), p.value("wu", 0.0), p.at("wdu").get<double>()};
+        Json weights_json = {{"chosen_within_range", false}};
+        if (!p.contains("wu") && model.simulator.input_range && model.structure == FeedforwardStructure::kParallel) {
+          const LoopSystems loops = core_call([&] { return loop_systems(model.plant, model.feedback); });
+          Eigen::MatrixXd r = Eigen::MatrixXd::Zero(ar.ref.length(), model.plant.outputs());
+          r.leftCols(ar.ref.position.channels()) = ar.ref.position.samples();
+          const Signal e0 = filter_causal(loops.sensitivity, Signal(r, model.sample_time_s));
+          const InputRange& range = *model.simulator.input_range;
+          const NoilcWeightChoice c = core_call([&] {
+            return noilc_weights_within(loops.process_sensitivity, {e0}, range.max.cwiseMin(-range.min), weights);
+          });
+          weights = c.weights;
+          weights_json = {{"chosen_within_range", true}, {"relative_wu", c.relative_wu},
+                          {"predicted_peak_fraction", c.predicted_peak_fraction}, {"within", c.within}};
+        }
+        weights_json["we"] = weights.we;
+        weights_json["wu"] = weights.wu;
+        weights_json["wdu"] = weights.wdu;
+        const Json body = {{"stage", "sim"}, {"algorithm", "noilc"}, {"we", weights.we}, {"wu", weights.wu}, {"wdu", weights.wdu},
                            {"gamma", p.value("gamma", 1.0)}, {"max_iterations", p.at("iterations")}, {"convergence_tolerance", 0.0}};
         const Json parameters = normalize_ilc_parameters(body, *ar.axis.model, ar.ref.length());
         const int channels = ar.axis.model->structure == FeedforwardStructure::kParallel ? ar.axis.record.inputs : ar.axis.record.outputs;
@@ -282,8 +307,11 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         LoadedSession s = load_session(app, rec.id);
         VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
         const int n = p.at("iterations");
+        Json max_u = Json::array(), saturated = Json::array();
         for (int i = 0; i < n && s.learner->status() == IlcStatus::kWaitingForTrial; ++i) {
           const TrialSignals t = stage.run({ar.ref.position, s.learner->feedforward(), std::nullopt});
+          max_u.push_back(t.command_peak.size() > 0 ? t.command_peak.maxCoeff() : (t.u_fb.samples() + t.u_ff.samples()).cwiseAbs().maxCoeff());
+          saturated.push_back(t.saturated_samples.size() > 0 ? t.saturated_samples.sum() : 0);
           const TrialContext tc{s.axis.record, *s.axis.model, &s.reference, app.limits};
           storage::NewTrial trial = trial_from_simulation(t, tc, {{"stage", "sim"}, {"job_id", ctx.job().id}});
           trial.created_by = ctx.job().stamp.created_by;
@@ -292,7 +320,9 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         }
         Json history = Json::array();
         for (const auto& h : s.learner->history()) history.push_back({{"iteration", h.iteration}, {"rms", per_axis(h.rms)}, {"max", per_axis(h.max_abs)}});
-        return JobOutput{{{"session_id", rec.id}, {"history", history}, {"status", to_string(s.learner->status())}}, {}};
+        return JobOutput{{{"session_id", rec.id}, {"history", history}, {"status", to_string(s.learner->status())}, {"weights", weights_json},
+                          {"max_u", max_u}, {"saturated_samples", saturated}},
+                         {}};
       }});
 }
 

@@ -637,7 +637,15 @@ TEST_F(FfApiTest, CompareOnFengPiezoGivesRmsAndMaxPerMethodAndIteration) {
       EXPECT_EQ(keys, expected) << what;
     }
     for (const auto& m : methods) EXPECT_LE(row["rms"][m].get<double>(), row["max"][m].get<double>()) << m;
+    // Every method within the piezo amplifier's ±5 V, NOILC included (its wu chosen for it).
+    for (const auto& m : methods) {
+      EXPECT_LT(row["max_u"][m].get<double>(), 5.0) << m;
+      EXPECT_EQ(row["saturated_samples"][m], 0) << m;
+    }
   }
+  EXPECT_EQ(r["noilc_weights"]["chosen_within_range"], true);
+  EXPECT_GT(r["noilc_weights"]["wu"].get<double>(), 0.0);
+  EXPECT_EQ(r["noilc_weights"]["within"], true);
   // Learning on a repeated reference lowers NOILC's error; MDI-LS (seed 003 Table 1) ends far below feedback alone.
   EXPECT_LT(r["iterations"][2]["rms"]["noilc"].get<double>(), r["iterations"][0]["rms"]["noilc"].get<double>());
   EXPECT_LT(r["iterations"][5]["rms"]["mdi_ls"].get<double>(), 0.1 * r["iterations"][0]["rms"]["mdi_ls"].get<double>());

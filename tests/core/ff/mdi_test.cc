@@ -137,9 +137,11 @@ TEST(MdiTest, FilteredUpdateEqualsLiftedOracle) {
 
 // The default structure, by measurement on feng-piezo (fixed r2, 8 tasks from θ = 0, seed 003
 // Table 1's setting): with the paper's IV estimator the literal structure diverges — 7.5 nm at
-// task 2, then 88 → 450 nm rms and 10.7 µm max by task 7, its IV equations 10–70× worse
+// task 2, then 345, 749, 24, 2150, 134 nm rms with the amplifier clipping at ±5 V in tasks 3, 4,
+// 6, 7 (without the limit: 88 → 450 nm and 10.7 µm max), its IV equations 10–70× worse
 // conditioned (9·10⁴ → 1.7·10⁶) than the shifted one's (2·10⁴), which holds 10.1 nm rms (255 nm
-// max). With least squares both converge: literal 3.2 nm / 32 nm max, shifted 2.8 / 23 nm.
+// max) and never asks more than 1.2 V. With least squares both converge: literal 3.2 nm / 32 nm
+// max, shifted 2.8 / 23 nm.
 TEST(MdiTest, ShiftedStructureIsTheDefaultBecauseTheLiteralOneDivergesUnderIv) {
   const AxisModel axis = feng_piezo();
   const Reference r2 = triangle_reference({0.1, 2e-6, 2, 0.01, 0.03}, axis.sample_time_s);
@@ -153,10 +155,21 @@ TEST(MdiTest, ShiftedStructureIsTheDefaultBecauseTheLiteralOneDivergesUnderIv) {
   }
   const auto rms = [&](const std::string& s, const std::string& m, int it) { return runs.at(s).iterations[static_cast<std::size_t>(it)].rms.at(m); };
   const auto max_abs = [&](const std::string& s, const std::string& m) { return runs.at(s).iterations.back().max_abs.at(m); };
-  // Literal + IV: good at task 2, then grows past the feedback-only error.
+  // Literal + IV: good at task 2, then past the feedback-only error, driving the amplifier into
+  // its limit.
   EXPECT_LT(rms("literal", "mdi", 2), 10e-9);
-  EXPECT_GT(rms("literal", "mdi", 7), rms("literal", "mdi", 0));
-  EXPECT_GT(max_abs("literal", "mdi"), 5e-6);
+  double worst = 0.0;
+  int clipped = 0;
+  for (int it = 3; it < 8; ++it) {
+    worst = std::max(worst, rms("literal", "mdi", it));
+    clipped += runs.at("literal").iterations[static_cast<std::size_t>(it)].saturated_samples.at("mdi");
+  }
+  EXPECT_GT(worst, 5.0 * rms("literal", "mdi", 0));
+  EXPECT_GT(clipped, 0);
+  for (const auto& row : runs.at("shifted").iterations) {
+    EXPECT_EQ(row.saturated_samples.at("mdi"), 0) << "iteration " << row.iteration;
+    EXPECT_LT(row.max_u.at("mdi"), 2.0) << "iteration " << row.iteration;  // V, of ±5
+  }
   // Shifted + IV: converged at the level of Table 1's MDI row (paper 16.0 nm rms, 62 nm max).
   EXPECT_NEAR(rms("shifted", "mdi", 7), 10.1e-9, 2e-9);
   EXPECT_LT(std::abs(rms("shifted", "mdi", 7) - rms("shifted", "mdi", 4)), 1e-9);

@@ -75,6 +75,15 @@ TEST(CompareTest, Seed003Table1NoilcIsBestOnAFixedReference) {
   // It converged: the last iterations are no worse than the third (no drift).
   EXPECT_LT(last.at("noilc"), c.iterations[2].rms.at("noilc"));
   for (const auto& m : {"mdi", "mdi_ls"}) EXPECT_LT(last.at(m), last.at("zpetc")) << m;
+  // NOILC within the amplifier's ±5 V: W_u raised from 0 to 10⁻¹² ‖SP‖²_∞ (with W_u = 0 it asked
+  // 330 V at the trial's end); it never asks more than ZPETC's 0.5 V and is never clipped.
+  ASSERT_TRUE(c.noilc_choice.has_value());
+  EXPECT_TRUE(c.noilc_choice->within);
+  EXPECT_GT(c.noilc_weights.wu, 0.0);
+  for (const auto& row : c.iterations) {
+    EXPECT_LT(row.max_u.at("noilc"), 0.6) << "iteration " << row.iteration;
+    EXPECT_EQ(row.saturated_samples.at("noilc"), 0) << "iteration " << row.iteration;
+  }
 }
 
 // The robustness limit behind that choice of true plant: with the resonance and anti-resonance 2 %

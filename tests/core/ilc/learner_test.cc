@@ -35,15 +35,27 @@ TEST(IlcLearner, Seed000TcInversionConvergesInAFewIterations) {
 }
 
 TEST(IlcLearner, ModelInversionWithTheTrueModelIsDeadbeat) {
-  // Seed 002 eq. 8: with P̂_inv an exact inverse and Q = 1, e_1 = 0 (here up to rounding).
-  const AxisModel axis = dai_double_mass();
+  // Seed 002 eq. 8: with P̂_inv an exact inverse and Q = 1, e_1 = 0 (here up to rounding) — on an
+  // ideal amplifier: the exact inverse of S G asks 3 kN at the trial's last samples (its
+  // integrator, docs/reproductions.md), beyond the preset's ±2 kN motor, which clips it and
+  // leaves 16 nm there.
+  AxisModel axis = dai_double_mass();
   IlcSettings s;
   s.max_iterations = 2;
   IlcLearner learner(axis, trajectory_one(), s);
-  VirtualStage stage(axis.simulator);
+  VirtualStageConfig ideal = axis.simulator;
+  ideal.input_range.reset();
+  VirtualStage stage(ideal);
   run_ilc(learner, stage, 2);
   ASSERT_EQ(learner.history().size(), 2u);
   EXPECT_LT(learner.history()[1].max_abs(0), 1e-8 * learner.history()[0].max_abs(0));  // < 1 pm of 83 µm
+  // With the motor's range the stage says it clipped.
+  IlcLearner limited(axis, trajectory_one(), s);
+  VirtualStage real(axis.simulator);
+  const std::vector<TrialSignals> trials = run_ilc(limited, real, 2);
+  ASSERT_EQ(trials.back().saturated_samples.size(), 1);
+  EXPECT_GT(trials.back().saturated_samples(0), 0);
+  EXPECT_GT(trials.back().command_peak(0), 2000.0);
 }
 
 TEST(IlcLearner, DivergenceStopsTheSessionBeforeARunawaySignalIsHandedOut) {

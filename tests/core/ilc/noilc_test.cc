@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 
 #include "core/lti/conversions.h"
+#include "core/metrics/metrics.h"
+#include "core/signal/filter.h"
+#include "core/trajectory/fourth_order.h"
+#include "core/trajectory/triangle.h"
 #include "core/lti/interconnect.h"
 #include "core/presets/presets.h"
 #include "core/stage/virtual_stage.h"
@@ -60,6 +64,67 @@ TEST(Noilc, WithOnlyAnErrorWeightItInvertsThePlantOnARepeatedTask) {
   EXPECT_LT((ev - response).topRows(299).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+// With W_u = W_du = 0 the update inverts the process over the whole trial, the last samples
+// included, which only the first Markov parameter reaches: on feng-piezo a 2 µm, 20 Hz triangle
+// gets 350 V at its end against the amplifier's ±5 V. noilc_weights_within raises W_u to the
+// smallest grid value (10⁻¹² w_e ‖SP‖²_∞) that keeps the predicted feedforward within 80 % of the
+// range, and the real (saturating) stage then stays in range with the error of W_u = 0 (1.5 nm).
+TEST(Noilc, WeightsWithinTheActuatorRangeBoundTheInputOnFengPiezo) {
+  const AxisModel axis = feng_piezo();
+  const LoopSystems loops = loop_systems(axis.plant, axis.feedback);
+  const Reference r = triangle_reference({0.05, 2e-6, 1, 0.01, 0.03}, axis.sample_time_s);
+  const Signal e0 = filter_causal(loops.sensitivity, r.position);
+  const Signal zero = Signal::zeros(r.length(), 1, axis.sample_time_s);
+  const double limit = axis.simulator.input_range->max(0);
+  EXPECT_GT(noilc_update(loops.process_sensitivity, zero, e0, {1.0, 0.0, 0.0}).samples().cwiseAbs().maxCoeff(), 20 * limit);
+  const NoilcWeightChoice c = noilc_weights_within(loops.process_sensitivity, {e0}, axis.simulator.input_range->max, NoilcWeights{});
+  ASSERT_TRUE(c.within);
+  EXPECT_GT(c.weights.wu, 0.0);
+  EXPECT_NEAR(c.relative_wu, 1e-12, 1e-24);
+  EXPECT_NEAR(c.weights.wu, 1e-12 * std::pow(hinf_norm_on_grid(loops.process_sensitivity), 2), 1e-30);
+  EXPECT_LE(c.predicted_peak_fraction, 0.8);
+  // On the true plant, through the ±5 V amplifier, eight iterations.
+  VirtualStage stage(axis.simulator);
+  Signal u = zero;
+  double last_rms = 0.0;
+  for (int i = 0; i < 8; ++i) {
+    const TrialSignals t = stage.run({r.position, u, 100 + static_cast<std::uint64_t>(i)});
+    EXPECT_EQ(t.saturated_samples(0), 0) << i;
+    EXPECT_LT(t.command_peak(0), 0.8 * limit) << i;
+    u = noilc_update(loops.process_sensitivity, u, t.e, c.weights);
+    last_rms = error_metrics(t.e).rms(0);
+  }
+  EXPECT_LT(last_rms, 3e-9);
+}
+
+// Riccati = lifted oracle at the weights the product uses: compare's choice within the input
+// range on each SISO preset (short references, the oracle is O(N³)), and that choice plus a
+// W_du as a user may add. Measured agreement 1e-9 … 3e-10 relative.
+TEST(Noilc, RiccatiEqualsTheLiftedOracleAtTheWeightsChosenForEachPreset) {
+  struct Case {
+    AxisModel axis;
+    Reference reference;
+  };
+  const AxisModel feng = feng_piezo(), dai = dai_double_mass(), boeren = boeren_two_mass();
+  const std::vector<Case> cases{
+      {feng, triangle_reference({0.02, 2e-6, 1, 0.005, 0.01}, feng.sample_time_s)},
+      {dai, plan_fourth_order({0.02, 0.6, 30.0, 2000.0, 6e6, 0.005, 0.02}, dai.sample_time_s).reference},
+      {boeren, plan_fourth_order({0.2, 3.0, 30.0, 600.0, 3e4, 0.02, 0.1}, boeren.sample_time_s).reference}};
+  for (const Case& c : cases) {
+    ASSERT_LE(c.reference.length(), 700) << c.axis.name;
+    const LoopSystems loops = loop_systems(c.axis.plant, c.axis.feedback);
+    const Signal e0 = filter_causal(loops.sensitivity, c.reference.position);
+    const NoilcWeightChoice choice = noilc_weights_within(loops.process_sensitivity, {e0}, c.axis.simulator.input_range->max, {});
+    EXPECT_TRUE(choice.within) << c.axis.name;
+    const Signal u(1e-3 * c.axis.simulator.input_range->max(0) * seeded_normal(c.reference.length(), 1, 5), c.axis.sample_time_s);
+    for (NoilcWeights w : {choice.weights, NoilcWeights{choice.weights.we, choice.weights.wu, 1e3 * choice.weights.wu}}) {
+      const Signal fast = noilc_update(loops.process_sensitivity, u, e0, w);
+      const Signal oracle = noilc_update_lifted(loops.process_sensitivity, u, e0, w);
+      EXPECT_LT(relative_difference(fast, oracle), 1e-7) << c.axis.name << ": wu " << w.wu << " wdu " << w.wdu;
+    }
+  }
+}
+
 TEST(Noilc, RejectsBadWeightsAndShapes) {
   const AxisModel axis = dai_double_mass();
   const StateSpace SG = loop_systems(axis.plant, axis.feedback).process_sensitivity;
@@ -67,8 +132,9 @@ TEST(Noilc, RejectsBadWeightsAndShapes) {
   EXPECT_TRUE(testing::throws_invalid([&] { noilc_update(SG, u, u, {0.0, 0.0, 0.0}); }, "we"));
   EXPECT_TRUE(testing::throws_invalid([&] { noilc_update(SG, u, u, {1.0, -1.0, 0.0}); }, "wu"));
   EXPECT_TRUE(testing::throws_invalid([&] { noilc_update(SG, u, Signal::zeros(11, 1, axis.sample_time_s), {}); }, "e"));
-  EXPECT_TRUE(testing::throws_invalid([&] { noilc_update_lifted(SG, Signal::zeros(30000, 1, 2e-4), Signal::zeros(30000, 1, 2e-4), {}); },
-                                      "signal", "20000"));
+  EXPECT_TRUE(testing::throws_invalid([&] { noilc_update_lifted(SG, Signal::zeros(5000, 1, 2e-4), Signal::zeros(5000, 1, 2e-4), {}); },
+                                      "signal", "4000"));
+  EXPECT_TRUE(testing::throws_invalid([&] { noilc_weights_within(SG, {u}, Eigen::VectorXd::Zero(1), {}); }, "limit"));
 }
 
 }  // namespace

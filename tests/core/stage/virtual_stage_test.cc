@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <algorithm>
 
 #include "core/presets/presets.h"
 #include "core/trajectory/fourth_order.h"
@@ -118,6 +119,60 @@ TEST(VirtualStage, InputDisturbanceActsLikeParallelFeedforward) {
   VirtualStage stage(disturbed);
   const TrialSignals with_d = stage.run({ref.position, Signal::zeros(0, 1, axis.sample_time_s), std::nullopt});
   EXPECT_LT((with_d.e.samples() - with_ff.e.samples()).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+// A saturating amplifier: the command u_fb + u_ff is clipped to the range, the controller is not
+// told (no anti-windup). Oracle: the loop written out by hand for a first-order plant
+// y[k+1] = a y[k] + b u[k] and a PI controller u_fb = k_p e + x_c, x_c[k+1] = x_c[k] + k_i e.
+TEST(VirtualStage, ClipsTheCommandAsASaturatingAmplifierAndReportsIt) {
+  const double T = 1e-3, a = 0.95, b = 0.05, kp = 2.0, ki = 0.2, lo = -0.5, hi = 1.0;
+  const TimeBase tb = TimeBase::discrete(T);
+  const StateSpace plant(Eigen::MatrixXd::Constant(1, 1, a), Eigen::MatrixXd::Constant(1, 1, b), Eigen::MatrixXd::Identity(1, 1),
+                         Eigen::MatrixXd::Zero(1, 1), tb);
+  const StateSpace pi(Eigen::MatrixXd::Identity(1, 1), Eigen::MatrixXd::Constant(1, 1, ki), Eigen::MatrixXd::Identity(1, 1),
+                      Eigen::MatrixXd::Constant(1, 1, kp), tb);
+  VirtualStageConfig cfg{plant, pi, FeedforwardStructure::kParallel, Eigen::VectorXd::Zero(1), 1, std::nullopt};
+  cfg.input_range = InputRange{Eigen::VectorXd::Constant(1, lo), Eigen::VectorXd::Constant(1, hi)};
+  const int N = 200;
+  Eigen::MatrixXd r(N, 1), w(N, 1);
+  for (int k = 0; k < N; ++k) {
+    r(k, 0) = k < 20 ? 0.0 : 1.0;                // a step the amplifier cannot follow at once
+    w(k, 0) = k >= 100 && k < 110 ? -3.0 : 0.0;  // and a feedforward pulse beyond the lower limit
+  }
+  const TrialSignals t = VirtualStage(cfg).run({Signal(r, T), Signal(w, T), std::nullopt});
+  double y = 0, xc = 0, peak = 0;
+  int clipped = 0;
+  for (int k = 0; k < N; ++k) {
+    const double e = r(k, 0) - y, command = kp * e + xc + w(k, 0);
+    const double u = std::clamp(command, lo, hi);
+    clipped += u != command;
+    peak = std::max(peak, std::abs(command));
+    ASSERT_NEAR(t.y.samples()(k, 0), y, 1e-12) << k;
+    ASSERT_NEAR(t.u_fb.samples()(k, 0), kp * e + xc, 1e-12) << k;
+    y = a * y + b * u;
+    xc += ki * e;
+  }
+  ASSERT_EQ(t.saturated_samples.size(), 1);
+  EXPECT_EQ(t.saturated_samples(0), clipped);
+  EXPECT_GT(clipped, 10);
+  EXPECT_NEAR(t.command_peak(0), peak, 1e-12);
+  // Without a range nothing is reported.
+  cfg.input_range.reset();
+  EXPECT_EQ(VirtualStage(cfg).run({Signal(r, T), Signal(w, T), std::nullopt}).saturated_samples.size(), 0);
+  cfg.input_range = InputRange{Eigen::VectorXd::Constant(1, 0.0), Eigen::VectorXd::Constant(1, 1.0)};
+  EXPECT_TRUE(testing::throws_invalid([&] { VirtualStage{cfg}; }, "input_range", "min < 0 < max"));
+}
+
+// Each preset's physical input range (docs/presets.md).
+TEST(VirtualStage, PresetsCarryTheirActuatorRange) {
+  const std::vector<std::pair<std::string, double>> ranges{
+      {"dai-double-mass", 2000.0}, {"feng-piezo", 5.0}, {"boeren-two-mass", 10.0}, {"bristow-pkm", 5.0}};
+  for (const auto& [name, half] : ranges) {
+    const AxisModel axis = make_preset(name);
+    ASSERT_TRUE(axis.simulator.input_range.has_value()) << name;
+    EXPECT_EQ(axis.simulator.input_range->max, Eigen::VectorXd::Constant(axis.plant.inputs(), half)) << name;
+    EXPECT_EQ(axis.simulator.input_range->min, Eigen::VectorXd::Constant(axis.plant.inputs(), -half)) << name;
+  }
 }
 
 TEST(VirtualStage, RejectsMismatchedTrialInput) {
