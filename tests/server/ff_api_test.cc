@@ -746,6 +746,24 @@ TEST_F(FfApiTest, BadJobParametersNameTheFieldAndStoreNothing) {
   EXPECT_EQ(trial_total(dai_), dai_trials);
 }
 
+// The noilc job without wu chooses one that keeps the feedforward within the piezo amplifier's
+// ±5 V; with wu = 0 given, the update inverts the trial's end without bound and the stage clips.
+TEST_F(FfApiTest, NoilcJobKeepsTheInputWithinTheAmplifiersRange) {
+  Json job = succeeded("noilc", {{"axis_id", feng_}, {"reference_id", tri1_}, {"iterations", 3}});
+  const Json& r = job["result"];
+  EXPECT_EQ(r["weights"]["chosen_within_range"], true);
+  EXPECT_GT(r["weights"]["wu"].get<double>(), 0.0);
+  ASSERT_EQ(r["max_u"].size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_LT(r["max_u"][i].get<double>(), 4.0) << i;
+    EXPECT_EQ(r["saturated_samples"][i], 0) << i;
+  }
+  Json raw = succeeded("noilc", {{"axis_id", feng_}, {"reference_id", tri1_}, {"iterations", 3}, {"wu", 0.0}});
+  EXPECT_EQ(raw["result"]["weights"]["chosen_within_range"], false);
+  EXPECT_GT(raw["result"]["max_u"][1].get<double>(), 5.0);
+  EXPECT_GT(raw["result"]["saturated_samples"][1].get<int>(), 0);
+}
+
 TEST_F(FfApiTest, CompareRefusesUnknownOrRepeatedMethodsAtSubmission) {
   const int feng_controllers = controller_total(feng_);
   const int jobs = job_total();
