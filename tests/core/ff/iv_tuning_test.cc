@@ -7,6 +7,7 @@
 
 #include "core/ff/basis.h"
 #include "core/ff/controller.h"
+#include "core/ff/procedures.h"
 #include "core/metrics/metrics.h"
 #include "core/presets/presets.h"
 #include "core/trajectory/fourth_order.h"
@@ -205,6 +206,31 @@ TEST(IvTuningTest, BootstrapHelpsOnTheTwoMass) {
   EXPECT_GT(ratio[1][10], 0.3);
   EXPECT_LT(ratio[10][10], 0.06);
   EXPECT_LT(ratio[10].back(), 0.1);
+}
+
+// Seed 001 sec. 4: Procedure 1 from θ⁰ = 0 on the preset closest to its stage (a rigid-body
+// stage sampled at 200 µs: dai-double-mass, 25 kg, trajectory one of seed 000 Table II), the
+// paper's ≈ 97 % reduction of the peak and of the two-norm of the error within 2–3 tasks.
+// Measured: task 2 (after one update) −99.3 % peak, −99.7 % two-norm, and θ_a = 24.99 kg
+// (m1 + m2 = 25 kg, seed 000 Table I). One update suffices here — the paper: "only a single task
+// is sufficient" when the loop is LTI and noise-free, as this one is.
+TEST(IvTuningTest, Seed001ExperimentOnTheDoubleMass) {
+  const AxisModel axis = dai_double_mass();
+  const Reference r = plan_fourth_order({0.06, 0.6, 30.0, 2000.0, 6e6, 0.01, 0.05}, axis.sample_time_s).reference;
+  VirtualStage stage(axis.simulator);
+  TuningSpec spec;
+  IterativeTuner tuner(axis, spec);
+  std::vector<ErrorMetrics> m;
+  for (int task = 0; task < 3; ++task) {
+    const TrialSignals t = stage.run({r.position, tuner.controller().feedforward(r), std::nullopt});
+    m.push_back(error_metrics(t.e));
+    tuner.submit(t, 0);
+  }
+  for (int task : {1, 2}) {
+    EXPECT_LT(m[task].max_abs(0), 0.05 * m[0].max_abs(0)) << "task " << task + 1;
+    EXPECT_LT(m[task].two_norm(0), 0.05 * m[0].two_norm(0)) << "task " << task + 1;
+  }
+  EXPECT_NEAR(tuner.theta()(1), 25.0, 0.025);  // θ_a: the mass (seed 001 eq. 9)
 }
 
 TEST(IvTuningTest, BadInputNamesTheField) {
