@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "core/ilc/convergence.h"
 #include "core/presets/presets.h"
 #include "core/stage/virtual_stage.h"
@@ -32,6 +34,40 @@ TEST(IlcLearner, Seed000TcInversionConvergesInAFewIterations) {
   EXPECT_LT(h[2].max_abs(0), 1e-3 * h[0].max_abs(0));  // ≥ 99.9 % down after two iterations
   EXPECT_LT(h.back().max_abs(0), 1e-7);           // below 100 nm
   EXPECT_NE(learner.status(), IlcStatus::kDiverged);
+}
+
+// docs/reproductions.md's seed 000 table, both columns: with 10 ms at rest before the move the
+// T_c⁻¹ u_fb ILC keeps converging (1.14 nm rms / 3.96 nm max at iteration 2, 2.7 pm max at 5);
+// without it the first samples are unreachable (the NMP zeros need pre-actuation before k = 0)
+// and it stalls at ≈ 3 nm rms / 27 nm max. Tolerance 10 % on the measured figures.
+TEST(IlcLearner, Seed000TcInversionTableWithAndWithoutLeadIn) {
+  const AxisModel axis = dai_double_mass();
+  IlcSettings s;
+  s.algorithm = IlcAlgorithm::kTcInversion;
+  s.max_iterations = 6;
+  s.convergence_tolerance = 0.0;
+  std::map<double, std::vector<IlcIteration>> runs;
+  for (double lead : {0.0, 0.01}) {
+    IlcLearner learner(axis, trajectory_one(lead), s);
+    VirtualStage stage(axis.simulator);
+    run_ilc(learner, stage, 6);
+    runs[lead] = learner.history();
+    ASSERT_EQ(runs[lead].size(), 6u);
+  }
+  const auto near = [](double got, double want) { return std::abs(got - want) <= 0.1 * want; };
+  const auto& with = runs[0.01];
+  const auto& without = runs[0.0];
+  EXPECT_TRUE(near(with[0].rms(0), 37.8e-6)) << with[0].rms(0);
+  EXPECT_TRUE(near(with[0].max_abs(0), 83.1e-6)) << with[0].max_abs(0);
+  EXPECT_TRUE(near(with[1].max_abs(0), 457e-9)) << with[1].max_abs(0);
+  EXPECT_TRUE(near(with[2].max_abs(0), 3.96e-9)) << with[2].max_abs(0);
+  EXPECT_LT(with[5].max_abs(0), 1e-11);
+  EXPECT_TRUE(near(without[0].rms(0), 38.8e-6)) << without[0].rms(0);
+  EXPECT_TRUE(near(without[2].max_abs(0), 31.9e-9)) << without[2].max_abs(0);
+  for (std::size_t i = 3; i < 6; ++i) {
+    EXPECT_TRUE(near(without[i].rms(0), 3.1e-9)) << i << ": " << without[i].rms(0);
+    EXPECT_TRUE(near(without[i].max_abs(0), 27e-9)) << i << ": " << without[i].max_abs(0);
+  }
 }
 
 TEST(IlcLearner, ModelInversionWithTheTrueModelIsDeadbeat) {
