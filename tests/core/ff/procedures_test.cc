@@ -66,15 +66,25 @@ TEST(CompareTest, Seed003Table1NoilcIsBestOnAFixedReference) {
   VirtualStage stage(axis.simulator);
   const Reference r2 = triangle_reference({0.1, 2e-6, 2, 0.01, 0.03}, axis.sample_time_s);
   CompareSpec spec;
-  spec.methods = {"zpetc", "noilc", "basis_ls", "mdi", "mdi_ls"};
+  spec.methods = {"zpetc", "noilc", "basis_ls", "basis", "mdi", "mdi_ls"};
   const CompareResult c = compare_methods(axis, stage, {{&r2, 8}}, spec, nullptr);
   ASSERT_EQ(c.iterations.size(), 8u);
   const auto& last = c.iterations.back().rms;
-  for (const auto& m : {"zpetc", "basis_ls", "mdi", "mdi_ls"}) EXPECT_LT(last.at("noilc"), last.at(m)) << m;
+  for (const auto& m : {"zpetc", "basis_ls", "basis", "mdi", "mdi_ls"}) EXPECT_LT(last.at("noilc"), last.at(m)) << m;
   EXPECT_LT(last.at("noilc"), 3e-9);  // within 3× the 1 nm noise floor
   // It converged: the last iterations are no worse than the third (no drift).
   EXPECT_LT(last.at("noilc"), c.iterations[2].rms.at("noilc"));
   for (const auto& m : {"mdi", "mdi_ls"}) EXPECT_LT(last.at(m), last.at("zpetc")) << m;
+  // The numbers of docs/reproductions.md's Table 1 (RMS / max nm at iteration 8) to 10 %:
+  // ZPETC 23.9 / 34.5, NOILC 1.60 / 5.7, basis LS 24.9 / 128, basis IV 95 / 741, MDI LS 2.81 / 23.3,
+  // MDI IV 10.1 / 255.
+  const std::map<std::string, std::pair<double, double>> table1{{"zpetc", {23.9, 34.5}},  {"noilc", {1.60, 5.7}},
+                                                                {"basis_ls", {24.9, 128}}, {"basis", {95, 741}},
+                                                                {"mdi_ls", {2.81, 23.3}},  {"mdi", {10.1, 255}}};
+  for (const auto& [m, v] : table1) {
+    EXPECT_NEAR(last.at(m) * 1e9, v.first, 0.1 * v.first) << m;
+    EXPECT_NEAR(c.iterations.back().max_abs.at(m) * 1e9, v.second, 0.1 * v.second) << m;
+  }
   // NOILC within the amplifier's ±5 V: W_u raised from 0 to 10⁻¹² ‖SP‖²_∞ (with W_u = 0 it asked
   // 330 V at the trial's end); it never asks more than ZPETC's 0.5 V and is never clipped.
   ASSERT_TRUE(c.noilc_choice.has_value());
@@ -136,6 +146,18 @@ TEST(CompareTest, Seed003OrderingsOnVaryingReferences) {
   EXPECT_GT(rms(10, "ilc"), 2.0 * rms(9, "ilc"));
   // …and than NOILC right after a change (on a fixed reference NOILC is the best, Table 1).
   for (int it : {5, 10}) EXPECT_LT(rms(it, "mdi_ls"), rms(it, "noilc")) << "iteration " << it;
+  // docs/reproductions.md's Table 2 (RMS nm) to 10 %, and the maxima at iteration 15.
+  const std::map<std::string, std::vector<double>> table2{// iterations 3, 5, 6, 10, 11, 15
+                                                          {"zpetc", {17.9, 17.9, 23.9, 23.9, 23.9, 23.9}},
+                                                          {"noilc", {2.56, 2.13, 59.4, 1.58, 161, 1.82}},
+                                                          {"basis_ls", {46.2, 45.8, 53.4, 24.4, 24.3, 24.3}},
+                                                          {"mdi_ls", {16.8, 7.02, 8.8, 2.82, 2.76, 2.74}},
+                                                          {"mdi", {4.89, 7.45, 9.91, 9.7, 9.88, 10.3}}};
+  const int rows[] = {2, 4, 5, 9, 10, 14};
+  for (const auto& [m, v] : table2)
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(rms(rows[i], m) * 1e9, v[static_cast<std::size_t>(i)], 0.1 * v[static_cast<std::size_t>(i)]) << m << " iteration " << rows[i] + 1;
+  const std::map<std::string, double> max15{{"zpetc", 36.1}, {"noilc", 7.03}, {"basis_ls", 124}, {"mdi_ls", 26}, {"mdi", 259}};
+  for (const auto& [m, v] : max15) EXPECT_NEAR(c.iterations[14].max_abs.at(m) * 1e9, v, 0.1 * v) << m;
   // The fixed inverse does not learn: its error depends on the reference only.
   EXPECT_NEAR(rms(6, "zpetc"), rms(8, "zpetc"), 0.02 * rms(6, "zpetc"));
   EXPECT_EQ(c.controllers.count("mdi_ls"), 1u);

@@ -78,11 +78,20 @@ TEST_F(Seed002Story, AlphaSegmentsAtTheOuterCornersAcrossAxes) {
 }
 
 TEST_F(Seed002Story, LtiThenLtvQReduceThePeakErrorAsTable2) {
+  // Table II: feedback → ILC1 −92 / −91 % (X / Y), ILC1 → ILC2 ≈ −60 %. Here −93.7 / −94.0 % and
+  // −63 / −57 %: within 5 points of the paper's ILC1 row and 10 of its ILC2 row. The measured
+  // maxima (docs/reproductions.md) within 10 %: feedback 2782 / 2708, ILC1 176 / 163,
+  // ILC2 65 / 70 nm.
+  const double paper_lti[] = {0.92, 0.91};
+  const double fb_nm[] = {2782, 2708}, lti_nm[] = {176, 163}, ltv_nm[] = {65, 70};
   for (int axis : {0, 1}) {
     const double lti_reduction = 1.0 - result_->lti_max(axis) / result_->feedback_max(axis);
     const double ltv_reduction = 1.0 - result_->ltv_max(axis) / result_->lti_max(axis);
-    EXPECT_GT(lti_reduction, 0.85) << "axis " << axis;
-    EXPECT_GT(ltv_reduction, 0.40) << "axis " << axis;
+    EXPECT_NEAR(lti_reduction, paper_lti[axis], 0.05) << "axis " << axis;
+    EXPECT_NEAR(ltv_reduction, 0.60, 0.10) << "axis " << axis;
+    EXPECT_NEAR(result_->feedback_max(axis) * 1e9, fb_nm[axis], 0.1 * fb_nm[axis]) << "axis " << axis;
+    EXPECT_NEAR(result_->lti_max(axis) * 1e9, lti_nm[axis], 0.1 * lti_nm[axis]) << "axis " << axis;
+    EXPECT_NEAR(result_->ltv_max(axis) * 1e9, ltv_nm[axis], 0.1 * ltv_nm[axis]) << "axis " << axis;
   }
   // The profile: Ω_β below Ω*_LTI (10–20 %), Ω_α above it at every α-segment.
   EXPECT_LT(result_->profile.beta_hz, result_->lti_bandwidth_hz);
