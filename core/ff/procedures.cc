@@ -299,11 +299,17 @@ CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::ve
       process = loops.process_sensitivity;
       noilc_weights = spec.noilc;
       if (spec.noilc_within_range && axis.simulator.input_range) {
-        std::vector<Signal> feedback_errors;  // nominal: e₀ = S r
-        for (const ScheduleEntry& s : schedule) feedback_errors.push_back(filter_causal(loops.sensitivity, s.reference->position));
+        std::vector<Signal> feedback_errors;  // nominal: e₀ = S r, each for its trials (at most 5)
+        std::vector<int> trials;
+        for (const ScheduleEntry& s : schedule) {
+          feedback_errors.push_back(filter_causal(loops.sensitivity, s.reference->position));
+          trials.push_back(std::min(s.iterations, 5));
+        }
         const InputRange& range = *axis.simulator.input_range;
         const Eigen::VectorXd limit = range.max.cwiseMin(-range.min);
-        noilc_choice = noilc_weights_within(*process, feedback_errors, limit, spec.noilc);
+        std::optional<NoilcNoise> noise;
+        if (axis.simulator.noise_std.size() == axis.plant.outputs()) noise = NoilcNoise{loops.sensitivity, axis.simulator.noise_std, 1};
+        noilc_choice = noilc_weights_within(*process, feedback_errors, limit, spec.noilc, trials, 0.8, noise);
         noilc_weights = noilc_choice->weights;
       }
     }

@@ -174,8 +174,9 @@ struct CompareSpec {
   int mdi_taps = 4;
   MdiStructure mdi_structure = MdiStructure::kShifted;
   /// When the axis's stage has an input range (axis.simulator.input_range): raise noilc.wu to the
-  /// smallest value that keeps NOILC's feedforward within 80 % of it on the nominal model
-  /// (noilc_weights_within over the schedule's references, 5 iterations each). With W_u = 0 the
+  /// smallest value that keeps NOILC's feedforward within 80 % of it on the nominal model, the
+  /// stage's sensor noise included (noilc_weights_within over the schedule's references, at most
+  /// 5 iterations each). With W_u = 0 the
   /// update inverts the last samples without bound (330 V against ±5 V on feng-piezo).
   bool noilc_within_range = true;
 };

@@ -13,6 +13,7 @@
 #include "core/common/error.h"
 #include "core/common/format.h"
 #include "core/signal/filter.h"
+#include "core/stage/virtual_stage.h"
 
 namespace fftune {
 namespace {
@@ -198,12 +199,26 @@ double hinf_norm_on_grid(const StateSpace& process) {
 
 NoilcWeightChoice noilc_weights_within(const StateSpace& process, const std::vector<Signal>& feedback_errors,
                                        const Eigen::Ref<const Eigen::VectorXd>& limit, const NoilcWeights& base, int iterations,
-                                       double margin) {
+                                       double margin, const std::optional<NoilcNoise>& noise) {
+  FFTUNE_CHECK_ARG(iterations >= 1, "iterations", "must be >= 1");
+  return noilc_weights_within(process, feedback_errors, limit, base, std::vector<int>(feedback_errors.size(), iterations), margin, noise);
+}
+
+NoilcWeightChoice noilc_weights_within(const StateSpace& process, const std::vector<Signal>& feedback_errors,
+                                       const Eigen::Ref<const Eigen::VectorXd>& limit, const NoilcWeights& base,
+                                       const std::vector<int>& iterations, double margin, const std::optional<NoilcNoise>& noise) {
   FFTUNE_CHECK_ARG(limit.size() == process.inputs() && (limit.array() > 0.0).all() && limit.allFinite(), "limit",
                    "needs one positive limit per input (" + std::to_string(process.inputs()) + ")");
   FFTUNE_CHECK_ARG(margin > 0.0 && margin <= 1.0, "margin", "must be in (0, 1], got " + format_number(margin));
-  FFTUNE_CHECK_ARG(iterations >= 1, "iterations", "must be >= 1");
   FFTUNE_CHECK_ARG(!feedback_errors.empty(), "e", "no error to predict from");
+  FFTUNE_CHECK_ARG(iterations.size() == feedback_errors.size() &&
+                       std::all_of(iterations.begin(), iterations.end(), [](int n) { return n >= 1; }),
+                   "iterations", "needs one count >= 1 per error");
+  if (noise) {
+    FFTUNE_CHECK_ARG(noise->std.size() == process.outputs() && noise->sensitivity.inputs() == process.outputs() &&
+                         noise->sensitivity.outputs() == process.outputs() && (noise->std.array() >= 0.0).all(),
+                     "noise", "needs an outputs × outputs sensitivity and one σ ≥ 0 per output");
+  }
   const double scale = base.we * std::pow(hinf_norm_on_grid(process), 2);
   std::vector<double> grid;
   if (base.wu > 0) grid.push_back(base.wu);
@@ -218,11 +233,19 @@ NoilcWeightChoice noilc_weights_within(const StateSpace& process, const std::vec
     // The predicted peak |u_k,i| / limit_i over the schedule.
     double worst = 0.0;
     Signal u = Signal::zeros(feedback_errors.front().length(), process.inputs(), feedback_errors.front().sample_time_s());
-    for (const Signal& e0 : feedback_errors) {
+    std::uint64_t draw = 0;
+    for (std::size_t j = 0; j < feedback_errors.size(); ++j) {
+      const Signal& e0 = feedback_errors[j];
       require_compatible(e0, u, "e");
       Signal e(e0.samples() - filter_causal(process, u).samples(), e0.sample_time_s());
-      for (int i = 0; i < iterations; ++i) {
-        const Signal next = noilc_update(process, u, e, w);
+      for (int i = 0; i < iterations[j]; ++i) {
+        Signal measured = e;
+        if (noise && noise->std.maxCoeff() > 0.0) {
+          Eigen::MatrixXd v = seeded_normal(e.length(), e.channels(), noise->seed + draw++);
+          for (Eigen::Index c = 0; c < v.cols(); ++c) v.col(c) *= noise->std(c);
+          measured = Signal(e.samples() - filter_causal(noise->sensitivity, Signal(v, e.sample_time_s())).samples(), e.sample_time_s());
+        }
+        const Signal next = noilc_update(process, u, measured, w);
         const Signal du(next.samples() - u.samples(), u.sample_time_s());
         e = Signal(e.samples() - filter_causal(process, du).samples(), e.sample_time_s());
         u = next;

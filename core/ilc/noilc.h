@@ -13,6 +13,8 @@
 /// every output (else the smallest is used); u_i and e_i of equal length N.
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "core/lti/state_space.h"
@@ -69,10 +71,26 @@ struct NoilcWeightChoice {
 /// The margin leaves the feedback controller its share of the range. A prediction, from the
 /// nominal model: the stage may still saturate, and says so (TrialSignals::saturated_samples).
 /// If no grid value keeps it in range, the largest is returned with within = false.
+///
+/// Sensor noise: with `noise` set, each predicted iteration learns from e + S n, n white with the
+/// stage's σ per output (seeded: the same draws for every grid value) and S the loop's sensitivity
+/// — what the measured error holds. A near-exact inverse learns the noise too, and its input then
+/// grows like a random walk of SP⁻¹ S n (on boeren-two-mass, σ = 2 mrad, to kN m within two
+/// iterations at ρ = 10⁻¹²); the prediction sees that.
+struct NoilcNoise {
+  StateSpace sensitivity;    ///< S: sensor noise → measured error (outputs → outputs)
+  Eigen::VectorXd std;       ///< σ per output
+  std::uint64_t seed = 1;
+};
 /// @throws InvalidArgument("limit") unless one positive limit per input; ("margin") unless in
-///         (0, 1]; ("iterations") unless ≥ 1; as noilc_update.
+///         (0, 1]; ("iterations") unless ≥ 1; ("noise") on a size mismatch; as noilc_update.
 NoilcWeightChoice noilc_weights_within(const StateSpace& process, const std::vector<Signal>& feedback_errors,
                                        const Eigen::Ref<const Eigen::VectorXd>& limit, const NoilcWeights& base, int iterations = 5,
-                                       double margin = 0.8);
+                                       double margin = 0.8, const std::optional<NoilcNoise>& noise = std::nullopt);
+/// The same with a number of iterations per error (a schedule: so many trials on each reference).
+/// @throws InvalidArgument("iterations") unless one count ≥ 1 per error.
+NoilcWeightChoice noilc_weights_within(const StateSpace& process, const std::vector<Signal>& feedback_errors,
+                                       const Eigen::Ref<const Eigen::VectorXd>& limit, const NoilcWeights& base,
+                                       const std::vector<int>& iterations, double margin, const std::optional<NoilcNoise>& noise);
 
 }  // namespace fftune

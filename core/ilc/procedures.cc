@@ -30,8 +30,8 @@ Outcome learn(const AxisModel& axis, Stage& stage, const Reference& reference, c
   IlcLearner learner(axis, reference, s);
   const std::vector<TrialSignals> trials = run_ilc(learner, stage, spec.iterations);
   Outcome o{learner.status(), learner.status_reason(), learner.history(), trials.back().e, learner.learned(), false, 0.0};
-  // Convergent: never diverged, and the last error is not growing (within 10 % of the best of
-  // the second half of the iterations).
+  // Convergent: never diverged, and the last error is not growing (at most 1.5× the best of the
+  // second half of the iterations).
   o.converged = learner.status() != IlcStatus::kDiverged;
   if (o.converged && o.history.size() >= 4) {
     double best = 1e300;

@@ -288,7 +288,9 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
           const Signal e0 = filter_causal(loops.sensitivity, Signal(r, model.sample_time_s));
           const InputRange& range = *model.simulator.input_range;
           const NoilcWeightChoice c = core_call([&] {
-            return noilc_weights_within(loops.process_sensitivity, {e0}, range.max.cwiseMin(-range.min), weights);
+            std::optional<NoilcNoise> noise;
+            if (model.simulator.noise_std.size() == model.plant.outputs()) noise = NoilcNoise{loops.sensitivity, model.simulator.noise_std, 1};
+            return noilc_weights_within(loops.process_sensitivity, {e0}, range.max.cwiseMin(-range.min), weights, 5, 0.8, noise);
           });
           weights = c.weights;
           weights_json = {{"chosen_within_range", true}, {"relative_wu", c.relative_wu},

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "core/ff/controller.h"
 #include "core/inversion/approximate_inverse.h"
 #include "core/lti/conversions.h"
@@ -166,6 +168,52 @@ TEST(CompareTest, Seed003OrderingsOnVaryingReferences) {
   EXPECT_TRUE(throws_invalid([&] { compare_methods(axis, stage, {{&r1, 1}}, CompareSpec{{"mdi", "mdi"}, {}, 4}, nullptr); }, "methods", "twice"));
   const Reference shorter = triangle_reference({0.1, 2e-6, 1, 0.01, 0.03}, T);
   EXPECT_TRUE(throws_invalid([&] { compare_methods(axis, stage, {{&r1, 1}, {&shorter, 1}}, CompareSpec{{"noilc"}, {}, 4}, nullptr); }, "schedule"));
+}
+
+// Seed 003's simulation case on boeren-two-mass (σ = 2 mrad): ten random fourth-order references,
+// the reference changing after every iteration (r 12–14 rad, v 9–10 rad/s, a 9–10 rad/s², j 23–25
+// rad/s³ as read from the paper's garbled units; snap 200 rad/s⁴ chosen; seeded), n = 4. The
+// paper: "for C1, C3 and C4 the curves are smooth from i = 2 to i = 10, whereas the curves with C2
+// shake fiercely". Measured: ZPETC, the IV basis and MDI at the 2 mrad noise floor (1.98–2.09) from
+// iteration 2 on; NOILC 2.7, 9.0, 3.5, 15, 14, 6.3, 3.3, 16, 12 mrad. "C4 superior to C3" does not
+// show: the true plant is the nominal one and these slow moves hardly excite the 16 / 29 Hz modes,
+// so both sit at the noise floor. NOILC's W_u is chosen with the sensor noise in the prediction
+// (ρ = 10⁻⁵); without it (ρ = 10⁻¹²) NOILC learned the noise and drove the ±10 N m motor into its
+// limit within two iterations.
+TEST(CompareTest, Seed003SimulationCaseOnTheTwoMass) {
+  const AxisModel axis = boeren_two_mass();
+  const double T = axis.sample_time_s;
+  std::mt19937_64 rng(3);
+  auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  std::vector<FourthOrderSpec> specs;
+  for (int i = 0; i < 10; ++i) specs.push_back({uniform(12, 14), uniform(9, 10), uniform(9, 10), uniform(23, 25), 200.0, 0.05, 0.5});
+  Eigen::Index N = 0;
+  for (const auto& s : specs) N = std::max(N, plan_fourth_order(s, T).reference.length());
+  std::vector<Reference> refs;  // padded at rest to one length (NOILC carries its signal over)
+  for (FourthOrderSpec s : specs) {
+    s.dwell_s += static_cast<double>(N - plan_fourth_order(s, T).reference.length()) * T;
+    refs.push_back(plan_fourth_order(s, T).reference);
+  }
+  std::vector<ScheduleEntry> schedule;
+  for (const Reference& r : refs) schedule.push_back({&r, 1});
+  VirtualStage stage(axis.simulator);
+  CompareSpec spec;
+  spec.methods = {"zpetc", "noilc", "iv", "mdi"};
+  const CompareResult c = compare_methods(axis, stage, schedule, spec, nullptr);
+  ASSERT_EQ(c.iterations.size(), 10u);
+  double noilc_max = 0.0, noilc_min = 1e300;
+  for (std::size_t i = 1; i < 10; ++i) {
+    const auto& row = c.iterations[i];
+    for (const char* m : {"zpetc", "iv", "mdi"}) EXPECT_NEAR(row.rms.at(m), 2.0e-3, 0.2e-3) << m << " iteration " << i + 1;
+    noilc_max = std::max(noilc_max, row.rms.at("noilc"));
+    noilc_min = std::min(noilc_min, row.rms.at("noilc"));
+    for (const auto& [m, n] : row.saturated_samples) EXPECT_EQ(n, 0) << m << " iteration " << i + 1;
+  }
+  EXPECT_GT(noilc_max, 5.0 * 2.0e-3);   // it shakes …
+  EXPECT_GT(noilc_max, 3.0 * noilc_min);
+  EXPECT_LT(noilc_max, 0.5 * c.iterations[0].rms.at("noilc"));  // … but stays below feedback alone
+  ASSERT_TRUE(c.noilc_choice.has_value());
+  EXPECT_NEAR(c.noilc_choice->relative_wu, 1e-5, 1e-17);
 }
 
 // Task by task with the exact-in-basis plant: the tuner reaches θ° after one task and stays.

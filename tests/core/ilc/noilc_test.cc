@@ -98,8 +98,8 @@ TEST(Noilc, WeightsWithinTheActuatorRangeBoundTheInputOnFengPiezo) {
 }
 
 // Riccati = lifted oracle at the weights the product uses: compare's choice within the input
-// range on each SISO preset (short references, the oracle is O(N³)), and that choice plus a
-// W_du as a user may add. Measured agreement 1e-9 … 3e-10 relative.
+// range on each SISO preset, sensor noise included (short references, the oracle is O(N³)), and
+// that choice plus a W_du as a user may add. Measured agreement 1e-9 … 3e-10 relative.
 TEST(Noilc, RiccatiEqualsTheLiftedOracleAtTheWeightsChosenForEachPreset) {
   struct Case {
     AxisModel axis;
@@ -114,7 +114,9 @@ TEST(Noilc, RiccatiEqualsTheLiftedOracleAtTheWeightsChosenForEachPreset) {
     ASSERT_LE(c.reference.length(), 700) << c.axis.name;
     const LoopSystems loops = loop_systems(c.axis.plant, c.axis.feedback);
     const Signal e0 = filter_causal(loops.sensitivity, c.reference.position);
-    const NoilcWeightChoice choice = noilc_weights_within(loops.process_sensitivity, {e0}, c.axis.simulator.input_range->max, {});
+    // As compare chooses them: the stage's sensor noise in the prediction.
+    const NoilcWeightChoice choice = noilc_weights_within(loops.process_sensitivity, {e0}, c.axis.simulator.input_range->max, {}, 5, 0.8,
+                                                          NoilcNoise{loops.sensitivity, c.axis.simulator.noise_std, 1});
     EXPECT_TRUE(choice.within) << c.axis.name;
     const Signal u(1e-3 * c.axis.simulator.input_range->max(0) * seeded_normal(c.reference.length(), 1, 5), c.axis.sample_time_s);
     for (NoilcWeights w : {choice.weights, NoilcWeights{choice.weights.we, choice.weights.wu, 1e3 * choice.weights.wu}}) {
