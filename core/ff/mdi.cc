@@ -12,6 +12,7 @@
 #include "core/ff/loop_inverse.h"
 #include "core/inversion/approximate_inverse.h"
 #include "core/lti/conversions.h"
+#include "core/lti/delay.h"
 #include "core/lti/interconnect.h"
 #include "core/lti/polynomial.h"
 #include "core/lti/transfer_function.h"
@@ -109,20 +110,33 @@ Eigen::MatrixXd toeplitz(const Eigen::VectorXd& h) {
 
 }  // namespace
 
-MdiModelPart mdi_model_part(const StateSpace& nominal_plant, double radius) {
+std::string to_string(MdiStructure structure) { return structure == MdiStructure::kLiteral ? "literal" : "shifted"; }
+
+MdiStructure mdi_structure_from_string(const std::string& name) {
+  if (name == "literal") return MdiStructure::kLiteral;
+  if (name == "shifted") return MdiStructure::kShifted;
+  throw InvalidArgument("structure", "expected literal or shifted, got '" + name + "'");
+}
+
+MdiModelPart mdi_model_part(const StateSpace& nominal_plant, double radius, MdiStructure structure) {
   FFTUNE_CHECK_ARG(nominal_plant.is_siso(), "plant", "MDI-ILC is SISO (seed 003)");
   FFTUNE_CHECK_ARG(nominal_plant.states() >= 1, "plant", "the plant has no poles: C_mb = A/(z^d B_s) is undefined");
   const CancellableInverse inv = cancellable_inverse(nominal_plant, radius);
-  // G₀ = A/(z^{r+n_u} B_s) = k G_c, and deg A − deg B_s = r + n_u.
+  // k G_c = A/(z^{r+n_u} B_s), and deg A − deg B_s = r + n_u: the shifted G₀. The literal one is
+  // one sample later.
   const StateSpace& Gc = inv.causal;
   StateSpace g0(Gc.A(), Gc.B(), inv.plant_gain * Gc.C(), inv.plant_gain * Gc.D(), Gc.time_base());
-  const int delay = inv.relative_degree + static_cast<int>(inv.uncancelled_zeros.size());
+  const int excess = inv.relative_degree + static_cast<int>(inv.uncancelled_zeros.size());
+  const int d = structure == MdiStructure::kLiteral ? excess : excess - 1;
+  FFTUNE_CHECK_ARG(d >= 0, "structure",
+                   "the shifted structure needs deg A > deg B_s (C_mb = A/(z^d B_s) with d = " + std::to_string(excess) + " − 1 < 0)");
+  if (structure == MdiStructure::kLiteral) g0 = series(g0, delay_chain(1, 1, Gc.time_base()));
   Zpk shown = Zpk(Eigen::VectorXcd(0), Eigen::VectorXcd(0), 1.0, Gc.time_base());
   try {
     shown = factored_form(g0).zpk;
   } catch (const NumericalFailure&) {  // the display form only
   }
-  return MdiModelPart{std::move(shown), delay - 1, inv.uncancelled_zeros, inv.plant_gain, std::move(g0)};
+  return MdiModelPart{std::move(shown), d, inv.uncancelled_zeros, inv.plant_gain, std::move(g0)};
 }
 
 StateSpace MdiModelPart::g0_system() const { return realization ? *realization : to_state_space(g0); }

@@ -12,6 +12,7 @@
 #include "core/inversion/approximate_inverse.h"
 #include "core/lti/interconnect.h"
 #include "core/metrics/metrics.h"
+#include "core/signal/filter.h"
 
 namespace fftune {
 
@@ -139,7 +140,7 @@ IterativeTuner::IterativeTuner(const AxisModel& axis, TuningSpec spec) : axis_(&
                    "IV and MDI tuning assume parallel feedforward (u = C_fb e + C_ff r)");
   if (spec_.method == TuningMethod::kMdi) {
     validate(spec_.mdi);
-    model_ = mdi_model_part(axis.plant);
+    model_ = mdi_model_part(axis.plant, 1.0, spec_.mdi.structure);
     theta_ = Eigen::VectorXd::Zero(spec_.mdi.taps);
   } else {
     validate(spec_.iv);
@@ -155,7 +156,12 @@ FeedforwardController IterativeTuner::controller() const {
 
 void IterativeTuner::submit(const TrialSignals& trial, int reference_index) {
   const auto [rms, mx] = rms_max(trial.e);
-  TuningIteration it{static_cast<int>(history_.size()), reference_index, rms, mx, theta_, 0.0};
+  TuningIteration it;
+  it.iteration = static_cast<int>(history_.size());
+  it.reference_index = reference_index;
+  it.rms = rms;
+  it.max_abs = mx;
+  it.theta = theta_;
   if (model_) {
     const MdiUpdate up = mdi_update(axis_->feedback, MdiController{*model_, theta_}, trial.r, trial.y, trial.e, spec_.mdi);
     it.condition_number = up.condition_number;
@@ -163,6 +169,12 @@ void IterativeTuner::submit(const TrialSignals& trial, int reference_index) {
   } else {
     const IvUpdate up = iv_update(axis_->feedback, theta_, trial.r, trial.y, trial.e, spec_.iv);
     it.condition_number = up.fit.condition_number;
+    it.standard_errors = up.fit.standard_errors;
+    it.noise_std = up.noise_std;
+    it.bootstrap_iterations = up.bootstrap_iterations;
+    it.bootstrap_converged = up.bootstrap_converged;
+    it.bootstrap_change_se = up.bootstrap_change_se;
+    it.warning = up.warning;
     theta_ = up.theta_next;
   }
   history_.push_back(std::move(it));
@@ -278,6 +290,8 @@ CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::ve
   std::map<std::string, IterativeTuner> tuners;
   std::optional<Signal> noilc_u;
   std::optional<StateSpace> process;
+  NoilcWeights noilc_weights = spec.noilc;
+  std::optional<NoilcWeightChoice> noilc_choice;
   // "ilc": seed 000's model-inversion ILC (T_c^{-1} u_fb, NMPZITC), its learned signal carried
   // across reference changes like NOILC's (a new learner on the new reference starts from it).
   bool use_ilc = false;
@@ -304,7 +318,23 @@ CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::ve
     }
     if (m == "noilc") {
       noilc_u = Signal::zeros(schedule.front().reference->length(), 1, T);
-      process = loop_systems(axis.plant, axis.feedback).process_sensitivity;
+      const LoopSystems loops = loop_systems(axis.plant, axis.feedback);
+      process = loops.process_sensitivity;
+      noilc_weights = spec.noilc;
+      if (spec.noilc_within_range && axis.simulator.input_range) {
+        std::vector<Signal> feedback_errors;  // nominal: e₀ = S r, each for its trials (at most 5)
+        std::vector<int> trials;
+        for (const ScheduleEntry& s : schedule) {
+          feedback_errors.push_back(filter_causal(loops.sensitivity, s.reference->position));
+          trials.push_back(std::min(s.iterations, 5));
+        }
+        const InputRange& range = *axis.simulator.input_range;
+        const Eigen::VectorXd limit = range.max.cwiseMin(-range.min);
+        std::optional<NoilcNoise> noise;
+        if (axis.simulator.noise_std.size() == axis.plant.outputs()) noise = NoilcNoise{loops.sensitivity, axis.simulator.noise_std, 1};
+        noilc_choice = noilc_weights_within(*process, feedback_errors, limit, spec.noilc, trials, 0.8, noise);
+        noilc_weights = noilc_choice->weights;
+      }
     }
     if (m == "ilc") use_ilc = true;
     if (m == "basis" || m == "iv" || m == "mdi" || m == "basis_ls" || m == "mdi_ls") {
@@ -317,28 +347,37 @@ CompareResult compare_methods(const AxisModel& axis, Stage& stage, const std::ve
         ts.mdi.estimator = BasisEstimator::kLeastSquares;
       }
       ts.mdi.taps = spec.mdi_taps;
+      ts.mdi.structure = spec.mdi_structure;
       tuners.emplace(m, IterativeTuner(axis, ts));
     }
   }
   CompareResult out;
+  out.noilc_weights = noilc_weights;
+  out.noilc_choice = noilc_choice;
   const int total = schedule_length(schedule);
   int iteration = 0;
   for (std::size_t s = 0; s < schedule.size(); ++s) {
     const Reference& r = *schedule[s].reference;
     for (int i = 0; i < schedule[s].iterations; ++i, ++iteration) {
-      CompareIteration row{iteration, static_cast<int>(s), {}, {}};
+      CompareIteration row;
+      row.iteration = iteration;
+      row.reference_index = static_cast<int>(s);
       const std::uint64_t seed = 1000003ull * static_cast<std::uint64_t>(iteration + 1);  // same noise for every method
       auto record = [&](const std::string& m, const TrialSignals& t) {
         const auto [rms, mx] = rms_max(t.e);
         row.rms[m] = rms;
         row.max_abs[m] = mx;
+        row.max_u[m] = t.command_peak.size() > 0 ? t.command_peak.maxCoeff()
+                       : t.u_ff.length() == t.u_fb.length() ? (t.u_fb.samples() + t.u_ff.samples()).cwiseAbs().maxCoeff()
+                                                            : t.u_fb.samples().cwiseAbs().maxCoeff();
+        row.saturated_samples[m] = t.saturated_samples.size() > 0 ? t.saturated_samples.sum() : 0;
         if (iteration + 1 == total) out.last_errors.insert_or_assign(m, t.e);
       };
       for (const auto& [m, c] : fixed) record(m, run_controller(c, stage, r, seed));
       if (noilc_u) {
         const TrialSignals t = stage.run({r.position, *noilc_u, seed});
         record("noilc", t);
-        noilc_u = noilc_update(*process, *noilc_u, t.e, spec.noilc);
+        noilc_u = noilc_update(*process, *noilc_u, t.e, noilc_weights);
       }
       if (use_ilc) {
         if (i == 0) {

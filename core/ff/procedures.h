@@ -23,6 +23,7 @@
 #include "core/ff/least_squares.h"
 #include "core/ff/mdi.h"
 #include "core/ilc/learner.h"
+#include "core/ilc/noilc.h"
 #include "core/ilc/procedures.h"
 #include "core/presets/presets.h"
 #include "core/stage/stage.h"
@@ -100,6 +101,13 @@ struct TuningIteration {
   double rms = 0.0, max_abs = 0.0;
   Eigen::VectorXd theta;       ///< the parameters the task ran with
   double condition_number = 0.0;  ///< of the update computed from this task
+  // The IV / basis update computed from this task (empty / 0 for MDI):
+  Eigen::VectorXd standard_errors{};  ///< of θ^Δ (IvUpdate::fit.standard_errors)
+  double noise_std = 0.0;            ///< IvUpdate::noise_std
+  int bootstrap_iterations = 0;
+  bool bootstrap_converged = false;
+  double bootstrap_change_se = 0.0;
+  std::string warning{};             ///< IvUpdate::warning
 };
 
 /// The state of one tuning run: the current θ, and the update from each measured task.
@@ -175,15 +183,29 @@ struct CompareSpec {
   std::vector<std::string> methods;
   NoilcWeights noilc;
   int mdi_taps = 4;
+  MdiStructure mdi_structure = MdiStructure::kShifted;
+  /// When the axis's stage has an input range (axis.simulator.input_range): raise noilc.wu to the
+  /// smallest value that keeps NOILC's feedforward within 80 % of it on the nominal model, the
+  /// stage's sensor noise included (noilc_weights_within over the schedule's references, at most
+  /// 5 iterations each). With W_u = 0 the
+  /// update inverts the last samples without bound (330 V against ±5 V on feng-piezo).
+  bool noilc_within_range = true;
 };
 
 struct CompareIteration {
   int iteration = 0;
   int reference_index = 0;
   std::map<std::string, double> rms, max_abs;
+  /// Per method: the largest |u| commanded (u_fb + u_ff, over inputs and samples; input unit)
+  /// and the samples the stage clipped (0 without an input range).
+  std::map<std::string, double> max_u;
+  std::map<std::string, int> saturated_samples;
 };
 
 struct CompareResult {
+  /// The NOILC weights used (noilc, or as chosen within the input range) and the choice.
+  NoilcWeights noilc_weights;
+  std::optional<NoilcWeightChoice> noilc_choice;
   std::vector<CompareIteration> iterations;
   std::map<std::string, Signal> last_errors;   ///< each method's error in the last iteration
   std::map<std::string, FeedforwardController> controllers;  ///< final controllers (not noilc)

@@ -197,7 +197,24 @@ JobSchemas iv_tuning() {
   })json"));
   Json result = schema(kTuningResult);
   result["properties"]["terms"] = schema(R"json({"@": "BasisTerms", "description": "the basis terms θ belongs to, in its order"})json");
+  result["properties"]["updates"] = schema(R"json({
+    "type": "array", "description": "the update computed from each task (one per history row)",
+    "items": {"type": "object", "additionalProperties": false,
+              "required": ["iteration", "standard_errors", "noise_std", "bootstrap_iterations", "bootstrap_converged", "bootstrap_change_se"],
+              "properties": {
+                "iteration": {"type": "integer", "minimum": 0},
+                "standard_errors": {"type": "array", "items": {"@": "Real"},
+                                    "description": "of θ^Δ per term (SI units), right under IV: the coloured residual of the loop (docs/algorithms.md); least squares: the white-residual formula"},
+                "noise_std": {"@": "Real", "description": "σ of the white sensor noise the residual implies (output unit); null for least squares"},
+                "bootstrap_iterations": {"type": "integer", "minimum": 1, "description": "solves done (≤ M)"},
+                "bootstrap_converged": {"type": "boolean", "description": "the last solve changed θ^Δ by ≤ 1e-6 relative within M"},
+                "bootstrap_change_se": {"@": "Real", "description": "the last solve's change in units of the standard errors"}}}
+  })json");
+  result["properties"]["warnings"] = schema(R"json({"type": "array", "items": {"type": "string"},
+    "description": "e.g. a task whose instrument bootstrap stopped at M without converging"})json");
   result["required"].push_back("terms");
+  result["required"].push_back("updates");
+  result["required"].push_back("warnings");
   return {params, result};
 }
 
@@ -207,7 +224,9 @@ JobSchemas mdi_ilc() {
     "taps": {"type": "integer", "minimum": 1, "maximum": 64, "default": 4, "description": "FIR taps n"},
     "we": {"type": "number", "exclusiveMinimum": 0, "default": 1, "description": "error weight"},
     "wu": {"type": "number", "minimum": 0, "default": 0, "description": "input weight"},
-    "wdu": {"type": "number", "minimum": 0, "default": 0, "description": "input-change weight"}
+    "wdu": {"type": "number", "minimum": 0, "default": 0, "description": "input-change weight"},
+    "structure": {"enum": ["shifted", "literal"], "default": "shifted",
+                  "description": "literal: C_mb = A/(z^d B_s) with d = deg A − deg B_s (seed 003 eq. 16, 33) and taps z^-1 … z^-n (eq. 17); shifted: the same taps one sample earlier (d one less), the default: on feng-piezo the paper's IV estimator diverges with the literal form (docs/reproductions.md)"}
   })json"));
   return {params, schema(kTuningResult)};
 }
@@ -227,7 +246,10 @@ JobSchemas compare() {
       "we": {"type": "number", "default": 1, "description": "NOILC error weight"},
       "wu": {"type": "number", "default": 0, "description": "NOILC input weight"},
       "wdu": {"type": "number", "default": 0, "description": "NOILC input-change weight"},
-      "taps": {"type": "integer", "minimum": 1, "maximum": 64, "default": 4, "description": "MDI FIR taps"}
+      "taps": {"type": "integer", "minimum": 1, "maximum": 64, "default": 4, "description": "MDI FIR taps"},
+      "mdi_structure": {"enum": ["shifted", "literal"], "default": "shifted", "description": "MDI structure, as mdi_ilc's structure"},
+      "noilc_within_range": {"type": "boolean", "default": true,
+                             "description": "raise NOILC's wu to the smallest value (10^-12 … 1 × we ‖SP‖²∞) that keeps its feedforward within 80 % of the axis's input range on the nominal model (with wu = wdu = 0 the update inverts the trial's last samples without bound)"}
     }
   })json"),
           schema(R"json({
@@ -239,7 +261,16 @@ JobSchemas compare() {
                      "items": {"type": "object", "required": ["iteration", "reference_id", "rms", "max"], "additionalProperties": false,
                                "properties": {"iteration": {"type": "integer", "minimum": 0}, "reference_id": {"@": "Id"},
                                               "rms": {"type": "object", "additionalProperties": {"@": "Real"}, "description": "per method: RMS error (output unit)"},
-                                              "max": {"type": "object", "additionalProperties": {"@": "Real"}, "description": "per method: max |e| (output unit)"}}}},
+                                              "max": {"type": "object", "additionalProperties": {"@": "Real"}, "description": "per method: max |e| (output unit)"},
+                                              "max_u": {"type": "object", "additionalProperties": {"@": "Real"}, "description": "per method: the largest |u_fb + u_ff| commanded (input unit)"},
+                                              "saturated_samples": {"type": "object", "additionalProperties": {"type": "integer", "minimum": 0}, "description": "per method: samples the stage's amplifier clipped"}}}},
+      "noilc_weights": {"type": "object", "additionalProperties": false, "required": ["we", "wu", "wdu", "chosen_within_range"],
+                        "description": "with noilc: the weights it ran with",
+                        "properties": {"we": {"type": "number"}, "wu": {"type": "number"}, "wdu": {"type": "number"},
+                                       "chosen_within_range": {"type": "boolean", "description": "wu was chosen against the axis's input range"},
+                                       "relative_wu": {"type": "number", "description": "wu / (we ‖SP‖²∞)"},
+                                       "predicted_peak_fraction": {"type": "number", "description": "the predicted max |u_ff| / the range (nominal model)"},
+                                       "within": {"type": "boolean", "description": "the prediction stayed within 80 % of the range"}}},
       "controller_ids": {"type": "object", "additionalProperties": {"@": "Id"},
                          "description": "per method, the stored final controller (every method but noilc and ilc)"},
       "plots": {"type": "array", "items": {"enum": ["iterations", "errors", "bode"]}}

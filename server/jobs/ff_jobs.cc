@@ -69,6 +69,13 @@ BasisEstimator estimator_from(const Json& p) {
   throw ApiError::bad_request("expected instrumental_variable or least_squares", "params.estimator");
 }
 
+MdiStructure mdi_structure_from(const Json& p, const std::string& field) {
+  const std::string v = optional_string(p, field, "params").value_or(to_string(MdiSettings{}.structure));
+  if (v == "literal") return MdiStructure::kLiteral;
+  if (v == "shifted") return MdiStructure::kShifted;
+  throw ApiError::bad_request("expected literal or shifted", "params." + field);
+}
+
 /// A schedule: either "schedule": [{reference_id, iterations}] or reference_id + iterations.
 struct LoadedSchedule {
   std::vector<AxisAndReference> references;
@@ -638,6 +645,7 @@ JobKind tuning_kind(App& app, TuningMethod method) {
           MdiSettings m{static_cast<int>(optional_integer(p, "taps", "params", 1, 64).value_or(4)), optional_number(p, "we", "params").value_or(1.0),
                         optional_number(p, "wu", "params").value_or(0.0), optional_number(p, "wdu", "params").value_or(0.0)};
           core_call([&] { validate(m); });
+          mdi_structure_from(p, "structure");
         } else {
           terms_from(p, "terms", {});
           optional_integer(p, "bootstrap_iterations", "params", 1, 100);
@@ -656,7 +664,7 @@ JobKind tuning_kind(App& app, TuningMethod method) {
         spec.iv.bootstrap_iterations = static_cast<int>(optional_integer(p, "bootstrap_iterations", "params", 1, 100).value_or(10));
         spec.mdi = MdiSettings{static_cast<int>(optional_integer(p, "taps", "params", 1, 64).value_or(4)), optional_number(p, "we", "params").value_or(1.0),
                                optional_number(p, "wu", "params").value_or(0.0), optional_number(p, "wdu", "params").value_or(0.0),
-                               spec.mdi.estimator};
+                               spec.mdi.estimator, mdi_structure_from(p, "structure")};
         spec.u_limit = optional_number(p, "u_limit", "params").value_or(1e300);
         VirtualStage stage = job_stage(*axis.model, ctx.job().id);
         IterativeTuner tuner = core_call([&] { return IterativeTuner(*axis.model, spec); });
@@ -685,6 +693,18 @@ JobKind tuning_kind(App& app, TuningMethod method) {
         if (!mdi) {
           result["terms"] = Json::array();
           for (BasisTerm b : terms) result["terms"].push_back(to_string(b));
+          // Each task's update: its uncertainty (right under IV, core/ff/iv_tuning.h) and whether
+          // the instrument bootstrap converged within M.
+          Json updates = Json::array(), warnings = Json::array();
+          for (const TuningIteration& it : tuner.history()) {
+            updates.push_back({{"iteration", it.iteration}, {"standard_errors", vector_to_json(it.standard_errors)},
+                               {"noise_std", it.noise_std},
+                               {"bootstrap_iterations", it.bootstrap_iterations}, {"bootstrap_converged", it.bootstrap_converged},
+                               {"bootstrap_change_se", it.bootstrap_change_se}});
+            if (!it.warning.empty()) warnings.push_back("task " + std::to_string(it.iteration) + ": " + it.warning);
+          }
+          result["updates"] = updates;
+          result["warnings"] = warnings;
         }
         return JobOutput{result, {{"final_error", t.e}}};
       },
@@ -718,6 +738,8 @@ JobKind compare_kind(App& app) {
           if (!p["methods"][i].is_string()) throw ApiError::bad_request("must be a method name", "params.methods[" + std::to_string(i) + "]");
         const auto methods = p["methods"].get<std::vector<std::string>>();
         core_call([&] { validate_methods(methods); });
+        optional_bool(p, "noilc_within_range", "params");
+        mdi_structure_from(p, "mdi_structure");
         const bool carries = std::find(methods.begin(), methods.end(), "noilc") != methods.end() ||
                              std::find(methods.begin(), methods.end(), "ilc") != methods.end();
         if (carries)
@@ -738,12 +760,14 @@ JobKind compare_kind(App& app) {
         spec.noilc = NoilcWeights{optional_number(p, "we", "params").value_or(1.0), optional_number(p, "wu", "params").value_or(0.0),
                                   optional_number(p, "wdu", "params").value_or(0.0)};
         spec.mdi_taps = static_cast<int>(optional_integer(p, "taps", "params", 1, 64).value_or(4));
+        spec.mdi_structure = mdi_structure_from(p, "mdi_structure");
+        spec.noilc_within_range = optional_bool(p, "noilc_within_range", "params").value_or(true);
         VirtualStage stage = job_stage(*axis.model, ctx.job().id);
         const CompareResult r = core_call([&] { return compare_methods(*axis.model, stage, s.entries(), spec, progress_of(ctx)); });
         Json iterations = Json::array();
         for (const auto& it : r.iterations) {
           iterations.push_back({{"iteration", it.iteration}, {"reference_id", s.references[static_cast<std::size_t>(it.reference_index)].reference.id},
-                                {"rms", it.rms}, {"max", it.max_abs}});
+                                {"rms", it.rms}, {"max", it.max_abs}, {"max_u", it.max_u}, {"saturated_samples", it.saturated_samples}});
         }
         Json ids = Json::object();
         for (const auto& [m, c] : r.controllers) {
@@ -754,6 +778,15 @@ JobKind compare_kind(App& app) {
         JobOutput out;
         for (const auto& [m, e] : r.last_errors) out.signals.push_back({"error_" + m, e});
         out.result = {{"methods", spec.methods}, {"iterations", iterations}, {"controller_ids", ids}, {"plots", {"iterations", "errors", "bode"}}};
+        if (std::find(spec.methods.begin(), spec.methods.end(), "noilc") != spec.methods.end()) {
+          Json w = {{"we", r.noilc_weights.we}, {"wu", r.noilc_weights.wu}, {"wdu", r.noilc_weights.wdu}, {"chosen_within_range", r.noilc_choice.has_value()}};
+          if (r.noilc_choice) {
+            w["relative_wu"] = r.noilc_choice->relative_wu;
+            w["predicted_peak_fraction"] = r.noilc_choice->predicted_peak_fraction;
+            w["within"] = r.noilc_choice->within;
+          }
+          out.result["noilc_weights"] = w;
+        }
         return out;
       },
       [&app](const Json& p) {

@@ -555,6 +555,19 @@ TEST_F(FfApiTest, IvTuningOnFengPiezoRunsTheWholeSchedule) {
   // θ_position ≈ 1 / the plant's static gain: far from zero.
   EXPECT_GT(r["theta"][0].get<double>(), 0.0);
   EXPECT_LT(r["final"]["rms"].get<double>(), 0.5 * r["history"][0]["rms"].get<double>());
+  // Each update's uncertainty and its bootstrap: the first update's σ̂ is the preset's 1 nm sensor
+  // noise (±30 %); later residuals also hold the error the basis cannot follow (the resonance),
+  // so σ̂ only grows (conservative; measured 78–240 nm). Every bootstrap that stopped at M = 10 is
+  // named in the warnings.
+  ASSERT_EQ(r["updates"].size(), 7u);
+  EXPECT_NEAR(r["updates"][0]["noise_std"].get<double>(), 1e-9, 0.3e-9);
+  std::size_t stopped = 0;
+  for (const Json& u : r["updates"]) {
+    EXPECT_EQ(u["standard_errors"].size(), 3u);
+    EXPECT_GT(u["noise_std"].get<double>(), 0.7e-9) << u;
+    stopped += !u["bootstrap_converged"].get<bool>();
+  }
+  EXPECT_EQ(r["warnings"].size(), stopped);
   Json c = get(id_path("controllers", r["controller_id"]));
   EXPECT_EQ(c["kind"], "iv_basis");
   EXPECT_EQ(c["axis_id"], feng_);
@@ -637,7 +650,15 @@ TEST_F(FfApiTest, CompareOnFengPiezoGivesRmsAndMaxPerMethodAndIteration) {
       EXPECT_EQ(keys, expected) << what;
     }
     for (const auto& m : methods) EXPECT_LE(row["rms"][m].get<double>(), row["max"][m].get<double>()) << m;
+    // Every method within the piezo amplifier's ±5 V, NOILC included (its wu chosen for it).
+    for (const auto& m : methods) {
+      EXPECT_LT(row["max_u"][m].get<double>(), 5.0) << m;
+      EXPECT_EQ(row["saturated_samples"][m], 0) << m;
+    }
   }
+  EXPECT_EQ(r["noilc_weights"]["chosen_within_range"], true);
+  EXPECT_GT(r["noilc_weights"]["wu"].get<double>(), 0.0);
+  EXPECT_EQ(r["noilc_weights"]["within"], true);
   // Learning on a repeated reference lowers NOILC's error; MDI-LS (seed 003 Table 1) ends far below feedback alone.
   EXPECT_LT(r["iterations"][2]["rms"]["noilc"].get<double>(), r["iterations"][0]["rms"]["noilc"].get<double>());
   EXPECT_LT(r["iterations"][5]["rms"]["mdi_ls"].get<double>(), 0.1 * r["iterations"][0]["rms"]["mdi_ls"].get<double>());
@@ -736,6 +757,24 @@ TEST_F(FfApiTest, BadJobParametersNameTheFieldAndStoreNothing) {
   EXPECT_EQ(controller_total(feng_), feng_controllers);
   EXPECT_EQ(controller_total(pkm_), pkm_controllers);
   EXPECT_EQ(trial_total(dai_), dai_trials);
+}
+
+// The noilc job without wu chooses one that keeps the feedforward within the piezo amplifier's
+// ±5 V; with wu = 0 given, the update inverts the trial's end without bound and the stage clips.
+TEST_F(FfApiTest, NoilcJobKeepsTheInputWithinTheAmplifiersRange) {
+  Json job = succeeded("noilc", {{"axis_id", feng_}, {"reference_id", tri1_}, {"iterations", 3}});
+  const Json& r = job["result"];
+  EXPECT_EQ(r["weights"]["chosen_within_range"], true);
+  EXPECT_GT(r["weights"]["wu"].get<double>(), 0.0);
+  ASSERT_EQ(r["max_u"].size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_LT(r["max_u"][i].get<double>(), 4.0) << i;
+    EXPECT_EQ(r["saturated_samples"][i], 0) << i;
+  }
+  Json raw = succeeded("noilc", {{"axis_id", feng_}, {"reference_id", tri1_}, {"iterations", 3}, {"wu", 0.0}});
+  EXPECT_EQ(raw["result"]["weights"]["chosen_within_range"], false);
+  EXPECT_GT(raw["result"]["max_u"][1].get<double>(), 5.0);
+  EXPECT_GT(raw["result"]["saturated_samples"][1].get<int>(), 0);
 }
 
 TEST_F(FfApiTest, CompareRefusesUnknownOrRepeatedMethodsAtSubmission) {

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "core/ff/controller.h"
 #include "core/inversion/approximate_inverse.h"
 #include "core/lti/conversions.h"
@@ -66,15 +68,34 @@ TEST(CompareTest, Seed003Table1NoilcIsBestOnAFixedReference) {
   VirtualStage stage(axis.simulator);
   const Reference r2 = triangle_reference({0.1, 2e-6, 2, 0.01, 0.03}, axis.sample_time_s);
   CompareSpec spec;
-  spec.methods = {"zpetc", "noilc", "basis_ls", "mdi", "mdi_ls"};
+  spec.methods = {"zpetc", "noilc", "basis_ls", "basis", "mdi", "mdi_ls"};
   const CompareResult c = compare_methods(axis, stage, {{&r2, 8}}, spec, nullptr);
   ASSERT_EQ(c.iterations.size(), 8u);
   const auto& last = c.iterations.back().rms;
-  for (const auto& m : {"zpetc", "basis_ls", "mdi", "mdi_ls"}) EXPECT_LT(last.at("noilc"), last.at(m)) << m;
+  for (const auto& m : {"zpetc", "basis_ls", "basis", "mdi", "mdi_ls"}) EXPECT_LT(last.at("noilc"), last.at(m)) << m;
   EXPECT_LT(last.at("noilc"), 3e-9);  // within 3× the 1 nm noise floor
   // It converged: the last iterations are no worse than the third (no drift).
   EXPECT_LT(last.at("noilc"), c.iterations[2].rms.at("noilc"));
   for (const auto& m : {"mdi", "mdi_ls"}) EXPECT_LT(last.at(m), last.at("zpetc")) << m;
+  // The numbers of docs/reproductions.md's Table 1 (RMS / max nm at iteration 8) to 10 %:
+  // ZPETC 23.9 / 34.5, NOILC 1.60 / 5.7, basis LS 24.9 / 128, basis IV 95 / 741, MDI LS 2.81 / 23.3,
+  // MDI IV 10.1 / 255.
+  const std::map<std::string, std::pair<double, double>> table1{{"zpetc", {23.9, 34.5}},  {"noilc", {1.60, 5.7}},
+                                                                {"basis_ls", {24.9, 128}}, {"basis", {95, 741}},
+                                                                {"mdi_ls", {2.81, 23.3}},  {"mdi", {10.1, 255}}};
+  for (const auto& [m, v] : table1) {
+    EXPECT_NEAR(last.at(m) * 1e9, v.first, 0.1 * v.first) << m;
+    EXPECT_NEAR(c.iterations.back().max_abs.at(m) * 1e9, v.second, 0.1 * v.second) << m;
+  }
+  // NOILC within the amplifier's ±5 V: W_u raised from 0 to 10⁻¹² ‖SP‖²_∞ (with W_u = 0 it asked
+  // 330 V at the trial's end); it never asks more than ZPETC's 0.5 V and is never clipped.
+  ASSERT_TRUE(c.noilc_choice.has_value());
+  EXPECT_TRUE(c.noilc_choice->within);
+  EXPECT_GT(c.noilc_weights.wu, 0.0);
+  for (const auto& row : c.iterations) {
+    EXPECT_LT(row.max_u.at("noilc"), 0.6) << "iteration " << row.iteration;
+    EXPECT_EQ(row.saturated_samples.at("noilc"), 0) << "iteration " << row.iteration;
+  }
 }
 
 // The robustness limit behind that choice of true plant: with the resonance and anti-resonance 2 %
@@ -127,6 +148,18 @@ TEST(CompareTest, Seed003OrderingsOnVaryingReferences) {
   EXPECT_GT(rms(10, "ilc"), 2.0 * rms(9, "ilc"));
   // …and than NOILC right after a change (on a fixed reference NOILC is the best, Table 1).
   for (int it : {5, 10}) EXPECT_LT(rms(it, "mdi_ls"), rms(it, "noilc")) << "iteration " << it;
+  // docs/reproductions.md's Table 2 (RMS nm) to 10 %, and the maxima at iteration 15.
+  const std::map<std::string, std::vector<double>> table2{// iterations 3, 5, 6, 10, 11, 15
+                                                          {"zpetc", {17.9, 17.9, 23.9, 23.9, 23.9, 23.9}},
+                                                          {"noilc", {2.56, 2.13, 59.4, 1.58, 161, 1.82}},
+                                                          {"basis_ls", {46.2, 45.8, 53.4, 24.4, 24.3, 24.3}},
+                                                          {"mdi_ls", {16.8, 7.02, 8.8, 2.82, 2.76, 2.74}},
+                                                          {"mdi", {4.89, 7.45, 9.91, 9.7, 9.88, 10.3}}};
+  const int rows[] = {2, 4, 5, 9, 10, 14};
+  for (const auto& [m, v] : table2)
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(rms(rows[i], m) * 1e9, v[static_cast<std::size_t>(i)], 0.1 * v[static_cast<std::size_t>(i)]) << m << " iteration " << rows[i] + 1;
+  const std::map<std::string, double> max15{{"zpetc", 36.1}, {"noilc", 7.03}, {"basis_ls", 124}, {"mdi_ls", 26}, {"mdi", 259}};
+  for (const auto& [m, v] : max15) EXPECT_NEAR(c.iterations[14].max_abs.at(m) * 1e9, v, 0.1 * v) << m;
   // The fixed inverse does not learn: its error depends on the reference only.
   EXPECT_NEAR(rms(6, "zpetc"), rms(8, "zpetc"), 0.02 * rms(6, "zpetc"));
   EXPECT_EQ(c.controllers.count("mdi_ls"), 1u);
@@ -135,6 +168,52 @@ TEST(CompareTest, Seed003OrderingsOnVaryingReferences) {
   EXPECT_TRUE(throws_invalid([&] { compare_methods(axis, stage, {{&r1, 1}}, CompareSpec{{"mdi", "mdi"}, {}, 4}, nullptr); }, "methods", "twice"));
   const Reference shorter = triangle_reference({0.1, 2e-6, 1, 0.01, 0.03}, T);
   EXPECT_TRUE(throws_invalid([&] { compare_methods(axis, stage, {{&r1, 1}, {&shorter, 1}}, CompareSpec{{"noilc"}, {}, 4}, nullptr); }, "schedule"));
+}
+
+// Seed 003's simulation case on boeren-two-mass (σ = 2 mrad): ten random fourth-order references,
+// the reference changing after every iteration (r 12–14 rad, v 9–10 rad/s, a 9–10 rad/s², j 23–25
+// rad/s³ as read from the paper's garbled units; snap 200 rad/s⁴ chosen; seeded), n = 4. The
+// paper: "for C1, C3 and C4 the curves are smooth from i = 2 to i = 10, whereas the curves with C2
+// shake fiercely". Measured: ZPETC, the IV basis and MDI at the 2 mrad noise floor (1.98–2.09) from
+// iteration 2 on; NOILC 2.7, 9.0, 3.5, 15, 14, 6.3, 3.3, 16, 12 mrad. "C4 superior to C3" does not
+// show: the true plant is the nominal one and these slow moves hardly excite the 16 / 29 Hz modes,
+// so both sit at the noise floor. NOILC's W_u is chosen with the sensor noise in the prediction
+// (ρ = 10⁻⁵); without it (ρ = 10⁻¹²) NOILC learned the noise and drove the ±10 N m motor into its
+// limit within two iterations.
+TEST(CompareTest, Seed003SimulationCaseOnTheTwoMass) {
+  const AxisModel axis = boeren_two_mass();
+  const double T = axis.sample_time_s;
+  std::mt19937_64 rng(3);
+  auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  std::vector<FourthOrderSpec> specs;
+  for (int i = 0; i < 10; ++i) specs.push_back({uniform(12, 14), uniform(9, 10), uniform(9, 10), uniform(23, 25), 200.0, 0.05, 0.5});
+  Eigen::Index N = 0;
+  for (const auto& s : specs) N = std::max(N, plan_fourth_order(s, T).reference.length());
+  std::vector<Reference> refs;  // padded at rest to one length (NOILC carries its signal over)
+  for (FourthOrderSpec s : specs) {
+    s.dwell_s += static_cast<double>(N - plan_fourth_order(s, T).reference.length()) * T;
+    refs.push_back(plan_fourth_order(s, T).reference);
+  }
+  std::vector<ScheduleEntry> schedule;
+  for (const Reference& r : refs) schedule.push_back({&r, 1});
+  VirtualStage stage(axis.simulator);
+  CompareSpec spec;
+  spec.methods = {"zpetc", "noilc", "iv", "mdi"};
+  const CompareResult c = compare_methods(axis, stage, schedule, spec, nullptr);
+  ASSERT_EQ(c.iterations.size(), 10u);
+  double noilc_max = 0.0, noilc_min = 1e300;
+  for (std::size_t i = 1; i < 10; ++i) {
+    const auto& row = c.iterations[i];
+    for (const char* m : {"zpetc", "iv", "mdi"}) EXPECT_NEAR(row.rms.at(m), 2.0e-3, 0.2e-3) << m << " iteration " << i + 1;
+    noilc_max = std::max(noilc_max, row.rms.at("noilc"));
+    noilc_min = std::min(noilc_min, row.rms.at("noilc"));
+    for (const auto& [m, n] : row.saturated_samples) EXPECT_EQ(n, 0) << m << " iteration " << i + 1;
+  }
+  EXPECT_GT(noilc_max, 5.0 * 2.0e-3);   // it shakes …
+  EXPECT_GT(noilc_max, 3.0 * noilc_min);
+  EXPECT_LT(noilc_max, 0.5 * c.iterations[0].rms.at("noilc"));  // … but stays below feedback alone
+  ASSERT_TRUE(c.noilc_choice.has_value());
+  EXPECT_NEAR(c.noilc_choice->relative_wu, 1e-5, 1e-17);
 }
 
 // Task by task with the exact-in-basis plant: the tuner reaches θ° after one task and stays.

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <numbers>
 
 #include "core/ilc/convergence.h"
@@ -41,16 +42,62 @@ TEST(IlcLearner, Seed000TcInversionConvergesInAFewIterations) {
   EXPECT_NE(learner.status(), IlcStatus::kDiverged);
 }
 
-TEST(IlcLearner, ModelInversionWithTheTrueModelIsDeadbeat) {
-  // Seed 002 eq. 8: with P̂_inv an exact inverse and Q = 1, e_1 = 0 (here up to rounding).
+// docs/reproductions.md's seed 000 table, both columns: with 10 ms at rest before the move the
+// T_c⁻¹ u_fb ILC keeps converging (1.14 nm rms / 3.96 nm max at iteration 2, 2.7 pm max at 5);
+// without it the first samples are unreachable (the NMP zeros need pre-actuation before k = 0)
+// and it stalls at ≈ 3 nm rms / 27 nm max. Tolerance 10 % on the measured figures.
+TEST(IlcLearner, Seed000TcInversionTableWithAndWithoutLeadIn) {
   const AxisModel axis = dai_double_mass();
+  IlcSettings s;
+  s.algorithm = IlcAlgorithm::kTcInversion;
+  s.max_iterations = 6;
+  s.convergence_tolerance = 0.0;
+  std::map<double, std::vector<IlcIteration>> runs;
+  for (double lead : {0.0, 0.01}) {
+    IlcLearner learner(axis, trajectory_one(lead), s);
+    VirtualStage stage(axis.simulator);
+    run_ilc(learner, stage, 6);
+    runs[lead] = learner.history();
+    ASSERT_EQ(runs[lead].size(), 6u);
+  }
+  const auto near = [](double got, double want) { return std::abs(got - want) <= 0.1 * want; };
+  const auto& with = runs[0.01];
+  const auto& without = runs[0.0];
+  EXPECT_TRUE(near(with[0].rms(0), 37.8e-6)) << with[0].rms(0);
+  EXPECT_TRUE(near(with[0].max_abs(0), 83.1e-6)) << with[0].max_abs(0);
+  EXPECT_TRUE(near(with[1].max_abs(0), 457e-9)) << with[1].max_abs(0);
+  EXPECT_TRUE(near(with[2].max_abs(0), 3.96e-9)) << with[2].max_abs(0);
+  EXPECT_LT(with[5].max_abs(0), 1e-11);
+  EXPECT_TRUE(near(without[0].rms(0), 38.8e-6)) << without[0].rms(0);
+  EXPECT_TRUE(near(without[2].max_abs(0), 31.9e-9)) << without[2].max_abs(0);
+  for (std::size_t i = 3; i < 6; ++i) {
+    EXPECT_TRUE(near(without[i].rms(0), 3.1e-9)) << i << ": " << without[i].rms(0);
+    EXPECT_TRUE(near(without[i].max_abs(0), 27e-9)) << i << ": " << without[i].max_abs(0);
+  }
+}
+
+TEST(IlcLearner, ModelInversionWithTheTrueModelIsDeadbeat) {
+  // Seed 002 eq. 8: with P̂_inv an exact inverse and Q = 1, e_1 = 0 (here up to rounding) — on an
+  // ideal amplifier: the exact inverse of S G asks 3 kN at the trial's last samples (its
+  // integrator, docs/reproductions.md), beyond the preset's ±2 kN motor, which clips it and
+  // leaves 16 nm there.
+  AxisModel axis = dai_double_mass();
   IlcSettings s;
   s.max_iterations = 2;
   IlcLearner learner(axis, trajectory_one(), s);
-  VirtualStage stage(axis.simulator);
+  VirtualStageConfig ideal = axis.simulator;
+  ideal.input_range.reset();
+  VirtualStage stage(ideal);
   run_ilc(learner, stage, 2);
   ASSERT_EQ(learner.history().size(), 2u);
   EXPECT_LT(learner.history()[1].max_abs(0), 1e-8 * learner.history()[0].max_abs(0));  // < 1 pm of 83 µm
+  // With the motor's range the stage says it clipped.
+  IlcLearner limited(axis, trajectory_one(), s);
+  VirtualStage real(axis.simulator);
+  const std::vector<TrialSignals> trials = run_ilc(limited, real, 2);
+  ASSERT_EQ(trials.back().saturated_samples.size(), 1);
+  EXPECT_GT(trials.back().saturated_samples(0), 0);
+  EXPECT_GT(trials.back().command_peak(0), 2000.0);
 }
 
 TEST(IlcLearner, DivergenceStopsTheSessionBeforeARunawaySignalIsHandedOut) {

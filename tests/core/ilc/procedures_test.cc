@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "core/presets/presets.h"
 #include "core/stage/virtual_stage.h"
 #include "core/trajectory/star.h"
@@ -47,8 +49,12 @@ TEST_F(Seed002Story, BandwidthSearchFindsAFewHundredHertz) {
 }
 
 TEST_F(Seed002Story, AlphaSegmentsAtTheOuterCornersAcrossAxes) {
-  // Every outer corner of the star (where the reference turns within a sample, |a| > 1 m/s²)
-  // has a detected α-segment within 1 ms, reaching far above Ω*_LTI (seed 002 Table I: 2 kHz).
+  // Seed 002 Table I: one α-segment at each of the 5 outer corners of the star (where the
+  // reference turns within a sample, |a| > 1 m/s²), combined over the axes: the 5 most energetic
+  // segments are those corners, each within 1 ms and holding energy well above Ω*_LTI (its top
+  // frequency above 2 Ω*_LTI). The rule errs towards extra segments (a missed corner costs ILC2
+  // its gain; an extra one little): here one more, a single sample at 80.8 ms, weaker than every
+  // corner (measured).
   const Eigen::VectorXd acc = star_->acceleration.samples().rowwise().norm();
   std::vector<double> corners;
   for (Eigen::Index k = 0; k < acc.size(); ++k) {
@@ -56,19 +62,36 @@ TEST_F(Seed002Story, AlphaSegmentsAtTheOuterCornersAcrossAxes) {
     if (acc(k) > 1.0 && (corners.empty() || t - corners.back() > 0.005)) corners.push_back(t);
   }
   ASSERT_EQ(corners.size(), 5u);
-  for (double t : corners) {
-    bool found = false;
-    for (const auto& s : result_->alpha_segments) found = found || (std::abs(s.time_s - t) < 0.001 && s.frequency_hz > 1500.0);
-    EXPECT_TRUE(found) << "no α-segment at the corner at " << t << " s";
+  std::vector<DetectedSegment> strongest = result_->alpha_segments;
+  ASSERT_GE(strongest.size(), 5u);
+  EXPECT_LE(strongest.size(), 7u);
+  std::sort(strongest.begin(), strongest.end(), [](const auto& a, const auto& b) { return a.energy > b.energy; });
+  strongest.resize(5);
+  std::sort(strongest.begin(), strongest.end(), [](const auto& a, const auto& b) { return a.time_s < b.time_s; });
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    const DetectedSegment& s = strongest[i];
+    EXPECT_NEAR(s.time_s, corners[i], 0.001) << "corner " << i;
+    EXPECT_GT(s.peak_frequency_hz, result_->lti_bandwidth_hz) << "corner " << i;
+    EXPECT_GT(s.frequency_hz, 2 * result_->lti_bandwidth_hz) << "corner " << i;
+    EXPECT_LT(s.frequency_hz, 0.5 / axis_->sample_time_s) << "corner " << i;
   }
 }
 
 TEST_F(Seed002Story, LtiThenLtvQReduceThePeakErrorAsTable2) {
+  // Table II: feedback → ILC1 −92 / −91 % (X / Y), ILC1 → ILC2 ≈ −60 %. Here −93.7 / −94.0 % and
+  // −63 / −57 %: within 5 points of the paper's ILC1 row and 10 of its ILC2 row. The measured
+  // maxima (docs/reproductions.md) within 10 %: feedback 2782 / 2708, ILC1 176 / 163,
+  // ILC2 65 / 70 nm.
+  const double paper_lti[] = {0.92, 0.91};
+  const double fb_nm[] = {2782, 2708}, lti_nm[] = {176, 163}, ltv_nm[] = {65, 70};
   for (int axis : {0, 1}) {
     const double lti_reduction = 1.0 - result_->lti_max(axis) / result_->feedback_max(axis);
     const double ltv_reduction = 1.0 - result_->ltv_max(axis) / result_->lti_max(axis);
-    EXPECT_GT(lti_reduction, 0.85) << "axis " << axis;
-    EXPECT_GT(ltv_reduction, 0.40) << "axis " << axis;
+    EXPECT_NEAR(lti_reduction, paper_lti[axis], 0.05) << "axis " << axis;
+    EXPECT_NEAR(ltv_reduction, 0.60, 0.10) << "axis " << axis;
+    EXPECT_NEAR(result_->feedback_max(axis) * 1e9, fb_nm[axis], 0.1 * fb_nm[axis]) << "axis " << axis;
+    EXPECT_NEAR(result_->lti_max(axis) * 1e9, lti_nm[axis], 0.1 * lti_nm[axis]) << "axis " << axis;
+    EXPECT_NEAR(result_->ltv_max(axis) * 1e9, ltv_nm[axis], 0.1 * ltv_nm[axis]) << "axis " << axis;
   }
   // The profile: Ω_β below Ω*_LTI (10–20 %), Ω_α above it at every α-segment.
   EXPECT_LT(result_->profile.beta_hz, result_->lti_bandwidth_hz);
