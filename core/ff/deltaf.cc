@@ -83,14 +83,18 @@ DeltaFModel model_from(const Eigen::Ref<const Eigen::VectorXd>& theta, int d, in
   return model;
 }
 
-DeltaFModel reflect_unstable_poles(const DeltaFModel& model) {
+// Poles p with |p| ≥ 1 → 1/p̄ (0.999·p/|p| on the circle), then any beyond the radius
+// 1 − margin onto it; A rescaled to keep A(1).
+DeltaFModel reflect_unstable_poles(const DeltaFModel& model, double margin) {
   DeltaFModel out = model;
   out.stabilized = true;
   Eigen::VectorXcd roots = poly_roots(model.a);
+  const double rho = 1.0 - margin;
   for (Eigen::Index i = 0; i < roots.size(); ++i) {
     const double r = std::abs(roots(i));
     if (r > 1.0 + 1e-12) roots(i) = 1.0 / std::conj(roots(i));
     else if (r >= 1.0 - 1e-12) roots(i) *= 0.999 / r;
+    if (margin > 0.0 && std::abs(roots(i)) > rho) roots(i) *= rho / std::abs(roots(i));
   }
   Eigen::VectorXd a = poly_from_roots(roots);
   const double old_dc = model.a.sum();
@@ -99,6 +103,17 @@ DeltaFModel reflect_unstable_poles(const DeltaFModel& model) {
   if (std::abs(old_dc) > 1e-12 && std::abs(new_dc) > 1e-12) out.b *= new_dc / old_dc;
   out.a = a;
   return out;
+}
+
+// Every root of z^n + a_1 z^{n−1} + … within the radius 1 − margin: the roots of A(ρz)/ρ^n are
+// those of A divided by ρ, so Schur–Cohn on a_k / ρ^k.
+bool stable_within(const Eigen::Ref<const Eigen::VectorXd>& a, double margin) {
+  if (margin <= 0.0) return schur_cohn_stable(a);
+  std::array<double, kMaxOrder + 1> scaled;
+  const double rho = 1.0 - margin;
+  double f = 1.0;
+  for (Eigen::Index k = 0; k < a.size(); ++k, f /= rho) scaled[static_cast<std::size_t>(k)] = a(k) * f;
+  return schur_cohn_stable(Eigen::Map<const Eigen::VectorXd>(scaled.data(), a.size()));
 }
 
 // RMS of t − ŷ with ŷ(i) = w(i + d) (zero outside [0, N)) and w = (1/A)(B x) from zero state:
@@ -180,8 +195,8 @@ void output_error_rms_batch(const DeltaFModel* const* models, int count, const D
 
 // Sets c's stability flags from its fitted A (1 for a rank-deficient fit) and whether it is
 // scored: stable, or unstable and stabilized by the policy.
-bool classify(DeltaFCandidate& c, const Eigen::Ref<const Eigen::VectorXd>& a, UnstableCandidates policy) {
-  c.stable = schur_cohn_stable(a);
+bool classify(DeltaFCandidate& c, const Eigen::Ref<const Eigen::VectorXd>& a, UnstableCandidates policy, double margin) {
+  c.stable = stable_within(a, margin);
   c.stabilized = false;
   c.output_error_rms = kNaN;
   if (c.rank_deficient) return false;
@@ -193,14 +208,14 @@ bool classify(DeltaFCandidate& c, const Eigen::Ref<const Eigen::VectorXd>& a, Un
 
 // Stability and stabilization of one fitted candidate: the model whose output error ranks it, or
 // nullopt if it is not ranked (rank deficient, or unstable and excluded).
-std::optional<DeltaFModel> model_to_score(DeltaFCandidate& c, const DeltaFModel& fitted, UnstableCandidates policy) {
-  if (!classify(c, fitted.a, policy)) return std::nullopt;
-  return c.stabilized ? reflect_unstable_poles(fitted) : fitted;
+std::optional<DeltaFModel> model_to_score(DeltaFCandidate& c, const DeltaFModel& fitted, UnstableCandidates policy, double margin) {
+  if (!classify(c, fitted.a, policy, margin)) return std::nullopt;
+  return c.stabilized ? reflect_unstable_poles(fitted, margin) : fitted;
 }
 
 // Stability, stabilization and output error of one fitted candidate.
-void score(DeltaFCandidate& c, const DeltaFModel& fitted, const Data& data, UnstableCandidates policy) {
-  const std::optional<DeltaFModel> model = model_to_score(c, fitted, policy);
+void score(DeltaFCandidate& c, const DeltaFModel& fitted, const Data& data, UnstableCandidates policy, double margin) {
+  const std::optional<DeltaFModel> model = model_to_score(c, fitted, policy, margin);
   if (!model) return;
   c.output_error_rms = output_error_rms(*model, data);
   if (!std::isfinite(c.output_error_rms)) c.output_error_rms = kNaN;
@@ -255,10 +270,11 @@ void summarize(DeltaFSearchResult& r, const DeltaFSearchSpec& spec, const Data& 
                      (spec.unstable == UnstableCandidates::kExclude
                           ? "candidates with a stable A(z); unstable candidates are excluded"
                           : "stable candidates and unstable ones stabilized by reflecting their poles into the unit circle") +
+                     (spec.pole_margin > 0.0 ? " (stable: every pole within the radius 1 - " + std::to_string(spec.pole_margin) + ")" : std::string()) +
                      "; ties (output errors within 1e-12 of the larger or of the target's RMS) go to fewer parameters, then to smaller d. Rank-deficient (over-parameterized) fits are not ranked.";
   if (r.found) {
     DeltaFModel fitted = refit(r.best.d, r.best.m, r.best.n);
-    r.best_model = r.best.stabilized ? reflect_unstable_poles(fitted) : fitted;
+    r.best_model = r.best.stabilized ? reflect_unstable_poles(fitted, spec.pole_margin) : fitted;
     r.best_model.input = kind;
   }
 }
@@ -330,6 +346,8 @@ bool schur_cohn_stable(const Eigen::Ref<const Eigen::VectorXd>& a) {
 }
 
 void validate(const DeltaFSearchSpec& spec, Eigen::Index samples) {
+  FFTUNE_CHECK_ARG(std::isfinite(spec.pole_margin) && spec.pole_margin >= 0.0 && spec.pole_margin < 1.0, "pole_margin",
+                   "must be in [0, 1), got " + std::to_string(spec.pole_margin));
   auto range = [](const char* field, int lo, int hi, int lo_bound) {
     FFTUNE_CHECK_ARG(lo <= hi, field, std::string("empty range [") + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     FFTUNE_CHECK_ARG(lo >= lo_bound && hi <= kMaxOrder, field,
@@ -477,7 +495,7 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
       c.rank_deficient = first_deficient < p;
       c.equation_error_rms = c.rank_deficient ? kNaN : t_norm * std::sqrt(std::max(tail(p), 0.0) / static_cast<double>(N));
       if (c.rank_deficient) {
-        classify(c, a.head(1), spec.unstable);
+        classify(c, a.head(1), spec.unstable, spec.pole_margin);
         out.push_back(c);
         continue;
       }
@@ -486,10 +504,10 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
       R2.topLeftCorner(p, p).triangularView<Eigen::Upper>().solveInPlace(th);
       for (int j = 0; j < p; ++j) th(j) *= t_norm / col_norm(j);
       for (int k = 1; k <= n; ++k) a(k) = -th(k - 1);  // as model_from
-      if (classify(c, a, spec.unstable)) {
+      if (classify(c, a, spec.unstable, spec.pole_margin)) {
         DeltaFModel fitted = model_from(th, d, m, n, input_kind, data.sample_time_s);
         pending.push_back(out.size());
-        pending_models.push_back(c.stabilized ? reflect_unstable_poles(fitted) : std::move(fitted));
+        pending_models.push_back(c.stabilized ? reflect_unstable_poles(fitted, spec.pole_margin) : std::move(fitted));
       }
       out.push_back(c);
     }
@@ -592,7 +610,7 @@ DeltaFSearchResult search_deltaf_independent(const Signal& target, const Signal&
         c.n = n;
         c.equation_error_rms = fit.equation_error_rms;
         c.rank_deficient = fit.rank_deficient;
-        score(c, fit.model, data, spec.unstable);
+        score(c, fit.model, data, spec.unstable, spec.pole_margin);
         result.candidates.push_back(c);
       }
     }
@@ -627,6 +645,17 @@ DeltaFSearchCost deltaf_search_cost(const DeltaFSearchSpec& spec, Eigen::Index s
     for (int m = spec.m_min; m <= spec.m_max; ++m) filters += 2.0 * N * (m + n + 1);
   c.flops = std::ceil(N / block) * 2.0 * (K + block) * K * K + d_count * per_dn + d_count * filters;
   return c;
+}
+
+std::optional<DeltaFCandidate> first_flat_d(const DeltaFSearchResult& result, double tolerance) {
+  FFTUNE_CHECK_ARG(tolerance >= 0.0 && std::isfinite(tolerance), "tolerance", "must be >= 0");
+  double floor = std::numeric_limits<double>::infinity();
+  for (const DeltaFCandidate& c : result.best_per_d)
+    if (c.ranked()) floor = std::min(floor, c.output_error_rms);
+  if (!std::isfinite(floor)) return std::nullopt;
+  for (const DeltaFCandidate& c : result.best_per_d)  // ordered by d
+    if (c.ranked() && c.output_error_rms <= (1.0 + tolerance) * floor) return c;
+  return std::nullopt;
 }
 
 }  // namespace fftune

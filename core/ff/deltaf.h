@@ -19,6 +19,7 @@
 /// will be driven with (same alignment); d may be negative (a delay) but |d| < N/4.
 #include <Eigen/Core>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 #include "core/signal/signal.h"
@@ -65,6 +66,12 @@ struct DeltaFSearchSpec {
   int m_min = 0, m_max = 20;
   int n_min = 0, n_max = 20;
   UnstableCandidates unstable = UnstableCandidates::kExclude;
+  /// A candidate counts as stable only with every pole within the radius 1 − pole_margin
+  /// (Schur–Cohn on A(ρz), ρ = 1 − margin; the reflection of kReflectPoles moves poles onto that
+  /// radius). 0: strictly inside the unit circle. A pole at 1 − δ rings for ~1/δ samples and
+  /// multiplies the DC gain of 1/A by up to 1/δ (seed 000's ΔF on dai-double-mass: 0.99976,
+  /// DC gain 27× the snap coefficient). In [0, 1).
+  double pole_margin = 0.0;
   /// How search_deltaf runs its per-(d, n) tasks: parallel_for(count, task) must call task(0) …
   /// task(count − 1) exactly once each, in any order and on any threads (each task writes only
   /// its own output). Core has no threads of its own: a caller that wants several cores passes
@@ -88,7 +95,7 @@ struct DeltaFSearchCost {
   double flops = 0.0;        ///< floating-point operations (multiply-adds count two)
 };
 DeltaFSearchCost deltaf_search_cost(const DeltaFSearchSpec& spec, Eigen::Index samples, int threads = 1);
-/// @throws InvalidArgument("d" | "m" | "n") for an empty range, m or n < 0 or > 60, |d| ≥ N/4,
+/// @throws InvalidArgument("pole_margin") outside [0, 1); ("d" | "m" | "n") for an empty range, m or n < 0 or > 60, |d| ≥ N/4,
 ///         or more parameters than samples (n + m + 1 ≥ N), naming the range.
 void validate(const DeltaFSearchSpec& spec, Eigen::Index samples);
 
@@ -98,7 +105,7 @@ struct DeltaFCandidate {
   /// RMS of t − ŷ of the filter as it runs (of the stabilized filter if stabilized); NaN when
   /// the candidate is not ranked (unstable and excluded, or rank deficient).
   double output_error_rms = 0.0;
-  bool stable = false;        ///< A(z) has all roots strictly inside the unit circle
+  bool stable = false;        ///< A(z) has all roots within 1 − pole_margin (strictly inside the unit circle for 0)
   bool stabilized = false;    ///< output error is that of the stabilized filter
   bool rank_deficient = false;///< the regressor has a column within 1e-10 of the span of the
                               ///< others (scaled): an over-parameterized model, not ranked
@@ -143,6 +150,13 @@ DeltaFSearchResult search_deltaf_independent(const Signal& target, const Signal&
 /// One equation-error fit of the given structure (independent QR).
 /// @throws as search_deltaf; InvalidArgument("m") if the regressor is rank deficient.
 DeltaFModel fit_deltaf(const Signal& target, const Signal& input, DeltaFInput input_kind, int d, int m, int n);
+
+/// Seed 000's own rule for d (sec. V-B, Fig. 8a: "the best fitting is attained when d ≥ 4 … the
+/// fitting result remains unchanged when d is larger than a certain value", sec. VII-B): the
+/// smallest d whose best ranked output error is within (1 + tolerance) of the smallest over all d —
+/// where the curve of best_per_d reaches its floor — beside the global minimum the search ranks
+/// first (a larger d that fits marginally better). Unset if nothing is ranked.
+std::optional<DeltaFCandidate> first_flat_d(const DeltaFSearchResult& result, double tolerance = 0.1);
 
 /// Schur–Cohn (step-down) test: true iff every root of z^n + a_1 z^{n−1} + … + a_n lies
 /// strictly inside the unit circle. a = (1, a_1, …, a_n). O(n²).

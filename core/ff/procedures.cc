@@ -10,6 +10,7 @@
 #include "core/common/format.h"
 #include "core/ilc/noilc.h"
 #include "core/inversion/approximate_inverse.h"
+#include "core/lti/polynomial.h"
 #include "core/lti/interconnect.h"
 #include "core/metrics/metrics.h"
 #include "core/signal/filter.h"
@@ -43,11 +44,34 @@ TrialSignals run_controller(const FeedforwardController& controller, Stage& stag
 
 // ---------------------------------------------------------------------------------------------
 
+std::string to_string(DeltaFSelection selection) { return selection == DeltaFSelection::kMinimum ? "minimum" : "first_flat"; }
+
 PipelineSpec::PipelineSpec() {
   ilc.algorithm = IlcAlgorithm::kTcInversion;
   ilc.max_iterations = 8;
   ilc.convergence_tolerance = 1e-4;
+  search.pole_margin = kDeltaFPoleMargin;
 }
+
+namespace {
+
+double largest_pole_radius(const DeltaFModel& m) {
+  if (m.a.size() <= 1) return 0.0;
+  return poly_roots(m.a).cwiseAbs().maxCoeff();
+}
+
+/// ΔF(1) / the basis coefficient of ΔF's input derivative.
+double dc_gain_relative_to_basis(const DeltaFModel& m, const BasisSpec& basis, const Eigen::VectorXd& coefficients) {
+  const BasisTerm input = m.input == DeltaFInput::kSnap ? BasisTerm::kSnap : BasisTerm::kAcceleration;
+  for (std::size_t i = 0; i < basis.terms.size(); ++i) {
+    if (basis.terms[i] != input) continue;
+    const double c = coefficients(static_cast<Eigen::Index>(i));
+    return c != 0.0 ? (m.b.sum() / m.a.sum()) / c : std::numeric_limits<double>::quiet_NaN();
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
 
 PipelineResult run_pipeline(const AxisModel& axis, Stage& stage, const Reference& training, const std::vector<Reference>& others,
                             const PipelineSpec& spec, const ProgressFn& progress) {
@@ -94,7 +118,26 @@ PipelineResult run_pipeline(const AxisModel& axis, Stage& stage, const Reference
   // 4. ΔF search on the residual (sec. V-B, VII).
   const Signal& input = training.derivative(spec.deltaf_input == DeltaFInput::kSnap ? 4 : 2);
   out.search = search_deltaf(out.residual_signal, input, spec.deltaf_input, spec.search);
-  if (out.search.found) out.basis_deltaf = FeedforwardController::basis_deltaf(spec.basis, out.basis_fit.coefficients, out.search.best_model);
+  out.first_flat = first_flat_d(out.search, spec.flat_tolerance);
+  // A ranked candidate's model: the search's own for its best (stabilized if it was), refitted
+  // for another (a stabilized one other than the best is not rebuilt: unset).
+  const auto model_of = [&](const DeltaFCandidate& c) -> std::optional<DeltaFModel> {
+    if (c.d == out.search.best.d && c.m == out.search.best.m && c.n == out.search.best.n) return out.search.best_model;
+    if (c.stabilized) return std::nullopt;
+    return fit_deltaf(out.residual_signal, input, spec.deltaf_input, c.d, c.m, c.n);
+  };
+  std::optional<DeltaFModel> selected_model;
+  if (out.search.found) {
+    out.selected = spec.deltaf_selection == DeltaFSelection::kFirstFlat && out.first_flat ? *out.first_flat : out.search.best;
+    selected_model = model_of(*out.selected);
+    if (selected_model) out.basis_deltaf = FeedforwardController::basis_deltaf(spec.basis, out.basis_fit.coefficients, *selected_model);
+  }
+  std::optional<FeedforwardController> deltaf_d0;
+  for (const DeltaFCandidate& c : out.search.best_per_d)
+    if (c.d == 0 && c.ranked()) out.best_d0 = c;
+  if (out.best_d0) {
+    if (const auto m = model_of(*out.best_d0)) deltaf_d0 = FeedforwardController::basis_deltaf(spec.basis, out.basis_fit.coefficients, *m);
+  }
   report(progress, ++done / total, "ΔF search done");
 
   // 5. Evaluate on the training reference and the others.
@@ -103,16 +146,48 @@ PipelineResult run_pipeline(const AxisModel& axis, Stage& stage, const Reference
     const auto [rms, mx] = rms_max(t.e);
     out.stages.push_back({name, index, rms, mx, t.e});
   };
+  // 6. ΔF joins the recommended controller only where it is better than the basis alone.
+  DeltaFDecision& decision = out.deltaf_decision;
+  decision.pole_margin = spec.search.pole_margin;
+  decision.pole_radius = std::numeric_limits<double>::quiet_NaN();
+  decision.dc_gain_relative_to_basis = std::numeric_limits<double>::quiet_NaN();
+  std::string worse;
   for (int index = 0; index <= static_cast<int>(others.size()); ++index) {
     const Reference& r = index == 0 ? training : others[static_cast<std::size_t>(index - 1)];
     evaluate("no_feedforward", index, Signal::zeros(r.length(), 1, T), r);
-    evaluate("basis", index, out.basis->feedforward(r), r);
-    if (index == 0) evaluate("basis+ilc", 0, residual.feedforward(), r);
-    if (out.basis_deltaf) evaluate("basis+deltaf", index, out.basis_deltaf->feedforward(r), r);
+    const Signal basis_u = out.basis->feedforward(r);
+    evaluate("basis", index, basis_u, r);
+    const double without = out.stages.back().rms;
+    // The residual ILC signal of the training reference, applied as it is (cut or zero-padded).
+    Eigen::MatrixXd learned = Eigen::MatrixXd::Zero(r.length(), 1);
+    const Eigen::Index common = std::min(r.length(), out.residual_signal.length());
+    learned.topRows(common) = out.residual_signal.samples().topRows(common);
+    evaluate(index == 0 ? "basis+ilc" : "basis+training_ilc", index, Signal(basis_u.samples() + learned, T), r);
+    if (out.basis_deltaf) {
+      evaluate("basis+deltaf", index, out.basis_deltaf->feedforward(r), r);
+      const double with = out.stages.back().rms;
+      if (!(with < without) && worse.empty()) {
+        worse = "basis + ΔF is not better than basis alone on " +
+                (index == 0 ? std::string("the training reference") : "evaluation reference " + std::to_string(index)) + " (RMS " +
+                format_number(with) + " against " + format_number(without) + ")";
+      }
+    }
+    if (deltaf_d0) evaluate("basis+deltaf_d0", index, deltaf_d0->feedforward(r), r);
     report(progress, ++done / total,
            index == 0 ? std::string("evaluated on the training reference")
                       : "evaluated on other reference " + std::to_string(index) + " of " + std::to_string(others.size()));
   }
+  if (!out.basis_deltaf) {
+    decision.reason = "no ΔF candidate with every pole within |z| <= 1 - " + format_number(decision.pole_margin) + " was found";
+  } else {
+    decision.pole_radius = largest_pole_radius(*selected_model);
+    decision.dc_gain_relative_to_basis = dc_gain_relative_to_basis(*selected_model, spec.basis, out.basis_fit.coefficients);
+    decision.accepted = worse.empty();
+    decision.reason = decision.accepted ? "basis + ΔF has a lower RMS error than basis alone on the training reference" +
+                                              std::string(others.empty() ? "" : " and on every evaluation reference")
+                                        : worse + "; the basis alone is recommended";
+  }
+  out.recommended = decision.accepted ? "basis+deltaf" : "basis";
   return out;
 }
 

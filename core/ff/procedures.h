@@ -39,17 +39,54 @@ TrialSignals run_controller(const FeedforwardController& controller, Stage& stag
 // ---------------------------------------------------------------------------------------------
 // Seed 000: the whole procedure.
 
+/// Which ΔF candidate the pipeline's controller uses.
+enum class DeltaFSelection {
+  kMinimum,    ///< the smallest output error over every (d, m, n)
+  kFirstFlat,  ///< seed 000's rule: the smallest d where the best-per-d curve reaches its floor (first_flat_d)
+};
+std::string to_string(DeltaFSelection selection);
+
 struct PipelineSpec {
   IlcSettings ilc;           ///< defaults below: tc_inversion (seed 000 sec. III), 8 iterations
   BasisSpec basis;           ///< acceleration, jerk, snap, planned
   DeltaFInput deltaf_input = DeltaFInput::kSnap;
-  DeltaFSearchSpec search;   ///< d 0…15, m 0…20, n 0…20
+  DeltaFSearchSpec search;   ///< d 0…15, m 0…20, n 0…20; pole_margin: kDeltaFPoleMargin below
+  DeltaFSelection deltaf_selection = DeltaFSelection::kMinimum;
+  double flat_tolerance = 0.1;  ///< of first_flat_d
   PipelineSpec();
 };
 
+/// The pipeline's default ΔF pole margin: every pole of a ΔF candidate within |z| ≤ 1 − 1e-3,
+/// i.e. a time constant of at most 1000 samples. Measured on seed 000's procedure
+/// (dai-double-mass, trajectories one and two, full search; docs/reproductions.md): margin 0
+/// selects (d, m, n) = (7, 15, 1) with its pole at 0.99976 and a DC gain 26.6× the snap
+/// coefficient, 20.9×/19.7× below basis alone; 1e-3 selects (3, 10, 1), pole 0.99731, DC gain
+/// 2.2×, 5.3×/5.1× below basis; 3e-4 still keeps a pole at 0.99959 (DC gain 15×); 1e-2 leaves
+/// 2.1×. Seed 000 itself imposes none (pole_margin = 0 reproduces it).
+inline constexpr double kDeltaFPoleMargin = 1e-3;
+
+/// Whether ΔF joins the recommended controller (issue 18 item 3): only if basis + ΔF has a
+/// lower RMS error than the basis alone on the training reference and on every evaluation
+/// reference; otherwise the basis is recommended and `reason` says where ΔF was worse.
+struct DeltaFDecision {
+  bool accepted = false;
+  std::string reason;
+  double pole_margin = 0.0;       ///< the margin the search used
+  double pole_radius = 0.0;       ///< max |pole| of the selected ΔF (NaN if none was found)
+  /// ΔF(1) = B(1)/A(1) over the basis coefficient of ΔF's input derivative (snap or
+  /// acceleration): how much static feedforward ΔF adds to the basis term it sits beside (NaN
+  /// when the basis lacks that term or none was found).
+  double dc_gain_relative_to_basis = 0.0;
+};
+
 /// One row of the result: a stage of the procedure evaluated on one reference.
+/// Names: "no_feedforward", "basis", "basis+ilc" (training reference: the residual ILC signal
+/// learned there), "basis+training_ilc" (other references: that same signal applied as it is, cut
+/// or zero-padded to their length — seed 000 Fig. 9b e2), "basis+deltaf" (the selected ΔF),
+/// "basis+deltaf_d0" (the best ΔF with d = 0, when the range holds 0 — Fig. 9a e3, what
+/// non-causality buys).
 struct PipelineStage {
-  std::string name;          ///< "no_feedforward" | "basis" | "basis+ilc" | "basis+deltaf"
+  std::string name;
   int reference_index = 0;   ///< 0 = the training reference, 1… = the others in order
   double rms = 0.0, max_abs = 0.0;
   Signal error = Signal::zeros(0, 1, 1.0);
@@ -63,7 +100,17 @@ struct PipelineResult {
   Signal residual_signal = Signal::zeros(0, 1, 1.0);  ///< the residual ILC signal (target of ΔF)
   DeltaFSearchResult search;
   std::optional<FeedforwardController> basis;         ///< always set by run_pipeline
-  std::optional<FeedforwardController> basis_deltaf;  ///< absent if no ΔF candidate is stable
+  /// The selected candidate as a controller; absent if no ΔF candidate is ranked.
+  std::optional<FeedforwardController> basis_deltaf;
+  DeltaFDecision deltaf_decision;  ///< about the selected candidate
+  /// "basis+deltaf" when deltaf_decision.accepted, else "basis": never a controller that is
+  /// worse than the basis alone on a reference the pipeline evaluated.
+  std::string recommended = "basis";
+  /// Both choices of d: search.best (the minimum) and seed 000's first flat d; `selected` is the
+  /// one basis_deltaf uses (spec.deltaf_selection).
+  std::optional<DeltaFCandidate> first_flat;
+  std::optional<DeltaFCandidate> selected;
+  std::optional<DeltaFCandidate> best_d0;            ///< the best ranked candidate with d = 0
   std::vector<PipelineStage> stages;
 };
 

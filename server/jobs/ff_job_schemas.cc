@@ -25,12 +25,17 @@ JobSchemas pipeline() {
       "m": {"@": "Range", "default": [0, 20], "description": "range of the order of B (0 … 60); n + m + 1 < N"},
       "n": {"@": "Range", "default": [0, 20], "description": "range of the order of A (0 … 60)"},
       "unstable": {"enum": ["exclude", "reflect"], "default": "exclude",
-                   "description": "unstable ΔF candidates: left out of the ranking, or ranked with their poles reflected into the unit circle"}
+                   "description": "unstable ΔF candidates: left out of the ranking, or ranked with their poles reflected into the unit circle"},
+      "pole_margin": {"type": "number", "minimum": 0, "exclusiveMaximum": 1, "default": 0.001,
+                      "description": "a ΔF candidate counts as stable only with every pole within |z| <= 1 - pole_margin (0.001: a time constant of at most 1000 samples; 0: seed 000's search)"},
+      "deltaf_selection": {"enum": ["minimum", "first_flat"], "default": "minimum",
+                           "description": "the ΔF the controller uses: the smallest output error over every (d, m, n), or seed 000's rule — the smallest d where the best-per-d curve reaches within 10 % of its floor; both are reported"}
     }
   })json"),
           schema(R"json({
     "type": "object", "additionalProperties": false,
-    "required": ["stages", "reference_ids", "basis", "coefficients", "deltaf", "ilc_history", "residual_history", "controller_ids", "plots"],
+    "required": ["stages", "reference_ids", "basis", "coefficients", "deltaf", "deltaf_decision", "recommended", "deltaf_selection",
+                 "deltaf_first_flat", "deltaf_selected", "ilc_history", "residual_history", "controller_ids", "plots"],
     "x-signals": [
       {"name": "error_{stage}_{reference_index}", "description": "the tracking error of each stage on each reference (index into reference_ids)"},
       {"name": "ilc_signal", "description": "the converged ILC signal u_ILC (input unit)"},
@@ -42,7 +47,8 @@ JobSchemas pipeline() {
     "properties": {
       "stages": {"type": "array", "description": "one row per stage and reference evaluated",
                  "items": {"type": "object", "required": ["name", "reference_id", "rms", "max"], "additionalProperties": false,
-                           "properties": {"name": {"enum": ["no_feedforward", "basis", "basis+ilc", "basis+deltaf"]},
+                           "properties": {"name": {"enum": ["no_feedforward", "basis", "basis+ilc", "basis+training_ilc", "basis+deltaf", "basis+deltaf_d0"],
+                                                   "description": "basis+training_ilc: the training reference's ILC signal applied as it is on another reference (seed 000 Fig. 9b e2); basis+deltaf_d0: the best ΔF with d = 0 (Fig. 9a e3)"},
                                           "reference_id": {"@": "Id"},
                                           "rms": {"@": "Real", "description": "RMS error (output unit)"},
                                           "max": {"@": "Real", "description": "max |e| (output unit)"}}}},
@@ -50,6 +56,18 @@ JobSchemas pipeline() {
       "basis": {"@": "BasisFit", "description": "the fit of u_ILC on the basis"},
       "coefficients": {"type": "object", "additionalProperties": {"type": "number"}, "description": "basis.coefficients again (SI units)"},
       "deltaf": {"@": "DeltaFSearch"},
+      "deltaf_decision": {"type": "object", "additionalProperties": false,
+                          "required": ["accepted", "reason", "pole_margin", "pole_radius", "dc_gain_relative_to_basis"],
+                          "description": "whether ΔF joins the recommended controller: only if basis + ΔF has a lower RMS error than basis alone on the training reference and on every evaluation reference",
+                          "properties": {"accepted": {"type": "boolean"},
+                                         "reason": {"type": "string", "description": "why, naming the reference where ΔF was not better"},
+                                         "pole_margin": {"type": "number", "description": "the margin the search used"},
+                                         "pole_radius": {"@": "Real", "description": "max |pole| of the selected ΔF (null if none was found)"},
+                                         "dc_gain_relative_to_basis": {"@": "Real", "description": "ΔF(1) over the basis coefficient of its input derivative (snap or acceleration); null without that term"}}},
+      "recommended": {"enum": ["basis", "basis+deltaf"], "description": "the recommended controller (its id in controller_ids): never one worse than basis alone on a reference evaluated"},
+      "deltaf_selection": {"enum": ["minimum", "first_flat"]},
+      "deltaf_first_flat": {"type": ["object", "null"], "description": "seed 000's choice of d: {d, m, n, fit_error, …} as per_d's rows"},
+      "deltaf_selected": {"type": ["object", "null"], "description": "the candidate the basis+deltaf controller uses"},
       "ilc_history": {"type": "array", "description": "the first learning phase (channel 0)",
                       "items": {"type": "object", "required": ["iteration", "rms", "max"], "additionalProperties": false,
                                 "properties": {"iteration": {"type": "integer", "minimum": 0}, "rms": {"@": "Real"}, "max": {"@": "Real"}}}},
@@ -58,7 +76,7 @@ JobSchemas pipeline() {
                                      "properties": {"iteration": {"type": "integer", "minimum": 0}, "rms": {"@": "Real"}, "max": {"@": "Real"}}}},
       "controller_ids": {"type": "object", "required": ["basis"], "additionalProperties": false,
                          "description": "the stored controllers",
-                         "properties": {"basis": {"@": "Id"}, "basis+deltaf": {"@": "Id", "description": "absent when no ΔF candidate is ranked"}}},
+                         "properties": {"basis": {"@": "Id"}, "basis+deltaf": {"@": "Id", "description": "absent when no ΔF candidate is ranked or ΔF was rejected (deltaf_decision)"}}},
       "plots": {"type": "array", "items": {"enum": ["basis_fit", "deltaf_per_d", "deltaf_fit", "errors", "bode"]},
                 "description": "GET /api/v1/jobs/{id}/plots/{name}.png (spectrum.png as well; errors and spectrum take ?reference= index)"}
     }

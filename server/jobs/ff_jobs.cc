@@ -335,8 +335,13 @@ JobKind pipeline_kind(App& app) {
           }
         }
         n["evaluate_reference_ids"] = others;
+        const double margin = optional_number(p, "pole_margin", "params").value_or(kDeltaFPoleMargin);
+        if (!(margin >= 0.0 && margin < 1.0)) throw ApiError::bad_request("must be in [0, 1)", "params.pole_margin");
+        n["pole_margin"] = margin;
         terms_from(p, "terms", {});
         input_kind_from(p);
+        if (const auto sel = optional_string(p, "deltaf_selection", "params"); sel && *sel != "minimum" && *sel != "first_flat")
+          throw ApiError::bad_request("expected minimum or first_flat", "params.deltaf_selection");
         core_call([&] { validate(search_spec_from(p), reference.length); });
         return {n, axis};
       },
@@ -357,6 +362,9 @@ JobKind pipeline_kind(App& app) {
         spec.deltaf_input = input_kind_from(p);
         spec.search = search_spec_from(p, app.compute_threads);
         spec.search.keep_going = [&ctx] { return ctx.keep_going(); };
+        spec.search.pole_margin = p.at("pole_margin");
+        spec.deltaf_selection = optional_string(p, "deltaf_selection", "params").value_or("minimum") == "first_flat" ? DeltaFSelection::kFirstFlat
+                                                                                                         : DeltaFSelection::kMinimum;
         VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
         const PipelineResult r = core_call([&] { return run_pipeline(*ar.axis.model, stage, ar.ref, others, spec, progress_of(ctx)); });
 
@@ -364,10 +372,10 @@ JobKind pipeline_kind(App& app) {
         Json ids = Json::object();
         ids["basis"] = store_controller(app, ctx, *r.basis, ar.axis, "acc/jerk/snap fit (pipeline job " + std::to_string(ctx.job().id) + ")",
                                         provenance, r.basis_fit.residual_rms);
-        if (r.basis_deltaf) {
+        if (r.basis_deltaf && r.deltaf_decision.accepted) {  // a rejected ΔF is evaluated, not stored
           ids["basis+deltaf"] = store_controller(app, ctx, *r.basis_deltaf, ar.axis,
                                                  "acc/jerk/snap + ΔF (pipeline job " + std::to_string(ctx.job().id) + ")", provenance,
-                                                 r.search.best.output_error_rms);
+                                                 r.selected ? r.selected->output_error_rms : r.search.best.output_error_rms);
         }
         JobOutput out;
         Json stages = Json::array();
@@ -391,6 +399,16 @@ JobKind pipeline_kind(App& app) {
                       {"basis", fit_json(spec.basis, r.basis_fit, *ar.axis.model)},
                       {"coefficients", fit_json(spec.basis, r.basis_fit, *ar.axis.model)["coefficients"]},
                       {"deltaf", search_json(r.search)},
+                      {"deltaf_decision",
+                       {{"accepted", r.deltaf_decision.accepted},
+                        {"reason", r.deltaf_decision.reason},
+                        {"pole_margin", r.deltaf_decision.pole_margin},
+                        {"pole_radius", r.deltaf_decision.pole_radius},
+                        {"dc_gain_relative_to_basis", r.deltaf_decision.dc_gain_relative_to_basis}}},
+                      {"recommended", r.recommended},
+                      {"deltaf_selection", to_string(spec.deltaf_selection)},
+                      {"deltaf_first_flat", r.first_flat ? candidate_json(*r.first_flat) : Json(nullptr)},
+                      {"deltaf_selected", r.selected ? candidate_json(*r.selected) : Json(nullptr)},
                       {"ilc_history", ilc_history_json(r.ilc_history)},
                       {"residual_history", ilc_history_json(r.residual_history)},
                       {"controller_ids", ids},

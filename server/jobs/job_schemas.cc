@@ -101,7 +101,7 @@ constexpr std::string_view kShared = R"json({
       "n": {"type": "integer", "minimum": 0, "description": "order of A"},
       "fit_error": {"@": "Real", "description": "RMS of the output error of the filter as it runs, against the target (target unit); null when the candidate is not ranked (unstable and excluded, or rank deficient)"},
       "equation_error": {"@": "Real", "description": "RMS of the least-squares equation error (target unit)"},
-      "stable": {"type": "boolean", "description": "A(z) has all roots strictly inside the unit circle"},
+      "stable": {"type": "boolean", "description": "A(z) has all roots within the radius 1 - pole_margin (strictly inside the unit circle for a margin of 0)"},
       "stabilized": {"type": "boolean", "description": "fit_error is that of the filter with its unstable poles reflected (unstable = reflect)"}
     }
   },

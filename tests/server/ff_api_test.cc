@@ -116,7 +116,10 @@ class FfApiTest : public ::testing::Test {
   /// read through non-const Json throughout: a missing key then reads as null (a test failure)
   /// instead of tripping nlohmann's assertion.
   Json& pipeline() const {
-    if (pipeline_.is_null()) pipeline_ = succeeded("pipeline", {{"axis_id", dai_}, {"reference_id", t1_}, {"evaluate_reference_ids", {t2_}}});
+    // pole_margin 0: seed 000's search, whose ΔF gain the tests below reproduce (the default
+    // margin of 1e-3 gives 5× instead of 19×: PipelineTest.TheDefaultPoleMargin…).
+    if (pipeline_.is_null())
+      pipeline_ = succeeded("pipeline", {{"axis_id", dai_}, {"reference_id", t1_}, {"evaluate_reference_ids", {t2_}}, {"pole_margin", 0.0}});
     return pipeline_;
   }
   int pipeline_controller(const std::string& name) const { return pipeline().at("result").at("controller_ids").at(name); }
@@ -760,7 +763,7 @@ TEST_F(FfApiTest, BadJobParametersNameTheFieldAndStoreNothing) {
 }
 
 // The noilc job without wu chooses one that keeps the feedforward within the piezo amplifier's
-// ±5 V; with wu = 0 given, the update inverts the trial's end without bound and the stage clips.
+// ±5 V.
 TEST_F(FfApiTest, NoilcJobKeepsTheInputWithinTheAmplifiersRange) {
   Json job = succeeded("noilc", {{"axis_id", feng_}, {"reference_id", tri1_}, {"iterations", 3}});
   const Json& r = job["result"];
@@ -771,10 +774,13 @@ TEST_F(FfApiTest, NoilcJobKeepsTheInputWithinTheAmplifiersRange) {
     EXPECT_LT(r["max_u"][i].get<double>(), 4.0) << i;
     EXPECT_EQ(r["saturated_samples"][i], 0) << i;
   }
+  // wu = 0 given: used as given (not chosen), and the update's own input-weight floor
+  // (10⁻¹² w_e Σ‖h_k‖², core/ilc/noilc.h) keeps it bounded — measured 0.49 V; before the floor
+  // it inverted the trial's end without bound and the stage clipped at 5 V.
   Json raw = succeeded("noilc", {{"axis_id", feng_}, {"reference_id", tri1_}, {"iterations", 3}, {"wu", 0.0}});
   EXPECT_EQ(raw["result"]["weights"]["chosen_within_range"], false);
-  EXPECT_GT(raw["result"]["max_u"][1].get<double>(), 5.0);
-  EXPECT_GT(raw["result"]["saturated_samples"][1].get<int>(), 0);
+  EXPECT_LT(raw["result"]["max_u"][1].get<double>(), 5.0);
+  EXPECT_EQ(raw["result"]["saturated_samples"][1].get<int>(), 0);
 }
 
 TEST_F(FfApiTest, CompareRefusesUnknownOrRepeatedMethodsAtSubmission) {

@@ -19,7 +19,13 @@ void non_numbers(const Json& j, const std::string& path, std::vector<std::string
   if (j.is_null()) out.push_back(path);
   else if (j.is_number_float() && !std::isfinite(j.get<double>())) out.push_back(path + " (non-finite)");
   else if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it) non_numbers(it.value(), path + "." + it.key(), out);
+    // A ΔF candidate that is not ranked has no output error, as its schema says: unstable (by the
+    // search's pole margin) and excluded.
+    const bool unranked = j.contains("fit_error") && j["fit_error"].is_null() && j.value("stable", true) == false && j.value("stabilized", true) == false;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (unranked && it.key() == "fit_error") continue;
+      non_numbers(it.value(), path + "." + it.key(), out);
+    }
   } else if (j.is_array()) {
     for (std::size_t i = 0; i < j.size(); ++i) non_numbers(j[i], path + "[" + std::to_string(i) + "]", out);
   }

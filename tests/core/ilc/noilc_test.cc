@@ -86,7 +86,7 @@ TEST(Noilc, TheInputWeightFloorKeepsANonMinimumPhaseProcessBounded) {
 
 // With W_u = W_du = 0 the update inverts the process over the whole trial, the last samples
 // included, which only the first Markov parameter reaches: on feng-piezo a 2 µm, 20 Hz triangle
-// gets 350 V at its end against the amplifier's ±5 V. noilc_weights_within raises W_u to the
+// got 350 V at its end against the amplifier's ±5 V before noilc_update floored W_u. noilc_weights_within raises W_u to the
 // smallest grid value (10⁻¹² w_e ‖SP‖²_∞) that keeps the predicted feedforward within 80 % of the
 // range, and the real (saturating) stage then stays in range with the error of W_u = 0 (1.5 nm).
 TEST(Noilc, WeightsWithinTheActuatorRangeBoundTheInputOnFengPiezo) {
@@ -96,7 +96,9 @@ TEST(Noilc, WeightsWithinTheActuatorRangeBoundTheInputOnFengPiezo) {
   const Signal e0 = filter_causal(loops.sensitivity, r.position);
   const Signal zero = Signal::zeros(r.length(), 1, axis.sample_time_s);
   const double limit = axis.simulator.input_range->max(0);
-  EXPECT_GT(noilc_update(loops.process_sensitivity, zero, e0, {1.0, 0.0, 0.0}).samples().cwiseAbs().maxCoeff(), 20 * limit);
+  // noilc_update's own input-weight floor (10⁻¹² w_e Σ‖h_k‖², issue 18) already bounds the update
+  // of W_u = 0 here: 0.54 V (measured; 350 V before the floor).
+  EXPECT_LT(noilc_update(loops.process_sensitivity, zero, e0, {1.0, 0.0, 0.0}).samples().cwiseAbs().maxCoeff(), 0.2 * limit);
   const NoilcWeightChoice c = noilc_weights_within(loops.process_sensitivity, {e0}, axis.simulator.input_range->max, NoilcWeights{});
   ASSERT_TRUE(c.within);
   EXPECT_GT(c.weights.wu, 0.0);

@@ -481,12 +481,13 @@ LoopOutcome check_loop(const GeneratedLoop& loop, const CheckSpec& spec) {
         if (st.name == "basis") basis_rms = st.rms;
         if (st.name == "basis+deltaf") recommended_rms = st.rms;
       }
-      if (!pipeline.basis_deltaf) recommended_rms = basis_rms;
+      if (pipeline.recommended != "basis+deltaf") recommended_rms = basis_rms;
       worst = std::max(worst, recommended_rms / basis_rms);
     }
     c.figure = worst;
     c.ok = worst <= 1.0;
-    if (!c.ok) c.reason = "basis+deltaf is " + format("%.3g", worst) + "x the rms of basis alone on a reference";
+    if (pipeline.recommended == "basis" && pipeline.basis_deltaf) c.note = pipeline.deltaf_decision.reason;
+    if (!c.ok) c.reason = "the recommended " + pipeline.recommended + " is " + format("%.3g", worst) + "x the rms of basis alone on a reference";
   }));
   out.checks.push_back(guarded("coefficient", [&](CheckOutcome& c) {
     if (!pipeline_ran) {
