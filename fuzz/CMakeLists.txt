@@ -23,7 +23,7 @@ set(server ${PROJECT_SOURCE_DIR}/server)
 # JSON model and CSV trial parsers, the router and the request values, the problem envelope.
 add_library(fftune_fuzz_server STATIC
             ${server}/json/json_util.cc ${server}/json/model_json.cc ${server}/json/trial_json.cc
-            ${server}/http/problem.cc ${server}/http/request.cc ${server}/http/router.cc)
+            ${server}/http/problem.cc ${server}/http/request.cc ${server}/http/router.cc ${server}/http/utf8.cc)
 target_link_libraries(fftune_fuzz_server PUBLIC fftune_core nlohmann_json::nlohmann_json spdlog::spdlog)
 # The in-process .mat reader (MatReader); not the child process around it (mat_child.cc).
 add_library(fftune_fuzz_mat STATIC ${server}/io/mat_file.cc ${server}/io/mat_reader.cc)
