@@ -5,6 +5,7 @@
 
 #include "core/common/checks.h"
 #include "core/common/error.h"
+#include "core/ff/streaming_form.h"
 
 namespace fftune {
 
@@ -88,14 +89,11 @@ Signal FeedforwardController::feedforward(const Reference& reference) const {
                          " samples); this reference has " + std::to_string(N));
     return *signal_;
   }
-  if (mdi_) return mdi_->feedforward(reference.position);
-  if (inverse_) return inverse_->apply(reference.position);
-  Eigen::VectorXd u = basis_regressor(reference, spec_, 0) * coefficients_;
-  if (deltaf_) {
-    const int order = deltaf_->input == DeltaFInput::kSnap ? 4 : 2;
-    u += deltaf_->apply(reference.derivative(order)).channel(0);
-  }
-  return Signal(u, sample_time_s_);
+  // What the streaming filter of the C export computes (core/ff/streaming_form.h): the
+  // reference fed sample by sample, its last sample held after the end, and u_ff read P samples
+  // late. No forced zeros: ΔF's z^d and a model inverse's z^p keep running on the held input over
+  // the last P samples.
+  return Signal(run_streaming(streaming_form(*this), reference), sample_time_s_);
 }
 
 Eigen::VectorXcd FeedforwardController::frequency_response(const Eigen::Ref<const Eigen::VectorXd>& frequencies_hz) const {

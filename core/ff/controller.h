@@ -50,7 +50,10 @@ class FeedforwardController {
   const std::string& kind() const noexcept { return kind_; }
   double sample_time_s() const noexcept { return sample_time_s_; }
 
-  /// u_ff for the reference (one channel, N samples, like the reference).
+  /// u_ff for the reference (one channel, N samples, like the reference): what the streaming
+  /// form (core/ff/streaming_form.h, the C export) computes when fed the reference sample by
+  /// sample with its last sample held after the end — so ΔF's z^d and a model inverse's z^p run
+  /// on over the last samples instead of being cut to zero; IIR parts as second-order sections.
   /// @throws InvalidArgument("reference") for another sample time (both named in the message),
   ///         more than one channel, or — for "ilc_signal" — another length.
   Signal feedforward(const Reference& reference) const;

@@ -51,7 +51,10 @@ struct DeltaFModel {
   int m() const { return static_cast<int>(b.size()) - 1; }
   int n() const { return static_cast<int>(a.size()) - 1; }
   /// ŷ = z^d B/A x: causal filtering (zero initial state) then the forward shift by d (zero
-  /// beyond the end), per channel. @throws InvalidArgument("signal") on a sample-time mismatch.
+  /// beyond the end), per channel — the search's criterion (the target is fitted on [0, N) with
+  /// everything zero outside). The controller runs ΔF differently over the last d samples: as
+  /// a streaming filter on the held input, in second-order sections (FeedforwardController::
+  /// feedforward). @throws InvalidArgument("signal") on a sample-time mismatch.
   Signal apply(const Signal& x) const;
   /// ΔF(e^{j2πfT}) = e^{j2πfTd} B/A.
   Eigen::VectorXcd frequency_response(const Eigen::Ref<const Eigen::VectorXd>& frequencies_hz) const;

@@ -227,7 +227,15 @@ TEST(FeedforwardControllerTest, ModelInverseAndMdiApplyTheirFilters) {
   const Reference r = triangle_reference({0.1, 2e-6, 2, 0.01, 0.03}, axis.sample_time_s);
   const PreviewFilter f = zpetc(siso_zpk(axis.plant));
   const FeedforwardController z = FeedforwardController::model_inverse("zpetc", f);
-  EXPECT_LT((z.feedforward(r).samples() - f.apply(r.position).samples()).norm(), 1e-12 * f.apply(r.position).samples().norm());
+  // z^p G on the reference with its last sample held: over the last p samples G runs on the held
+  // position (PreviewFilter::apply's forward shift alone would put zeros there).
+  const Eigen::Index N = r.length(), p = f.preview_steps();
+  ASSERT_GT(p, 0);
+  Eigen::VectorXd held(N + p);
+  held.head(N) = r.position.channel(0);
+  held.tail(p).setConstant(r.position.channel(0)(N - 1));
+  const Eigen::VectorXd expected = f.apply(Signal(held, axis.sample_time_s)).channel(0).head(N);
+  EXPECT_LT((z.feedforward(r).channel(0) - expected).norm(), 1e-12 * expected.norm());
   EXPECT_TRUE(throws_invalid([&] { FeedforwardController::model_inverse("lqg", f); }, "kind"));
   MdiController m{mdi_model_part(axis.plant), Eigen::Vector4d(1e6, 2e6, -1e6, 0.5e6)};
   const FeedforwardController c = FeedforwardController::mdi(m);
