@@ -7,8 +7,9 @@
 /// sample i, d_0(i) … d_4(i) (trajectory/reference.h: forward differences, the last sample of
 /// each held after the end of the reference), and receives u_ff(i − P), P = `preview` samples
 /// late: a controller with preview (ΔF's z^d with d > 0, a model inverse's z^p) needs the planned
-/// trajectory P samples ahead. Everything starts from zero state at i = 0, so u_ff(i − P) for
-/// i < P is 0.
+/// trajectory P samples ahead. Everything starts from zero state at i = 0; what the steps i < P
+/// return is u_ff before sample 0 (the preview's anticipation of the reference's first samples:
+/// 0 if the reference is at rest over its first P samples), which feedforward() leaves out.
 ///
 /// u_ff(i − P) = Σ_paths  FIR( SOS( d_input(i − delay) ) ),
 /// each path a delay line, a gain with second-order sections (core/lti/sos.h), and an FIR:

@@ -59,6 +59,8 @@ void factor(const Root& r1, const Root* r2, double& c1, double& c2) {
     c1 = -r1.value.real();
     c2 = 0.0;
   }
+  c1 += 0.0;  // −0 (from padding roots at 0) as +0
+  c2 += 0.0;
 }
 
 // Index of the root nearest to p among those that pass `accept`, or npos.
@@ -85,13 +87,14 @@ using Wide = __float128;
 using Wide = long double;
 #endif
 
-struct WideComplex {
-  Wide re = 0, im = 0;
-  WideComplex operator+(const WideComplex& o) const { return {re + o.re, im + o.im}; }
-  WideComplex operator-(const WideComplex& o) const { return {re - o.re, im - o.im}; }
-  WideComplex operator*(const WideComplex& o) const { return {re * o.re - im * o.im, re * o.im + im * o.re}; }
-  WideComplex operator/(const WideComplex& o) const {
-    const Wide d = o.re * o.re + o.im * o.im;
+template <typename Real>
+struct XComplex {
+  Real re = 0, im = 0;
+  XComplex operator+(const XComplex& o) const { return {re + o.re, im + o.im}; }
+  XComplex operator-(const XComplex& o) const { return {re - o.re, im - o.im}; }
+  XComplex operator*(const XComplex& o) const { return {re * o.re - im * o.im, re * o.im + im * o.re}; }
+  XComplex operator/(const XComplex& o) const {
+    const Real d = o.re * o.re + o.im * o.im;
     return {(re * o.re + im * o.im) / d, (im * o.re - re * o.im) / d};
   }
   long double abs() const { return std::hypot(static_cast<long double>(re), static_cast<long double>(im)); }
@@ -99,63 +102,76 @@ struct WideComplex {
 };
 
 // p(x) and p'(x) by Horner (descending coefficients).
-void horner(const Eigen::Ref<const Eigen::VectorXd>& c, const WideComplex& x, WideComplex& p, WideComplex& dp) {
+template <typename Real>
+void horner(const Eigen::Ref<const Eigen::VectorXd>& c, const XComplex<Real>& x, XComplex<Real>& p, XComplex<Real>& dp) {
   p = {};
   dp = {};
   for (Eigen::Index i = 0; i < c.size(); ++i) {
     dp = dp * x + p;
-    p = p * x + WideComplex{static_cast<Wide>(c(i)), 0};
+    p = p * x + XComplex<Real>{static_cast<Real>(c(i)), 0};
   }
 }
 
 // |p(r)| / Σ|c_k||r|^k: the relative backward error of r as a root of p.
 long double backward_error(const Eigen::Ref<const Eigen::VectorXd>& c, std::complex<double> r) {
-  WideComplex p, dp;
-  horner(c, {r.real(), r.imag()}, p, dp);
+  XComplex<Wide> p, dp;
+  horner<Wide>(c, {r.real(), r.imag()}, p, dp);
   long double scale = 0.0L;
   const long double m = std::abs(r);
   for (Eigen::Index i = 0; i < c.size(); ++i) scale = scale * m + std::abs(static_cast<long double>(c(i)));
   return scale > 0.0L ? p.abs() / scale : 0.0L;
 }
 
-// The companion eigenvalues refined as simultaneous roots of the given coefficients (Aberth–
-// Ehrlich iteration in quadruple precision). The eigenvalues are the exact roots of a polynomial
-// within ~n·eps·‖c‖ of c; for roots clustered near z = 1 (a ΔF's slow poles) the roots move by
-// that perturbation times a condition number of 1e10 … 1e12, so that B/A of the sections would
-// differ from B/A of the coefficients by 1e-5 near ω = 0 — and the direct form of the
-// coefficients, run in double, by as much. The iteration converges to the roots of c itself,
-// each root repelled by the others (a cluster does not collapse onto one root); kept only if it
-// lowers the largest backward error, then made exactly conjugate-symmetric.
-Eigen::VectorXcd polished_roots(const Eigen::Ref<const Eigen::VectorXd>& c) {
-  const Eigen::VectorXcd start = poly_roots(c);
-  const Eigen::Index n = start.size();
-  if (n < 2) return start;
-  std::vector<WideComplex> r(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) r[static_cast<std::size_t>(i)] = {start(i).real(), start(i).imag()};
-  for (int iteration = 0; iteration < 40; ++iteration) {
+// Aberth–Ehrlich sweeps in precision Real on the roots r (updated in place, Gauss–Seidel order)
+// until the largest relative step is below `tolerance`, at most `sweeps` times.
+template <typename Real>
+void aberth(const Eigen::Ref<const Eigen::VectorXd>& c, std::vector<XComplex<Real>>& r, int sweeps, long double tolerance) {
+  using C = XComplex<Real>;
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
     long double largest_step = 0.0L;
     for (std::size_t i = 0; i < r.size(); ++i) {
-      WideComplex p, dp;
-      horner(c, r[i], p, dp);
+      C p, dp;
+      horner<Real>(c, r[i], p, dp);
       if (p.zero() || dp.zero()) continue;
-      const WideComplex w = p / dp;
-      WideComplex repulsion;
+      const C w = p / dp;
+      C repulsion;
       for (std::size_t j = 0; j < r.size(); ++j) {
-        const WideComplex difference = r[i] - r[j];
-        if (j != i && !difference.zero()) repulsion = repulsion + WideComplex{1, 0} / difference;
+        const C difference = r[i] - r[j];
+        if (j != i && !difference.zero()) repulsion = repulsion + C{1, 0} / difference;
       }
-      const WideComplex step = w / (WideComplex{1, 0} - w * repulsion);
+      const C step = w / (C{1, 0} - w * repulsion);
       const long double size = step.abs();
       if (!std::isfinite(size)) continue;
       r[i] = r[i] - step;
       largest_step = std::max(largest_step, size / std::max(1.0L, r[i].abs()));
     }
-    if (largest_step < 1e-30L) break;
+    if (largest_step < tolerance) return;
   }
+}
+
+// The companion eigenvalues refined as simultaneous roots of the given coefficients (Aberth–
+// Ehrlich: sweeps in long double to its rounding level, then two in __float128). The eigenvalues
+// are the exact roots of a polynomial within ~n·eps·‖c‖ of c; for roots clustered near z = 1 (a
+// ΔF's slow poles) that moves them by 1e-6 … 1e-4 (condition numbers 1e10 … 1e12), so that B/A of
+// the sections would differ from B/A of the coefficients by as much near ω = 0 — and the direct
+// form of the coefficients, run in double, does. The iteration converges to the roots of c
+// itself, each root repelled by the others (a cluster does not collapse onto one root); the
+// result is kept only if it lowers the largest backward error, then made exactly
+// conjugate-symmetric. Cost: ~1.7 ms for a polynomial of degree 20 (x86-64, soft-float quad).
+Eigen::VectorXcd polished_roots(const Eigen::Ref<const Eigen::VectorXd>& c) {
+  const Eigen::VectorXcd start = poly_roots(c);
+  const Eigen::Index n = start.size();
+  if (n < 2) return start;
+  std::vector<XComplex<long double>> r80(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) r80[static_cast<std::size_t>(i)] = {start(i).real(), start(i).imag()};
+  aberth<long double>(c, r80, 30, 1e-18L);
+  std::vector<XComplex<Wide>> r(r80.size());
+  for (std::size_t i = 0; i < r.size(); ++i) r[i] = {static_cast<Wide>(r80[i].re), static_cast<Wide>(r80[i].im)};
+  aberth<Wide>(c, r, 2, 0.0L);
   long double before = 0.0L, after = 0.0L;
   Eigen::VectorXcd out(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const WideComplex& ri = r[static_cast<std::size_t>(i)];
+    const XComplex<Wide>& ri = r[static_cast<std::size_t>(i)];
     out(i) = std::complex<double>(static_cast<double>(ri.re), static_cast<double>(ri.im));
     before = std::max(before, backward_error(c, start(i)));
     after = std::max(after, backward_error(c, out(i)));

@@ -10,23 +10,30 @@
 /// near z = 1 loses most of its digits — while a section's two poles depend only on its own two
 /// coefficients.
 ///
-/// Conversion. The sections are computed from the roots of the polynomials (Eigen's
-/// PolynomialSolver: the eigenvalues of the balanced companion matrix, core/lti/polynomial.h), or
-/// taken as given from a Zpk, and paired as a filter designer does (MATLAB zp2sos, scipy
-/// zpk2sos 'nearest'): repeatedly the pole (pair) nearest the unit circle takes the zero (pair)
-/// nearest to it — a complex pole with its conjugate, two real poles together, a complex zero with
-/// its conjugate, two real zeros together — and the sections are ordered with the poles farthest
-/// from the unit circle first (MATLAB's 'up'), the most resonant section last. Roots exactly at 0
-/// are factors 1 in z^{-1} and are left out; leading zero coefficients of b become `delay`.
+/// Conversion. The sections are computed from the roots of the polynomials, or taken as given
+/// from a Zpk, and paired as a filter designer does (MATLAB zp2sos, scipy zpk2sos 'nearest'):
+/// repeatedly the pole (pair) nearest the unit circle takes the zero (pair) nearest to it — a
+/// complex pole with its conjugate, two real poles together, a complex zero with its conjugate,
+/// two real zeros together — and the sections are ordered with the poles farthest from the unit
+/// circle first (MATLAB's 'up'), the most resonant section last. Roots exactly at 0 are factors
+/// 1 in z^{-1} and are left out; leading zero coefficients of b become `delay`.
 ///
-/// Accuracy. The companion eigenvalues are the exact roots of a polynomial within about
-/// n·eps·‖c‖ of the given one (Edelman & Murakami 1995; balancing makes it nearly componentwise),
-/// so H(e^{jω}) of the sections differs from B/A evaluated directly by that relative perturbation
-/// times the response's condition: ≤ 1e-12 relative (measured 1e-14 … 1e-13) on the ΔF filters of
-/// tests/core/lti/sos_test.cc (orders up to 12, poles up to |p| = 0.999), and the filtered signals
-/// agree with the direct form to the same order. A multiple root is accurate only to eps^{1/k}
-/// (k its multiplicity), but the product of its factors — what a section holds — keeps the
-/// polynomial's accuracy.
+/// Roots. Eigen's PolynomialSolver (the eigenvalues of the balanced companion matrix,
+/// core/lti/polynomial.h) gives the exact roots of a polynomial within ~n·eps·‖c‖ of the given
+/// one. That is not enough where roots cluster: a ΔF's slow poles near z = 1 have condition
+/// numbers of 1e10 … 1e12, so those eigenvalues are off by 1e-6 … 1e-4, and B/A of sections
+/// built on them by as much near ω = 0. So the eigenvalues are refined as simultaneous roots of
+/// the given coefficients (Aberth–Ehrlich, in __float128 where the compiler has it, else long
+/// double), kept only if that lowers the largest backward error. The sections then hold the
+/// roots of the stored coefficients to double precision (backward error ≤ 1e-15).
+///
+/// Accuracy, measured against the coefficients evaluated in quadruple precision
+/// (tests/core/lti/sos_test.cc): H(e^{jω}) of the sections within 2.5e-12 relative of B/A at
+/// every frequency, and filtered signals within 2.5e-13 of max |y| — on a resonance at
+/// |p| = 0.999, ten poles clustered near z = 1 (where the direct form run in double is off by
+/// 6e-4), real roots, and the ΔF the pipeline fits on dai-double-mass (m = 15, n = 1). A multiple
+/// root is determined only to eps^{1/k} (k its multiplicity), but the product of its factors —
+/// what a section holds — keeps the polynomial's accuracy.
 ///
 /// Assumptions: discrete time; b0 = 1 in every section (the first non-zero coefficient of the
 /// numerator is in g); a section with one pole and one zero has b2 = a2 = 0.
