@@ -1,5 +1,6 @@
 #include "core/ff/controller.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -93,8 +94,14 @@ Signal FeedforwardController::feedforward(const Reference& reference) const {
   if (inverse_) return inverse_->apply(reference.position, SignalExtension::kHoldLast);
   Eigen::VectorXd u = basis_regressor(reference, spec_, 0) * coefficients_;
   if (deltaf_) {
-    const int order = deltaf_->input == DeltaFInput::kSnap ? 4 : 2;
-    u += deltaf_->apply(reference.derivative(order)).channel(0);
+    // ΔF's z^d (d > 0) runs on over the last d samples on the planned derivative held after the
+    // end, as the streaming form does (core/ff/streaming_form.h), not on zeros.
+    const Signal& x = reference.derivative(deltaf_->input == DeltaFInput::kSnap ? 4 : 2);
+    const Eigen::Index ahead = std::max(0, deltaf_->d);
+    Eigen::VectorXd held(N + ahead);
+    held.head(N) = x.channel(0);
+    if (ahead > 0) held.tail(ahead).setConstant(N > 0 ? x.channel(0)(N - 1) : 0.0);
+    u += deltaf_->apply(Signal(held, sample_time_s_)).channel(0).head(N);
   }
   return Signal(u, sample_time_s_);
 }

@@ -50,7 +50,11 @@ class FeedforwardController {
   const std::string& kind() const noexcept { return kind_; }
   double sample_time_s() const noexcept { return sample_time_s_; }
 
-  /// u_ff for the reference (one channel, N samples, like the reference).
+  /// u_ff for the reference (one channel, N samples, like the reference). ΔF's z^d and a model
+  /// inverse's z^p run on over the last samples on the reference held after its end (not on
+  /// zeros), as the streaming form of the C export does (core/ff/streaming_form.h); that form
+  /// runs IIR parts as second-order sections of the factored form, this one in state space or
+  /// direct form, so the two agree to rounding (controller_export_test measures it).
   /// @throws InvalidArgument("reference") for another sample time (both named in the message),
   ///         more than one channel, or — for "ilc_signal" — another length.
   Signal feedforward(const Reference& reference) const;
