@@ -151,13 +151,19 @@ PipelineResult run_pipeline(const AxisModel& axis, Stage& stage, const Reference
   decision.pole_margin = spec.search.pole_margin;
   decision.pole_radius = std::numeric_limits<double>::quiet_NaN();
   decision.dc_gain_relative_to_basis = std::numeric_limits<double>::quiet_NaN();
-  std::string worse;
+  std::string worse, basis_worse;
+  const auto where = [](int index) { return index == 0 ? std::string("the training reference") : "evaluation reference " + std::to_string(index); };
   for (int index = 0; index <= static_cast<int>(others.size()); ++index) {
     const Reference& r = index == 0 ? training : others[static_cast<std::size_t>(index - 1)];
     evaluate("no_feedforward", index, Signal::zeros(r.length(), 1, T), r);
+    const double none = out.stages.back().rms;
     const Signal basis_u = out.basis->feedforward(r);
     evaluate("basis", index, basis_u, r);
     const double without = out.stages.back().rms;
+    if (!(without < none) && basis_worse.empty()) {
+      basis_worse = "the basis is not better than no feedforward on " + where(index) + " (RMS " + format_number(without) + " against " +
+                    format_number(none) + ")";
+    }
     // The residual ILC signal of the training reference, applied as it is (cut or zero-padded).
     Eigen::MatrixXd learned = Eigen::MatrixXd::Zero(r.length(), 1);
     const Eigen::Index common = std::min(r.length(), out.residual_signal.length());
@@ -167,9 +173,8 @@ PipelineResult run_pipeline(const AxisModel& axis, Stage& stage, const Reference
       evaluate("basis+deltaf", index, out.basis_deltaf->feedforward(r), r);
       const double with = out.stages.back().rms;
       if (!(with < without) && worse.empty()) {
-        worse = "basis + ΔF is not better than basis alone on " +
-                (index == 0 ? std::string("the training reference") : "evaluation reference " + std::to_string(index)) + " (RMS " +
-                format_number(with) + " against " + format_number(without) + ")";
+        worse = "basis + ΔF is not better than basis alone on " + where(index) + " (RMS " + format_number(with) + " against " +
+                format_number(without) + ")";
       }
     }
     if (deltaf_d0) evaluate("basis+deltaf_d0", index, deltaf_d0->feedforward(r), r);
@@ -187,7 +192,17 @@ PipelineResult run_pipeline(const AxisModel& axis, Stage& stage, const Reference
                                               std::string(others.empty() ? "" : " and on every evaluation reference")
                                         : worse + "; the basis alone is recommended";
   }
+  // The recommended controller is better than no feedforward on every reference evaluated, or
+  // there is none. (basis + ΔF is accepted only where it beats the basis, so it fails this only
+  // with the basis.)
   out.recommended = decision.accepted ? "basis+deltaf" : "basis";
+  out.recommendation_reason = decision.reason;
+  if (!basis_worse.empty()) {
+    out.recommended = "none";
+    out.recommendation_reason = basis_worse + ": the basis does not explain the learned signal (fit residual " +
+                                format_number(out.basis_fit.residual_rms) + " of its RMS " + format_number(out.basis_fit.target_rms) +
+                                "); no controller is recommended";
+  }
   return out;
 }
 

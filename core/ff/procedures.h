@@ -104,8 +104,10 @@ struct PipelineResult {
   std::optional<FeedforwardController> basis_deltaf;
   DeltaFDecision deltaf_decision;  ///< about the selected candidate
   /// "basis+deltaf" when deltaf_decision.accepted, else "basis": never a controller that is
-  /// worse than the basis alone on a reference the pipeline evaluated.
+  /// worse than the basis alone on a reference the pipeline evaluated; "none" when the basis
+  /// itself is not better than no feedforward on one of them.
   std::string recommended = "basis";
+  std::string recommendation_reason;  ///< why `recommended`, naming the reference that decided
   /// Both choices of d: search.best (the minimum) and seed 000's first flat d; `selected` is the
   /// one basis_deltaf uses (spec.deltaf_selection).
   std::optional<DeltaFCandidate> first_flat;

@@ -9,8 +9,9 @@ namespace fftune::server {
 namespace {
 
 /// The display part of an axis (description, its models in factored form, the simulator): the
-/// costly part of the answer, computed from the model alone. A model without a reliable factored
-/// form is a 422 naming it (its definition's field).
+/// costly part of the answer, computed from the model alone. A factored form that does not
+/// reproduce the model is shown with its error (model_to_json); only a failure to compute one
+/// at all is a 422 naming the model (its definition's field).
 Json axis_models_json(const AxisModel& model) {
   const auto shown = [](const StateSpace& sys, const char* field) {
     try {

@@ -96,10 +96,16 @@ Response axis_page(App& app, const Request& req) {
   if (loop["margins_kind"] == "loop-at-a-time") v.loop.push_back({"margins", "loop at a time: loop i broken at output i, others closed"});
   auto describe = [&](const std::string& label, const StateSpace& sys) {
     if (sys.is_siso()) {
-      const Zpk z = to_zpk(sys);
+      const FactoredForm shown = factored_form(sys);
+      const Zpk& z = shown.zpk;
       v.models.push_back({label + " zeros", roots_text(z.zeros())});
       v.models.push_back({label + " poles", roots_text(z.poles())});
       v.models.push_back({label + " gain", fmt(z.gain(), "%.8g")});
+      if (!shown.verified) {
+        v.models.push_back({label + " factored form",
+                            "approximate: it reproduces the state-space model only to " + fmt(shown.relative_error, "%.2g") + " relative (at " +
+                                fmt(shown.worst_frequency_hz, "%.4g") + " Hz); every computation uses the state space"});
+      }
     } else {
       v.models.push_back({label, std::to_string(sys.states()) + " states, " + std::to_string(sys.outputs()) + " × " +
                                      std::to_string(sys.inputs()) + " (state-space form in GET /api/v1/axes/" + v.id + ")"});

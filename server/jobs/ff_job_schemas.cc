@@ -34,7 +34,7 @@ JobSchemas pipeline() {
   })json"),
           schema(R"json({
     "type": "object", "additionalProperties": false,
-    "required": ["stages", "reference_ids", "basis", "coefficients", "deltaf", "deltaf_decision", "recommended", "deltaf_selection",
+    "required": ["stages", "reference_ids", "basis", "coefficients", "deltaf", "deltaf_decision", "recommended", "recommendation_reason", "deltaf_selection",
                  "deltaf_first_flat", "deltaf_selected", "ilc_history", "residual_history", "controller_ids", "plots"],
     "x-signals": [
       {"name": "error_{stage}_{reference_index}", "description": "the tracking error of each stage on each reference (index into reference_ids)"},
@@ -64,7 +64,8 @@ JobSchemas pipeline() {
                                          "pole_margin": {"type": "number", "description": "the margin the search used"},
                                          "pole_radius": {"@": "Real", "description": "max |pole| of the selected ΔF (null if none was found)"},
                                          "dc_gain_relative_to_basis": {"@": "Real", "description": "ΔF(1) over the basis coefficient of its input derivative (snap or acceleration); null without that term"}}},
-      "recommended": {"enum": ["basis", "basis+deltaf"], "description": "the recommended controller (its id in controller_ids): never one worse than basis alone on a reference evaluated"},
+      "recommended": {"enum": ["basis", "basis+deltaf", "none"], "description": "the recommended controller (its id in controller_ids): never one worse than basis alone, nor than no feedforward, on a reference evaluated; none when the basis is not better than no feedforward"},
+      "recommendation_reason": {"type": "string", "description": "why, naming the reference that decided"},
       "deltaf_selection": {"enum": ["minimum", "first_flat"]},
       "deltaf_first_flat": {"type": ["object", "null"], "description": "seed 000's choice of d: {d, m, n, fit_error, …} as per_d's rows"},
       "deltaf_selected": {"type": ["object", "null"], "description": "the candidate the basis+deltaf controller uses"},

@@ -406,6 +406,7 @@ JobKind pipeline_kind(App& app) {
                         {"pole_radius", r.deltaf_decision.pole_radius},
                         {"dc_gain_relative_to_basis", r.deltaf_decision.dc_gain_relative_to_basis}}},
                       {"recommended", r.recommended},
+                      {"recommendation_reason", r.recommendation_reason},
                       {"deltaf_selection", to_string(spec.deltaf_selection)},
                       {"deltaf_first_flat", r.first_flat ? candidate_json(*r.first_flat) : Json(nullptr)},
                       {"deltaf_selected", r.selected ? candidate_json(*r.selected) : Json(nullptr)},

@@ -1,5 +1,7 @@
 #include "server/json/model_json.h"
 
+#include <cmath>
+
 #include "core/common/error.h"
 #include "core/lti/conversions.h"
 #include "core/lti/delay.h"
@@ -194,8 +196,14 @@ Json model_to_json(const StateSpace& sys) {
             {"D", matrix_to_json(sys.D())}};
   }
   const auto roots = roots_to_json;
-  const Zpk zpk = to_zpk(sys);
+  // The factored form is for display: an approximate one is shown with its error (every
+  // computation uses the state space).
+  const FactoredForm shown = factored_form(sys);
+  const Zpk& zpk = shown.zpk;
   Json out = {{"type", "zpk"}, {"sample_time", T}, {"zeros", roots(zpk.zeros())}, {"poles", roots(zpk.poles())}, {"gain", zpk.gain()}};
+  out["factored_form"] = {{"verified", shown.verified}, {"relative_error", std::isfinite(shown.relative_error) ? shown.relative_error : 1e300},
+                          {"worst_frequency_hz", shown.worst_frequency_hz}};
+  if (!shown.problem.empty()) out["factored_form"]["problem"] = shown.problem;
   const TransferFunction tf = to_transfer_function(zpk);
   out["tf"] = {{"num", std::vector<double>(tf.num().data(), tf.num().data() + tf.num().size())},
                {"den", std::vector<double>(tf.den().data(), tf.den().data() + tf.den().size())}};

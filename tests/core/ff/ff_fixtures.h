@@ -4,8 +4,11 @@
 #include <numbers>
 
 #include "core/lti/conversions.h"
+#include "core/lti/discretize.h"
+#include "core/lti/minimal_realization.h"
 #include "core/lti/interconnect.h"
 #include "core/lti/transfer_function.h"
+#include "core/presets/presets.h"
 #include "core/stage/virtual_stage.h"
 #include "core/trajectory/fourth_order.h"
 
@@ -46,6 +49,22 @@ inline ExactBasisLoop exact_basis_loop() {
 inline VirtualStage stage_for(const ExactBasisLoop& l, double noise_std) {
   return VirtualStage(VirtualStageConfig{l.plant, l.feedback, FeedforwardStructure::kParallel,
                                          Eigen::VectorXd::Constant(1, noise_std), 1, std::nullopt});
+}
+
+/// The reproducible instance of issue 18: a 3.2 kg double mass (595 Hz, ζ 0.061) with an input
+/// delay of 1.8 T by 2nd-order Padé at 200 µs, its PI + double lead loop typed as tf
+/// coefficients — realized as model_from_json does (companion form, Padé, ZOH, minimal).
+inline AxisModel issue18_axis(double feedback_gain = 1.0) {
+  const double T = 2e-4;
+  const auto plant_s = TransferFunction::continuous(Eigen::Vector2d(456.09642144816615, 13976346.792382639),
+                                                    (Eigen::VectorXd(5) << 3.2, 1459.5085486341318, 44724309.73562445, 0, 0).finished());
+  const StateSpace plant = minimal_realization(discretize_zoh(series(to_state_space(pade(0.00036, 2)), to_state_space(plant_s)), T));
+  Eigen::VectorXd num(6), den(6);
+  num << 647232.940307, -593365.596433, -1293073.23997, 1188134.33978, 645861.308544, -594747.732049;
+  den << 1.0, -3.36573862853, 4.54690408954, -3.13724488254, 1.1280117737, -0.171932352168;
+  const StateSpace feedback = minimal_realization(to_state_space(TransferFunction::discrete(feedback_gain * num, den, T)));
+  return AxisModel{"example", "", T, plant, feedback, FeedforwardStructure::kParallel,
+                   VirtualStageConfig{plant, feedback, FeedforwardStructure::kParallel, Eigen::VectorXd::Zero(1), 1, std::nullopt}, "N", "m"};
 }
 
 }  // namespace fftune::testing

@@ -101,6 +101,37 @@ TEST(PipelineTest, Seed000ProcedureOnTheDoubleMass) {
     }
 }
 
+// The reproducible instance of issue 18 (tests/core/ff/ff_fixtures.h issue18_axis) on a move
+// with no rest after it (dwell 0, the API's default): the loop is still settling when the trial
+// ends, and the ILC signal the pipeline learns by stable inversion ends in a Nyquist-rate
+// oscillation growing as (−1.46)^k over its last ~30 samples to 4.5e4 N (measured through the
+// daemon) — the plant's zero at z = −1.46, from ZOH of the Padé delay, annihilates it, so the
+// error never shows it; the inverse's gain near Nyquist amplifies the settling at the end. The
+// basis fitted to that signal explains nothing of it and is 8× worse than no feedforward: the
+// pipeline recommends no controller and says why, rather than the basis. (With 50 ms of rest
+// after the move the basis is 1e5× better than no feedforward.)
+TEST(PipelineTest, ABasisWorseThanNoFeedforwardIsNotRecommended) {
+  const AxisModel axis = testing::issue18_axis();
+  const Reference r = plan_fourth_order({0.01, 0.1, 2.0, 100.0, 1e4}, axis.sample_time_s).reference;
+  VirtualStage stage(axis.simulator);
+  PipelineSpec spec;
+  spec.search.d_max = 4;
+  spec.search.m_max = 4;
+  spec.search.n_max = 2;
+  const PipelineResult p = run_pipeline(axis, stage, r, {}, spec, nullptr);
+  double none = 0, basis = 0;
+  for (const auto& s : p.stages) {
+    if (s.name == "no_feedforward") none = s.rms;
+    if (s.name == "basis") basis = s.rms;
+  }
+  ASSERT_GT(basis, none) << "the premise";
+  EXPECT_EQ(p.recommended, "none");
+  EXPECT_NE(p.recommendation_reason.find("not better than no feedforward on the training reference"), std::string::npos) << p.recommendation_reason;
+  // The premise's cause: the learned signal's peak sits in its last 30 samples.
+  const Eigen::VectorXd u = p.ilc_signal.channel(0);
+  EXPECT_GT(u.tail(30).cwiseAbs().maxCoeff(), 100.0 * u.head(u.size() - 30).cwiseAbs().maxCoeff());
+}
+
 // Issue 18 item 3, the pole margin: seed 000's search picks a ΔF with its pole at 0.99976 and a
 // DC gain 27× the snap coefficient (stable on paper, fragile on a rig). With the default margin
 // (|z| ≤ 1 − 1e-3) the pole stays within 0.999, the DC gain within 3× the snap coefficient, and

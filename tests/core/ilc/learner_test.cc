@@ -16,6 +16,7 @@
 #include "core/trajectory/star.h"
 #include "core/trajectory/triangle.h"
 #include "core/lti/delay.h"
+#include "tests/core/ff/ff_fixtures.h"
 #include "tests/core/test_util.h"
 
 namespace fftune {
@@ -258,27 +259,11 @@ TEST(IlcLearner, ANonInvertibleModelIsRefusedNamingThePlant) {
 }
 
 
-/// The reproducible instance of issue 18: a 3.2 kg double mass (595 Hz, ζ 0.061) with an input
-/// delay of 1.8 T by 2nd-order Padé at 200 µs, its PI + double lead loop typed as tf
-/// coefficients — realized as model_from_json does (companion form, Padé, ZOH, minimal).
-AxisModel issue18_axis(double feedback_gain = 1.0) {
-  const double T = 2e-4;
-  const auto plant_s = TransferFunction::continuous(Eigen::Vector2d(456.09642144816615, 13976346.792382639),
-                                                    (Eigen::VectorXd(5) << 3.2, 1459.5085486341318, 44724309.73562445, 0, 0).finished());
-  const StateSpace plant = minimal_realization(discretize_zoh(series(to_state_space(pade(0.00036, 2)), to_state_space(plant_s)), T));
-  Eigen::VectorXd num(6), den(6);
-  num << 647232.940307, -593365.596433, -1293073.23997, 1188134.33978, 645861.308544, -594747.732049;
-  den << 1.0, -3.36573862853, 4.54690408954, -3.13724488254, 1.1280117737, -0.171932352168;
-  const StateSpace feedback = minimal_realization(to_state_space(TransferFunction::discrete(feedback_gain * num, den, T)));
-  return AxisModel{"example", "", T, plant, feedback, FeedforwardStructure::kParallel,
-                   VirtualStageConfig{plant, feedback, FeedforwardStructure::kParallel, Eigen::VectorXd::Zero(1), 1, std::nullopt}, "N", "m"};
-}
-
 // Issue 18: POST /axes/{id}/ilc-sessions on this axis answered 422 "the factored (zpk) form does
 // not reproduce the state-space model: relative error 1.98e-06". In state space the session
 // starts, and every algorithm learns the move to the rounding floor within two iterations.
 TEST(IlcLearner, EveryAlgorithmLearnsOnTheIssue18Axis) {
-  const AxisModel axis = issue18_axis();
+  const AxisModel axis = testing::issue18_axis();
   const Reference r = plan_fourth_order({0.01, 0.1, 2.0, 100.0, 1e4, 0.005, 0.05}, axis.sample_time_s).reference;
   for (const IlcAlgorithm a : {IlcAlgorithm::kTcInversion, IlcAlgorithm::kModelInversion, IlcAlgorithm::kNoilc}) {
     SCOPED_TRACE(to_string(a));
@@ -301,7 +286,7 @@ TEST(IlcLearner, EveryAlgorithmLearnsOnTheIssue18Axis) {
 // at 1.3 kHz), so the same update T_c⁻¹ u_fb = (S G)⁻¹ e runs through the stable inverse of S G;
 // seed 000's own loop keeps NMPZITC.
 TEST(IlcLearner, TcInversionSaysWhenNmpzitcWouldNotConverge) {
-  const AxisModel axis = issue18_axis();
+  const AxisModel axis = testing::issue18_axis();
   const Reference r = plan_fourth_order({0.01, 0.1, 2.0, 100.0, 1e4, 0.005, 0.05}, axis.sample_time_s).reference;
   IlcSettings s;
   s.algorithm = IlcAlgorithm::kTcInversion;
@@ -316,7 +301,7 @@ TEST(IlcLearner, TcInversionSaysWhenNmpzitcWouldNotConverge) {
 // A 422 for what is structurally impossible, in a control engineer's words: with 4× the gain
 // (GM 4.2 dB) the issue's loop is unstable, and every algorithm names the closed-loop pole.
 TEST(IlcLearner, AnUnstableClosedLoopIsRefusedNamingItsPole) {
-  const AxisModel axis = issue18_axis(4.0);
+  const AxisModel axis = testing::issue18_axis(4.0);
   const Reference r = plan_fourth_order({0.01, 0.1, 2.0, 100.0, 1e4, 0.005, 0.05}, axis.sample_time_s).reference;
   for (const IlcAlgorithm a : {IlcAlgorithm::kTcInversion, IlcAlgorithm::kModelInversion, IlcAlgorithm::kNoilc}) {
     IlcSettings s;

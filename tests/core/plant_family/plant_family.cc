@@ -472,7 +472,8 @@ LoopOutcome check_loop(const GeneratedLoop& loop, const CheckSpec& spec) {
     const Reference other = loop_reference(loop.spec, 0.7, loop.settling_samples);
     pipeline = run_pipeline(axis, stage, reference, {other}, ps, nullptr);
     pipeline_ran = true;
-    // The recommended controller is never worse than the basis alone on any reference.
+    // The recommended controller is never worse than the basis alone on any reference, and there
+    // is one (the basis better than no feedforward).
     double worst = 0.0;
     for (int index = 0; index <= 1; ++index) {
       double basis_rms = 0.0, recommended_rms = 0.0;
@@ -485,9 +486,10 @@ LoopOutcome check_loop(const GeneratedLoop& loop, const CheckSpec& spec) {
       worst = std::max(worst, recommended_rms / basis_rms);
     }
     c.figure = worst;
-    c.ok = worst <= 1.0;
+    c.ok = worst <= 1.0 && pipeline.recommended != "none";
     if (pipeline.recommended == "basis" && pipeline.basis_deltaf) c.note = pipeline.deltaf_decision.reason;
-    if (!c.ok) c.reason = "the recommended " + pipeline.recommended + " is " + format("%.3g", worst) + "x the rms of basis alone on a reference";
+    if (pipeline.recommended == "none") c.reason = pipeline.recommendation_reason;
+    else if (!c.ok) c.reason = "the recommended " + pipeline.recommended + " is " + format("%.3g", worst) + "x the rms of basis alone on a reference";
   }));
   out.checks.push_back(guarded("coefficient", [&](CheckOutcome& c) {
     if (!pipeline_ran) {
