@@ -14,7 +14,7 @@ int main() {
   const LoopAnalysis loop = analyze_loop(axis.plant, axis.feedback, 1.0);
   std::printf("axis %s, T = %g s\n", axis.name.c_str(), axis.sample_time_s);
   std::printf("  feedback loop: crossover %.2f Hz, phase margin %.1f deg, worst gain margin %.2f dB, max|S| %.2f dB\n",
-              loop.channels[0].bandwidth_hz(), loop.channels[0].phase_margin_deg(),
+              loop.channels[0].crossover_hz(), loop.channels[0].phase_margin_deg(),
               loop.channels[0].worst_gain_margin_db(), loop.peak_sensitivity_db);
   // Seed 000 Table II, trajectory one: 60 mm, 600 mm/s, 30 m/s^2, 2000 m/s^3, 6e6 m/s^4.
   const FourthOrderProfile profile =

@@ -55,8 +55,21 @@ Eigen::VectorXd log_frequency_grid(double f_min_hz, double f_max_hz, int points)
 
 double SisoMargins::bandwidth_hz() const { return gain_crossovers.empty() ? kNaN : gain_crossovers.front().frequency_hz; }
 
+const GainCrossover* SisoMargins::headline_crossover() const {
+  const GainCrossover* best = nullptr;
+  for (const GainCrossover& g : gain_crossovers)  // ascending in frequency
+    if (!best || std::abs(g.phase_margin_deg) < std::abs(best->phase_margin_deg) - 1e-9) best = &g;
+  return best;
+}
+
+double SisoMargins::crossover_hz() const {
+  const GainCrossover* g = headline_crossover();
+  return g ? g->frequency_hz : kNaN;
+}
+
 double SisoMargins::phase_margin_deg() const {
-  return gain_crossovers.empty() ? kNaN : gain_crossovers.front().phase_margin_deg;
+  const GainCrossover* g = headline_crossover();
+  return g ? g->phase_margin_deg : kNaN;
 }
 
 double SisoMargins::worst_gain_margin_db() const {

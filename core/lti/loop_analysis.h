@@ -32,7 +32,18 @@ struct SisoMargins {
   std::vector<PhaseCrossover> phase_crossovers;
   /// The lowest gain crossover ("control bandwidth", seed 000 sec. IV); NaN if none.
   double bandwidth_hz() const;
-  /// Phase margin at the lowest gain crossover; NaN if none.
+  /// The headline crossover, as MATLAB's margin() reports "the smallest margin": the gain
+  /// crossover with the smallest |phase margin| — at a crossover L is on the unit circle and
+  /// |PM| (PM in (−180°, 180°]) is its angular distance to −1, as |GM| is for the gain margins
+  /// (worst_gain_margin_db) — the lower one on a tie within 1e-9°; null if none. Not simply the
+  /// lowest crossover: a PID's integrator region can dip through 0 dB far below the crossover
+  /// that decides the loop's robustness. A phase-stabilized resonance that lifts |L| above 1
+  /// (dai-double-mass at 601 Hz, PM −91°) is 91° from −1 and not the headline when the
+  /// bandwidth crossover has 44.5°.
+  const GainCrossover* headline_crossover() const;
+  /// headline_crossover()'s frequency; NaN if none.
+  double crossover_hz() const;
+  /// headline_crossover()'s phase margin, with its sign; NaN if none.
   double phase_margin_deg() const;
   /// The smallest |gain margin| over all phase crossovers, with its sign; NaN if none.
   double worst_gain_margin_db() const;

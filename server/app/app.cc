@@ -26,7 +26,8 @@ Json loop_summary(const AxisModel& model) {
     Json gcs = Json::array(), pcs = Json::array();
     for (const auto& g : m.gain_crossovers) gcs.push_back({{"frequency_hz", g.frequency_hz}, {"phase_margin_deg", g.phase_margin_deg}});
     for (const auto& p : m.phase_crossovers) pcs.push_back({{"frequency_hz", p.frequency_hz}, {"gain_margin_db", p.gain_margin_db}});
-    channels.push_back({{"crossover_hz", number_or_null(m.bandwidth_hz())},
+    channels.push_back({{"crossover_hz", number_or_null(m.crossover_hz())},
+                        {"lowest_crossover_hz", number_or_null(m.bandwidth_hz())},
                         {"phase_margin_deg", number_or_null(m.phase_margin_deg())},
                         {"worst_gain_margin_db", number_or_null(m.worst_gain_margin_db())},
                         {"gain_crossovers", gcs},
