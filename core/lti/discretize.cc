@@ -81,4 +81,33 @@ StateSpace discretize_tustin(const StateSpace& continuous, double sample_time_s,
   return StateSpace::discrete(lu.solve(plus), root * MB, root * CM, continuous.D() + continuous.C() * MB, sample_time_s);
 }
 
+StateSpace discretize_matched(const StateSpace& continuous, double sample_time_s) {
+  FFTUNE_CHECK_ARG(continuous.time_base().is_continuous(), "system", "matched discretization needs a continuous-time system");
+  FFTUNE_CHECK_ARG(continuous.is_siso(), "system", "matched discretization is SISO (give a MIMO controller in z, or use zoh or tustin)");
+  require_positive(sample_time_s, "sample_time_s");
+  const double T = sample_time_s;
+  const Zpk g = to_zpk(continuous);
+  const Eigen::Index np = g.poles().size(), nz = g.zeros().size();
+  FFTUNE_CHECK_ARG(nz <= np, "system", "is improper (" + std::to_string(nz) + " zeros, " + std::to_string(np) + " poles)");
+  const Eigen::Index at_minus_one = np > nz ? np - nz - 1 : 0;
+  Eigen::VectorXcd zeros(nz + at_minus_one), poles(np);
+  for (Eigen::Index i = 0; i < nz; ++i) zeros(i) = std::exp(g.zeros()(i) * T);
+  zeros.tail(at_minus_one).setConstant(-1.0);
+  for (Eigen::Index i = 0; i < np; ++i) poles(i) = std::exp(g.poles()(i) * T);
+  if (g.gain() == 0.0) return StateSpace::gain(Eigen::MatrixXd::Zero(1, 1), TimeBase::discrete(T));
+  const Zpk unit(zeros, poles, 1.0, TimeBase::discrete(T));
+  // Where to match the gain: s = 0 unless a root sits at the origin.
+  const double origin = 1e-9 / T;
+  bool root_at_origin = false;
+  for (const auto& r : {g.zeros(), g.poles()})
+    for (Eigen::Index i = 0; i < r.size(); ++i) root_at_origin = root_at_origin || std::abs(r(i)) < origin;
+  const double w0 = root_at_origin ? 1e-3 * std::numbers::pi / T : 0.0;
+  const std::complex<double> gc = g.evaluate(std::complex<double>(0.0, w0));
+  const std::complex<double> gd = unit.evaluate(std::polar(1.0, w0 * T));
+  FFTUNE_CHECK_ARG(std::isfinite(std::abs(gc)) && std::abs(gd) > 0.0 && std::isfinite(std::abs(gd)), "system",
+                   "has no finite, nonzero gain at the matching frequency " + format_number(w0 / (2.0 * std::numbers::pi)) + " Hz");
+  const double k = (std::real(gc / gd) >= 0.0 ? 1.0 : -1.0) * std::abs(gc) / std::abs(gd);
+  return to_state_space(Zpk(zeros, poles, k, TimeBase::discrete(T)));
+}
+
 }  // namespace fftune

@@ -41,4 +41,15 @@ StateSpace discretize_zoh(const Zpk& continuous, double sample_time_s);
 ///         0 ≤ f_w < 1/(2T) (the Nyquist frequency).
 StateSpace discretize_tustin(const StateSpace& continuous, double sample_time_s, double prewarp_hz = 0.0);
 
+/// Matched pole–zero discretization (Franklin, Powell & Workman, Digital Control of Dynamic
+/// Systems, sec. 6.3.3): every pole and finite zero maps as s → e^{sT}; of the r zeros at
+/// infinity (r = #poles − #zeros) r − 1 map to z = −1 and one stays at infinity, so the result
+/// is strictly proper when G is (a one-sample delay, as a computed control law has); the gain
+/// matches G at s = 0, or — with a pole or zero at the origin — at ω₀ = 10⁻³ π/T (the sign
+/// that keeps the phases within 90°). SISO only; meant for controllers, whose few poles and
+/// zeros are well determined.
+/// @throws InvalidArgument("system") if not continuous, not SISO, or improper; ("sample_time_s")
+///         unless T > 0; NumericalFailure if its zeros cannot be computed.
+StateSpace discretize_matched(const StateSpace& continuous, double sample_time_s);
+
 }  // namespace fftune

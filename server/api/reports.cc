@@ -113,6 +113,16 @@ Response axis_page(App& app, const Request& req) {
   };
   describe("plant", m.plant);
   describe("feedback", m.feedback);
+  // How an s-domain model of the definition was discretized (absent in a stored definition: ZOH).
+  if (const Json def = Json::parse(r.definition_json, nullptr, false); def.is_object()) {
+    for (const char* part : {"plant", "feedback"}) {
+      if (!def.contains(part) || !def[part].is_object() || def[part].value("domain", std::string("z")) != "s") continue;
+      std::string how = def[part].value("discretization", std::string("zoh"));
+      if (def[part].contains("prewarp_hz") && def[part]["prewarp_hz"].is_number())
+        how += ", prewarped at " + fmt(def[part]["prewarp_hz"].get<double>(), "%.5g") + " Hz";
+      v.models.push_back({std::string(part) + " discretization", how + " (entered in s)"});
+    }
+  }
   const std::string base = "/api/v1/axes/" + v.id;
   v.bode_href = base + "/plots/bode.png";
   v.bode_large_href = base + "/plots/bode.png?width=1600&height=1440";

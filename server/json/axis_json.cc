@@ -124,6 +124,7 @@ NewAxisFromJson new_axis_from_json(const Json& body, const InputLimits& limits) 
   const std::string name = require_string(body, "name", "", 200);
   Json def = body;
   def.erase("name");
+  normalize_model_definitions(def);
   NewAxisFromJson out{{}, axis_model_from_definition(name, def, limits)};
   out.axis.name = name;
   out.axis.preset = def.value("preset", std::string());
@@ -145,6 +146,7 @@ AxisUpdateFromJson axis_update_from_json(const storage::AxisRecord& current, con
     update.name = *n;
   }
   changes.erase("name");
+  normalize_model_definitions(changes);
   if (changes.contains("preset") && !def.contains("preset")) {
     throw ApiError::bad_request("an explicit axis cannot become a preset; create a new axis", "preset");
   }

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/common/error.h"
+#include "core/common/format.h"
 #include "core/lti/conversions.h"
 #include "core/lti/delay.h"
 #include "core/lti/discretize.h"
@@ -88,6 +89,20 @@ StateSpace entry_from_json(const Json& model, double T, const std::string& path,
     throw ApiError::bad_request("delay_samples is for discrete models; use delay_s with \"domain\":\"s\"", join_path(path, "delay_samples"));
   }
   if (delay_s < 0.0) throw ApiError::bad_request("must be >= 0", join_path(path, "delay_s"));
+  // How an s-domain model becomes discrete. Absent means zero-order hold: what every stored
+  // definition without the field was discretized by (new ones get their default written in by
+  // normalize_model_definitions).
+  const std::string method = optional_string(model, "discretization", path, 10).value_or("zoh");
+  if (model.contains("discretization")) {
+    if (!continuous) throw ApiError::bad_request("is for \"domain\":\"s\" models; this one is discrete", join_path(path, "discretization"));
+    if (method != "zoh" && method != "tustin" && method != "matched")
+      throw ApiError::bad_request("expected zoh, tustin or matched, got '" + method + "'", join_path(path, "discretization"));
+  }
+  const double prewarp_hz = optional_number(model, "prewarp_hz", path).value_or(0.0);
+  if (model.contains("prewarp_hz") && method != "tustin")
+    throw ApiError::bad_request("is for \"discretization\":\"tustin\"", join_path(path, "prewarp_hz"));
+  if (model.contains("prewarp_hz") && !(prewarp_hz > 0.0 && prewarp_hz < 0.5 / T))
+    throw ApiError::bad_request("must be > 0 and below the Nyquist frequency " + format_number(0.5 / T) + " Hz", join_path(path, "prewarp_hz"));
   if (auto own = optional_number(model, "sample_time", path); own && !continuous && std::abs(*own - T) > 1e-12 * T) {
     throw ApiError::bad_request("differs from the axis sample time " + std::to_string(T) + " s", join_path(path, "sample_time"));
   }
@@ -135,7 +150,13 @@ StateSpace entry_from_json(const Json& model, double T, const std::string& path,
       std::vector<StateSpace> delays(static_cast<std::size_t>(sys.inputs()), d);
       sys = series(append(delays), sys);
     }
-    sys = at_path(path, [&] { return discretize_zoh(sys, T); });
+    if (method == "tustin") {
+      sys = at_path(path, [&] { return discretize_tustin(sys, T, prewarp_hz); });
+    } else if (method == "matched") {
+      sys = at_path(path, [&] { return discretize_matched(sys, T); });
+    } else {
+      sys = at_path(path, [&] { return discretize_zoh(sys, T); });
+    }
   } else if (delay_k > 0) {
     sys = series(delay_chain(delay_k, sys.inputs(), tb), sys);
   }
@@ -208,6 +229,48 @@ Json model_to_json(const StateSpace& sys) {
   out["tf"] = {{"num", std::vector<double>(tf.num().data(), tf.num().data() + tf.num().size())},
                {"den", std::vector<double>(tf.den().data(), tf.den().data() + tf.den().size())}};
   return out;
+}
+
+namespace {
+
+void normalize_model(Json& model, const std::string& path, const char* default_method) {
+  if (!model.is_object()) return;  // model_from_json names it
+  // A merge patch deletes a field with null: such keys are not fields of the model.
+  Json present = Json::object();
+  for (auto it = model.begin(); it != model.end(); ++it)
+    if (!it.value().is_null()) present[it.key()] = it.value();
+  const auto require_known = [&](std::initializer_list<const char*> known) { require_known_fields(present, known, path); };
+  const std::string type = model.value("type", std::string());
+  if (type == "tf_matrix") {
+    require_known({"type", "entries", "sample_time"});
+    if (model.contains("entries") && model["entries"].is_array()) {
+      for (std::size_t i = 0; i < model["entries"].size(); ++i) {
+        Json& row = model["entries"][i];
+        if (!row.is_array()) continue;
+        for (std::size_t j = 0; j < row.size(); ++j)
+          normalize_model(row[j], join_path(path, "entries") + "[" + std::to_string(i) + "][" + std::to_string(j) + "]", default_method);
+      }
+    }
+    return;
+  }
+  if (type == "tf") {
+    require_known({"type", "num", "den", "domain", "delay_s", "pade_order", "delay_samples", "sample_time", "discretization", "prewarp_hz"});
+  } else if (type == "zpk") {
+    require_known({"type", "zeros", "poles", "gain", "domain", "delay_s", "pade_order", "delay_samples", "sample_time", "discretization", "prewarp_hz"});
+  } else if (type == "ss") {
+    require_known({"type", "A", "B", "C", "D", "domain", "delay_s", "pade_order", "delay_samples", "sample_time", "discretization", "prewarp_hz"});
+  }
+  if (present.value("domain", std::string("z")) == "s" && !present.contains("discretization")) model["discretization"] = default_method;
+}
+
+}  // namespace
+
+void normalize_model_definitions(Json& def) {
+  if (!def.is_object()) return;
+  if (def.contains("plant")) normalize_model(def["plant"], "plant", "zoh");
+  if (def.contains("feedback")) normalize_model(def["feedback"], "feedback", "tustin");
+  if (def.contains("simulator") && def["simulator"].is_object() && def["simulator"].contains("plant"))
+    normalize_model(def["simulator"]["plant"], "simulator.plant", "zoh");
 }
 
 }  // namespace fftune::server

@@ -1,9 +1,18 @@
 // API tests of /health, /presets and /axes against a real fftuned on loopback.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <numbers>
+
 #include "core/lti/conversions.h"
 #include "core/lti/delay.h"
+#include "core/lti/discretize.h"
 #include "core/lti/interconnect.h"
+#include "core/lti/polynomial.h"
+#include "core/lti/transfer_function.h"
+#include "server/json/axis_json.h"
 #include "server/json/model_json.h"
 #include "tests/server/daemon_fixture.h"
 
@@ -175,33 +184,125 @@ TEST_F(AxesApi, ADelayedBadlyScaledPlantIsShownWithItsDelayPolesAtTheOrigin) {
 // The same plant with its delay mixed into the dynamics (an orthogonal change of coordinates of
 // the whole realization, sent as "ss"): no state is a pure shift any more, its Markov parameters
 // are residues against the growth of A^k B, and the factored form does not reproduce its
-// frequency response. It is refused with a 422 naming the plant, nothing stored, and a PATCH to
-// it leaves the axis as it was.
-TEST_F(AxesApi, AModelThatCannotBeShownIsRefusedBeforeAnythingIsStored) {
+// frequency response. The zpk form is for display (issue 18): the axis is stored, its models
+// carry factored_form.verified = false with the error, the page says the form is approximate,
+// and what the loop cannot do is refused for a structural reason in a control engineer's words
+// (its closed loop has a pole at z ≈ 31000), never for the display form.
+TEST_F(AxesApi, AModelThatCannotBeShownIsStoredAndShownAsApproximate) {
   const TimeBase tb = TimeBase::discrete(2e-4);
   const StateSpace tf = to_state_space(TransferFunction::discrete(Eigen::Vector2d(0.1, 0.05), Eigen::Vector3d(1.0, -31000.5, 0.7), 2e-4));
   const StateSpace G = series(delay_chain(7, 1, tb), tf);
   const Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(G.states(), 1.0, 2.0).normalized();
   const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(G.states(), G.states()) - 2.0 * v * v.transpose();
   const Json plant = ss_json(StateSpace(H * G.A() * H, H * G.B(), G.C() * H, G.D(), tb));
-  const std::int64_t before = body_json(d().get("/api/v1/axes"))["total"];
   Json body = explicit_axis("unshowable");
   body["sample_time"] = 2e-4;
   body["plant"] = plant;
   const auto created = d().post_json("/api/v1/axes", body);
   ASSERT_TRUE(created);
-  EXPECT_TRUE(is_problem(created, 422, "plant")) << created->body;
-  EXPECT_NE(created->body.find("does not reproduce"), std::string::npos) << created->body;
-  EXPECT_EQ(body_json(d().get("/api/v1/axes"))["total"], before) << "a refused axis was stored";
-  const Json a = body_json(d().post_json("/api/v1/axes", explicit_axis("patched unshowable")));
-  const std::string path = "/api/v1/axes/" + std::to_string(a["id"].get<int>());
+  ASSERT_EQ(created->status, 201) << created->body;
+  Json axis = body_json(created);
+  const Json& shown = axis["models"]["plant"]["factored_form"];
+  EXPECT_FALSE(shown["verified"].get<bool>());
+  EXPECT_GT(shown["relative_error"].get<double>(), 1e-6);
+  EXPECT_TRUE(axis["models"]["feedback"]["factored_form"]["verified"].get<bool>());
+  const std::string path = "/api/v1/axes/" + std::to_string(axis["id"].get<int>());
+  const auto page = d().get("/reports/axes/" + std::to_string(axis["id"].get<int>()));
+  ASSERT_TRUE(page && page->status == 200);
+  EXPECT_NE(page->body.find("approximate"), std::string::npos);
+  const Json ref = body_json(d().post_json("/api/v1/references", {{"name", "r"}, {"sample_time", 2e-4}, {"kind", "triangle"}, {"period", 0.02}, {"amplitude", 1e-3}}));
+  const auto session = d().post_json(path + "/ilc-sessions", {{"reference_id", ref["id"]}});
+  ASSERT_TRUE(session);
+  EXPECT_TRUE(is_problem(session, 422, "plant")) << session->body;
+  EXPECT_NE(session->body.find("pole at z"), std::string::npos) << session->body;
+  EXPECT_EQ(session->body.find("badly scaled"), std::string::npos) << session->body;
   // A merge patch: the "ss" plant replaces the continuous tf; its fields are cleared.
+  const Json a = body_json(d().post_json("/api/v1/axes", explicit_axis("patched unshowable")));
+  const std::string other = "/api/v1/axes/" + std::to_string(a["id"].get<int>());
+  // The stored plant carries its discretization ("zoh", written in at creation): a patch to a
+  // discrete model that leaves it is refused naming it, one that clears it too is taken.
   Json plant_patch = plant;
   for (const char* key : {"num", "den", "domain", "delay_s"}) plant_patch[key] = nullptr;
-  const auto patched = d().patch_json(path, {{"plant", plant_patch}, {"sample_time", 2e-4}});
+  EXPECT_TRUE(is_problem(d().patch_json(other, {{"plant", plant_patch}, {"sample_time", 2e-4}}), 400, "plant.discretization"));
+  plant_patch["discretization"] = nullptr;
+  const auto patched = d().patch_json(other, {{"plant", plant_patch}, {"sample_time", 2e-4}});
   ASSERT_TRUE(patched);
-  EXPECT_TRUE(is_problem(patched, 422, "plant")) << patched->body;
-  EXPECT_EQ(body_json(d().get(path))["definition"]["plant"]["den"][0], 2.0) << "a refused patch changed the axis";
+  EXPECT_EQ(patched->status, 200) << patched->body.substr(0, 400);
+  EXPECT_EQ(body_json(d().get(other))["definition"]["plant"]["type"], "ss");
+}
+
+// Issue 18 item 5: a controller entered in s is discretized by the method the user names —
+// Tustin by default for a controller, ZOH for the plant — and the definition and the page say
+// which. Each discrete response is checked against core's discretization of the same continuous
+// model (a PI + lead: kp (s + ki)/s · (s + a)/(s + b)), the prewarped one against the continuous
+// response itself at the prewarp frequency, the matched one by its poles e^{pT}.
+TEST_F(AxesApi, AControllerEnteredInSIsDiscretizedByTheNamedMethod) {
+  const double T = 1e-3, kp = 2000.0, ki = 2 * std::numbers::pi * 5, a = 2 * std::numbers::pi * 10, b = 2 * std::numbers::pi * 100;
+  const Eigen::VectorXd num = poly_multiply(Eigen::Vector2d(kp, kp * ki), Eigen::Vector2d(1.0, a));
+  const Eigen::VectorXd den = poly_multiply(Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(1.0, b));
+  const StateSpace continuous = to_state_space(TransferFunction::continuous(num, den));
+  auto axis_with = [&](const std::string& name, Json extra) {
+    Json body = explicit_axis(name);
+    Json fb = {{"type", "tf"}, {"domain", "s"}, {"num", std::vector<double>(num.data(), num.data() + num.size())},
+               {"den", std::vector<double>(den.data(), den.data() + den.size())}};
+    fb.update(extra);
+    body["feedback"] = fb;
+    return d().post_json("/api/v1/axes", body);
+  };
+  // The displayed feedback's transfer function at a point of the unit circle.
+  auto response = [&](const Json& axis, double f) {
+    const Json& tf = axis["models"]["feedback"]["tf"];
+    const std::complex<double> z = std::polar(1.0, 2 * std::numbers::pi * f * T);
+    std::complex<double> n = 0, dd = 0;
+    for (const auto& c : tf["num"]) n = n * z + c.get<double>();
+    for (const auto& c : tf["den"]) dd = dd * z + c.get<double>();
+    return n / dd;
+  };
+  const Eigen::VectorXd probe = Eigen::VectorXd::Constant(1, 40.0);
+  const auto by_default = axis_with("s controller", Json::object());
+  ASSERT_TRUE(by_default && by_default->status == 201) << (by_default ? by_default->body : "");
+  const Json def_axis = body_json(by_default);
+  EXPECT_EQ(def_axis["definition"]["feedback"]["discretization"], "tustin");
+  EXPECT_EQ(def_axis["definition"]["plant"]["discretization"], "zoh");
+  const std::complex<double> tustin = discretize_tustin(continuous, T).frequency_response_siso(probe)(0);
+  EXPECT_LT(std::abs(response(def_axis, 40.0) - tustin), 1e-9 * std::abs(tustin));
+  const std::complex<double> zoh = discretize_zoh(continuous, T).frequency_response_siso(probe)(0);
+  EXPECT_GT(std::abs(tustin - zoh), 1e-3 * std::abs(tustin));  // the methods differ here
+  const auto page = d().get("/reports/axes/" + std::to_string(def_axis["id"].get<int>()));
+  ASSERT_TRUE(page && page->status == 200);
+  EXPECT_NE(page->body.find("tustin (entered in s)"), std::string::npos);
+  // zoh by name
+  const Json z = body_json(axis_with("s controller zoh", {{"discretization", "zoh"}}));
+  EXPECT_LT(std::abs(response(z, 40.0) - zoh), 1e-9 * std::abs(zoh));
+  // tustin prewarped at 100 Hz: exact there
+  const Json w = body_json(axis_with("s controller prewarp", {{"discretization", "tustin"}, {"prewarp_hz", 100.0}}));
+  const std::complex<double> exact = continuous.frequency_response_siso(Eigen::VectorXd::Constant(1, 100.0))(0);
+  EXPECT_LT(std::abs(response(w, 100.0) - exact), 1e-9 * std::abs(exact));
+  // matched: poles at e^{pT} (z = 1 and e^{-bT})
+  const Json m = body_json(axis_with("s controller matched", {{"discretization", "matched"}}));
+  std::vector<double> poles;
+  for (const auto& p : m["models"]["feedback"]["poles"]) poles.push_back(p[0].get<double>());
+  std::sort(poles.begin(), poles.end());
+  ASSERT_EQ(poles.size(), 2u);
+  EXPECT_NEAR(poles[0], std::exp(-b * T), 1e-9);
+  EXPECT_NEAR(poles[1], 1.0, 1e-9);
+  // Bad input names the field and stores nothing.
+  const std::int64_t before = body_json(d().get("/api/v1/axes"))["total"];
+  EXPECT_TRUE(is_problem(axis_with("bad", {{"discretization", "euler"}}), 400, "feedback.discretization"));
+  EXPECT_TRUE(is_problem(axis_with("bad", {{"discretization", "zoh"}, {"prewarp_hz", 50.0}}), 400, "feedback.prewarp_hz"));
+  EXPECT_TRUE(is_problem(axis_with("bad", {{"discretization", "tustin"}, {"prewarp_hz", 600.0}}), 400, "feedback.prewarp_hz"));
+  EXPECT_TRUE(is_problem(axis_with("bad", {{"pole_count", 2}}), 400, "feedback.pole_count"));
+  Json discrete = explicit_axis("bad");
+  discrete["feedback"]["discretization"] = "tustin";
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/axes", discrete), 400, "feedback.discretization"));
+  EXPECT_EQ(body_json(d().get("/api/v1/axes"))["total"], before);
+  // A stored definition without the field is what it always was: ZOH.
+  Json legacy = explicit_axis("legacy");
+  legacy.erase("name");
+  legacy["feedback"] = {{"type", "tf"}, {"domain", "s"}, {"num", std::vector<double>(num.data(), num.data() + num.size())},
+                        {"den", std::vector<double>(den.data(), den.data() + den.size())}};
+  const AxisModel old = server::axis_model_from_definition("legacy", legacy, server::InputLimits{});
+  EXPECT_LT(std::abs(old.feedback.frequency_response_siso(probe)(0) - zoh), 1e-9 * std::abs(zoh));
 }
 
 TEST_F(AxesApi, DeleteRefusesWithTrialsUnlessCascade) {

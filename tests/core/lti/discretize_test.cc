@@ -194,5 +194,49 @@ TEST(DiscretizeTustin, RejectsAPoleAtTwoOverTAndABadPrewarp) {
   EXPECT_TRUE(throws_invalid([&] { discretize_tustin(discretize_zoh(pid_notch_continuous(), T), T); }, "system"));
 }
 
+// Matched pole–zero on closed forms: a lead k (s + a)/(s + b) keeps its DC gain k a/b with its
+// zero and pole at e^{−aT}, e^{−bT}; a second-order low-pass ω²/(s² + 2ζωs + ω²) gets its poles at
+// e^{pT}, one of its two zeros at infinity at z = −1 (the other stays: strictly proper) and DC gain
+// 1; a PI kp (s + ki)/s keeps its integrator at z = 1 and matches |C| at ω₀ = 10⁻³ π/T.
+TEST(DiscretizeMatched, MapsPolesAndZerosByTheExponentialAndMatchesTheGain) {
+  const double T = 1e-4, k = 3.0, a = 2 * std::numbers::pi * 50, b = 2 * std::numbers::pi * 500;
+  const StateSpace lead = to_state_space(TransferFunction::continuous(Eigen::Vector2d(k, k * a), Eigen::Vector2d(1.0, b)));
+  const Zpk dl = to_zpk(discretize_matched(lead, T));
+  ASSERT_EQ(dl.zeros().size(), 1);
+  ASSERT_EQ(dl.poles().size(), 1);
+  EXPECT_NEAR(dl.zeros()(0).real(), std::exp(-a * T), 1e-12);
+  EXPECT_NEAR(dl.poles()(0).real(), std::exp(-b * T), 1e-12);
+  EXPECT_NEAR(std::real(dl.evaluate(1.0)), k * a / b, 1e-12 * k);
+  const double w = 2 * std::numbers::pi * 800, zeta = 0.3;
+  const StateSpace lp = to_state_space(TransferFunction::continuous(Eigen::VectorXd::Constant(1, w * w), Eigen::Vector3d(1.0, 2 * zeta * w, w * w)));
+  const StateSpace dlp = discretize_matched(lp, T);
+  const Zpk z = to_zpk(dlp);
+  ASSERT_EQ(z.zeros().size(), 1);
+  EXPECT_NEAR(std::abs(z.zeros()(0) + 1.0), 0.0, 1e-9);
+  ASSERT_EQ(z.poles().size(), 2);
+  const std::complex<double> p(-zeta * w, w * std::sqrt(1 - zeta * zeta));
+  const std::complex<double> pd = std::exp(p * T);
+  EXPECT_LT(std::min(std::abs(z.poles()(0) - pd), std::abs(z.poles()(1) - pd)), 1e-10);
+  EXPECT_NEAR(dlp.evaluate(1.0)(0, 0).real(), 1.0, 1e-10);
+  EXPECT_EQ(dlp.D()(0, 0), 0.0);  // strictly proper
+  const double kp = 2.0, ki = 2 * std::numbers::pi * 20;
+  const StateSpace pi = to_state_space(TransferFunction::continuous(Eigen::Vector2d(kp, kp * ki), Eigen::Vector2d(1.0, 0.0)));
+  const StateSpace dpi = discretize_matched(pi, T);
+  const Zpk zpi = to_zpk(dpi);
+  ASSERT_EQ(zpi.poles().size(), 1);
+  EXPECT_NEAR(std::abs(zpi.poles()(0) - 1.0), 0.0, 1e-12);
+  const double w0 = 1e-3 * std::numbers::pi / T;
+  EXPECT_NEAR(std::abs(dpi.evaluate(std::polar(1.0, w0 * T))(0, 0)), std::abs(pi.evaluate(std::complex<double>(0, w0))(0, 0)),
+              1e-9 * std::abs(pi.evaluate(std::complex<double>(0, w0))(0, 0)));
+}
+
+TEST(DiscretizeMatched, RefusesWhatItCannotMap) {
+  const double T = 1e-3;
+  EXPECT_TRUE(throws_invalid([&] { discretize_matched(discretize_zoh(pid_notch_continuous(), T), T); }, "system", "continuous"));
+  const StateSpace two_by_two = StateSpace::continuous(-Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Identity(2, 2),
+                                                       Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Zero(2, 2));
+  EXPECT_TRUE(throws_invalid([&] { discretize_matched(two_by_two, T); }, "system", "SISO"));
+}
+
 }  // namespace
 }  // namespace fftune
