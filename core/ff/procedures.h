@@ -53,6 +53,7 @@ struct PipelineSpec {
   DeltaFSearchSpec search;   ///< d 0…15, m 0…20, n 0…20; pole_margin: kDeltaFPoleMargin below
   DeltaFSelection deltaf_selection = DeltaFSelection::kMinimum;
   double flat_tolerance = 0.1;  ///< of first_flat_d
+  bool pad_references = true;   ///< add the rest a reference lacks (pipeline_padding); false: as given
   PipelineSpec();
 };
 
@@ -78,6 +79,25 @@ struct DeltaFDecision {
   /// when the basis lacks that term or none was found).
   double dc_gain_relative_to_basis = 0.0;
 };
+
+/// The rest the pipeline added around a reference that starts or ends moving (issue 18 item 4):
+/// the learning needs the plant's delay, the preview of T_c's non-minimum-phase zeros and ΔF's
+/// forward shift d before the move, and the loop's settling after it. Every stage runs on the
+/// padded references (the reference held at its first and last position), and says so.
+struct PipelinePadding {
+  Eigen::Index lead_in = 0;       ///< samples at rest added before the training reference
+  Eigen::Index dwell = 0;         ///< samples at rest added after it
+  Eigen::Index lead_in_needed = 0, dwell_needed = 0;  ///< what the loop needs (rest already there counts)
+  std::string reason;             ///< empty when nothing was added
+};
+/// lead_in_needed = p + ⌈ln 10³ / ln |z_u|⌉ + max(d_max, 0) + 2 (p: T_c's relative degree; z_u:
+/// its non-minimum-phase zero nearest the unit circle, whose anticausal response needs that
+/// long to fall to 10⁻³), dwell_needed = p + ⌈10 / (2π f_c T)⌉ + the same NMP decay (f_c: the
+/// headline crossover, ten time constants of the loop), each minus the rest the reference has.
+PipelinePadding pipeline_padding(const AxisModel& axis, const Reference& reference, int d_max);
+/// The reference with `lead_in` samples at its first position before it and `dwell` at its last
+/// after it (derivatives 0 there).
+Reference padded_reference(const Reference& reference, Eigen::Index lead_in, Eigen::Index dwell);
 
 /// One row of the result: a stage of the procedure evaluated on one reference.
 /// Names: "no_feedforward", "basis", "basis+ilc" (training reference: the residual ILC signal
@@ -113,6 +133,7 @@ struct PipelineResult {
   std::optional<DeltaFCandidate> first_flat;
   std::optional<DeltaFCandidate> selected;
   std::optional<DeltaFCandidate> best_d0;            ///< the best ranked candidate with d = 0
+  PipelinePadding padding;                           ///< of the training reference (the others get the same)
   std::vector<PipelineStage> stages;
 };
 

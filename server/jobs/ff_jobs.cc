@@ -338,6 +338,7 @@ JobKind pipeline_kind(App& app) {
         const double margin = optional_number(p, "pole_margin", "params").value_or(kDeltaFPoleMargin);
         if (!(margin >= 0.0 && margin < 1.0)) throw ApiError::bad_request("must be in [0, 1)", "params.pole_margin");
         n["pole_margin"] = margin;
+        n["pad_references"] = optional_bool(p, "pad_references", "params").value_or(true);
         terms_from(p, "terms", {});
         input_kind_from(p);
         if (const auto sel = optional_string(p, "deltaf_selection", "params"); sel && *sel != "minimum" && *sel != "first_flat")
@@ -363,6 +364,7 @@ JobKind pipeline_kind(App& app) {
         spec.search = search_spec_from(p, app.compute_threads);
         spec.search.keep_going = [&ctx] { return ctx.keep_going(); };
         spec.search.pole_margin = p.at("pole_margin");
+        spec.pad_references = p.at("pad_references").get<bool>();
         spec.deltaf_selection = optional_string(p, "deltaf_selection", "params").value_or("minimum") == "first_flat" ? DeltaFSelection::kFirstFlat
                                                                                                          : DeltaFSelection::kMinimum;
         VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
@@ -407,6 +409,12 @@ JobKind pipeline_kind(App& app) {
                         {"dc_gain_relative_to_basis", r.deltaf_decision.dc_gain_relative_to_basis}}},
                       {"recommended", r.recommended},
                       {"recommendation_reason", r.recommendation_reason},
+                      {"padding",
+                       {{"lead_in_samples", r.padding.lead_in},
+                        {"dwell_samples", r.padding.dwell},
+                        {"lead_in_needed", r.padding.lead_in_needed},
+                        {"dwell_needed", r.padding.dwell_needed},
+                        {"reason", r.padding.reason}}},
                       {"deltaf_selection", to_string(spec.deltaf_selection)},
                       {"deltaf_first_flat", r.first_flat ? candidate_json(*r.first_flat) : Json(nullptr)},
                       {"deltaf_selected", r.selected ? candidate_json(*r.selected) : Json(nullptr)},

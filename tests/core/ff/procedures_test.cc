@@ -108,16 +108,30 @@ TEST(PipelineTest, Seed000ProcedureOnTheDoubleMass) {
 // daemon) — the plant's zero at z = −1.46, from ZOH of the Padé delay, annihilates it, so the
 // error never shows it; the inverse's gain near Nyquist amplifies the settling at the end. The
 // basis fitted to that signal explains nothing of it and is 8× worse than no feedforward: the
-// pipeline recommends no controller and says why, rather than the basis. (With 50 ms of rest
-// after the move the basis is 1e5× better than no feedforward.)
+// pipeline recommends no controller and says why, rather than the basis. That is the pipeline
+// run on the reference as given (pad_references = false); by default it adds the rest the loop
+// needs after the move (pipeline_padding) and the basis is then 1e5× better than no feedforward.
 TEST(PipelineTest, ABasisWorseThanNoFeedforwardIsNotRecommended) {
   const AxisModel axis = testing::issue18_axis();
   const Reference r = plan_fourth_order({0.01, 0.1, 2.0, 100.0, 1e4}, axis.sample_time_s).reference;
-  VirtualStage stage(axis.simulator);
   PipelineSpec spec;
   spec.search.d_max = 4;
   spec.search.m_max = 4;
   spec.search.n_max = 2;
+  {
+    VirtualStage stage(axis.simulator);
+    const PipelineResult padded = run_pipeline(axis, stage, r, {}, spec, nullptr);
+    EXPECT_GT(padded.padding.dwell, 0);
+    double none = 0, basis = 0;
+    for (const auto& s : padded.stages) {
+      if (s.name == "no_feedforward") none = s.rms;
+      if (s.name == "basis") basis = s.rms;
+    }
+    EXPECT_LT(basis, 1e-4 * none);
+    EXPECT_NE(padded.recommended, "none");
+  }
+  spec.pad_references = false;
+  VirtualStage stage(axis.simulator);
   const PipelineResult p = run_pipeline(axis, stage, r, {}, spec, nullptr);
   double none = 0, basis = 0;
   for (const auto& s : p.stages) {
@@ -130,6 +144,47 @@ TEST(PipelineTest, ABasisWorseThanNoFeedforwardIsNotRecommended) {
   // The premise's cause: the learned signal's peak sits in its last 30 samples.
   const Eigen::VectorXd u = p.ilc_signal.channel(0);
   EXPECT_GT(u.tail(30).cwiseAbs().maxCoeff(), 100.0 * u.head(u.size() - 30).cwiseAbs().maxCoeff());
+}
+
+// Issue 18 item 4: seed 000's trajectories without their 10 ms lead-in start moving at their
+// first sample. Run as given (pad_references = false) the ΔF gain on trajectory two (basis rms
+// over basis + ΔF rms) fell to a fraction of the lead-in one (the issue: 2.8× against 19×); with
+// the padding the pipeline adds by itself it is within 2× of it, and the result says what was
+// added and why.
+TEST(PipelineTest, AReferenceThatStartsMovingIsPaddedAndDeltaFKeepsItsGain) {
+  const AxisModel axis = dai_double_mass();
+  auto gain_on_two = [&](double lead_in, bool pad, PipelinePadding* padding) {
+    const Reference one = plan_fourth_order({0.06, 0.6, 30, 2000, 6e6, lead_in, 0.05}, 2e-4).reference;
+    const Reference two = plan_fourth_order({0.06, 0.7, 25, 2500, 6e6, lead_in, 0.05}, 2e-4).reference;
+    VirtualStage stage(axis.simulator);
+    PipelineSpec spec;
+    spec.search.d_max = 10;
+    spec.search.m_max = 16;
+    spec.search.n_max = 4;
+    spec.search.pole_margin = 0.0;
+    spec.pad_references = pad;
+    const PipelineResult r = run_pipeline(axis, stage, one, {two}, spec, nullptr);
+    if (padding) *padding = r.padding;
+    double basis = 0, deltaf = 0;
+    for (const auto& st : r.stages) {
+      if (st.reference_index != 1) continue;
+      if (st.name == "basis") basis = st.rms;
+      if (st.name == "basis+deltaf") deltaf = st.rms;
+    }
+    return basis / deltaf;
+  };
+  PipelinePadding with_rest{}, without_rest{};
+  const double reference_gain = gain_on_two(0.01, true, &with_rest);
+  const double as_given = gain_on_two(0.0, false, nullptr);
+  const double padded = gain_on_two(0.0, true, &without_rest);
+  std::cout << "[ measured ] ΔF gain on trajectory two: with the lead-in " << reference_gain << ", without it as given " << as_given
+            << ", padded " << padded << " (lead-in added " << without_rest.lead_in << " samples)\n";
+  EXPECT_EQ(with_rest.lead_in, 0) << with_rest.reason;  // 10 ms of rest is enough: nothing added
+  EXPECT_GT(without_rest.lead_in, 0);
+  EXPECT_NE(without_rest.reason.find("samples at rest were added"), std::string::npos) << without_rest.reason;
+  EXPECT_LT(as_given, 0.5 * reference_gain);  // the premise
+  EXPECT_GT(padded, 0.5 * reference_gain);
+  EXPECT_LT(padded, 2.0 * reference_gain);
 }
 
 // Issue 18 item 3, the pole margin: seed 000's search picks a ΔF with its pole at 0.99976 and a
