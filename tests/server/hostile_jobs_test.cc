@@ -97,6 +97,7 @@ TEST_F(HostileJobs, ACancelStopsALongSearchWithinAboutASecond) {
   const Json done = body_json(d().get(path + "?wait=30"));
   const double took = seconds_since(cancelled_at);
   EXPECT_EQ(done["status"], "cancelled") << done.dump().substr(0, 300);
+  std::cout << "[ measured ] the cancel took effect after " << took << " s\n";
   EXPECT_LT(took, 2.5) << "the cancel took effect after " << took << " s";
 }
 
