@@ -115,14 +115,7 @@ void register_ilc_api(Router& router, App& app) {
     }
     const Signal issued_u = s.learner->feedforward();
     const IssuedFeedforward issued = issued_ilc(s.record.id, s.record.iteration, issued_u);
-    AppliedClaim with_signal = claim;
-    for (const auto& sig : trial.signals) {
-      if (sig.name == "u_ff") with_signal.u_ff = sig.signal;
-    }
-    const AppliedCheck check = check_applied(with_signal, issued_u, issued);
-    Json applied = Json::parse(trial.applied_json.empty() ? "{}" : trial.applied_json);
-    applied.update(check.applied_json(issued));
-    trial.applied_json = dump(applied);
+    const AppliedCheck check = check_and_record_applied(trial, claim, issued_u, issued);
     const TrialSignals signals = trial_signals_of(trial, *s.axis.model);
     const std::int64_t trial_id = learn_from_trial(app, s, signals, std::move(trial), !check.mismatch);
     Json out = session_json(app, require_session(app, s.record.id));

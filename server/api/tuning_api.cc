@@ -117,14 +117,7 @@ void register_tuning_api(Router& router, App& app) {
                 // What the rig applied against what the session issued for this reference.
                 const Signal issued_u = tuning_feedforward(app, s, ref, "reference_id", OverLimit::kRefuse);
                 const IssuedFeedforward issued = issued_tuning(s.record.id, s.record.iteration, ref.id, issued_u);
-                AppliedClaim with_signal = claim;
-                for (const auto& sig : trial.signals) {
-                  if (sig.name == "u_ff") with_signal.u_ff = sig.signal;
-                }
-                const AppliedCheck check = check_applied(with_signal, issued_u, issued);
-                Json applied = Json::parse(trial.applied_json.empty() ? "{}" : trial.applied_json);
-                applied.update(check.applied_json(issued));
-                trial.applied_json = dump(applied);
+                const AppliedCheck check = check_and_record_applied(trial, claim, issued_u, issued);
                 const TrialSignals signals = trial_signals_of(trial, *s.axis.model);  // before trial is moved from
                 const std::int64_t trial_id = learn_from_task(app, s, ref, signals, std::move(trial));
                 Json out = session_json(app, require_tuning(app, s.record.id));

@@ -107,4 +107,15 @@ AppliedCheck check_applied(const AppliedClaim& claim, const Signal& issued_u, co
   return out;
 }
 
+AppliedCheck check_and_record_applied(storage::NewTrial& trial, AppliedClaim claim, const Signal& issued_u, const IssuedFeedforward& issued) {
+  for (const auto& sig : trial.signals) {
+    if (sig.name == "u_ff") claim.u_ff = sig.signal;
+  }
+  const AppliedCheck check = check_applied(claim, issued_u, issued);
+  Json applied = Json::parse(trial.applied_json.empty() ? "{}" : trial.applied_json);
+  applied.update(check.applied_json(issued));
+  trial.applied_json = dump(applied);
+  return check;
+}
+
 }  // namespace fftune::server

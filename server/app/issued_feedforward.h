@@ -13,6 +13,7 @@
 #include "core/signal/signal.h"
 #include "server/http/request.h"
 #include "server/json/json_util.h"
+#include "storage/records.h"
 
 namespace fftune::server {
 
@@ -58,5 +59,10 @@ struct AppliedCheck {
 ///         the tolerance, or "feedforward_id" when it names another issue — unless accept_mismatch
 ///         (then the check reports the mismatch).
 AppliedCheck check_applied(const AppliedClaim& claim, const Signal& issued_u, const IssuedFeedforward& issued);
+
+/// check_applied for a lab upload about to be stored: the claim completed with the trial's own
+/// u_ff when it has one, and the verdict's fields merged into the trial's `applied`.
+/// @throws as check_applied.
+AppliedCheck check_and_record_applied(storage::NewTrial& trial, AppliedClaim claim, const Signal& issued_u, const IssuedFeedforward& issued);
 
 }  // namespace fftune::server

@@ -15,24 +15,6 @@
 namespace fftune::testing {
 namespace {
 
-/// Runs a shell command; returns its exit status and stdout.
-std::pair<int, std::string> run(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return {-1, ""};
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) out += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-std::string last_line(const std::string& text) {
-  std::string t = text;
-  while (!t.empty() && t.back() == '\n') t.pop_back();
-  const auto nl = t.rfind('\n');
-  return nl == std::string::npos ? t : t.substr(nl + 1);
-}
-
 /// One statement on the daemon's SQLite file, outside fftuned (the test's own view of what is stored).
 std::vector<std::vector<std::string>> query(const std::string& db_path, const std::string& sql) {
   sqlite3* db = nullptr;
@@ -80,7 +62,7 @@ class AuthTest : public ::testing::Test {
   }
 
   std::string create_token(const std::string& user, const std::string& role) {
-    const auto [status, out] = run(std::string(FFTUNED_BINARY) + " token create --user " + user + " --role " + role + " --storage " + storage_);
+    const auto [status, out] = run_command(std::string(FFTUNED_BINARY) + " token create --user " + user + " --role " + role + " --storage " + storage_);
     EXPECT_EQ(status, 0) << out;
     return last_line(out);
   }
@@ -103,11 +85,11 @@ class AuthTest : public ::testing::Test {
 // names the database it went to.
 TEST_F(AuthTest, TokenCreateFindsTheDatabaseOfFftuneStorageAndNamesIt) {
   const std::string db = dir_ + "/by-env.db";
-  const auto [status, out] = run("cd / && FFTUNE_STORAGE='sqlite:" + db + "' " + std::string(FFTUNED_BINARY) + " token create --user env --role read");
+  const auto [status, out] = run_command("cd / && FFTUNE_STORAGE='sqlite:" + db + "' " + std::string(FFTUNED_BINARY) + " token create --user env --role read");
   ASSERT_EQ(status, 0) << out;
   EXPECT_NE(out.find("stored in sqlite:" + db), std::string::npos) << out;
   EXPECT_EQ(query(db, "SELECT user_name FROM tokens")[0][0], "env");
-  const auto [pg_status, pg_out] = run("FFTUNE_STORAGE='postgresql://u:secret@127.0.0.1:1/none' " + std::string(FFTUNED_BINARY) + " token list");
+  const auto [pg_status, pg_out] = run_command("FFTUNE_STORAGE='postgresql://u:secret@127.0.0.1:1/none' " + std::string(FFTUNED_BINARY) + " token list");
   EXPECT_NE(pg_status, 0);
   EXPECT_EQ(pg_out.find("secret"), std::string::npos) << pg_out;
 }
@@ -142,7 +124,7 @@ TEST_F(AuthTest, TheDatabaseKeepsOnlyASaltedSha256OfTheSecret) {
     std::snprintf(octal, sizeof octal, "\\%03o", static_cast<unsigned>(std::stoul(salt.substr(i, 2), nullptr, 16)));
     escaped += octal;  // POSIX printf knows octal escapes (dash's has no \x)
   }
-  const auto [status, out] = run("printf '" + escaped + secret + "' | sha256sum");
+  const auto [status, out] = run_command("printf '" + escaped + secret + "' | sha256sum");
   ASSERT_EQ(status, 0);
   EXPECT_EQ(out.substr(0, 64), rows[1][4]);
   EXPECT_NE(rows[0][3], rows[1][3]) << "every token has its own salt";
@@ -232,7 +214,7 @@ TEST_F(AuthTest, RefusedTokensAllGetOneAnswerAndTheReasonGoesToTheLog) {
   std::string wrong_secret = writer_;
   wrong_secret.back() = wrong_secret.back() == '0' ? '1' : '0';
   const std::string unknown = "fftune_000000000000_" + writer_.substr(20);
-  const auto [status, out] = run(std::string(FFTUNED_BINARY) + " token revoke " + reader_.substr(7, 12) + " --storage " + storage_);
+  const auto [status, out] = run_command(std::string(FFTUNED_BINARY) + " token revoke " + reader_.substr(7, 12) + " --storage " + storage_);
   ASSERT_EQ(status, 0) << out;
   const std::string expired = create_token("carol", "write");
   query(dir_ + "/fftune.db", "UPDATE tokens SET expires_at = '2020-01-01T00:00:00.000Z' WHERE user_name = 'carol'");
@@ -269,7 +251,7 @@ TEST_F(AuthTest, TheLoginCookieReadsReportsButCannotWrite) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 303);
   // cpp-httplib's client percent-decodes Location; curl shows the header as sent.
-  const auto [curl_status, head] = run("curl -sI 'http://127.0.0.1:" + std::to_string(daemon_->port()) + "/reports/axes/1?window=5'");
+  const auto [curl_status, head] = run_command("curl -sI 'http://127.0.0.1:" + std::to_string(daemon_->port()) + "/reports/axes/1?window=5'");
   ASSERT_EQ(curl_status, 0) << head;
   EXPECT_NE(head.find("Location: /login?next=/reports/axes/1%3Fwindow%3D5"), std::string::npos) << head;
   r = client().Get("/login?next=/reports");
@@ -365,30 +347,30 @@ TEST_F(AuthTest, ProxyModeTrustsTheNamedHeaderWithItsRole) {
 
 TEST_F(AuthTest, ServeRefusesANonLoopbackAddressWithoutAuthentication) {
   const std::string base = std::string(FFTUNED_BINARY) + " serve --port 0 --storage " + storage_;
-  auto [status, out] = run(base + " --listen 0.0.0.0 --auth off");
+  auto [status, out] = run_command(base + " --listen 0.0.0.0 --auth off");
   EXPECT_EQ(status, 2);
   EXPECT_NE(out.find("refusing to listen on 0.0.0.0 without authentication"), std::string::npos) << out;
-  std::tie(status, out) = run(base + " --listen 0.0.0.0 --auth proxy");
+  std::tie(status, out) = run_command(base + " --listen 0.0.0.0 --auth proxy");
   EXPECT_EQ(status, 2);
   EXPECT_NE(out.find("--proxy-user-header"), std::string::npos) << out;
-  std::tie(status, out) = run(base + " --auth sometimes");
+  std::tie(status, out) = run_command(base + " --auth sometimes");
   EXPECT_EQ(status, 2);
   EXPECT_NE(out.find("expected on, off or proxy"), std::string::npos) << out;
 }
 
 TEST_F(AuthTest, TokenCliListsAndRevokes) {
-  auto [status, out] = run(std::string(FFTUNED_BINARY) + " token list --storage " + storage_);
+  auto [status, out] = run_command(std::string(FFTUNED_BINARY) + " token list --storage " + storage_);
   ASSERT_EQ(status, 0) << out;
   EXPECT_NE(out.find(writer_.substr(7, 12)), std::string::npos);
   EXPECT_NE(out.find("alice"), std::string::npos);
   EXPECT_EQ(out.find(writer_.substr(20)), std::string::npos) << "list never shows a secret";
-  std::tie(status, out) = run(std::string(FFTUNED_BINARY) + " token revoke 123456abcdef --storage " + storage_);
+  std::tie(status, out) = run_command(std::string(FFTUNED_BINARY) + " token revoke 123456abcdef --storage " + storage_);
   EXPECT_EQ(status, 1);
   EXPECT_NE(out.find("no token with key id 123456abcdef"), std::string::npos) << out;
-  std::tie(status, out) = run(std::string(FFTUNED_BINARY) + " token create --user 'a b' --role read --storage " + storage_);
+  std::tie(status, out) = run_command(std::string(FFTUNED_BINARY) + " token create --user 'a b' --role read --storage " + storage_);
   EXPECT_NE(status, 0);
   EXPECT_NE(out.find("user"), std::string::npos) << out;
-  std::tie(status, out) = run(std::string(FFTUNED_BINARY) + " token create --user x --role god --storage " + storage_);
+  std::tie(status, out) = run_command(std::string(FFTUNED_BINARY) + " token create --user x --role god --storage " + storage_);
   EXPECT_EQ(status, 2);
   EXPECT_EQ(count("tokens"), 3);
 }

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <utility>
 
 namespace fftune::testing {
 
@@ -62,6 +63,11 @@ class Daemon {
   mutable Json kinds_;                        // guarded by checks_mutex_: GET /api/v1/jobs/kinds by name
   mutable std::set<std::int64_t> checked_;    // guarded by checks_mutex_: succeeded jobs already checked
 };
+
+/// Runs a shell command (stderr folded into stdout): its exit status (−1 if it did not exit) and output.
+std::pair<int, std::string> run_command(const std::string& command);
+/// The last line of a command's output, trailing newlines dropped (a token `fftuned token create` printed).
+std::string last_line(std::string text);
 
 /// The entities mstch writes (&amp; &lt; &gt; &quot; &#39; &#x2F;) decoded.
 std::string html_unescape(std::string s);

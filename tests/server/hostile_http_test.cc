@@ -23,22 +23,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::pair<int, std::string> run(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return {-1, ""};
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) out += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-std::string last_line(std::string text) {
-  while (!text.empty() && text.back() == '\n') text.pop_back();
-  const auto nl = text.rfind('\n');
-  return nl == std::string::npos ? text : text.substr(nl + 1);
-}
-
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 class HostileHttp : public ::testing::Test {
@@ -47,7 +31,7 @@ class HostileHttp : public ::testing::Test {
     char tmpl[] = "/tmp/fftune-hostile-http-XXXXXX";
     dir_ = new std::string(mkdtemp(tmpl));
     const std::string storage = "sqlite:" + *dir_ + "/fftune.db";
-    const auto [status, out] = run(std::string(FFTUNED_BINARY) + " token create --user root --role admin --storage " + storage);
+    const auto [status, out] = run_command(std::string(FFTUNED_BINARY) + " token create --user root --role admin --storage " + storage);
     EXPECT_EQ(status, 0) << out;
     admin_ = new std::string(last_line(out));
     daemon_ = new Daemon("--auth on --max-connections-per-peer 0", *dir_);

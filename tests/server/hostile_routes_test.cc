@@ -23,22 +23,6 @@
 namespace fftune::testing {
 namespace {
 
-std::pair<int, std::string> run(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return {-1, ""};
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) out += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-std::string last_line(std::string text) {
-  while (!text.empty() && text.back() == '\n') text.pop_back();
-  const auto nl = text.rfind('\n');
-  return nl == std::string::npos ? text : text.substr(nl + 1);
-}
-
 struct RouteKey {
   std::string method, pattern;
 };
@@ -131,7 +115,7 @@ class HostileRoutes : public ::testing::Test {
     dir_ = new std::string(mkdtemp(tmpl));
     const std::string storage = "sqlite:" + *dir_ + "/fftune.db";
     auto create = [&](const std::string& user, const std::string& role) {
-      const auto [status, out] = run(std::string(FFTUNED_BINARY) + " token create --user " + user + " --role " + role + " --storage " + storage);
+      const auto [status, out] = run_command(std::string(FFTUNED_BINARY) + " token create --user " + user + " --role " + role + " --storage " + storage);
       EXPECT_EQ(status, 0) << out;
       return last_line(out);
     };
@@ -140,7 +124,7 @@ class HostileRoutes : public ::testing::Test {
     (*tokens_)["write"] = create("writer", "write");
     (*tokens_)["admin"] = create("root", "admin");
     const std::string revoked = create("gone", "admin");
-    const auto [status, out] = run(std::string(FFTUNED_BINARY) + " token revoke " + revoked.substr(7, 12) + " --storage " + storage);
+    const auto [status, out] = run_command(std::string(FFTUNED_BINARY) + " token revoke " + revoked.substr(7, 12) + " --storage " + storage);
     EXPECT_EQ(status, 0) << out;
     (*tokens_)["revoked admin"] = revoked;
     std::string bogus = (*tokens_)["admin"];
