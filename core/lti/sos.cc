@@ -115,9 +115,9 @@ void horner(const Eigen::Ref<const Eigen::VectorXd>& c, const XComplex<Real>& x,
 // |p(r)| / Σ|c_k||r|^k: the relative backward error of r as a root of p.
 long double backward_error(const Eigen::Ref<const Eigen::VectorXd>& c, std::complex<double> r) {
   XComplex<Wide> p, dp;
-  horner<Wide>(c, {r.real(), r.imag()}, p, dp);
+  horner<Wide>(c, {static_cast<Wide>(r.real()), static_cast<Wide>(r.imag())}, p, dp);
   long double scale = 0.0L;
-  const long double m = std::abs(r);
+  const long double m = static_cast<long double>(std::abs(r));
   for (Eigen::Index i = 0; i < c.size(); ++i) scale = scale * m + std::abs(static_cast<long double>(c(i)));
   return scale > 0.0L ? p.abs() / scale : 0.0L;
 }
@@ -163,7 +163,7 @@ Eigen::VectorXcd polished_roots(const Eigen::Ref<const Eigen::VectorXd>& c) {
   const Eigen::Index n = start.size();
   if (n < 2) return start;
   std::vector<XComplex<long double>> r80(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) r80[static_cast<std::size_t>(i)] = {start(i).real(), start(i).imag()};
+  for (Eigen::Index i = 0; i < n; ++i) r80[static_cast<std::size_t>(i)] = {static_cast<long double>(start(i).real()), static_cast<long double>(start(i).imag())};
   aberth<long double>(c, r80, 30, 1e-18L);
   std::vector<XComplex<Wide>> r(r80.size());
   for (std::size_t i = 0; i < r.size(); ++i) r[i] = {static_cast<Wide>(r80[i].re), static_cast<Wide>(r80[i].im)};
