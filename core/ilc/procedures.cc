@@ -4,6 +4,8 @@
 
 #include "core/common/error.h"
 #include "core/common/format.h"
+#include "core/ilc/convergence.h"
+#include "core/trajectory/reference.h"
 
 namespace fftune {
 namespace {
@@ -26,8 +28,49 @@ Outcome learn(const AxisModel& axis, Stage& stage, const Reference& reference, c
   s.max_iterations = spec.iterations;
   s.u_limit = spec.u_limit;
   s.divergence_growth = spec.divergence_growth;
-  s.convergence_tolerance = 0.0;  // run all iterations: a step converges if it did not diverge
+  s.convergence_tolerance = 0.0;  // the learner runs on; the convergence is judged here
   IlcLearner learner(axis, reference, s);
+  if (spec.convergence_tolerance > 0.0) {
+    // Seed 002 sec. IV-B-2: iterate until the error settles, then confirm it stays.
+    Signal last_e = Signal::zeros(0, 1, axis.sample_time_s);
+    int settled_at = -1;
+    double settled_rms = 0.0;
+    bool grew = false;
+    for (int i = 0; i < spec.iterations && learner.status() == IlcStatus::kWaitingForTrial; ++i) {
+      const std::vector<TrialSignals> t = run_ilc(learner, stage, 1);
+      last_e = t.back().e;
+      const auto& h = learner.history();
+      const double rms = h.back().rms.norm();
+      if (settled_at < 0) {
+        if (h.size() >= 2) {
+          const double previous = h[h.size() - 2].rms.norm();
+          if (previous > 0.0 && std::abs(rms - previous) < spec.convergence_tolerance * previous) {
+            settled_at = static_cast<int>(h.size()) - 1;
+            settled_rms = rms;
+          }
+        }
+      } else {
+        if (rms > (1.0 + 10.0 * spec.convergence_tolerance) * settled_rms) grew = true;
+        if (grew || static_cast<int>(h.size()) - 1 - settled_at >= spec.confirm_iterations) break;
+      }
+    }
+    Outcome o{learner.status(), learner.status_reason(), learner.history(), last_e, learner.learned(), false, 0.0};
+    const int confirmed = settled_at < 0 ? 0 : static_cast<int>(o.history.size()) - 1 - settled_at;
+    o.converged = learner.status() != IlcStatus::kDiverged && settled_at >= 0 && !grew && confirmed >= spec.confirm_iterations;
+    if (learner.status() != IlcStatus::kDiverged) {
+      if (grew) {
+        o.reason = "the error settled at iteration " + std::to_string(settled_at) + " (RMS " + format_number(settled_rms) +
+                   ") and then grew by more than " + format_number(1000.0 * spec.convergence_tolerance) + " %";
+      } else if (!o.converged) {
+        o.reason = "the RMS error did not settle to " + format_number(100.0 * spec.convergence_tolerance) + " % between iterations within " +
+                   std::to_string(spec.iterations) + " iterations (and " + std::to_string(spec.confirm_iterations) + " to confirm)";
+      } else {
+        o.reason = "settled at iteration " + std::to_string(settled_at) + " and stayed for " + std::to_string(confirmed) + " more";
+      }
+    }
+    o.max_error = o.history.back().max_abs.maxCoeff();
+    return o;
+  }
   const std::vector<TrialSignals> trials = run_ilc(learner, stage, spec.iterations);
   Outcome o{learner.status(), learner.status_reason(), learner.history(), trials.back().e, learner.learned(), false, 0.0};
   // Convergent: never diverged, and the last error is not growing (at most 1.5× the best of the
@@ -51,20 +94,40 @@ void report(const ProgressFn& progress, double fraction, const std::string& mess
 
 }  // namespace
 
-BandwidthSearchResult q_bandwidth_search(const AxisModel& axis, Stage& stage, const Reference& reference, const BandwidthSearchSpec& spec,
+std::string to_string(SearchExcitation e) { return e == SearchExcitation::kStep ? "step" : "reference"; }
+
+Reference search_excitation(const Reference& reference, SearchExcitation excitation) {
+  if (excitation == SearchExcitation::kReference) return reference;
+  const Eigen::Index N = reference.length();
+  const Eigen::Index at = std::min<Eigen::Index>(N - 1, std::max<Eigen::Index>(50, N / 10));
+  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(N, reference.channels());
+  for (Eigen::Index c = 0; c < reference.channels(); ++c) {
+    const Eigen::VectorXd r = reference.position.samples().col(c);
+    const double range = r.maxCoeff() - r.minCoeff();
+    x.col(c).tail(N - at).setConstant(range > 0.0 ? range : 1.0);
+  }
+  return reference_from_samples(x, reference.sample_time_s());
+}
+
+BandwidthSearchResult q_bandwidth_search(const AxisModel& axis, Stage& stage, const Reference& given, const BandwidthSearchSpec& spec,
                                          const ProgressFn& progress) {
+  const Reference reference = search_excitation(given, spec.excitation);
   const double nyquist = 0.5 / axis.sample_time_s;
   const double max_hz = spec.max_hz > 0 ? std::min(spec.max_hz, nyquist) : nyquist;
   FFTUNE_CHECK_ARG(spec.start_hz > 0 && spec.start_hz <= max_hz, "start_hz", "must be in (0, " + format_number(max_hz) + "] Hz");
   FFTUNE_CHECK_ARG(spec.step_hz > 0, "step_hz", "must be > 0");
   FFTUNE_CHECK_ARG(spec.learning.iterations >= 2 && spec.learning.iterations <= 1000, "iterations", "must be 2 … 1000");
   const int total = static_cast<int>(std::floor((max_hz - spec.start_hz) / spec.step_hz)) + 1;
-  BandwidthSearchResult result{0.0, {}, Signal::zeros(0, 1, axis.sample_time_s), Signal::zeros(0, 1, axis.sample_time_s)};
+  BandwidthSearchResult result{0.0, 0.0, {}, Signal::zeros(0, 1, axis.sample_time_s), Signal::zeros(0, 1, axis.sample_time_s)};
+  result.eq5_first_failure_hz =
+      analyze_model_inversion(axis, spec.learning.gamma, QFilter::gaussian(max_hz, spec.learning.support, axis.sample_time_s), 2000).first_failure_hz;
   for (int i = 0; i < total; ++i) {
     const double bw = spec.start_hz + i * spec.step_hz;
     report(progress, static_cast<double>(i) / total, "learning with Q at " + format_number(bw) + " Hz");
-    const Outcome o = learn(axis, stage, reference, QFilter::gaussian(bw, spec.learning.support, axis.sample_time_s), spec.learning);
-    result.steps.push_back({bw, o.converged, to_string(o.status), o.reason, o.history});
+    const QFilter q = QFilter::gaussian(bw, spec.learning.support, axis.sample_time_s);
+    const Outcome o = learn(axis, stage, reference, q, spec.learning);
+    const double eq5 = analyze_model_inversion(axis, spec.learning.gamma, q, 800).max_product;
+    result.steps.push_back({bw, o.converged, to_string(o.status), o.reason, o.history, eq5});
     if (!o.converged) break;
     result.max_convergent_hz = bw;
     result.best_error = o.last_error;

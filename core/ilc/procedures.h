@@ -23,30 +23,56 @@ namespace fftune {
 using ProgressFn = std::function<bool(double, const std::string&)>;
 
 struct LearningSpec {
-  int iterations = 10;                 ///< learning iterations per candidate
+  int iterations = 10;                 ///< learning iterations per candidate (the most, with a tolerance)
   double gamma = 1.0;
   int support = 50;                    ///< Gaussian Q support N_Q
   double u_limit = 1e300;
   double divergence_growth = 3.0;
+  /// 0: run every iteration; a candidate converged if it did not diverge and its last error is
+  /// at most 1.5× the best of the second half. > 0 (seed 002 sec. IV-B-2, "iterate until
+  /// convergence"): iterate until the RMS error (norm over the axes) changes by less than this
+  /// fraction between two iterations, then `confirm_iterations` more, none of which may end
+  /// above (1 + 10·tolerance) times it; not converged if that does not happen within `iterations`.
+  double convergence_tolerance = 0.0;
+  int confirm_iterations = 10;  ///< bristow-pkm's 300 Hz Q settles at iteration 3 and grows past 10 % by 11
 };
+
+/// What the bandwidth search learns on.
+enum class SearchExcitation {
+  kReference,  ///< the reference given
+  kStep,       ///< seed 002 sec. IV-B-2: "any trajectory that excites the system at all frequencies,
+               ///< such as a step function": on every axis a step of the given reference's range at
+               ///< a tenth of its length (at least 50 samples in), held to its end
+};
+std::string to_string(SearchExcitation e);
 
 struct BandwidthSearchSpec {
   double start_hz = 50.0;
   double step_hz = 50.0;
   double max_hz = 0.0;                 ///< 0: the Nyquist frequency
   LearningSpec learning;
+  SearchExcitation excitation = SearchExcitation::kReference;
 };
 
 struct BandwidthStep {
   double bandwidth_hz;
-  bool converged;                      ///< learned without diverging within the iterations
+  bool converged;                      ///< see LearningSpec::convergence_tolerance
   std::string status;                  ///< the learner's final status
   std::string reason;
   std::vector<IlcIteration> history;
+  /// Eq. 5 with this Q from the axis's models: max_ω |Q| σ̄(I − γ P̂⁻¹ P), P the process of the
+  /// axis's simulator plant (on a virtual stage the true plant; on a lab axis the nominal one,
+  /// where it says only what the model predicts). < 1: convergence predicted.
+  double eq5_max_product = 0.0;
 };
+
+/// The search's steps' excitation, as run.
+Reference search_excitation(const Reference& reference, SearchExcitation excitation);
 
 struct BandwidthSearchResult {
   double max_convergent_hz;            ///< Ω*_LTI; 0 if even the first step diverged
+  /// Eq. 5's bound: the lowest frequency where σ̄(I − γ P̂⁻¹ P) ≥ 1 (+inf if none below Nyquist).
+  double eq5_first_failure_hz = 0.0;
   std::vector<BandwidthStep> steps;
   Signal best_error;                   ///< the error of the last iteration at Ω*_LTI
   Signal best_feedforward;             ///< the learned signal at Ω*_LTI

@@ -8,11 +8,6 @@
 #include "server/json/controller_json.h"
 
 namespace fftune::server {
-namespace {
-
-Json number_or_null(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
-
-}  // namespace
 
 FeedforwardController load_controller(App& app, const storage::ControllerRecord& c) {
   const auto u = c.kind == "ilc_signal" ? app.repo.get_controller_signal(c.id, "u_ff") : std::nullopt;

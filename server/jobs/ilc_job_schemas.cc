@@ -15,7 +15,10 @@ constexpr std::string_view kLearning = R"json({
   "iterations": {"type": "integer", "minimum": 2, "maximum": 1000, "default": 10, "description": "learning iterations per bandwidth (candidate)"},
   "gamma": {"type": "number", "exclusiveMinimum": 0, "maximum": 1, "default": 1, "description": "learning gain γ (seed 002 eq. 8)"},
   "support": {"type": "integer", "minimum": 1, "maximum": 100000, "default": 50, "description": "Gaussian Q support N_Q (samples)"},
-  "u_limit": {"type": "number", "description": "the largest |feedforward| handed to the stage (input unit); default unlimited"}
+  "u_limit": {"type": "number", "description": "the largest |feedforward| handed to the stage (input unit); default unlimited"},
+  "convergence_tolerance": {"type": "number", "minimum": 0, "exclusiveMaximum": 1, "default": 0,
+                            "description": "0: run every iteration (a candidate converged if it did not diverge); > 0: seed 002 sec. IV-B-2, iterate (up to iterations) until the RMS error changes by less than this fraction, then confirm_iterations more that must not raise it by 10x this fraction"},
+  "confirm_iterations": {"type": "integer", "minimum": 1, "maximum": 100, "default": 10, "description": "with convergence_tolerance: iterations after settling that must keep it"}
 })json";
 
 // detection_rule() in ilc_jobs.cc: the α-segment detection of docs/algorithms.md.
@@ -61,19 +64,24 @@ JobSchemas q_bandwidth_search() {
       "reference_id": {"@": "Id", "description": "a reference of the axis"},
       "start_hz": {"type": "number", "exclusiveMinimum": 0, "default": 50, "description": "the first Gaussian Q bandwidth (Hz; checked when the job runs)"},
       "step_hz": {"type": "number", "exclusiveMinimum": 0, "default": 50, "description": "the increment (Hz; checked when the job runs)"},
-      "max_hz": {"type": "number", "minimum": 0, "default": 0, "description": "the last bandwidth tried (Hz); 0: the Nyquist frequency"}
+      "max_hz": {"type": "number", "minimum": 0, "default": 0, "description": "the last bandwidth tried (Hz); 0: the Nyquist frequency"},
+      "excitation": {"enum": ["reference", "step"], "default": "reference",
+                     "description": "what each step learns on: the reference, or (seed 002 sec. IV-B-2) a step of its range on every axis at a tenth of its length, which excites all frequencies"}
     }
   })json");
   params["properties"].update(schema(kLearning));
   Json result = schema(R"json({
-    "type": "object", "required": ["max_convergent_hz", "steps", "plots"], "additionalProperties": false,
+    "type": "object", "required": ["max_convergent_hz", "eq5_first_failure_hz", "excitation", "steps", "plots"], "additionalProperties": false,
     "x-signals": [{"name": "best_error", "description": "the error of the last iteration at max_convergent_hz (absent when even the first step diverged)"}],
     "properties": {
       "max_convergent_hz": {"type": "number", "minimum": 0, "description": "Ω*_LTI: the highest bandwidth that converged (Hz); 0 if even the first diverged"},
+      "eq5_first_failure_hz": {"@": "Real", "description": "eq. 5's bound from the axis's models: the lowest frequency where σ̄(I − γ P̂⁻¹ P) ≥ 1, P the simulator plant's process (null: none below Nyquist)"},
+      "excitation": {"enum": ["reference", "step"]},
       "steps": {"type": "array", "description": "seed 002 Fig. 10: one per bandwidth tried",
-                "items": {"type": "object", "required": ["bandwidth_hz", "converged", "status", "reason", "history"], "additionalProperties": false,
+                "items": {"type": "object", "required": ["bandwidth_hz", "converged", "status", "reason", "history", "eq5_max_product"], "additionalProperties": false,
                           "properties": {"bandwidth_hz": {"type": "number"},
-                                         "converged": {"type": "boolean", "description": "learned without diverging within the iterations"},
+                                         "converged": {"type": "boolean", "description": "learned without diverging (convergence_tolerance 0), or settled and stayed (> 0)"},
+                                         "eq5_max_product": {"@": "Real", "description": "eq. 5 with this Q from the models: max |Q| σ̄(I − γ P̂⁻¹ P); < 1 predicts convergence"},
                                          "status": {"description": "the learner's final status"},
                                          "reason": {"type": "string"},
                                          "history": {"type": "array", "items": {"@": "IlcIterationMetrics"}}}}},

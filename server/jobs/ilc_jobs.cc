@@ -30,6 +30,9 @@ LearningSpec learning_spec(const Json& p, const std::string& path) {
   if (!(s.gamma > 0 && s.gamma <= 1)) throw ApiError::bad_request("must be in (0, 1]", join_path(path, "gamma"));
   s.support = static_cast<int>(optional_integer(p, "support", path, 1, 100000).value_or(50));
   if (auto u = optional_number(p, "u_limit", path)) s.u_limit = *u;
+  s.convergence_tolerance = optional_number(p, "convergence_tolerance", path).value_or(0.0);
+  if (!(s.convergence_tolerance >= 0.0 && s.convergence_tolerance < 1.0)) throw ApiError::bad_request("must be in [0, 1)", join_path(path, "convergence_tolerance"));
+  s.confirm_iterations = static_cast<int>(optional_integer(p, "confirm_iterations", path, 1, 100).value_or(10));
   return s;
 }
 
@@ -146,13 +149,17 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         Json n = p;
         n["start_hz"] = optional_number(p, "start_hz", "params").value_or(50.0);
         n["step_hz"] = optional_number(p, "step_hz", "params").value_or(50.0);
+        const std::string excitation = optional_string(p, "excitation", "params").value_or("reference");
+        if (excitation != "reference" && excitation != "step") throw ApiError::bad_request("expected reference or step", "params.excitation");
+        n["excitation"] = excitation;
         learning_spec(p, "params");
         return {n, axis};
       },
       [&app](JobContext& ctx) {
         const Json& p = ctx.params();
         const AxisAndReference ar = load_axis_and_reference(app, p.at("axis_id"), p.at("reference_id"));
-        BandwidthSearchSpec spec{p.at("start_hz"), p.at("step_hz"), optional_number(p, "max_hz", "params").value_or(0.0), learning_spec(p, "params")};
+        BandwidthSearchSpec spec{p.at("start_hz"), p.at("step_hz"), optional_number(p, "max_hz", "params").value_or(0.0), learning_spec(p, "params"),
+                                 p.at("excitation") == "step" ? SearchExcitation::kStep : SearchExcitation::kReference};
         VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
         const BandwidthSearchResult r = core_call([&] {
           return q_bandwidth_search(*ar.axis.model, stage, ar.ref, spec, [&ctx](double f, const std::string& m) { return ctx.progress(f, m); });
@@ -160,9 +167,11 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         Json steps = Json::array();
         for (const auto& s : r.steps) {
           steps.push_back({{"bandwidth_hz", s.bandwidth_hz}, {"converged", s.converged}, {"status", s.status}, {"reason", s.reason},
-                           {"history", history_json(s.history)}});
+                           {"history", history_json(s.history)}, {"eq5_max_product", number_or_null(s.eq5_max_product)}});
         }
-        JobOutput out{{{"max_convergent_hz", r.max_convergent_hz}, {"steps", steps}, {"plots", {"bandwidth_search"}}}, {}};
+        JobOutput out{{{"max_convergent_hz", r.max_convergent_hz}, {"eq5_first_failure_hz", number_or_null(r.eq5_first_failure_hz)},
+                       {"excitation", to_string(spec.excitation)}, {"steps", steps}, {"plots", {"bandwidth_search"}}},
+                      {}};
         if (r.best_error.length() > 0) out.signals.push_back({"best_error", r.best_error});
         return out;
       },

@@ -281,6 +281,8 @@ Json channels_to_json(const Eigen::Ref<const Eigen::MatrixXd>& samples) {
   return out;
 }
 
+Json number_or_null(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
+
 std::string dump(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
 
 Json vector_to_json(const Eigen::Ref<const Eigen::VectorXd>& v) { return std::vector<double>(v.data(), v.data() + v.size()); }

@@ -89,6 +89,9 @@ Json channels_to_json(const Eigen::Ref<const Eigen::MatrixXd>& samples);
 /// [x0, x1, …].
 Json vector_to_json(const Eigen::Ref<const Eigen::VectorXd>& v);
 
+/// x, or null where it is not finite (NaN, ±inf): the "Real" of the job schemas.
+Json number_or_null(double x);
+
 /// Serializes with invalid UTF-8 replaced (never throws on user strings).
 std::string dump(const Json& j);
 

@@ -246,6 +246,21 @@ TEST_F(IlcApi, Seed002JobsOnBristowPkm) {
   EXPECT_EQ(s["result"]["max_convergent_hz"], 300.0);
   EXPECT_FALSE(s["result"]["steps"].back()["converged"].get<bool>());
   EXPECT_EQ(d().get("/api/v1/jobs/" + std::to_string(s["id"].get<int>()) + "/plots/bandwidth_search.png")->status, 200);
+  EXPECT_EQ(s["result"]["excitation"], "reference");
+  // Seed 002 sec. IV-B-2 as described: a step, iterated to convergence (core test
+  // Seed002BandwidthSearch): 300 Hz then grows, as eq. 5 (1.30) predicts.
+  const auto stepped = d().post_json("/api/v1/jobs", {{"kind", "q_bandwidth_search"},
+                                                       {"params", {{"axis_id", pkm_}, {"reference_id", star_}, {"start_hz", 250.0}, {"step_hz", 50.0},
+                                                                   {"max_hz", 400.0}, {"excitation", "step"}, {"iterations", 40}, {"convergence_tolerance", 0.01}}}});
+  ASSERT_EQ(stepped->status, 202) << stepped->body;
+  const Json st = wait_job(body_json(stepped)["id"]);
+  EXPECT_EQ(st["result"]["max_convergent_hz"], 250.0);
+  EXPECT_EQ(st["result"]["excitation"], "step");
+  for (auto& step : st["result"]["steps"]) EXPECT_EQ(step["converged"].get<bool>(), step["eq5_max_product"].get<double>() < 1.0) << step.dump().substr(0, 200);
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/jobs", {{"kind", "q_bandwidth_search"}, {"params", {{"axis_id", pkm_}, {"reference_id", star_}, {"excitation", "chirp"}}}}),
+                         400, "params.excitation"));
+  EXPECT_TRUE(is_problem(d().post_json("/api/v1/jobs", {{"kind", "q_bandwidth_search"}, {"params", {{"axis_id", pkm_}, {"reference_id", star_}, {"convergence_tolerance", 1.5}}}}),
+                         400, "params.convergence_tolerance"));
   const auto ltv = d().post_json("/api/v1/jobs", {{"kind", "ltv_q_tuning"},
                                                    {"params", {{"axis_id", pkm_}, {"reference_id", star_}, {"lti_bandwidth_hz", 300.0}}}});
   ASSERT_EQ(ltv->status, 202) << ltv->body;

@@ -48,6 +48,45 @@ TEST_F(Seed002Story, BandwidthSearchFindsAFewHundredHertz) {
   EXPECT_EQ(steps.back().bandwidth_hz, 350.0);
 }
 
+// Seed 002 sec. IV-B-2 as the paper describes it: an excitation of all frequencies (a step on
+// every axis) and each bandwidth iterated until convergence, against eq. 5 computed from the
+// models (the frequency-domain condition max |Q| σ̄(I − γ P̂⁻¹ P) < 1 with the true plant). The
+// fixed ten iterations of Seed002Story call 300 Hz convergent, as the paper found on its rig; here
+// 300 Hz settles at iteration 3 and then grows past 10 % by iteration 11 (eq. 5: 1.30), while
+// 250 Hz (eq. 5: 0.94) stays for ten more (and for sixty, measured): Ω*_LTI = 250 Hz, and every
+// step converges exactly when eq. 5 says it does.
+TEST(Seed002BandwidthSearch, AStepIteratedToConvergenceAgreesWithEq5) {
+  const AxisModel axis = bristow_pkm();
+  const Reference star = star_reference(StarSpec{}, axis.sample_time_s);
+  VirtualStage stage(axis.simulator);
+  BandwidthSearchSpec spec;
+  spec.start_hz = 100.0;
+  spec.step_hz = 50.0;
+  spec.max_hz = 600.0;
+  spec.excitation = SearchExcitation::kStep;
+  spec.learning.iterations = 40;
+  spec.learning.convergence_tolerance = 0.01;
+  const BandwidthSearchResult r = q_bandwidth_search(axis, stage, star, spec);
+  for (const auto& st : r.steps) {
+    std::cout << "[ measured ] " << st.bandwidth_hz << " Hz: " << (st.converged ? "converged" : "not converged") << " after "
+              << st.history.size() << " trials, eq. 5 " << st.eq5_max_product << ": " << st.reason << "\n";
+    EXPECT_EQ(st.converged, st.eq5_max_product < 1.0) << st.bandwidth_hz << " Hz";
+  }
+  EXPECT_EQ(r.max_convergent_hz, 250.0);
+  ASSERT_EQ(r.steps.size(), 5u);  // 100 … 300 Hz: the search stops at the first that does not converge
+  EXPECT_NEAR(r.steps[3].eq5_max_product, 0.94, 0.01);
+  EXPECT_NEAR(r.steps[4].eq5_max_product, 1.30, 0.01);
+  EXPECT_GT(r.eq5_first_failure_hz, r.max_convergent_hz);  // σ̄(I − LP) alone: the Gaussian's skirt reaches past it
+  // The excitation is a step of the star's range on every axis, at a tenth of its length.
+  const Reference step = search_excitation(star, SearchExcitation::kStep);
+  ASSERT_EQ(step.length(), star.length());
+  const Eigen::Index at = std::max<Eigen::Index>(50, star.length() / 10);
+  for (Eigen::Index c = 0; c < star.channels(); ++c) {
+    EXPECT_EQ(step.position.samples()(at - 1, c), 0.0);
+    EXPECT_NEAR(step.position.samples()(at, c), star.position.samples().col(c).maxCoeff() - star.position.samples().col(c).minCoeff(), 1e-15);
+  }
+}
+
 TEST_F(Seed002Story, AlphaSegmentsAtTheOuterCornersAcrossAxes) {
   // Seed 002 Table I: one α-segment at each of the 5 outer corners of the star (where the
   // reference turns within a sample, |a| > 1 m/s²), combined over the axes: the 5 most energetic
