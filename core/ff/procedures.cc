@@ -10,6 +10,7 @@
 #include "core/common/error.h"
 #include "core/common/format.h"
 #include "core/ilc/noilc.h"
+#include "core/ilc/rest_needs.h"
 #include "core/inversion/approximate_inverse.h"
 #include "core/lti/polynomial.h"
 #include "core/lti/interconnect.h"
@@ -73,73 +74,20 @@ double dc_gain_relative_to_basis(const DeltaFModel& m, const BasisSpec& basis, c
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-/// Samples at rest at the start (or end) of a reference: every derivative 1…4 zero.
-Eigen::Index rest_samples(const Reference& r, bool at_end) {
-  const Eigen::Index N = r.length();
-  double scale = 0.0;
-  for (int o = 1; o <= 4; ++o) scale = std::max(scale, r.derivative(o).samples().cwiseAbs().maxCoeff());
-  const double tiny = 1e-12 * scale;
-  Eigen::Index count = 0;
-  for (Eigen::Index i = 0; i < N; ++i) {
-    const Eigen::Index k = at_end ? N - 1 - i : i;
-    bool still = true;
-    for (int o = 1; o <= 4 && still; ++o) still = r.derivative(o).samples().row(k).cwiseAbs().maxCoeff() <= tiny;
-    // The last moving sample's forward difference is the first zero one: at the start, rest
-    // ends where the first derivative first moves.
-    if (!still) break;
-    ++count;
-  }
-  return count;
-}
-
 }  // namespace
 
 PipelinePadding pipeline_padding(const AxisModel& axis, const Reference& reference, int d_max) {
-  const double T = axis.sample_time_s;
-  const StateSpace tc = loop_systems(axis.plant, axis.feedback).complementary;
-  const CancellableInverse inv = cancellable_inverse(tc);
-  double nearest = std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i < inv.uncancelled_zeros.size(); ++i) {
-    const double r = std::abs(inv.uncancelled_zeros(i));
-    if (r > 1.0 + 1e-6) nearest = std::min(nearest, r);
-  }
-  const Eigen::Index nmp = std::isfinite(nearest) ? static_cast<Eigen::Index>(std::ceil(std::log(1e3) / std::log(nearest))) : 0;
-  const LoopAnalysis loop = analyze_loop(axis.plant, axis.feedback, std::min(0.1, 0.01 / T), 0.0, 2000);
-  const double fc = loop.channels.empty() ? std::numeric_limits<double>::quiet_NaN() : loop.channels.front().crossover_hz();
-  const Eigen::Index settle = std::isfinite(fc) && fc > 0.0 ? static_cast<Eigen::Index>(std::ceil(10.0 / (2.0 * std::numbers::pi * fc * T))) : 0;
-  // Bounded: a loop whose needs exceed a quarter of the reference is padded by that much.
-  const Eigen::Index cap = std::max<Eigen::Index>(reference.length() / 4, 8);
+  const RestNeeds n = rest_needs(axis, reference, d_max);
   PipelinePadding p;
-  p.lead_in_needed = std::min(cap, inv.relative_degree + nmp + std::max(d_max, 0) + 2);
-  p.dwell_needed = std::min(cap, inv.relative_degree + settle + nmp);
-  p.lead_in = std::max<Eigen::Index>(0, p.lead_in_needed - rest_samples(reference, false));
-  p.dwell = std::max<Eigen::Index>(0, p.dwell_needed - rest_samples(reference, true));
+  p.lead_in_needed = n.lead_in_needed;
+  p.dwell_needed = n.dwell_needed;
+  p.lead_in = n.lead_in_missing();
+  p.dwell = n.dwell_missing();
   if (p.lead_in > 0 || p.dwell > 0) {
-    p.reason = "the reference has " + std::to_string(rest_samples(reference, false)) + " samples at rest before the move and " +
-               std::to_string(rest_samples(reference, true)) + " after it; the loop needs " + std::to_string(p.lead_in_needed) +
-               " before (T_c's relative degree " + std::to_string(inv.relative_degree) + ", its non-minimum-phase zeros' preview " +
-               std::to_string(nmp) + ", ΔF's shift up to " + std::to_string(std::max(d_max, 0)) + ") and " + std::to_string(p.dwell_needed) +
-               " after (ten time constants of its " + format_number(fc) + " Hz crossover): " + std::to_string(p.lead_in) + " and " +
-               std::to_string(p.dwell) + " samples at rest were added, and every stage ran on the padded references";
+    p.reason = n.describe(axis.sample_time_s) + ", ΔF's shift up to " + std::to_string(std::max(d_max, 0)) + " included: " +
+               std::to_string(p.lead_in) + " and " + std::to_string(p.dwell) + " samples at rest were added, and every stage ran on the padded references";
   }
   return p;
-}
-
-Reference padded_reference(const Reference& r, Eigen::Index lead_in, Eigen::Index dwell) {
-  FFTUNE_CHECK_ARG(lead_in >= 0 && dwell >= 0, "padding", "must be >= 0");
-  if (lead_in == 0 && dwell == 0) return r;
-  const Eigen::Index N = r.length(), M = N + lead_in + dwell, c = r.channels();
-  const double T = r.sample_time_s();
-  Eigen::MatrixXd x(M, c);
-  x.topRows(lead_in) = r.position.samples().row(0).replicate(lead_in, 1);
-  x.middleRows(lead_in, N) = r.position.samples();
-  x.bottomRows(dwell) = r.position.samples().row(N - 1).replicate(dwell, 1);
-  auto padded = [&](const Signal& d) {
-    Eigen::MatrixXd y = Eigen::MatrixXd::Zero(M, c);
-    y.middleRows(lead_in, N) = d.samples();
-    return Signal(std::move(y), T);
-  };
-  return Reference{Signal(std::move(x), T), padded(r.velocity), padded(r.acceleration), padded(r.jerk), padded(r.snap)};
 }
 
 PipelineResult run_pipeline(const AxisModel& axis, Stage& stage, const Reference& given_training, const std::vector<Reference>& given_others,

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/ff/controller.h"
+#include "core/ilc/rest_needs.h"
 #include "core/ff/deltaf.h"
 #include "core/ff/iv_tuning.h"
 #include "core/ff/least_squares.h"
@@ -90,14 +91,8 @@ struct PipelinePadding {
   Eigen::Index lead_in_needed = 0, dwell_needed = 0;  ///< what the loop needs (rest already there counts)
   std::string reason;             ///< empty when nothing was added
 };
-/// lead_in_needed = p + ⌈ln 10³ / ln |z_u|⌉ + max(d_max, 0) + 2 (p: T_c's relative degree; z_u:
-/// its non-minimum-phase zero nearest the unit circle, whose anticausal response needs that
-/// long to fall to 10⁻³), dwell_needed = p + ⌈10 / (2π f_c T)⌉ + the same NMP decay (f_c: the
-/// headline crossover, ten time constants of the loop), each minus the rest the reference has.
+/// From core/ilc/rest_needs.h rest_needs with ΔF's d_max as extra lead.
 PipelinePadding pipeline_padding(const AxisModel& axis, const Reference& reference, int d_max);
-/// The reference with `lead_in` samples at its first position before it and `dwell` at its last
-/// after it (derivatives 0 there).
-Reference padded_reference(const Reference& reference, Eigen::Index lead_in, Eigen::Index dwell);
 
 /// One row of the result: a stage of the procedure evaluated on one reference.
 /// Names: "no_feedforward", "basis", "basis+ilc" (training reference: the residual ILC signal

@@ -1,4 +1,5 @@
 #include "core/common/error.h"
+#include "core/ilc/rest_needs.h"
 #include "server/api/api.h"
 #include "server/io/formats.h"
 #include "server/io/mat_trial.h"
@@ -46,7 +47,21 @@ void register_ilc_api(Router& router, App& app) {
     storage::NewIlcSession s{axis.record.id, ref_id, parameters.at("stage"), parameters.at("algorithm"), dump(parameters), "waiting_for_trial",
                              Signal::zeros(ref->length, channels, axis.record.sample_time_s), req.user};
     const storage::IlcSessionRecord rec = app.repo.create_ilc_session(s);
-    Response r = Response::json(201, dump(session_json(app, rec)));
+    Json out = session_json(app, rec);
+    // A reference without the rest the loop needs (issue 18 item 4): said when the session starts.
+    if (axis.model->plant.is_siso()) {
+      try {
+        const RestNeeds needs = rest_needs(*axis.model, reference);
+        if (const std::string missing = needs.describe(axis.record.sample_time_s); !missing.empty()) {
+          out["warnings"] = {missing + ": the learned feedforward cannot anticipate the move's first samples (it would need pre-actuation)" +
+                             std::string(needs.dwell_missing() > 0 ? ", and the trial ends before the loop settles (an end transient the learning inherits)" : "") +
+                             "; give the reference " + std::to_string(needs.lead_in_missing()) + " more samples at rest before the move and " +
+                             std::to_string(needs.dwell_missing()) + " after it"};
+        }
+      } catch (const InvalidArgument&) {  // no inverse of T_c: the learner said what it could
+      }
+    }
+    Response r = Response::json(201, dump(out));
     r.headers["Location"] = "/api/v1/ilc-sessions/" + std::to_string(rec.id);
     return r;
   });

@@ -237,6 +237,30 @@ TEST_F(IlcApi, SessionSurvivesARestartAndResumes) {
   std::system(("rm -rf '" + dir + "'").c_str());
 }
 
+// Issue 18 item 4: a session on a reference without the rest the loop needs says so when it is
+// created (the pipeline pads by itself; a session learns on the reference as given). Seed 000's
+// trajectory one with its 10 ms lead-in and 50 ms dwell needs nothing; without them the
+// warning names both and how many samples to add.
+TEST_F(IlcApi, ASessionOnAReferenceWithoutRestWarns) {
+  const int dai = body_json(d().post_json("/api/v1/axes", {{"name", "dai rest"}, {"preset", "dai-double-mass"}}))["id"];
+  auto reference = [&](double lead_in, double dwell) {
+    return body_json(d().post_json("/api/v1/references", {{"name", "t"}, {"sample_time", 2e-4}, {"kind", "fourth_order"}, {"distance", 0.06},
+                                                          {"velocity", 0.6}, {"acceleration", 30}, {"jerk", 2000}, {"snap", 6e6},
+                                                          {"lead_in", lead_in}, {"dwell", dwell}}))["id"].get<int>();
+  };
+  const auto rested = d().post_json(sessions(dai), {{"reference_id", reference(0.01, 0.05)}});
+  ASSERT_EQ(rested->status, 201) << rested->body;
+  EXPECT_FALSE(body_json(rested).contains("warnings")) << rested->body;
+  const auto moving = d().post_json(sessions(dai), {{"reference_id", reference(0.0, 0.0)}});
+  ASSERT_EQ(moving->status, 201) << moving->body;
+  const Json w = body_json(moving);
+  ASSERT_TRUE(w.contains("warnings")) << moving->body;
+  const std::string text = w["warnings"][0];
+  EXPECT_NE(text.find("0 samples at rest before the move"), std::string::npos) << text;
+  EXPECT_NE(text.find("pre-actuation"), std::string::npos) << text;
+  EXPECT_NE(text.find("end transient"), std::string::npos) << text;
+}
+
 TEST_F(IlcApi, Seed002JobsOnBristowPkm) {
   // Bandwidth search around the answer (fast), then the LTV tuning from Ω*_LTI.
   const auto search = d().post_json("/api/v1/jobs", {{"kind", "q_bandwidth_search"},
