@@ -84,6 +84,8 @@ std::string stage_label(const std::string& name) {
   if (name == "basis") return "acc/jerk/snap";
   if (name == "basis+ilc") return "acc/jerk/snap + ILC";
   if (name == "basis+deltaf") return "acc/jerk/snap + ΔF";
+  if (name == "basis+training_ilc") return "acc/jerk/snap + the training reference's ILC signal (seed 000 Fig. 9b e2)";
+  if (name == "basis+deltaf_d0") return "acc/jerk/snap + ΔF with d = 0 (seed 000 Fig. 9a e3)";
   return name;
 }
 

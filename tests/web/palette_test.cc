@@ -26,7 +26,9 @@ TEST(MethodColor, MethodsComparedTogetherAreDistinct) {
   expect_distinct({"zpetc", "zmetc", "nmpzitc", "noilc", "basis", "basis_ls", "iv", "mdi", "mdi_ls", "ilc", "feedback", "reference"});
 }
 
-TEST(MethodColor, PipelineStagesAreDistinct) { expect_distinct({"no_feedforward", "basis", "basis+ilc", "basis+deltaf", "reference"}); }
+TEST(MethodColor, PipelineStagesAreDistinct) {
+  expect_distinct({"no_feedforward", "basis", "basis+ilc", "basis+training_ilc", "basis+deltaf", "basis+deltaf_d0", "reference"});
+}
 
 TEST(MethodColor, LoopTransferFunctionsAreDistinct) {
   expect_distinct({"plant", "controller", "loop", "sensitivity", "complementary", "reference"});

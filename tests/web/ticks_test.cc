@@ -40,6 +40,19 @@ TEST(LinearTicks, ZeroToPointThreeGivesTenthsWhenFewerTicksFit) {
 // Iteration axes: whole steps only. Four iterations with room for nine ticks would get 0.5 steps
 // under the plain rule ("1.0, 1.5, …"); the integer rule labels 1, 2, 3, 4, and wide spans still
 // get 1-2-5 steps.
+// A short panel (room for 4 ticks) of an error of ±45 nm: step 50 fits the count but leaves only 0
+// inside, an axis without a scale (the pipeline's error figure did that). The step is 20: five
+// ticks, two more than room — the axis then thins its labels if they collide.
+TEST(LinearTicks, NeverFewerThanTwoMajorsWhenASmallerStepGivesThem) {
+  const TickSet t = linear_ticks(-45.0, 45.0, 4);
+  ASSERT_GE(t.major.size(), 2u);
+  EXPECT_DOUBLE_EQ(t.step, 20.0);
+  for (double lo : {-45.0, -41.6, -9.0, -0.44}) {
+    const TickSet u = linear_ticks(lo, -lo, 4);
+    EXPECT_GE(u.major.size(), 2u) << lo;
+  }
+}
+
 TEST(LinearTicks, IntegerRuleNeverStepsBelowOne) {
   EXPECT_EQ(linear_ticks(1.0, 4.0, 9).step, 0.5);
   const TickSet t = linear_ticks(1.0, 4.0, 9, TickRule::integer);

@@ -24,11 +24,11 @@ constexpr Color kBlack = rgb(0x000000);
 
 // One table for the whole project. Groups that share a figure are pairwise distinct:
 //  compare:   basis, basis_ls, ilc, zpetc, zmetc, nmpzitc, noilc, iv, mdi, mdi_ls (+ feedback, reference)
-//  pipeline:  no_feedforward, basis, basis+ilc, basis+deltaf
+//  pipeline:  no_feedforward, basis, basis+ilc, basis+training_ilc, basis+deltaf, basis+deltaf_d0
 //  loop:      plant, controller, loop, sensitivity, complementary (+ reference)
 //  ltv:       feedback, lti, ltv
 // ILC results are green throughout (ilc, basis+ilc), the uncompensated loop grey, references black.
-constexpr std::array<std::pair<std::string_view, Color>, 27> kMethods{{
+constexpr std::array<std::pair<std::string_view, Color>, 29> kMethods{{
     {"reference", kBlack},
     {"feedback", kGrey},
     {"no_feedforward", kGrey},
@@ -38,6 +38,8 @@ constexpr std::array<std::pair<std::string_view, Color>, 27> kMethods{{
     {"snap", kBlue},
     {"basis+ilc", kGreen},
     {"basis+deltaf", kRed},
+    {"basis+training_ilc", kOlive},  // seed 000 Fig. 9b e2
+    {"basis+deltaf_d0", kOrange},     // seed 000 Fig. 9a e3
     {"deltaf", kRed},
     {"ilc", kGreen},
     {"zpetc", kOrange},

@@ -93,8 +93,14 @@ double nice_step(double lo, double hi, int max_ticks, TickRule rule) {
   check_limits(lo, hi);
   max_ticks = std::max(max_ticks, 2);
   const std::vector<double> steps = candidate_steps(hi - lo, rule);
-  for (double s : steps)
-    if (tick_count(lo, hi, s) <= max_ticks) return s;
+  // The smallest step with at most max_ticks ticks — unless that leaves fewer than two inside
+  // (a ±41 axis at step 50 shows only 0): then the largest step that gives two, even if it gives
+  // a tick or two more than asked (ascending candidates: the one before).
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    if (tick_count(lo, hi, steps[i]) > max_ticks) continue;
+    if (tick_count(lo, hi, steps[i]) < 2 && i > 0 && tick_count(lo, hi, steps[i - 1]) >= 2) return steps[i - 1];
+    return steps[i];
+  }
   return steps.back();
 }
 
