@@ -17,6 +17,8 @@ PACKAGES=(
   libopenblas0  # the BLAS numpy and scipy install: its threads start before main (the stop-signal test covers it)
   postgresql libpqxx-dev  # the PostgreSQL backend, and the throwaway cluster of its tests
   clang libclang-rt-14-dev  # ./fftune.sh fuzz (libclang-rt-14-dev ships libFuzzer)
+  python3 python3-pip python3-setuptools python3-wheel  # clients/python: its tests, and pip install offline
+  octave  # the controller export's .mat, loaded by GNU Octave in its test
 )
 
 log() { printf '[fftune] %s\n' "$*" >&2; }

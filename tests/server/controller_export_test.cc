@@ -572,7 +572,7 @@ TEST_F(ControllerExportApiTest, JsonIsTheDefinitionPlusTheStreamingForm) {
 
 TEST_F(ControllerExportApiTest, MatFileLoadsInOctaveAndItsPathsReproduceFeedforward) {
   if (shell("command -v octave-cli > /dev/null 2>&1") != 0)
-    GTEST_SKIP() << "GNU Octave (octave-cli) is not installed: apt-get install octave (./fftune.sh test installs it)";
+    GTEST_SKIP() << "GNU Octave (octave-cli) is not installed: apt-get install octave (./fftune.sh test installs it: it is in fftune.sh PACKAGES)";
   const std::string dir = make_temp_dir();
   // For each controller and reference: u from the paths' num/den with filter(), and from the
   // sections with a transposed direct form II loop written here; both against POST's u_ff.

@@ -1,0 +1,14 @@
+# The clients of clients/ against a real fftuned. Python: Debian's python3 (standard library
+# only), its unittest suite with the lab-loop example, and `pip install` offline into a scratch
+# directory (python3-pip, -setuptools, -wheel: fftune.sh PACKAGES).
+find_program(FFTUNE_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(FFTUNE_SYSTEM_PYTHON3)
+  add_test(NAME clients.python
+           COMMAND ${FFTUNE_SYSTEM_PYTHON3} -m unittest discover -s ${PROJECT_SOURCE_DIR}/clients/python/tests -v)
+  set_tests_properties(clients.python PROPERTIES LABELS clients TIMEOUT 300 ENVIRONMENT "FFTUNED=$<TARGET_FILE:fftuned>")
+  add_test(NAME clients.python_install
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/pip_install_test.sh ${FFTUNE_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/clients/python)
+  set_tests_properties(clients.python_install PROPERTIES LABELS clients TIMEOUT 300)
+else()
+  message(STATUS "client tests skipped: /usr/bin/python3 missing (./fftune.sh test installs it)")
+endif()
