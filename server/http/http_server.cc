@@ -18,6 +18,7 @@
 #include <cstring>
 #include <functional>
 #include <stdexcept>
+#include <string_view>
 
 #include "server/http/connection_limits.h"
 #include "server/http/problem.h"
@@ -317,6 +318,14 @@ class PoolTaskQueue final : public httplib::TaskQueue {
  private:
   ConnectionPool pool_;
 };
+
+// The connection loop below replaces cpp-httplib internals as they are in 0.11.4 (Debian 12's
+// libcpp-httplib-dev): the virtual process_and_close_socket and its use of svr_sock_, the Stream
+// interface BudgetStream implements, process_request's pre-routing hook. `override` catches a
+// changed signature, not a changed contract (what process_request expects of the stream, when it
+// reads the body): another version must be read against these before it is built with.
+static_assert(std::string_view(CPPHTTPLIB_VERSION) == "0.11.4",
+              "server/http/http_server.cc overrides cpp-httplib 0.11.4 internals: review them against this version");
 
 /// cpp-httplib's Server with its connection loop replaced (process_and_close_socket is its
 /// designated virtual; SSLServer overrides it the same way): per-peer limit, request budgets,
