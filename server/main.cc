@@ -98,10 +98,31 @@ struct ConnectionOptions {
   int keep_alive_s = 5;
 };
 
-int serve(const std::string& listen, int port, const std::string& storage_url, int http_threads, int workers, int compute_threads,
-          double job_lease_s, std::int64_t max_samples, std::size_t max_body_mb, const std::string& port_file, const AuthOptions& auth_options,
-          const ConnectionOptions& connections, const fftune::server::JobBudget& job_budget) {
+/// Everything `fftuned serve` is started with, as its flags give it (main below, with the defaults
+/// and ranges).
+struct ServeOptions {
+  std::string listen = "127.0.0.1";
+  int port = 8080;
+  std::string storage_url;
+  int http_threads = 8;
+  int workers = 1;
+  int compute_threads = 0;
+  double job_lease_s = 30;
+  std::int64_t max_samples = 1'000'000;
+  std::size_t max_body_mb = 256;
+  std::string port_file;
+  AuthOptions auth;
+  ConnectionOptions connections;
+  fftune::server::JobBudget job_budget;
+};
+
+int serve(const ServeOptions& o) {
   using namespace fftune;
+  const std::string& listen = o.listen;
+  const std::string& storage_url = o.storage_url;
+  const int workers = o.workers;
+  const AuthOptions& auth_options = o.auth;
+  const ConnectionOptions& connections = o.connections;
   server::keep_large_buffers_in_the_heap();
   const auto auth = auth_config(auth_options, listen);
   if (const auto* error = std::get_if<std::string>(&auth)) {
@@ -114,15 +135,15 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
 
   std::unique_ptr<storage::Repository> repo = storage::open_repository(storage_url);
   server::App app{*repo, server::InputLimits{}, FFTUNE_VERSION_STRING, {}};
-  app.limits.max_samples = max_samples;
+  app.limits.max_samples = o.max_samples;
   char host[256] = "host";
   gethostname(host, sizeof host - 1);
   server::JobRunner jobs(*repo, workers, std::string(host) + "/fftuned-" + std::to_string(getpid()),
-                         std::chrono::milliseconds(static_cast<std::int64_t>(job_lease_s * 1000)), job_budget);
+                         std::chrono::milliseconds(static_cast<std::int64_t>(o.job_lease_s * 1000)), o.job_budget);
   server::register_ilc_jobs(jobs, app);
   server::register_ff_jobs(jobs, app);
   app.jobs = &jobs;
-  app.compute_threads = compute_threads > 0 ? compute_threads : std::max(1, server::hardware_threads() / workers);
+  app.compute_threads = o.compute_threads > 0 ? o.compute_threads : std::max(1, server::hardware_threads() / workers);
   const server::AccessGuard guard(*repo, std::get<server::AuthConfig>(auth));
   if (guard.mode() != server::AuthMode::kOff) app.access = &guard;
   server::Router router;
@@ -130,9 +151,9 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   router.set_guard([&guard](server::Request& request, const server::Route& route) { return guard.check(request, route); });
   server::HttpConfig config;
   config.listen_address = listen;
-  config.port = port;
-  config.threads = http_threads;
-  config.max_body_bytes = max_body_mb << 20;
+  config.port = o.port;
+  config.threads = o.http_threads;
+  config.max_body_bytes = o.max_body_mb << 20;
   config.max_connections = connections.max_connections;
   config.max_connections_per_peer = connections.max_connections_per_peer;
   config.keep_alive_s = connections.keep_alive_s;
@@ -144,8 +165,8 @@ int serve(const std::string& listen, int port, const std::string& storage_url, i
   jobs.start();
   spdlog::info("fftuned {} listening on http://{}:{} (storage {}, schema v{}, {} job worker(s), auth {})", FFTUNE_VERSION_STRING, listen, bound,
                storage_description(storage_url), repo->schema_version(), workers, auth_options.mode.empty() ? (guard.mode() == server::AuthMode::kOff ? "off" : "on") : auth_options.mode);
-  if (!port_file.empty()) {
-    if (FILE* f = std::fopen(port_file.c_str(), "w")) {
+  if (!o.port_file.empty()) {
+    if (FILE* f = std::fopen(o.port_file.c_str(), "w")) {
       std::fprintf(f, "%d\n", bound);
       std::fclose(f);
     }
@@ -212,22 +233,23 @@ int main(int argc, char** argv) {
   std::string storage_url = default_storage_url();
 
   auto* serve_cmd = cli.add_subcommand("serve", "serve the HTTP API and report pages");
-  std::string listen = "127.0.0.1";
-  int port = 8080;
-  int http_threads = 8;
-  int workers = 1;
-  double job_lease_s = 30;
-  int compute_threads = 0;
-  std::int64_t max_samples = 1'000'000;
-  std::size_t max_body_mb = 256;
-  std::string port_file;
+  ServeOptions serve_options;
+  std::string& listen = serve_options.listen;
+  int& port = serve_options.port;
+  int& http_threads = serve_options.http_threads;
+  int& workers = serve_options.workers;
+  double& job_lease_s = serve_options.job_lease_s;
+  int& compute_threads = serve_options.compute_threads;
+  std::int64_t& max_samples = serve_options.max_samples;
+  std::size_t& max_body_mb = serve_options.max_body_mb;
+  std::string& port_file = serve_options.port_file;
   serve_cmd->add_option("--listen", listen, "address to listen on")->capture_default_str();
   serve_cmd->add_option("--port", port, "port (0: any free port)")->capture_default_str()->check(CLI::Range(0, 65535));
   serve_cmd->add_option("--storage", storage_url, "storage URL: sqlite:PATH or postgresql://user@host:port/db (default: $FFTUNE_STORAGE, else sqlite:var/fftune.db)")->capture_default_str();
   serve_cmd->add_option("--http-threads", http_threads, "connection threads kept ready (more start on demand, up to --max-connections)")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
-  ConnectionOptions connections;
+  ConnectionOptions& connections = serve_options.connections;
   serve_cmd->add_option("--max-connections", connections.max_connections, "connections served at once; further ones are answered 503 at once")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
@@ -259,7 +281,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(std::int64_t{2}, std::int64_t{100'000'000}));
   serve_cmd->add_option("--max-body-mb", max_body_mb, "largest request body (MiB)")->capture_default_str()->check(CLI::Range(1, 4096));
-  fftune::server::JobBudget job_budget;
+  fftune::server::JobBudget& job_budget = serve_options.job_budget;
   std::size_t job_memory_mb = job_budget.max_bytes >> 20;
   serve_cmd->add_option("--job-memory-mb", job_memory_mb, "memory one job may need, as estimated from its params (MiB); larger jobs are refused with 422")
       ->capture_default_str()
@@ -268,7 +290,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1.0, 1e7));
   serve_cmd->add_option("--port-file", port_file, "write the bound port to this file (for scripts and tests)");
-  AuthOptions auth;
+  AuthOptions& auth = serve_options.auth;
   serve_cmd->add_option("--auth", auth.mode, "on (bearer tokens), off (loopback only), proxy; default: off on loopback, on elsewhere");
   serve_cmd->add_option("--proxy-user-header", auth.proxy_user_header, "--auth proxy: the header the reverse proxy sets to the user name");
   serve_cmd->add_option("--proxy-role", auth.proxy_role, "--auth proxy: the role of every user the proxy names (read, write, admin)")
@@ -307,8 +329,8 @@ int main(int argc, char** argv) {
   try {
     if (serve_cmd->parsed()) {
       job_budget.max_bytes = job_memory_mb << 20;
-      return serve(listen, port, storage_url, http_threads, workers, compute_threads, job_lease_s, max_samples, max_body_mb, port_file, auth, connections,
-                   job_budget);
+      serve_options.storage_url = storage_url;
+      return serve(serve_options);
     }
     if (token_create_cmd->parsed()) return token_create(storage_url, token_user, token_role, token_days);
     if (token_list_cmd->parsed()) return token_list(storage_url);
