@@ -138,6 +138,12 @@ class Repository {
   /// any time.
   /// @return the number of jobs changed.
   virtual int requeue_expired_jobs(int max_attempts) = 0;
+  /// Hands a job running under worker back to the queue at once, as a daemon that is shutting
+  /// down does with the jobs it cut short: queued (cancelled if cancellation was requested), its
+  /// worker, lease, start and progress cleared, and the interrupted attempt not counted
+  /// (attempts − 1), with `message` saying why.
+  /// @return false if the job is not running under worker (nothing changed).
+  virtual bool release_job(Id id, const std::string& worker, const std::string& message) = 0;
   /// The names of a job's result signals, in insertion order.
   virtual std::vector<std::string> list_job_signal_names(Id job_id) = 0;
   virtual std::optional<Signal> get_job_signal(Id job_id, const std::string& name) = 0;

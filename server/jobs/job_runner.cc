@@ -70,11 +70,7 @@ void JobRunner::stop() {
   for (auto& t : threads_) t.join();
   threads_.clear();
   keeper_.join();
-  std::this_thread::sleep_for(std::chrono::milliseconds(5));  // past the 1 ms leases run_job left
-  // The jobs the shutdown cut short are still running under a worker of ours, their leases ended
-  // (run_job): take them back now, without counting the interrupted attempt.
-  const int requeued = repo_.requeue_expired_jobs(kMaxAttempts + 1);
-  if (requeued > 0) spdlog::info("{} running job(s) re-queued for the next start", requeued);
+  // The jobs the shutdown cut short were handed back by their workers (run_job: release_job).
 }
 
 void JobRunner::keep_leases() {
@@ -201,10 +197,11 @@ void JobRunner::run_job(const storage::JobRecord& job, const std::string& worker
       return;
     }
     if (stopping_) {
-      // Hand it back: a lease ending now lets stop() re-queue it at once.
-      spdlog::info("job {} interrupted by the shutdown; it will be re-queued", job.id);
+      // Hand it back at once, the interrupted attempt not counted.
       try {
-        repo_.renew_job_lease(job.id, worker, std::chrono::milliseconds(1));
+        if (repo_.release_job(job.id, worker, "interrupted by the shutdown of " + worker + "; queued again")) {
+          spdlog::info("job {} interrupted by the shutdown; queued again", job.id);
+        }
       } catch (const std::exception& e) {
         spdlog::error("could not hand back job {}: {} (it is taken back when its lease expires)", job.id, e.what());
       }

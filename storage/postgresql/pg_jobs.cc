@@ -201,6 +201,19 @@ CancelOutcome PostgresRepository::request_job_cancel(Id id) {
   });
 }
 
+bool PostgresRepository::release_job(Id id, const std::string& worker, const std::string& message) {
+  return write("release a job", [this, id, &worker, &message](Transaction& transaction) {
+    const std::string now = clock_();
+    const pqxx::result released = transaction.exec_params(
+        "UPDATE jobs SET status = CASE WHEN cancel_requested THEN 'cancelled' ELSE 'queued' END, message = $1, "
+        "worker = '', started_at = NULL, lease_expires_at = NULL, progress = 0, attempts = greatest(attempts - 1, 0), "
+        "finished_at = CASE WHEN cancel_requested THEN $2 ELSE NULL END, updated_at = $2 "
+        "WHERE id = $3 AND status = 'running' AND worker = $4",
+        message, now, id, worker);
+    return released.affected_rows() == 1;
+  });
+}
+
 int PostgresRepository::requeue_expired_jobs(int max_attempts) {
   return write("requeue expired jobs", [this, max_attempts](Transaction& transaction) {
     // SKIP LOCKED: a job whose worker is renewing or finishing it right now, or that another

@@ -110,6 +110,7 @@ class PostgresRepository final : public Repository {
                   const std::string& error, const std::vector<NamedSignal>& signals) override;
   CancelOutcome request_job_cancel(Id id) override;
   int requeue_expired_jobs(int max_attempts) override;
+  bool release_job(Id id, const std::string& worker, const std::string& message) override;
   std::vector<std::string> list_job_signal_names(Id job_id) override;
   std::optional<Signal> get_job_signal(Id job_id, const std::string& name) override;
 

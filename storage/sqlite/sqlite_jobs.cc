@@ -324,6 +324,24 @@ int SqliteRepository::requeue_expired_jobs(int max_attempts) {
   });
 }
 
+bool SqliteRepository::release_job(Id id, const std::string& worker, const std::string& message) {
+  return write([this, id, &worker, &message](Connection& connection) {
+    const std::string now = clock_();
+    auto release = connection.prepare(
+        "UPDATE jobs SET status = CASE WHEN cancel_requested <> 0 THEN 'cancelled' ELSE 'queued' END, message = ?, "
+        "worker = '', started_at = NULL, lease_expires_at = NULL, progress = 0, attempts = max(attempts - 1, 0), "
+        "finished_at = CASE WHEN cancel_requested <> 0 THEN ? ELSE NULL END, updated_at = ? "
+        "WHERE id = ? AND status = 'running' AND worker = ?");
+    release->bind_text(1, message);
+    release->bind_text(2, now);
+    release->bind_text(3, now);
+    release->bind_int64(4, id);
+    release->bind_text(5, worker);
+    release->run();
+    return connection.changes() == 1;
+  });
+}
+
 std::vector<std::string> SqliteRepository::list_job_signal_names(Id job_id) {
   return read([job_id](Connection& connection) { return load_signal_names(connection, SignalOwner::kJob, job_id); });
 }

@@ -160,6 +160,7 @@ class SqliteRepository final : public Repository {
   /// again (worker, started_at, lease and progress cleared, message "re-queued: the lease of
   /// worker W expired"). One transaction. @return the number of jobs changed.
   int requeue_expired_jobs(int max_attempts) override;
+  bool release_job(Id id, const std::string& worker, const std::string& message) override;
   std::vector<std::string> list_job_signal_names(Id job_id) override;
   std::optional<Signal> get_job_signal(Id job_id, const std::string& name) override;
 

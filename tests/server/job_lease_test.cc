@@ -180,7 +180,7 @@ TEST_P(JobLeaseTest, ACleanShutdownHandsItsRunningJobBackAtOnceAndTheIlcSessionR
   }
   ASSERT_EQ(j["status"], "running") << j.dump();
   EXPECT_EQ(a_->stop(), 0);
-  EXPECT_NE(a_->log().find("re-queued for the next start"), std::string::npos) << a_->log();
+  EXPECT_NE(a_->log().find("interrupted by the shutdown; queued again"), std::string::npos) << a_->log();
   const int reached = stored_iteration(session["id"]);
   ASSERT_GT(reached, 0);
   ASSERT_LT(reached, kIterations) << "the run was over before the shutdown; make it longer";
@@ -191,6 +191,7 @@ TEST_P(JobLeaseTest, ACleanShutdownHandsItsRunningJobBackAtOnceAndTheIlcSessionR
   ASSERT_EQ(j["status"], "succeeded") << j.dump();
   EXPECT_EQ(worker_pid(j["worker"]), b_->pid());
   EXPECT_EQ(j["result"]["iteration"], kIterations);
+  EXPECT_EQ(j["attempts"], 1) << "the interrupted attempt is not counted (release_job)";
   // Every iteration once: the second run went on from the iteration the first had stored.
   const Json trials = body_json(b_->get("/api/v1/axes/" + std::to_string(axis) + "/trials?limit=1"));
   EXPECT_EQ(trials["total"], kIterations);

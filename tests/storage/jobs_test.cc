@@ -21,6 +21,31 @@ class Jobs : public RepositoryTest {
   }
 };
 
+// release_job: what a daemon that is shutting down does with the jobs it cut short — queued at
+// once, not waiting for the lease, and the interrupted attempt not counted; refused for a job
+// that is not running under that worker; a job whose cancel was requested ends cancelled.
+TEST_P(Jobs, ReleaseQueuesTheJobAtOnceWithoutCountingTheAttempt) {
+  const Id id = running_job();
+  ASSERT_EQ(job(id).attempts, 1);
+  EXPECT_FALSE(repo_->release_job(id, "w2", "not its job"));
+  EXPECT_EQ(job(id).status, "running");
+  ASSERT_TRUE(repo_->release_job(id, "w1", "interrupted by the shutdown of w1; queued again"));
+  const JobRecord released = job(id);
+  EXPECT_EQ(released.status, "queued");
+  EXPECT_EQ(released.attempts, 0);
+  EXPECT_EQ(released.worker, "");
+  EXPECT_EQ(released.message, "interrupted by the shutdown of w1; queued again");
+  EXPECT_TRUE(released.started_at.empty());
+  EXPECT_FALSE(repo_->release_job(id, "w1", "again"));  // no longer running
+  const std::optional<JobRecord> again = repo_->claim_next_job("w3", kLease);
+  ASSERT_TRUE(again && again->id == id);
+  EXPECT_EQ(again->attempts, 1);
+  repo_->request_job_cancel(id);
+  ASSERT_TRUE(repo_->release_job(id, "w3", "shutdown"));
+  EXPECT_EQ(job(id).status, "cancelled");
+  EXPECT_FALSE(job(id).finished_at.empty());
+}
+
 TEST_P(Jobs, CreateIsQueuedWithDefaults) {
   const JobRecord created = repo_->create_job(make_job("bode"));
   EXPECT_GT(created.id, 0);
