@@ -103,6 +103,7 @@ PipelineResult run_pipeline(const AxisModel& axis, Stage& stage, const Reference
   // A reference that starts or ends moving gets the rest the loop needs (issue 18 item 4).
   if (spec.pad_references) out.padding = pipeline_padding(axis, given_training, spec.search.d_max);
   const Reference training = padded_reference(given_training, out.padding.lead_in, out.padding.dwell);
+  out.training = training;
   std::vector<Reference> others;
   for (const Reference& r : given_others) {
     const PipelinePadding p = spec.pad_references ? pipeline_padding(axis, r, spec.search.d_max) : PipelinePadding{};

@@ -129,6 +129,9 @@ struct PipelineResult {
   std::optional<DeltaFCandidate> selected;
   std::optional<DeltaFCandidate> best_d0;            ///< the best ranked candidate with d = 0
   PipelinePadding padding;                           ///< of the training reference (the others get the same)
+  /// The training reference as the stages ran on it (padded): what ilc_signal, residual_signal
+  /// and the training stages' errors are aligned with.
+  std::optional<Reference> training;
   std::vector<PipelineStage> stages;
 };
 

@@ -360,6 +360,26 @@ TEST_F(FfApiTest, EveryListedPipelinePlotRenders) {
   EXPECT_TRUE(is_problem(d().get(id_path("jobs", job["id"], "/plots/nonsense.png")), 404));
 }
 
+// A pipeline on references that start and end moving runs on padded references (issue 18
+// item 4): every signal of the training reference is the padded length, so every plot renders
+// (deltaf_fit once plotted ΔF on the reference as given against the padded residual: a 400).
+TEST_F(FfApiTest, EveryPipelinePlotRendersOnPaddedReferences) {
+  auto moving = [&](double v) {
+    return body_json(d().post_json("/api/v1/references", {{"name", "moving"}, {"sample_time", 2e-4}, {"kind", "fourth_order"}, {"distance", 0.06},
+                                                          {"velocity", v}, {"acceleration", 30}, {"jerk", 2000}, {"snap", 6e6}}))["id"].get<int>();
+  };
+  Json job = succeeded("pipeline", {{"axis_id", dai_}, {"reference_id", moving(0.6)}, {"evaluate_reference_ids", {moving(0.7)}},
+                                    {"d", {0, 8}}, {"m", {0, 8}}, {"n", {0, 2}}});
+  Json& r = job["result"];
+  ASSERT_GT(r["padding"]["lead_in_samples"].get<int>(), 0) << r["padding"].dump();
+  const std::string base = id_path("jobs", job["id"], "/");
+  const std::int64_t padded = body_json(d().get(base + "signals/residual_signal"))["length"];
+  for (const char* sig : {"ilc_signal", "basis_fit", "deltaf_output", "reference", "error_basis_0"})
+    EXPECT_EQ(body_json(d().get(base + "signals/" + sig))["length"].get<std::int64_t>(), padded) << sig;
+  for (auto& name : r["plots"]) EXPECT_TRUE(is_png(d().get(base + "plots/" + name.get<std::string>() + ".png"))) << name;
+  EXPECT_TRUE(is_png(d().get(base + "plots/errors.png?reference=1")));
+}
+
 // ---- ff_fit -----------------------------------------------------------------------------------
 
 TEST_F(FfApiTest, FfFitOfAnIlcSessionSignalGivesABasisController) {

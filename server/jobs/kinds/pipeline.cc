@@ -97,10 +97,13 @@ JobKind pipeline_kind(App& app) {
         out.signals.push_back({"basis_fit", Signal(r.ilc_signal.samples() - Eigen::MatrixXd(r.basis_fit.residual), T)});
         out.signals.push_back({"residual_signal", r.residual_signal});
         if (r.search.found) {
-          const Signal& input = ar.ref.derivative(spec.deltaf_input == DeltaFInput::kSnap ? 4 : 2);
-          out.signals.push_back({"deltaf_output", r.search.best_model.apply(input)});
+          // The selected candidate on the reference as the stages ran on it (padded), as long as the
+          // residual it was fitted to.
+          const Signal& input = r.training->derivative(spec.deltaf_input == DeltaFInput::kSnap ? 4 : 2);
+          const DeltaFModel& selected = r.basis_deltaf && r.basis_deltaf->deltaf() ? *r.basis_deltaf->deltaf() : r.search.best_model;
+          out.signals.push_back({"deltaf_output", selected.apply(input)});
         }
-        out.signals.push_back({"reference", ar.ref.position});
+        out.signals.push_back({"reference", r.training->position});
         out.result = {{"stages", stages},
                       {"reference_ids", ref_ids},
                       {"basis", fit_json(spec.basis, r.basis_fit, *ar.axis.model)},
