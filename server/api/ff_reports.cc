@@ -102,10 +102,23 @@ void pipeline_sections(App& app, report::DocumentView& v, const Json& r, const s
     t.rows.push_back({reference_label(app.repo, ref), stage_label(s.at("name")), length_text(s.at("rms"), unit), length_text(s.at("max"), unit),
                       s.at("name") == "no_feedforward" ? "—" : fmt(20.0 * std::log10(ratio), "%.1f") + " dB"});
   }
+  // What the job recommends and why, the ΔF it kept or rejected, and the rest it added.
+  std::vector<report::KeyValue> facts;
+  if (r.contains("recommended")) facts.push_back({"recommended controller", r.at("recommended").get<std::string>() + ": " + r.value("recommendation_reason", "")});
+  if (r.contains("deltaf_decision")) {
+    const Json& dd = r.at("deltaf_decision");
+    std::string text = dd.value("reason", "");
+    if (dd.contains("pole_radius") && dd["pole_radius"].is_number())
+      text += " (largest pole radius " + fmt(dd["pole_radius"].get<double>(), "%.5f") + ", margin " + fmt(dd.value("pole_margin", 0.0), "%g") + ")";
+    if (dd.contains("dc_gain_relative_to_basis") && dd["dc_gain_relative_to_basis"].is_number())
+      text += "; ΔF's DC gain " + fmt(dd["dc_gain_relative_to_basis"].get<double>(), "%.3g") + "× the basis coefficient of its input";
+    facts.push_back({"ΔF", text});
+  }
+  if (r.contains("padding") && !r["padding"].value("reason", "").empty()) facts.push_back({"rest added", r["padding"]["reason"].get<std::string>()});
   v.sections.push_back({"Summary (seed 000 Fig. 9)",
                         "The whole procedure: learn ILC on the training reference, fit acc/jerk/snap to it, learn the residual with that "
                         "feedforward applied, fit ΔF to the residual, and evaluate every stage on the training and the other references.",
-                        {},
+                        facts,
                         {t},
                         {}});
   v.sections.push_back(fit_section(r.at("basis"), base, true, unit_in));

@@ -161,6 +161,9 @@ TEST_F(FfApiTest, PipelineReportGivesTheFitsRmsInTheAxisInputUnit) {
   const auto page = d().get("/reports/jobs/" + std::to_string(pipeline()["id"].get<int>()));
   ASSERT_EQ(page->status, 200);
   const std::string html = html_unescape(page->body);
+  // What it recommends and why, with the ΔF's pole radius (seed 000's search: margin 0).
+  EXPECT_NE(html.find("recommended controller</dt><dd>basis+deltaf: basis + ΔF has a lower RMS error"), std::string::npos);
+  EXPECT_NE(html.find("largest pole radius 0.999"), std::string::npos);
   const Json& basis = pipeline()["result"]["basis"];
   for (const char* key : {"residual_rms", "target_rms"}) {
     const std::string label = std::string(key) == "residual_rms" ? "residual RMS</dt><dd>" : "ILC signal RMS</dt><dd>";
