@@ -2,7 +2,7 @@
 /// @file
 /// Typed errors of the numerics core.
 ///
-/// Two kinds of failure are distinguished (../shared/STYLE.md, "Errors"):
+/// Two kinds of failure are distinguished:
 ///  - a caller mistake (wrong dimensions, non-finite input, sample time <= 0, a model that does not
 ///    meet a documented precondition) throws InvalidArgument, which names the offending argument in
 ///    field() so that the server can answer 4xx with a JSON path;

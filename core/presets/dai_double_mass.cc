@@ -50,7 +50,7 @@ AxisModel dai_double_mass() {
       "Seed 000 sec. IV: non-collocated double mass G0(s) = (1/m)(1/s^2 - 1/(s^2 + 2 zeta w s + w^2)), "
       "m1 = 5 kg, m2 = 20 kg, 700 Hz, zeta = 0.03 (eq. 9, Table I); input delay 2.5 T by 2nd-order Pade (eq. 11); "
       "ZOH at T = 200 us. Feedback: the authors' PI + double-lead GcDis176Hz (disturbanceFittingSimulink, "
-      "../shared/data/dai/gc_dis_176hz.json). True plant = nominal, no noise.",
+      "data/dai/gc_dis_176hz.json). True plant = nominal, no noise.",
       dai::kSampleTimeS,
       plant,
       feedback,

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Parameters of the dai-double-mass preset (seed 000 Table I) and the authors' feedback
-/// controller GcDis176Hz, copied from ../shared/data/dai/gc_dis_176hz.json (decoded from
+/// controller GcDis176Hz, copied from data/dai/gc_dis_176hz.json (decoded from
 /// disturbanceFittingSimulink/GcDis176Hz.mat, MIT licence, Dai Luyao 2020). The test
 /// presets_test.cc reads that JSON file and checks these constants against it.
 

@@ -28,7 +28,7 @@ struct AxisModel {
 };
 
 /// Seed 000 sec. IV: non-collocated double mass (eq. 9, Table I), τ = 2.5 T by 2nd-order Padé
-/// (eq. 11), ZOH at T = 200 µs; feedback = the authors' GcDis176Hz (../shared/data/dai/);
+/// (eq. 11), ZOH at T = 200 µs; feedback = the authors' GcDis176Hz (data/dai/);
 /// true plant = nominal.
 AxisModel dai_double_mass();
 /// Seed 003 eq. 32: the identified piezo nanopositioner at 10 kHz with its NMP zero pair,

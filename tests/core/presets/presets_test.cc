@@ -16,7 +16,7 @@
 namespace fftune {
 namespace {
 
-// The README of ../shared/data/dai gives GcDis176Hz's zeros, poles and gain and the loop figures
+// data/dai/README.md gives GcDis176Hz's zeros, poles and gain and the loop figures
 // measured with GNU Octave's control package on the seed plant: our constants must be the file's
 // and our loop analysis must reproduce Octave's figures.
 TEST(DaiDoubleMass, ControllerConstantsAreTheAuthorsFile) {
