@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <set>
 
 #include "core/common/checks.h"
@@ -14,7 +13,6 @@
 #include "core/inversion/approximate_inverse.h"
 #include "core/lti/polynomial.h"
 #include "core/lti/interconnect.h"
-#include "core/lti/loop_analysis.h"
 #include "core/metrics/metrics.h"
 #include "core/signal/filter.h"
 
@@ -76,15 +74,15 @@ double dc_gain_relative_to_basis(const DeltaFModel& m, const BasisSpec& basis, c
 
 }  // namespace
 
-PipelinePadding pipeline_padding(const AxisModel& axis, const Reference& reference, int d_max) {
-  const RestNeeds n = rest_needs(axis, reference, d_max);
+PipelinePadding pipeline_padding(const RestNeeds& loop, const Reference& reference, double sample_time_s, int d_max) {
+  const RestNeeds n = rest_needs(loop, reference);
   PipelinePadding p;
   p.lead_in_needed = n.lead_in_needed;
   p.dwell_needed = n.dwell_needed;
   p.lead_in = n.lead_in_missing();
   p.dwell = n.dwell_missing();
   if (p.lead_in > 0 || p.dwell > 0) {
-    p.reason = n.describe(axis.sample_time_s) + ", ΔF's shift up to " + std::to_string(std::max(d_max, 0)) + " included: " +
+    p.reason = n.describe(sample_time_s) + ", ΔF's shift up to " + std::to_string(std::max(d_max, 0)) + " included: " +
                std::to_string(p.lead_in) + " and " + std::to_string(p.dwell) + " samples at rest were added, and every stage ran on the padded references";
   }
   return p;
@@ -101,12 +99,15 @@ PipelineResult run_pipeline(const AxisModel& axis, Stage& stage, const Reference
   validate(spec.search, given_training.length());
   PipelineResult out;
   // A reference that starts or ends moving gets the rest the loop needs (issue 18 item 4).
-  if (spec.pad_references) out.padding = pipeline_padding(axis, given_training, spec.search.d_max);
+  // The loop's needs once; each reference gets what it lacks of them.
+  const std::optional<RestNeeds> loop =
+      spec.pad_references ? std::optional<RestNeeds>(loop_rest_needs(axis, spec.search.d_max)) : std::nullopt;
+  if (loop) out.padding = pipeline_padding(*loop, given_training, T, spec.search.d_max);
   const Reference training = padded_reference(given_training, out.padding.lead_in, out.padding.dwell);
   out.training = training;
   std::vector<Reference> others;
   for (const Reference& r : given_others) {
-    const PipelinePadding p = spec.pad_references ? pipeline_padding(axis, r, spec.search.d_max) : PipelinePadding{};
+    const PipelinePadding p = loop ? pipeline_padding(*loop, r, T, spec.search.d_max) : PipelinePadding{};
     others.push_back(padded_reference(r, p.lead_in, p.dwell));
   }
   const int n_ilc = spec.ilc.max_iterations;

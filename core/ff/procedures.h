@@ -91,8 +91,9 @@ struct PipelinePadding {
   Eigen::Index lead_in_needed = 0, dwell_needed = 0;  ///< what the loop needs (rest already there counts)
   std::string reason;             ///< empty when nothing was added
 };
-/// From core/ilc/rest_needs.h rest_needs with ΔF's d_max as extra lead.
-PipelinePadding pipeline_padding(const AxisModel& axis, const Reference& reference, int d_max);
+/// From core/ilc/rest_needs.h: the loop's needs (loop_rest_needs with ΔF's d_max as extra lead)
+/// for this reference.
+PipelinePadding pipeline_padding(const RestNeeds& loop, const Reference& reference, double sample_time_s, int d_max);
 
 /// One row of the result: a stage of the procedure evaluated on one reference.
 /// Names: "no_feedforward", "basis", "basis+ilc" (training reference: the residual ILC signal

@@ -29,7 +29,7 @@ Eigen::Index rest_samples(const Reference& r, bool at_end) {
   return count;
 }
 
-RestNeeds rest_needs(const AxisModel& axis, const Reference& reference, int extra_lead) {
+RestNeeds loop_rest_needs(const AxisModel& axis, int extra_lead) {
   FFTUNE_CHECK_ARG(axis.plant.is_siso(), "plant", "the rest a trial needs is computed for SISO loops");
   const double T = axis.sample_time_s;
   const StateSpace tc = loop_systems(axis.plant, axis.feedback).complementary;
@@ -46,12 +46,22 @@ RestNeeds rest_needs(const AxisModel& axis, const Reference& reference, int extr
   n.crossover_hz = loop.channels.empty() ? std::numeric_limits<double>::quiet_NaN() : loop.channels.front().crossover_hz();
   const Eigen::Index settle =
       std::isfinite(n.crossover_hz) && n.crossover_hz > 0.0 ? static_cast<Eigen::Index>(std::ceil(10.0 / (2.0 * std::numbers::pi * n.crossover_hz * T))) : 0;
+  n.lead_in_needed = n.relative_degree + n.nmp_preview + std::max(extra_lead, 0) + 2;
+  n.dwell_needed = n.relative_degree + settle + n.nmp_preview;
+  return n;
+}
+
+RestNeeds rest_needs(RestNeeds n, const Reference& reference) {
   const Eigen::Index cap = std::max<Eigen::Index>(reference.length() / 4, 8);
-  n.lead_in_needed = std::min(cap, n.relative_degree + n.nmp_preview + std::max(extra_lead, 0) + 2);
-  n.dwell_needed = std::min(cap, n.relative_degree + settle + n.nmp_preview);
+  n.lead_in_needed = std::min(cap, n.lead_in_needed);
+  n.dwell_needed = std::min(cap, n.dwell_needed);
   n.lead_in_present = rest_samples(reference, false);
   n.dwell_present = rest_samples(reference, true);
   return n;
+}
+
+RestNeeds rest_needs(const AxisModel& axis, const Reference& reference, int extra_lead) {
+  return rest_needs(loop_rest_needs(axis, extra_lead), reference);
 }
 
 std::string RestNeeds::describe(double T) const {

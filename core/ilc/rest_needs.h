@@ -32,8 +32,14 @@ struct RestNeeds {
 /// (to 1e-12 of its largest).
 Eigen::Index rest_samples(const Reference& reference, bool at_end);
 
-/// @param extra_lead samples of preview a feedforward adds beyond the inverse's (ΔF's d_max).
+/// What the loop needs, before any reference (the T_c inverse and the loop analysis: computed
+/// once for several references). @param extra_lead samples of preview a feedforward adds beyond
+/// the inverse's (ΔF's d_max).
 /// @throws InvalidArgument("plant") for a MIMO axis or a T_c without an inverse.
+RestNeeds loop_rest_needs(const AxisModel& axis, int extra_lead = 0);
+/// loop's needs for this reference: bounded by a quarter of it, and the rest it has filled in.
+RestNeeds rest_needs(RestNeeds loop, const Reference& reference);
+/// rest_needs(loop_rest_needs(axis, extra_lead), reference).
 RestNeeds rest_needs(const AxisModel& axis, const Reference& reference, int extra_lead = 0);
 
 /// The reference with `lead_in` samples at its first position before it and `dwell` at its last

@@ -84,14 +84,13 @@ void register_evaluations_api(Router& router, App& app) {
                  return Response::text(200, "text/csv", csv);
                }
                Json items = Json::array();
-               auto finite_or_null = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
                for (const auto& r : rows) {
                  const auto& e = r.record;
                  items.push_back({{"id", e.id}, {"created_at", e.created_at}, {"controller_id", e.controller_id}, {"kind", r.kind},
                                   {"source", evaluation_source(e)},
                                   {"reference_id", e.reference_id}, {"trial_id", e.trial_id ? Json(*e.trial_id) : Json(nullptr)},
-                                  {"job_id", e.job_id ? Json(*e.job_id) : Json(nullptr)}, {"rms", finite_or_null(e.rms)},
-                                  {"max_abs", finite_or_null(e.max_abs)}, {"best_rms_so_far", finite_or_null(r.best_so_far)}});
+                                  {"job_id", e.job_id ? Json(*e.job_id) : Json(nullptr)}, {"rms", number_or_null(e.rms)},
+                                  {"max_abs", number_or_null(e.max_abs)}, {"best_rms_so_far", number_or_null(r.best_so_far)}});
                }
                return Response::json(200, Json{{"items", items}, {"total", items.size()}}.dump());
              });

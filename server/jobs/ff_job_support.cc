@@ -126,7 +126,7 @@ Json fit_json(const BasisSpec& spec, const LeastSquaresFit& fit, const AxisModel
 }
 
 Json candidate_json(const DeltaFCandidate& c) {
-  return {{"d", c.d}, {"m", c.m}, {"n", c.n}, {"fit_error", std::isfinite(c.output_error_rms) ? Json(c.output_error_rms) : Json(nullptr)},
+  return {{"d", c.d}, {"m", c.m}, {"n", c.n}, {"fit_error", number_or_null(c.output_error_rms)},
           {"equation_error", c.equation_error_rms}, {"stable", c.stable}, {"stabilized", c.stabilized}};
 }
 

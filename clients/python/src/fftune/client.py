@@ -184,6 +184,16 @@ class Client:
         return TuningSession(self, TuningState.from_json(self.post("/axes/%d/tuning-sessions" % axis_id, params)))
 
 
+def _upload_body(signals: Dict[str, Optional[Signal]], feedforward_id: Optional[str], issued_id: Optional[str]) -> Dict[str, Any]:
+    """A lab upload's body: the signals given (None left out), and the feedforward_id named — or,
+    without a u_ff to compare, that of the last issue."""
+    body: Dict[str, Any] = {"signals": {k: list(v) for k, v in signals.items() if v is not None}}
+    fid = feedforward_id if feedforward_id is not None else (issued_id if signals.get("u_ff") is None else None)
+    if fid is not None:
+        body["feedforward_id"] = fid
+    return body
+
+
 class IlcSession:
     """A lab ILC session: before each trial ``next_feedforward()``, after it ``upload(...)``."""
 
@@ -216,19 +226,8 @@ class IlcSession:
         rig applied — ``u_ff`` as measured, or the ``feedforward_id`` of the issue it ran exactly (the
         last ``next_feedforward()``'s when neither is given). A u_ff that differs from the issued one
         is refused (ApiError 409, field signals.u_ff) unless ``accept_mismatch``."""
-        sig: Dict[str, Any] = {"e": list(e)}
-        if u_fb is not None:
-            sig["u_fb"] = list(u_fb)
-        if u_ff is not None:
-            sig["u_ff"] = list(u_ff)
-        sig.update({k: list(v) for k, v in signals.items()})
-        body: Dict[str, Any] = {"signals": sig}
-        if u_ff is None:
-            fid = feedforward_id or (self._issued.feedforward_id if self._issued else None)
-            if fid is not None:
-                body["feedforward_id"] = fid
-        elif feedforward_id is not None:
-            body["feedforward_id"] = feedforward_id
+        body = _upload_body(dict(signals, e=e, u_fb=u_fb, u_ff=u_ff), feedforward_id,
+                            self._issued.feedforward_id if self._issued else None)
         if accept_mismatch:
             body["accept_mismatch"] = True
         self.state = IlcState.from_json(self.client.post("/ilc-sessions/%d/trials" % self.id, body))
@@ -257,16 +256,7 @@ class TuningSession:
 
     def upload(self, reference_id: int, e: Signal, y: Optional[Signal] = None, u_ff: Optional[Signal] = None,
                feedforward_id: Optional[str] = None, **signals: Signal) -> TuningState:
-        sig: Dict[str, Any] = {"e": list(e)}
-        if y is not None:
-            sig["y"] = list(y)
-        if u_ff is not None:
-            sig["u_ff"] = list(u_ff)
-        sig.update({k: list(v) for k, v in signals.items()})
-        body: Dict[str, Any] = {"reference_id": reference_id, "signals": sig}
-        if u_ff is None:
-            fid = feedforward_id or (self._issued or {}).get("feedforward_id")
-            if fid is not None:
-                body["feedforward_id"] = fid
+        body = _upload_body(dict(signals, e=e, y=y, u_ff=u_ff), feedforward_id, (self._issued or {}).get("feedforward_id"))
+        body["reference_id"] = reference_id
         self.state = TuningState.from_json(self.client.post("/tuning-sessions/%d/trials" % self.id, body))
         return self.state
