@@ -174,7 +174,7 @@ cmd_test() {
   start_test_postgres
   ctest --test-dir build/release --output-on-failure -j "$JOBS"
   # The bounded fuzz run: a Clang build under AddressSanitizer + UBSan (build/fuzz) of the
-  # fuzzers and the fftune_core they instrument, then each CI fuzzer for a minute on its seeds
+  # fuzzers and the part of core they instrument, then each CI fuzzer for a minute on its seeds
   # and its past findings (fuzz/regressions/), two at a time, with a fixed seed. It replaced the
   # GCC sanitizer build of the core suite in CI: with both, CI took 27.5 min of the 30 on this
   # 2-core machine (2026-12-15). ./fftune.sh test-sanitizers runs every suite under the
@@ -243,7 +243,7 @@ sanitizer_tests() {
 SANITIZER_ENV=(ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1)
 
 # fuzz_build [TARGET…]: the libFuzzer targets of fuzz/ (FFTUNE_FUZZ: Clang, ASan/UBSan, Debug -g1)
-# in build/fuzz, and only they (target fuzzers) with the fftune_core they instrument, plus
+# in build/fuzz, and only they (target fuzzers) with the part of core they instrument, plus
 # TARGETs of the same build (core_tests builds there too). There, `ctest --test-dir build/fuzz
 # -L fuzz -j 2` is the bounded run: each CI fuzzer for a minute.
 fuzz_build() {

@@ -1,6 +1,6 @@
 # libFuzzer targets (issue 9; docs/reliability.md "Fuzzing"), built with -DFFTUNE_FUZZ=ON (Clang
 # only; the sanitizers come with it). Each target compiles only the server sources its parser
-# needs, against fftune_core instrumented for coverage: libraries with
+# needs, against the part of core they reach (fftune_fuzz_core) instrumented for coverage: libraries with
 # -fsanitize=fuzzer-no-link,address,undefined, the executables with -fsanitize=fuzzer,address,undefined
 # (address and undefined from the top-level FFTUNE_SANITIZE flags).
 #
@@ -13,7 +13,23 @@ set(FFTUNE_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzzer runs in its ctest t
 # with random seeds to explore.
 set(FFTUNE_FUZZ_SEED 1 CACHE STRING "libFuzzer -seed of the ctest runs (label fuzz)")
 
-target_compile_options(fftune_core PRIVATE -fsanitize=fuzzer-no-link)
+# The part of core the parsers reach: models and their conversions (lti/), signals, metrics, the
+# presets and common/. Not the tuning procedures (ff/, ilc/, inversion/, stage/, trajectory/): no
+# fuzzer calls them, and compiled under ASan they were 60 % of this build's CPU time (350 s of the
+# CI's wall clock for the whole fuzz build, 2026-12-21). A parser that starts calling into them
+# fails to link here, and the directory joins the list.
+set(fuzz_core_dirs common lti signal metrics presets)
+set(fuzz_core_sources "")
+foreach(dir ${fuzz_core_dirs})
+  file(GLOB dir_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/${dir}/*.cc)
+  list(APPEND fuzz_core_sources ${dir_sources})
+endforeach()
+add_library(fftune_fuzz_core STATIC ${fuzz_core_sources})
+target_include_directories(fftune_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fftune_fuzz_core PUBLIC Eigen3::Eigen)
+target_compile_options(fftune_fuzz_core PRIVATE -fsanitize=fuzzer-no-link)
+fftune_set_warnings(fftune_fuzz_core)
+fftune_precompile(fftune_fuzz_core Eigen/Dense vector string cmath algorithm optional stdexcept)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FUZZ_MATIO REQUIRED IMPORTED_TARGET matio)
@@ -24,10 +40,10 @@ set(server ${PROJECT_SOURCE_DIR}/server)
 add_library(fftune_fuzz_server STATIC
             ${server}/json/json_util.cc ${server}/json/model_json.cc ${server}/json/trial_json.cc
             ${server}/http/problem.cc ${server}/http/request.cc ${server}/http/router.cc ${server}/http/utf8.cc)
-target_link_libraries(fftune_fuzz_server PUBLIC fftune_core nlohmann_json::nlohmann_json spdlog::spdlog)
+target_link_libraries(fftune_fuzz_server PUBLIC fftune_fuzz_core nlohmann_json::nlohmann_json spdlog::spdlog)
 # The in-process .mat reader (MatReader); not the child process around it (mat_child.cc).
 add_library(fftune_fuzz_mat STATIC ${server}/io/mat_file.cc ${server}/io/mat_reader.cc)
-target_link_libraries(fftune_fuzz_mat PUBLIC fftune_core spdlog::spdlog PkgConfig::FUZZ_MATIO)
+target_link_libraries(fftune_fuzz_mat PUBLIC fftune_fuzz_core spdlog::spdlog PkgConfig::FUZZ_MATIO)
 foreach(lib fftune_fuzz_server fftune_fuzz_mat)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
   fftune_set_warnings(${lib})
