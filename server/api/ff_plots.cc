@@ -3,6 +3,7 @@
 #include <cstdlib>
 
 #include "server/api/api.h"
+#include "server/api/job_view_parts.h"
 #include "server/api/plot_support.h"
 #include "server/api/report_support.h"
 #include "server/http/problem.h"
@@ -102,124 +103,136 @@ std::vector<figures::ResponseCurve> controller_curves(App& app, const std::vecto
 
 }  // namespace
 
-std::optional<Response> ff_job_plot(App& app, const Request& req, const storage::JobRecord& job) {
-  static const std::vector<std::string> kinds{"pipeline", "ff_fit", "deltaf_search", "evaluate", "iv_tuning", "mdi_ilc", "compare", "tuning_run"};
-  if (std::find(kinds.begin(), kinds.end(), job.kind) == kinds.end()) return std::nullopt;
-  const std::string name = req.path_params.at("name");
-  const Json result = Json::parse(job.result_json);
-  auto signal = [&](const std::string& n) {
-    auto sig = app.repo.get_job_signal(job.id, n);
-    if (!sig) throw ApiError::not_found("job " + std::to_string(job.id) + " has no signal " + n);
-    return *sig;
-  };
-  // An explicit deltaf_search has no axis: its figures are in the target's (unnamed) unit.
-  std::optional<AxisView> axis_view;
-  if (job.axis_id) axis_view = app.axes.get(app.repo, *job.axis_id, app.limits);
-  const std::string in = axis_view ? axis_view->model->input_unit : "target unit", out = axis_view ? axis_view->model->output_unit : "m";
-  const std::string title = "Job " + std::to_string(job.id) + " (" + job.kind + ")" + (axis_view ? " on " + axis_view->record.name : "");
+namespace job_parts {
 
-  if (name == "basis_fit.png" && (job.kind == "pipeline" || job.kind == "ff_fit")) {
-    return figure_response(req, figures::basis_fit_figure(signal("ilc_signal"), signal("basis_fit"), in, title + ": acc/jerk/snap fit to the ILC signal",
-                                         size_of(req, 1000, 650)));
-  }
-  if ((job.kind == "pipeline" || job.kind == "deltaf_search")) {
-    const Json& s = job.kind == "pipeline" ? result.at("deltaf") : result;
-    if (name == "deltaf_per_d.png") {
-      std::vector<figures::DeltaFPerD> rows;
-      for (std::size_t i = 0; i < s.at("per_d").size(); ++i) {
-        const Json& b = s["per_d"][i];
-        const Json& e = s["min_equation_error_per_d"][i];
-        rows.push_back({b.at("d"), b.at("m"), b.at("n"), b.at("fit_error").is_number() ? b["fit_error"].get<double>() : std::nan(""),
-                        e.at("equation_error")});
-      }
-      const int best = s.at("best").is_object() ? s["best"]["d"].get<int>() : -1;
-      return figure_response(req, figures::deltaf_per_d_figure(rows, s.at("target_rms"), best, in, title + ": ΔF fit error against d (seed 000 Fig. 8a)",
-                                              size_of(req, 1000, 550)));
-    }
-    if (name == "deltaf_fit.png") {
-      const Signal target = job.kind == "pipeline" ? signal("residual_signal") : signal("target");
-      return figure_response(req, figures::deltaf_fit_figure(target, signal("deltaf_output"), in, title + ": ΔF output against the residual ILC signal (Fig. 8b)",
-                                            size_of(req, 1000, 650)));
-    }
-  }
-  if (!axis_view) return std::nullopt;
-  const AxisView& axis = *axis_view;
-  if (job.kind == "pipeline" && (name == "errors.png" || name == "spectrum.png")) {
-    // ?reference=i: the i-th of the job's reference_ids (0: the training reference).
-    const Json& ids = result.at("reference_ids");
-    const std::string given = req.query_value("reference").value_or("0");
-    int index = -1;
-    const auto [end, ec] = std::from_chars(given.data(), given.data() + given.size(), index);
-    if (ec != std::errc() || end != given.data() + given.size() || index < 0 || index >= static_cast<int>(ids.size()))
-      throw ApiError::bad_request("must be an index 0 … " + std::to_string(ids.size() - 1) + " into the job's reference_ids", "reference");
-    const std::int64_t reference_id = ids.at(static_cast<std::size_t>(index));
-    std::vector<figures::Curve> curves;
-    for (const auto& st : result.at("stages")) {
-      if (st.at("reference_id") != reference_id) continue;
-      const std::string n = st.at("name");
-      if (auto e = app.repo.get_job_signal(job.id, "error_" + n + "_" + std::to_string(index))) curves.push_back({stage_label(n), n, *e});
-    }
-    if (curves.empty()) throw ApiError::not_found("no errors for reference index " + std::to_string(index));
-    const std::string which = reference_label(app.repo, reference_id) + (index == 0 ? ", training" : "");
-    if (name == "spectrum.png")
-      return figure_response(req, figures::cumulative_spectrum_figure(curves, out, title + ": cumulative power spectrum of the error, " + which,
-                                                     size_of(req, 1000, 550)));
-    return figure_response(req, figures::stage_errors_figure(curves, out, moving_window_samples(req, axis_view ? axis_view->record.sample_time_s : 2e-4),
-                                                             title + ": tracking error per stage, " + which,
-                                            size_of(req, 1000, 260 * static_cast<int>(curves.size()))));
-  }
-  if (name == "bode.png" && result.contains("controller_ids")) {
-    std::vector<std::int64_t> ids;
-    if (result["controller_ids"].is_object())
-      for (const auto& [k, v] : result["controller_ids"].items()) ids.push_back(v.get<std::int64_t>());
-    const Eigen::VectorXd f = bode_grid(axis.record.sample_time_s, 600);
-    return figure_response(req, figures::feedforward_bode_figure(axis.model->plant, f, controller_curves(app, ids, f), in, out,
-                                                title + ": feedforward controllers against the plant inverse", size_of(req, 1000, 800)));
-  }
-  if (name == "bode.png" && result.contains("controller_id")) {
-    const Eigen::VectorXd f = bode_grid(axis.record.sample_time_s, 600);
-    return figure_response(req, figures::feedforward_bode_figure(axis.model->plant, f, controller_curves(app, {result["controller_id"].get<std::int64_t>()}, f), in,
-                                                out, title + ": tuned controller against the plant inverse", size_of(req, 1000, 800)));
-  }
-  if (name == "iterations.png" && (job.kind == "iv_tuning" || job.kind == "mdi_ilc" || job.kind == "compare" || job.kind == "tuning_run")) {
-    std::vector<figures::MethodHistory> methods;
-    std::vector<int> changes;
-    const Json& rows = job.kind == "compare" ? result.at("iterations") : result.at("history");
-    for (std::size_t i = 1; i < rows.size(); ++i)
-      if (rows[i].at("reference_id") != rows[i - 1].at("reference_id")) changes.push_back(static_cast<int>(i));
-    if (job.kind == "compare") {
-      for (const auto& m : result.at("methods")) {
-        figures::MethodHistory h{m.get<std::string>(), {}, {}};
-        for (const auto& r : rows) {
-          h.rms.push_back(r.at("rms").at(h.method));
-          h.max_abs.push_back(r.at("max").at(h.method));
-        }
-        methods.push_back(std::move(h));
-      }
-    } else {
-      figures::MethodHistory h{job.kind == "mdi_ilc" ? "mdi" : job.kind == "tuning_run" ? result.value("method", std::string("iv")) : "iv", {}, {}};
-      for (const auto& r : rows) {
-        h.rms.push_back(r.at("rms"));
-        h.max_abs.push_back(r.at("max"));
-      }
-      methods.push_back(std::move(h));
-    }
-    return figure_response(req, figures::iterations_figure(methods, changes, out, title + ": RMS and max error per iteration", size_of(req, 1000, 700)));
-  }
-  if (name == "errors.png" && (job.kind == "compare" || job.kind == "evaluate" || job.kind == "iv_tuning" || job.kind == "mdi_ilc")) {
-    std::vector<figures::Curve> curves;
-    for (const std::string& n : app.repo.list_job_signal_names(job.id)) {
-      if (n.rfind("error_", 0) == 0) curves.push_back({n.substr(6), job.kind == "compare" ? n.substr(6) : "basis", signal(n)});
-      if (n == "final_error") curves.push_back({"final", job.kind == "mdi_ilc" ? "mdi" : "iv", signal(n)});
-    }
-    if (curves.empty()) throw ApiError::not_found("the job stored no errors");
-    if (req.query_value("spectrum"))
-      return figure_response(req, figures::cumulative_spectrum_figure(curves, out, title + ": cumulative power spectrum of the last errors", size_of(req, 1000, 550)));
-    return figure_response(req, figures::stage_errors_figure(curves, out, moving_window_samples(req, axis_view ? axis_view->record.sample_time_s : 2e-4), title + ": tracking errors",
-                                                             size_of(req, 1000, std::min(4000, 240 * static_cast<int>(curves.size())))));
-  }
-  return std::nullopt;
+Response basis_fit_plot(const JobView& j, const Request& req) {
+  return figure_response(req, figures::basis_fit_figure(j.signal("ilc_signal"), j.signal("basis_fit"), j.input_unit("target unit"),
+                                                        j.title() + ": acc/jerk/snap fit to the ILC signal", size_of(req, 1000, 650)));
 }
+
+Response deltaf_per_d_plot(const JobView& j, const Request& req, const Json& s) {
+  std::vector<figures::DeltaFPerD> rows;
+  for (std::size_t i = 0; i < s.at("per_d").size(); ++i) {
+    const Json& b = s["per_d"][i];
+    const Json& e = s["min_equation_error_per_d"][i];
+    rows.push_back({b.at("d"), b.at("m"), b.at("n"), b.at("fit_error").is_number() ? b["fit_error"].get<double>() : std::nan(""),
+                    e.at("equation_error")});
+  }
+  const int best = s.at("best").is_object() ? s["best"]["d"].get<int>() : -1;
+  return figure_response(req, figures::deltaf_per_d_figure(rows, s.at("target_rms"), best, j.input_unit("target unit"),
+                                                           j.title() + ": ΔF fit error against d (seed 000 Fig. 8a)", size_of(req, 1000, 550)));
+}
+
+Response deltaf_fit_plot(const JobView& j, const Request& req, const std::string& target_signal) {
+  return figure_response(req, figures::deltaf_fit_figure(j.signal(target_signal), j.signal("deltaf_output"), j.input_unit("target unit"),
+                                                         j.title() + ": ΔF output against the residual ILC signal (Fig. 8b)", size_of(req, 1000, 650)));
+}
+
+Response stage_errors_plot(const JobView& j, const Request& req, bool spectrum) {
+  const AxisView& axis = j.require_axis(spectrum ? "spectrum.png" : "errors.png");
+  // ?reference=i: the i-th of the job's reference_ids (0: the training reference).
+  const Json& ids = j.result.at("reference_ids");
+  const std::string given = req.query_value("reference").value_or("0");
+  int index = -1;
+  const auto [end, ec] = std::from_chars(given.data(), given.data() + given.size(), index);
+  if (ec != std::errc() || end != given.data() + given.size() || index < 0 || index >= static_cast<int>(ids.size()))
+    throw ApiError::bad_request("must be an index 0 … " + std::to_string(ids.size() - 1) + " into the job's reference_ids", "reference");
+  const std::int64_t reference_id = ids.at(static_cast<std::size_t>(index));
+  std::vector<figures::Curve> curves;
+  for (const auto& st : j.result.at("stages")) {
+    if (st.at("reference_id") != reference_id) continue;
+    const std::string n = st.at("name");
+    if (auto e = j.app.repo.get_job_signal(j.job.id, "error_" + n + "_" + std::to_string(index))) curves.push_back({stage_label(n), n, *e});
+  }
+  if (curves.empty()) throw ApiError::not_found("no errors for reference index " + std::to_string(index));
+  const std::string which = reference_label(j.app.repo, reference_id) + (index == 0 ? ", training" : "");
+  const std::string out = axis.model->output_unit;
+  if (spectrum)
+    return figure_response(req, figures::cumulative_spectrum_figure(curves, out, j.title() + ": cumulative power spectrum of the error, " + which,
+                                                                    size_of(req, 1000, 550)));
+  return figure_response(req, figures::stage_errors_figure(curves, out, moving_window_samples(req, axis.record.sample_time_s),
+                                                           j.title() + ": tracking error per stage, " + which,
+                                                           size_of(req, 1000, 260 * static_cast<int>(curves.size()))));
+}
+
+Response bode_plot(const JobView& j, const Request& req) {
+  const AxisView& axis = j.require_axis("bode.png");
+  std::vector<std::int64_t> ids;
+  std::string what;
+  if (j.result.contains("controller_ids") && j.result["controller_ids"].is_object()) {
+    for (const auto& [k, v] : j.result["controller_ids"].items()) ids.push_back(v.get<std::int64_t>());
+    what = "feedforward controllers";
+  } else if (j.result.contains("controller_id")) {
+    ids.push_back(j.result["controller_id"].get<std::int64_t>());
+    what = "tuned controller";
+  } else {
+    throw ApiError::not_found("job " + std::to_string(j.job.id) + " stored no controller: it has no bode.png");
+  }
+  const Eigen::VectorXd f = bode_grid(axis.record.sample_time_s, 600);
+  return figure_response(req, figures::feedforward_bode_figure(axis.model->plant, f, controller_curves(j.app, ids, f), axis.model->input_unit,
+                                                               axis.model->output_unit, j.title() + ": " + what + " against the plant inverse",
+                                                               size_of(req, 1000, 800)));
+}
+
+namespace {
+
+/// Where the reference changes between consecutive rows (the iterations figure's dotted lines).
+std::vector<int> reference_changes(const Json& rows) {
+  std::vector<int> changes;
+  for (std::size_t i = 1; i < rows.size(); ++i)
+    if (rows[i].at("reference_id") != rows[i - 1].at("reference_id")) changes.push_back(static_cast<int>(i));
+  return changes;
+}
+
+Response iterations_response(const JobView& j, const Request& req, const std::vector<figures::MethodHistory>& methods, const Json& rows) {
+  const AxisView& axis = j.require_axis("iterations.png");
+  return figure_response(req, figures::iterations_figure(methods, reference_changes(rows), axis.model->output_unit,
+                                                         j.title() + ": RMS and max error per iteration", size_of(req, 1000, 700)));
+}
+
+}  // namespace
+
+Response history_plot(const JobView& j, const Request& req, const std::string& method) {
+  const Json& rows = j.result.at("history");
+  figures::MethodHistory h{method, {}, {}};
+  for (const auto& r : rows) {
+    h.rms.push_back(r.at("rms"));
+    h.max_abs.push_back(r.at("max"));
+  }
+  return iterations_response(j, req, {h}, rows);
+}
+
+Response compare_iterations_plot(const JobView& j, const Request& req) {
+  const Json& rows = j.result.at("iterations");
+  std::vector<figures::MethodHistory> methods;
+  for (const auto& m : j.result.at("methods")) {
+    figures::MethodHistory h{m.get<std::string>(), {}, {}};
+    for (const auto& r : rows) {
+      h.rms.push_back(r.at("rms").at(h.method));
+      h.max_abs.push_back(r.at("max").at(h.method));
+    }
+    methods.push_back(std::move(h));
+  }
+  return iterations_response(j, req, methods, rows);
+}
+
+Response stored_errors_plot(const JobView& j, const Request& req, bool per_method, const std::string& final_method) {
+  const AxisView& axis = j.require_axis("errors.png");
+  std::vector<figures::Curve> curves;
+  for (const std::string& n : j.app.repo.list_job_signal_names(j.job.id)) {
+    if (n.rfind("error_", 0) == 0) curves.push_back({n.substr(6), per_method ? n.substr(6) : "basis", j.signal(n)});
+    if (n == "final_error") curves.push_back({"final", final_method, j.signal(n)});
+  }
+  if (curves.empty()) throw ApiError::not_found("the job stored no errors");
+  const std::string out = axis.model->output_unit;
+  if (req.query_value("spectrum"))
+    return figure_response(req, figures::cumulative_spectrum_figure(curves, out, j.title() + ": cumulative power spectrum of the last errors",
+                                                                    size_of(req, 1000, 550)));
+  return figure_response(req, figures::stage_errors_figure(curves, out, moving_window_samples(req, axis.record.sample_time_s), j.title() + ": tracking errors",
+                                                           size_of(req, 1000, std::min(4000, 240 * static_cast<int>(curves.size())))));
+}
+
+}  // namespace job_parts
 
 void register_controller_plots(Router& router, App& app) {
   router.get("/api/v1/tuning-sessions/{id}/plots/{name}", "a tuning session's plot: iterations.png (RMS and max per task)", [&app](const Request& req) {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "server/api/api.h"
+#include "server/api/job_view_parts.h"
 #include "server/api/report_support.h"
 #include "server/http/problem.h"
 #include "server/json/controller_json.h"
@@ -89,7 +90,7 @@ report::Section controllers_section(App& app, const Json& ids) {
   return s;
 }
 
-void pipeline_sections(App& app, report::DocumentView& v, const Json& r, const std::string& base, const std::string& unit,
+void add_pipeline(App& app, report::DocumentView& v, const Json& r, const std::string& base, const std::string& unit,
                        const std::string& unit_in) {
   // Summary: one row per stage and reference, with the reduction against feedback only.
   report::Table t{{"reference", "stage", "RMS error", "max |e|", "RMS vs feedback only"}, {}, {false, false, true, true, true}, ""};
@@ -143,8 +144,7 @@ void pipeline_sections(App& app, report::DocumentView& v, const Json& r, const s
   v.sections.push_back({"Learning (seed 000 sec. III)", "Model-inversion ILC through T_c^{-1} u_fb with NMPZITC, on the virtual stage.", {}, {h}, {}});
 }
 
-void tuning_sections(App& app, report::DocumentView& v, const storage::JobRecord& job, const Json& r, const std::string& base,
-                     const std::string& unit) {
+void add_tuning(App& app, report::DocumentView& v, bool mdi, const Json& r, const std::string& base, const std::string& unit) {
   report::Table t{{"task", "reference", "RMS error", "max |e|", "θ (this task)", "condition"}, {}, {true, false, true, true, false, true}, ""};
   for (const auto& h : r.at("history")) {
     std::string theta;
@@ -152,7 +152,6 @@ void tuning_sections(App& app, report::DocumentView& v, const storage::JobRecord
     t.rows.push_back({std::to_string(h.at("iteration").get<int>() + 1), reference_label(app.repo, h.at("reference_id")), length_text(h.at("rms"), unit),
                       length_text(h.at("max"), unit), theta, fmt(h.at("condition_number").get<double>(), "%.3g")});
   }
-  const bool mdi = job.kind == "mdi_ilc" || r.value("method", std::string()) == "mdi";
   std::string text = std::string("Status: ") + r.value("status", std::string("?")) + ".";
   if (r.contains("final"))
     text += " Final controller on the last reference: RMS " + length_text(r["final"].at("rms"), unit) + ", max " + length_text(r["final"].at("max"), unit) + ".";
@@ -168,7 +167,7 @@ void tuning_sections(App& app, report::DocumentView& v, const storage::JobRecord
   v.sections.push_back(sec);
 }
 
-void compare_sections(App& app, report::DocumentView& v, const Json& r, const std::string& base, const std::string& unit) {
+void add_compare(App& app, report::DocumentView& v, const Json& r, const std::string& base, const std::string& unit) {
   const auto methods = r.at("methods").get<std::vector<std::string>>();
   for (const char* which : {"rms", "max"}) {
     report::Table t{{"iteration", "reference"}, {}, {true, false}, ""};
@@ -197,35 +196,40 @@ void compare_sections(App& app, report::DocumentView& v, const Json& r, const st
 
 }  // namespace
 
-bool add_ff_job_sections(App& app, report::DocumentView& v, const storage::JobRecord& job, const Json& r) {
-  const std::string base = "/api/v1/jobs/" + std::to_string(job.id);
-  const std::string unit = axis_unit(app, job.axis_id);
-  const std::string unit_in = axis_input_unit(app, job.axis_id);
-  if (job.kind == "pipeline") {
-    pipeline_sections(app, v, r, base, unit, unit_in);
-  } else if (job.kind == "ff_fit") {
-    v.sections.push_back(fit_section(r, base, true, unit_in));
-    v.links.push_back({"controller " + std::to_string(r.at("controller_id").get<std::int64_t>()), controller_link(r.at("controller_id"))});
-  } else if (job.kind == "deltaf_search") {
-    v.sections.push_back(search_section(r, base, unit_in));
-    if (r.contains("controller_id"))
-      v.links.push_back({"controller " + std::to_string(r.at("controller_id").get<std::int64_t>()), controller_link(r.at("controller_id"))});
-  } else if (job.kind == "evaluate") {
-    report::Table t{{"reference", "trial", "RMS error", "max |e|"}, {}, {false, false, true, true}, ""};
-    for (const auto& e : r.at("evaluations"))
-      t.rows.push_back({reference_label(app.repo, e.at("reference_id")), "#" + std::to_string(e.at("trial_id").get<std::int64_t>()),
-                        length_text(e.at("rms"), unit), length_text(e.at("max"), unit)});
-    v.sections.push_back({"Evaluations", "", {}, {t}, {figure(base, "errors", 1000, 300 * static_cast<int>(r.at("evaluations").size()), "Tracking error per reference.")}});
-    v.links.push_back({"controller " + std::to_string(r.at("controller_id").get<std::int64_t>()), controller_link(r.at("controller_id"))});
-  } else if (job.kind == "iv_tuning" || job.kind == "mdi_ilc" || job.kind == "tuning_run") {
-    tuning_sections(app, v, job, r, base, unit);
-  } else if (job.kind == "compare") {
-    compare_sections(app, v, r, base, unit);
-  } else {
-    return false;
-  }
-  return true;
+namespace job_parts {
+
+void pipeline_sections(const JobView& j, report::DocumentView& v) {
+  add_pipeline(j.app, v, j.result, j.base(), j.output_unit(), j.input_unit(""));
 }
+
+void ff_fit_sections(const JobView& j, report::DocumentView& v) {
+  v.sections.push_back(fit_section(j.result, j.base(), true, j.input_unit("")));
+  v.links.push_back({"controller " + std::to_string(j.result.at("controller_id").get<std::int64_t>()), controller_link(j.result.at("controller_id"))});
+}
+
+void deltaf_search_sections(const JobView& j, report::DocumentView& v) {
+  v.sections.push_back(search_section(j.result, j.base(), j.input_unit("")));
+  if (j.result.contains("controller_id"))
+    v.links.push_back({"controller " + std::to_string(j.result.at("controller_id").get<std::int64_t>()), controller_link(j.result.at("controller_id"))});
+}
+
+void evaluate_sections(const JobView& j, report::DocumentView& v) {
+  const Json& r = j.result;
+  const std::string unit = j.output_unit();
+  report::Table t{{"reference", "trial", "RMS error", "max |e|"}, {}, {false, false, true, true}, ""};
+  for (const auto& e : r.at("evaluations"))
+    t.rows.push_back({reference_label(j.app.repo, e.at("reference_id")), "#" + std::to_string(e.at("trial_id").get<std::int64_t>()),
+                      length_text(e.at("rms"), unit), length_text(e.at("max"), unit)});
+  v.sections.push_back(
+      {"Evaluations", "", {}, {t}, {figure(j.base(), "errors", 1000, 300 * static_cast<int>(r.at("evaluations").size()), "Tracking error per reference.")}});
+  v.links.push_back({"controller " + std::to_string(r.at("controller_id").get<std::int64_t>()), controller_link(r.at("controller_id"))});
+}
+
+void tuning_sections(const JobView& j, report::DocumentView& v, bool mdi) { add_tuning(j.app, v, mdi, j.result, j.base(), j.output_unit()); }
+
+void compare_sections(const JobView& j, report::DocumentView& v) { add_compare(j.app, v, j.result, j.base(), j.output_unit()); }
+
+}  // namespace job_parts
 
 namespace {
 

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "server/api/api.h"
+#include "server/api/job_view_parts.h"
 #include "server/api/report_support.h"
 #include "server/http/problem.h"
 #include "web/figures/display_units.h"
@@ -118,7 +119,6 @@ Response job_page(App& app, const Request& req) {
   }
   const auto job = app.repo.get_job(id);
   if (!job) return Response::html(404, report::render_message("Job not found", "There is no job " + std::to_string(id) + "."));
-  const std::string unit = axis_unit(app, job->axis_id);
   const bool running = job->status == "queued" || job->status == "running";
   report::DocumentView v;
   v.title = "Job " + std::to_string(id) + ": " + job->kind;
@@ -133,54 +133,68 @@ Response job_page(App& app, const Request& req) {
   v.links = {{"job (JSON)", "/api/v1/jobs/" + std::to_string(id)}};
   if (job->axis_id) v.links.push_back({"axis " + std::to_string(*job->axis_id), "/reports/axes/" + std::to_string(*job->axis_id)});
   if (job->status != "succeeded") return document_response(req, std::move(v));
-  const Json r = Json::parse(job->result_json);
-  const std::string base = "/api/v1/jobs/" + std::to_string(id);
-  if (job->kind == "q_bandwidth_search") {
-    add_bandwidth_search(v, r.at("steps"), r.at("max_convergent_hz"), unit, base);
-  } else if (job->kind == "wvtf") {
-    v.sections.push_back({"α-segments (seed 002 Table I)", "Times and frequency ranges where the error's energy lies above the LTI bandwidth, found "
-                          "automatically (rule: docs/algorithms.md).", {}, {segments_table(r.at("alpha_segments"))},
-                          {figure(base, "wvtf", 1000, 700, "Wigner–Ville distribution of the error (positive part, log colour) with the α-segments outlined.")}});
-  } else if (job->kind == "ltv_q_tuning") {
-    const Json& fb = r.at("feedback_max");
-    const Json& lti = r.at("lti_max");
-    const Json& ltv = r.at("ltv_max");
-    report::Table t{{"axis", "feedback max |e|", "LTI Q (ILC1) max |e|", "reduction", "LTV Q (ILC2) max |e|", "reduction vs ILC1"}, {}, {false, true, true, true, true, true}, ""};
-    const auto names = std::vector<std::string>{"X", "Y", "Z", "3", "4", "5"};
-    for (std::size_t i = 0; i < fb.size(); ++i) {
-      const double f = first_or_value(fb, i), a = first_or_value(lti, i), b = first_or_value(ltv, i);
-      t.rows.push_back({fb.size() == 1 ? std::string("—") : names[std::min<std::size_t>(i, 5)], length_text(fb[i], unit), length_text(lti[i], unit),
-                        fmt(100.0 * (1 - a / f), "%.0f") + " %", length_text(ltv[i], unit), fmt(100.0 * (1 - b / a), "%.0f") + " %"});
-    }
-    v.sections.push_back({"Performance (seed 002 Table II)", "Maximum tracking error of the converged learning, per axis.", {}, {t},
-                          {figure(base, "errors", 1000, 900, "Tracking error with feedback only, with the LTI Q and with the tuned LTV Q.")}});
-    if (r.contains("search")) add_bandwidth_search(v, r["search"]["steps"], r["search"]["max_convergent_hz"], unit, base);
-    v.sections.push_back({"α-segments", "Found in the Wigner–Ville distribution of the error converged with the LTI Q at Ω*_LTI = " +
-                          fmt(r.at("lti_bandwidth_hz").get<double>(), "%.0f") + " Hz.", {}, {segments_table(r.at("alpha_segments"))},
-                          {figure(base, "wvtf", 1000, 900, "Wigner–Ville distribution of the LTI-converged error with the α-segments.")}});
-    const Json& prof = r.at("profile");
-    std::string alpha = "—";
-    if (!prof.at("segments").empty()) {
-      alpha = fmt(prof["segments"][0].at("bandwidth_hz").get<double>(), "%.0f") + " Hz over N_α = " +
-              std::to_string(prof["segments"][0].at("width_samples").get<int>()) + " samples";
-    }
-    v.sections.push_back({"Bandwidth profile Ω(k) (seed 002 Fig. 13, 19)", "",
-                          {{"Ω_β", fmt(prof.at("beta_hz").get<double>(), "%.0f") + " Hz"}, {"Ω_α", alpha},
-                           {"smoothing", std::to_string(prof.at("smoothing_samples").get<int>()) + " samples"},
-                           {"profiles tried", std::to_string(r.at("candidates").size())}},
-                          {}, {figure(base, "profile", 1000, 450, "The tuned bandwidth profile against the LTI bandwidth.")}});
-    v.sections.push_back({"Contour (seed 002 Fig. 17)", "", {}, {}, {figure(base, "contour", 900, 1100, "X–Y contour of feedback, ILC1 and ILC2.")}});
-  } else if (add_ff_job_sections(app, v, *job, r)) {
-  } else if (r.contains("session_id")) {
-    v.links.push_back({"ILC session " + std::to_string(r["session_id"].get<std::int64_t>()), "/reports/ilc-sessions/" + std::to_string(r["session_id"].get<std::int64_t>())});
-    report::Table t{{"iteration", "RMS error", "max |e|"}, {}, {true, true, true}, ""};
-    for (const auto& h : r.at("history")) t.rows.push_back({std::to_string(h.at("iteration").get<int>()), length_text(h.at("rms"), unit), length_text(h.at("max"), unit)});
-    v.sections.push_back({"Learning", "Status after the run: " + r.value("status", std::string("?")) + ".", {}, {t}, {}});
-  }
+  if (const JobViews* views = job_views(job->kind); views && views->sections) views->sections(JobView(app, *job), v);
   return document_response(req, std::move(v));
 }
 
 }  // namespace
+
+namespace job_parts {
+
+void q_bandwidth_search_sections(const JobView& j, report::DocumentView& v) {
+  add_bandwidth_search(v, j.result.at("steps"), j.result.at("max_convergent_hz"), j.output_unit(), j.base());
+}
+
+void wvtf_sections(const JobView& j, report::DocumentView& v) {
+  v.sections.push_back({"α-segments (seed 002 Table I)", "Times and frequency ranges where the error's energy lies above the LTI bandwidth, found "
+                        "automatically (rule: docs/algorithms.md).", {}, {segments_table(j.result.at("alpha_segments"))},
+                        {figure(j.base(), "wvtf", 1000, 700, "Wigner–Ville distribution of the error (positive part, log colour) with the α-segments outlined.")}});
+}
+
+void ltv_q_tuning_sections(const JobView& j, report::DocumentView& v) {
+  const Json& r = j.result;
+  const std::string unit = j.output_unit();
+  const std::string base = j.base();
+  const Json& fb = r.at("feedback_max");
+  const Json& lti = r.at("lti_max");
+  const Json& ltv = r.at("ltv_max");
+  report::Table t{{"axis", "feedback max |e|", "LTI Q (ILC1) max |e|", "reduction", "LTV Q (ILC2) max |e|", "reduction vs ILC1"}, {}, {false, true, true, true, true, true}, ""};
+  const auto names = std::vector<std::string>{"X", "Y", "Z", "3", "4", "5"};
+  for (std::size_t i = 0; i < fb.size(); ++i) {
+    const double f = first_or_value(fb, i), a = first_or_value(lti, i), b = first_or_value(ltv, i);
+    t.rows.push_back({fb.size() == 1 ? std::string("—") : names[std::min<std::size_t>(i, 5)], length_text(fb[i], unit), length_text(lti[i], unit),
+                      fmt(100.0 * (1 - a / f), "%.0f") + " %", length_text(ltv[i], unit), fmt(100.0 * (1 - b / a), "%.0f") + " %"});
+  }
+  v.sections.push_back({"Performance (seed 002 Table II)", "Maximum tracking error of the converged learning, per axis.", {}, {t},
+                        {figure(base, "errors", 1000, 900, "Tracking error with feedback only, with the LTI Q and with the tuned LTV Q.")}});
+  if (r.contains("search")) add_bandwidth_search(v, r["search"]["steps"], r["search"]["max_convergent_hz"], unit, base);
+  v.sections.push_back({"α-segments", "Found in the Wigner–Ville distribution of the error converged with the LTI Q at Ω*_LTI = " +
+                        fmt(r.at("lti_bandwidth_hz").get<double>(), "%.0f") + " Hz.", {}, {segments_table(r.at("alpha_segments"))},
+                        {figure(base, "wvtf", 1000, 900, "Wigner–Ville distribution of the LTI-converged error with the α-segments.")}});
+  const Json& prof = r.at("profile");
+  std::string alpha = "—";
+  if (!prof.at("segments").empty()) {
+    alpha = fmt(prof["segments"][0].at("bandwidth_hz").get<double>(), "%.0f") + " Hz over N_α = " +
+            std::to_string(prof["segments"][0].at("width_samples").get<int>()) + " samples";
+  }
+  v.sections.push_back({"Bandwidth profile Ω(k) (seed 002 Fig. 13, 19)", "",
+                        {{"Ω_β", fmt(prof.at("beta_hz").get<double>(), "%.0f") + " Hz"}, {"Ω_α", alpha},
+                         {"smoothing", std::to_string(prof.at("smoothing_samples").get<int>()) + " samples"},
+                         {"profiles tried", std::to_string(r.at("candidates").size())}},
+                        {}, {figure(base, "profile", 1000, 450, "The tuned bandwidth profile against the LTI bandwidth.")}});
+  v.sections.push_back({"Contour (seed 002 Fig. 17)", "", {}, {}, {figure(base, "contour", 900, 1100, "X–Y contour of feedback, ILC1 and ILC2.")}});
+}
+
+void ilc_learning_sections(const JobView& j, report::DocumentView& v) {
+  const Json& r = j.result;
+  const std::string unit = j.output_unit();
+  v.links.push_back({"ILC session " + std::to_string(r["session_id"].get<std::int64_t>()), "/reports/ilc-sessions/" + std::to_string(r["session_id"].get<std::int64_t>())});
+  report::Table t{{"iteration", "RMS error", "max |e|"}, {}, {true, true, true}, ""};
+  for (const auto& h : r.at("history")) t.rows.push_back({std::to_string(h.at("iteration").get<int>()), length_text(h.at("rms"), unit), length_text(h.at("max"), unit)});
+  v.sections.push_back({"Learning", "Status after the run: " + r.value("status", std::string("?")) + ".", {}, {t}, {}});
+}
+
+}  // namespace job_parts
 
 void register_ilc_reports(Router& router, App& app) {
   router.get("/reports/ilc-sessions/{id}", "an ILC session: convergence, errors, learned feedforward (HTML)",

@@ -1,7 +1,6 @@
 #pragma once
 /// @file
-/// What the plot endpoints share: ?width=/?height= parsing, PNG responses, and the feedforward
-/// plots (ff_plots.cc) that plots_api.cc dispatches to.
+/// What the plot endpoints share: ?width=/?height= parsing, the moving window, PNG responses.
 #include <optional>
 
 #include "server/app/app.h"
@@ -35,9 +34,5 @@ int moving_window_samples(const Request& req, double sample_time_s);
 /// The figure as PNG, or — for ?format=csv or Accept: text/csv — the data it plots
 /// (plot::figure_csv): the "data" link of every report figure is its PNG URL + &format=csv.
 Response figure_response(const Request& req, const plot::Figure& figure);
-
-/// The plots of the feedforward job kinds (pipeline, ff_fit, deltaf_search, evaluate,
-/// iv_tuning, mdi_ilc, compare); nullopt for another kind or an unknown name.
-std::optional<Response> ff_job_plot(App& app, const Request& req, const storage::JobRecord& job);
 
 }  // namespace fftune::server

@@ -3,6 +3,7 @@
 
 #include "server/api/api.h"
 #include "server/api/evaluations.h"
+#include "server/api/job_views.h"
 #include "server/api/plot_support.h"
 #include "server/http/problem.h"
 #include "server/json/trial_json.h"
@@ -32,15 +33,6 @@ Signal output_of(const storage::TrialRecord& t) {
 Signal error_of(const storage::TrialRecord& t) {
   const Signal* e = find_signal(t, "e");
   return e ? *e : Signal::zeros(t.length, 1, t.sample_time_s);
-}
-
-std::vector<DetectedSegment> segments_from(const Json& a) {
-  std::vector<DetectedSegment> out;
-  for (const auto& s : a) {
-    out.push_back({s.at("time_s"), s.value("start_s", s.at("time_s").get<double>()), s.value("end_s", s.at("time_s").get<double>()),
-                   s.at("frequency_hz"), s.at("axis").get<std::vector<int>>()});
-  }
-  return out;
 }
 
 Response session_plot(App& app, const Request& req) {
@@ -84,71 +76,14 @@ Response job_plot(App& app, const Request& req) {
   const auto job = app.repo.get_job(id);
   if (!job) throw ApiError::not_found("job " + std::to_string(id) + " does not exist");
   if (job->status != "succeeded") throw ApiError::not_found("job " + std::to_string(id) + " is " + job->status + ": no plots yet");
-  const Json result = Json::parse(job->result_json);
-  const Json params = Json::parse(job->params_json);
-  auto signal = [&](const std::string& n) {
-    auto sig = app.repo.get_job_signal(id, n);
-    if (!sig) throw ApiError::not_found("job " + std::to_string(id) + " has no signal " + n);
-    return *sig;
-  };
-  std::string unit = "m";
-  if (job->axis_id) {
-    if (auto a = app.repo.get_axis(*job->axis_id)) unit = app.axes.get(app.repo, a->id, app.limits).model->output_unit;
+  const JobViews* views = job_views(job->kind);
+  const std::string_view stem = name.size() > 4 && name.ends_with(".png") ? std::string_view(name).substr(0, name.size() - 4) : std::string_view();
+  const JobPlot draw = views && !stem.empty() ? views->plot(stem) : nullptr;
+  if (!draw) {
+    throw ApiError::not_found("job " + std::to_string(id) + " (" + job->kind + ") has no plot " + name + "; its kind's plots: " +
+                              (views ? views->plot_names() : std::string("none")));
   }
-  const std::string title = "Job " + std::to_string(id) + " (" + job->kind + ")";
-  const Json* steps = result.contains("steps") ? &result["steps"] : result.contains("search") ? &result["search"]["steps"] : nullptr;
-  if (name == "bandwidth_search.png" && steps) {
-    std::vector<figures::SearchStepView> views;
-    for (const auto& st : *steps) {
-      figures::SearchStepView v{st.at("bandwidth_hz"), st.at("converged"), {}};
-      for (const auto& h : st.at("history")) {
-        const Json& r = h.at("rms");
-        double norm = 0.0;
-        if (r.is_number()) norm = std::abs(r.get<double>());
-        else for (const auto& x : r) norm += x.get<double>() * x.get<double>();
-        v.rms.push_back(r.is_number() ? norm : std::sqrt(norm));
-      }
-      views.push_back(std::move(v));
-    }
-    const double best = result.contains("max_convergent_hz") ? result["max_convergent_hz"].get<double>() : result["search"]["max_convergent_hz"].get<double>();
-    return figure_response(req, figures::bandwidth_search_figure(views, best, unit, title + ": Q-bandwidth search", size_of(req, 1000, 550)));
-  }
-  if (name == "wvtf.png" && (job->kind == "wvtf" || job->kind == "ltv_q_tuning")) {
-    std::vector<Signal> maps;
-    for (int c = 0; c < 16; ++c) {
-      auto m = app.repo.get_job_signal(id, "wvtf_" + std::to_string(c));
-      if (!m) break;
-      maps.push_back(*m);
-    }
-    const double lti = job->kind == "wvtf" ? params.at("lti_bandwidth_hz").get<double>() : result.at("lti_bandwidth_hz").get<double>();
-    const double T = job->kind == "wvtf" ? signal("error").sample_time_s() : signal("lti_error").sample_time_s();
-    return figure_response(req, figures::wvtf_figure(maps, segments_from(result.at("alpha_segments")), lti, 0.5 / T, title + ": Wigner–Ville distribution of the error",
-                                    size_of(req, 1000, 330 * static_cast<int>(std::max<std::size_t>(1, maps.size())))));
-  }
-  if (job->kind == "ltv_q_tuning") {
-    if (name == "errors.png") {
-      return figure_response(req, figures::compare_errors_figure({{"feedback", "feedback", signal("feedback_error")}, {"LTI Q (ILC1)", "lti", signal("lti_error")},
-                                                 {"LTV Q (ILC2)", "ltv", signal("ltv_error")}},
-                                                unit, title + ": feedback, LTI-Q and LTV-Q ILC", size_of(req, 1000, 900)));
-    }
-    if (name == "profile.png") {
-      return figure_response(req, figures::profile_figure(signal("profile_hz"), result.at("lti_bandwidth_hz"), segments_from(result.at("alpha_segments")),
-                                         title + ": bandwidth profile Ω(k)", size_of(req, 1000, 450)));
-    }
-    if (name == "contour.png") {
-      const Signal r = signal("reference");
-      if (r.channels() < 2) throw ApiError::not_found("contour.png needs a two-axis reference");
-      auto output = [&](const char* n) {
-        const Signal e = signal(n);
-        return Signal(Eigen::MatrixXd(r.samples().leftCols(2) - e.samples().leftCols(2)), r.sample_time_s());
-      };
-      return figure_response(req, figures::contour_figure(r, {{"feedback", "feedback", output("feedback_error")}, {"LTI Q (ILC1)", "lti", output("lti_error")},
-                                             {"LTV Q (ILC2)", "ltv", output("ltv_error")}},
-                                         title + ": X–Y contour", size_of(req, 900, 1100)));
-    }
-  }
-  if (auto r = ff_job_plot(app, req, *job)) return *r;
-  throw ApiError::not_found("job " + std::to_string(id) + " (" + job->kind + ") has no plot " + name);
+  return draw(JobView(app, *job), req);
 }
 
 }  // namespace

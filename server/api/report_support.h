@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// What the HTML report builders share: number and length formatting with display units, figure
-/// references to the PNG endpoints, and the feedforward job sections (ff_reports.cc).
+/// references to the PNG endpoints, document pages with their tables as CSV.
 #include <map>
 #include <optional>
 #include <string>
@@ -59,9 +59,5 @@ Response document_response(const Request& req, report::DocumentView view);
 /// An axis's ILC sessions, tuning sessions, jobs and controllers, newest first, `limit` rows each,
 /// each list linking to the whole of it in the history (/reports?axis=…&section=…).
 std::vector<report::ActivitySection> axis_activity(App& app, std::int64_t axis_id, int limit);
-
-/// Adds the sections of a succeeded feedforward job (pipeline, ff_fit, deltaf_search, evaluate,
-/// iv_tuning, mdi_ilc, compare). @return false for another kind.
-bool add_ff_job_sections(App& app, report::DocumentView& view, const storage::JobRecord& job, const Json& result);
 
 }  // namespace fftune::server

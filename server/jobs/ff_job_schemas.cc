@@ -121,7 +121,7 @@ JobSchemas ff_fit() {
                   {"name": "basis_fit", "description": "the basis part of it as fitted"}],
     "properties": {
       "controller_id": {"@": "Id", "description": "the stored basis controller"},
-      "plots": {"type": "array", "items": {"enum": ["basis_fit"]}}
+      "plots": {"type": "array", "items": {"enum": ["basis_fit", "bode"]}}
     }
   })json");
   return {params, result};
@@ -154,7 +154,7 @@ JobSchemas deltaf_search() {
     "properties": {
       "controller_id": {"@": "Id", "description": "the stored basis + ΔF controller (only with base_controller_id, when a candidate is ranked)"},
       "fitted": {"type": "string", "description": "with an axis: what the target was — the learned signal, or with base_controller_id the residual the base controller leaves (the session's own signal if it ran on top of that controller, else the signal minus the base's feedforward)"},
-      "plots": {"type": "array", "items": {"enum": ["deltaf_per_d", "deltaf_fit"]}}
+      "plots": {"type": "array", "items": {"enum": ["deltaf_per_d", "deltaf_fit", "bode"]}, "description": "bode only when a controller was stored"}
     }
   })json");
   return {params, result};
@@ -179,7 +179,7 @@ JobSchemas evaluate() {
                                 "properties": {"reference_id": {"@": "Id"}, "trial_id": {"@": "Id"},
                                                "rms": {"@": "Real", "description": "RMS error (output unit)"},
                                                "max": {"@": "Real", "description": "max |e| (output unit)"}}}},
-      "plots": {"type": "array", "items": {"enum": ["errors"]}}
+      "plots": {"type": "array", "items": {"enum": ["errors", "bode"]}}
     }
   })json")};
 }

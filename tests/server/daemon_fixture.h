@@ -88,6 +88,8 @@ void reset_peak_rss(int pid);
 Json body_json(const httplib::Result& r);
 
 /// Expects a problem+json error with that status (and field, if given).
+/// A 200 with Content-Type image/png and a PNG signature.
+::testing::AssertionResult is_png(const httplib::Result& r);
 ::testing::AssertionResult is_problem(const httplib::Result& r, int status, const std::string& field = "");
 
 }  // namespace fftune::testing

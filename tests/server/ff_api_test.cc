@@ -48,15 +48,6 @@ double rms(const std::vector<double>& v) {
   return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
 }
 
-::testing::AssertionResult is_png(const httplib::Result& r) {
-  if (!r) return ::testing::AssertionFailure() << "no response";
-  if (r->status != 200) return ::testing::AssertionFailure() << "status " << r->status << ": " << r->body.substr(0, 300);
-  if (r->get_header_value("Content-Type") != "image/png")
-    return ::testing::AssertionFailure() << "content type " << r->get_header_value("Content-Type");
-  if (r->body.size() < 100 || r->body.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0) return ::testing::AssertionFailure() << "no PNG signature";
-  return ::testing::AssertionSuccess();
-}
-
 class FfApiTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {

@@ -101,6 +101,7 @@ JobKind deltaf_kind(App& app) {
                                                      r.best.output_error_rms);
         }
         result["plots"] = {"deltaf_per_d", "deltaf_fit"};
+        if (result.contains("controller_id")) result["plots"].push_back("bode");
         out.result = result;
         return out;
       },

@@ -65,7 +65,7 @@ JobKind evaluate_kind(App& app) {
           out.signals.push_back({"error_" + std::to_string(i), t.e});
           if (!ctx.progress(static_cast<double>(i + 1) / static_cast<double>(n), "reference " + std::to_string(ref_id))) throw Cancelled();
         }
-        out.result = {{"controller_id", c->id}, {"evaluations", evaluations}, {"plots", {"errors"}}};
+        out.result = {{"controller_id", c->id}, {"evaluations", evaluations}, {"plots", {"errors", "bode"}}};
         return out;
       },
       [&app](const Json& p) {

@@ -42,7 +42,7 @@ JobKind ff_fit_kind(App& app) {
         const std::int64_t id = store_controller(app, ctx, c, t.ar.axis, "basis fit (job " + std::to_string(ctx.job().id) + ")", t.provenance, fit.residual_rms);
         Json result = fit_json(spec, fit, *t.ar.axis.model);
         result["controller_id"] = id;
-        result["plots"] = {"basis_fit"};
+        result["plots"] = {"basis_fit", "bode"};
         const double T = t.ar.axis.record.sample_time_s;
         return JobOutput{result, {{"ilc_signal", t.signal}, {"basis_fit", Signal(t.signal.samples() - Eigen::MatrixXd(fit.residual), T)}}};
       },
