@@ -94,7 +94,6 @@ void report(const ProgressFn& progress, double fraction, const std::string& mess
 
 }  // namespace
 
-std::string to_string(SearchExcitation e) { return e == SearchExcitation::kStep ? "step" : "reference"; }
 
 Reference search_excitation(const Reference& reference, SearchExcitation excitation) {
   if (excitation == SearchExcitation::kReference) return reference;

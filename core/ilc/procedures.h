@@ -44,7 +44,6 @@ enum class SearchExcitation {
                ///< such as a step function": on every axis a step of the given reference's range at
                ///< a tenth of its length (at least 50 samples in), held to its end
 };
-std::string to_string(SearchExcitation e);
 
 struct BandwidthSearchSpec {
   double start_hz = 50.0;

@@ -1,34 +1,16 @@
-// The params and result schemas of the ILC job kinds, read from their validate and run code in
+// The params and result schemas of the ILC job kinds: the params' scalar fields generated from
+// their typed params (ilc_params.h), the rest read from their validate and run code in
 // ilc_jobs.cc (job_schemas.h says which subset of JSON Schema and why params stay open).
 #include <stdexcept>
 
 #include "server/jobs/job_schemas.h"
+#include "server/jobs/ilc_params.h"
 #include "server/jobs/job_schemas_internal.h"
 
 namespace fftune::server {
 namespace {
 
 using job_schemas_internal::schema;
-
-// learning_spec() in ilc_jobs.cc: what each learning phase of a search or tuning takes.
-constexpr std::string_view kLearning = R"json({
-  "iterations": {"type": "integer", "minimum": 2, "maximum": 1000, "default": 10, "description": "learning iterations per bandwidth (candidate)"},
-  "gamma": {"type": "number", "exclusiveMinimum": 0, "maximum": 1, "default": 1, "description": "learning gain γ (seed 002 eq. 8)"},
-  "support": {"type": "integer", "minimum": 1, "maximum": 100000, "default": 50, "description": "Gaussian Q support N_Q (samples)"},
-  "u_limit": {"type": "number", "description": "the largest |feedforward| handed to the stage (input unit); default unlimited"},
-  "convergence_tolerance": {"type": "number", "minimum": 0, "exclusiveMaximum": 1, "default": 0,
-                            "description": "0: run every iteration (a candidate converged if it did not diverge); > 0: seed 002 sec. IV-B-2, iterate (up to iterations) until the RMS error changes by less than this fraction, then confirm_iterations more that must not raise it by 10x this fraction"},
-  "confirm_iterations": {"type": "integer", "minimum": 1, "maximum": 100, "default": 10, "description": "with convergence_tolerance: iterations after settling that must keep it"}
-})json";
-
-// detection_rule() in ilc_jobs.cc: the α-segment detection of docs/algorithms.md.
-constexpr std::string_view kDetection = R"json({
-  "mad_factor": {"type": "number", "default": 6, "description": "threshold: median + mad_factor · 1.4826 · MAD of the high-band energy"},
-  "min_fraction": {"type": "number", "default": 0.1, "description": "… and at least this fraction of its maximum"},
-  "merge_gap_s": {"type": "number", "default": 0.003, "description": "segments closer than this are joined (s)"},
-  "frequency_fraction": {"type": "number", "default": 0.1, "description": "a segment's frequency: the highest above Ω*_LTI holding this fraction of the column's peak"},
-  "smoothing_samples": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 3, "description": "centred moving average of the high-band energy before the threshold (samples)"}
-})json";
 
 constexpr std::string_view kIlcStatus = R"json({"enum": ["waiting_for_trial", "converged", "diverged", "stopped"]})json";
 
@@ -61,15 +43,10 @@ JobSchemas q_bandwidth_search() {
     "type": "object", "required": ["axis_id", "reference_id"],
     "properties": {
       "axis_id": {"@": "Id"},
-      "reference_id": {"@": "Id", "description": "a reference of the axis"},
-      "start_hz": {"type": "number", "exclusiveMinimum": 0, "default": 50, "description": "the first Gaussian Q bandwidth (Hz; checked when the job runs)"},
-      "step_hz": {"type": "number", "exclusiveMinimum": 0, "default": 50, "description": "the increment (Hz; checked when the job runs)"},
-      "max_hz": {"type": "number", "minimum": 0, "default": 0, "description": "the last bandwidth tried (Hz); 0: the Nyquist frequency"},
-      "excitation": {"enum": ["reference", "step"], "default": "reference",
-                     "description": "what each step learns on: the reference, or (seed 002 sec. IV-B-2) a step of its range on every axis at a tenth of its length, which excites all frequencies"}
+      "reference_id": {"@": "Id", "description": "a reference of the axis"}
     }
   })json");
-  params["properties"].update(schema(kLearning));
+  params["properties"].update(ilc_params::bandwidth_search().properties());
   Json result = schema(R"json({
     "type": "object", "required": ["max_convergent_hz", "eq5_first_failure_hz", "excitation", "steps", "plots"], "additionalProperties": false,
     "x-signals": [{"name": "best_error", "description": "the error of the last iteration at max_convergent_hz (absent when even the first step diverged)"}],
@@ -97,12 +74,11 @@ JobSchemas wvtf() {
     "type": "object", "required": ["trial_id", "lti_bandwidth_hz"],
     "properties": {
       "trial_id": {"@": "Id", "description": "a trial with an error signal e"},
-      "window": {"type": "integer", "minimum": 1, "maximum": 4096, "default": 64, "description": "N_W (samples); 2 N_W + 1 must not exceed the trial's length"},
       "lti_bandwidth_hz": {"type": "number", "exclusiveMinimum": 0, "examples": [100],
                            "description": "Ω*_LTI (Hz), below the Nyquist frequency: energy above it is sought"}
     }
   })json");
-  params["properties"].update(schema(kDetection));
+  params["properties"].update(ilc_params::wvtf().properties());
   return {params, schema(R"json({
     "type": "object", "required": ["alpha_segments", "window", "rule", "plots", "frequency_bins"], "additionalProperties": false,
     "x-signals": [{"name": "error", "description": "the trial's error"},
@@ -122,19 +98,10 @@ JobSchemas ltv_q_tuning() {
     "type": "object", "required": ["axis_id", "reference_id"],
     "properties": {
       "axis_id": {"@": "Id"},
-      "reference_id": {"@": "Id", "description": "a reference of the axis"},
-      "lti_bandwidth_hz": {"type": "number", "exclusiveMinimum": 0, "description": "Ω*_LTI if known (Hz); else a Q-bandwidth search finds it"},
-      "start_hz": {"type": "number", "exclusiveMinimum": 0, "default": 50, "description": "search start (Hz)"},
-      "step_hz": {"type": "number", "exclusiveMinimum": 0, "default": 50, "description": "search step (Hz)"},
-      "wigner_window": {"type": "integer", "minimum": 1, "maximum": 4096, "default": 64, "description": "N_W (samples)"},
-      "beta_fractions": {"type": "array", "items": {"type": "number"}, "default": [0.8, 0.9, 0.7], "description": "Ω_β / Ω*_LTI tried"},
-      "alpha_factors": {"type": "array", "items": {"type": "number"}, "default": [2, 3, 4, 5], "description": "Ω_α / Ω*_LTI tried"},
-      "alpha_widths": {"type": "array", "items": {"type": "integer"}, "default": [3, 5, 7, 11, 15], "description": "N_α tried (samples)"},
-      "smoothing_samples": {"type": "integer", "minimum": 0, "maximum": 10000, "default": 5, "description": "smoothing of the profile (samples)"}
+      "reference_id": {"@": "Id", "description": "a reference of the axis"}
     }
   })json");
-  params["properties"].update(schema(kLearning));
-  params["properties"].update(schema(kDetection));
+  params["properties"].update(ilc_params::ltv_q_tuning().properties());
   params["properties"]["iterations"]["description"] = "learning iterations per candidate";
   return {params, schema(R"json({
     "type": "object", "additionalProperties": false,
@@ -192,19 +159,15 @@ JobSchemas noilc() {
     }
   })json");
   result["properties"]["status"].update(schema(kIlcStatus));
-  return {schema(R"json({
+  Json params = schema(R"json({
     "type": "object", "required": ["axis_id", "reference_id"],
     "properties": {
       "axis_id": {"@": "Id"},
-      "reference_id": {"@": "Id", "description": "a reference of the axis"},
-      "iterations": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 10, "description": "learning iterations (trials) on the virtual stage"},
-      "we": {"type": "number", "exclusiveMinimum": 0, "default": 1, "description": "error weight W_e (seed 003 Theorem 1)"},
-      "wu": {"type": "number", "minimum": 0, "description": "input weight W_u; absent: the smallest that keeps the feedforward within 80 % of the axis's input range (0 on an axis without one)"},
-      "wdu": {"type": "number", "minimum": 0, "default": 0, "description": "input-change weight W_Δu"},
-      "gamma": {"type": "number", "exclusiveMinimum": 0, "maximum": 1, "default": 1, "description": "learning gain (checked when the job runs)"}
+      "reference_id": {"@": "Id", "description": "a reference of the axis"}
     }
-  })json"),
-          result};
+  })json");
+  params["properties"].update(ilc_params::noilc().properties());
+  return {params, result};
 }
 
 }  // namespace

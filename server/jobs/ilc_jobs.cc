@@ -15,6 +15,7 @@
 #include "core/stage/virtual_stage.h"
 #include "server/app/ilc_service.h"
 #include "server/http/problem.h"
+#include "server/jobs/ilc_params.h"
 #include "server/json/ilc_json.h"
 #include "server/json/reference_json.h"
 #include "server/json/trial_json.h"
@@ -22,19 +23,6 @@
 namespace fftune::server {
 
 namespace {
-
-LearningSpec learning_spec(const Json& p, const std::string& path) {
-  LearningSpec s;
-  s.iterations = static_cast<int>(optional_integer(p, "iterations", path, 2, 1000).value_or(10));
-  s.gamma = optional_number(p, "gamma", path).value_or(1.0);
-  if (!(s.gamma > 0 && s.gamma <= 1)) throw ApiError::bad_request("must be in (0, 1]", join_path(path, "gamma"));
-  s.support = static_cast<int>(optional_integer(p, "support", path, 1, 100000).value_or(50));
-  if (auto u = optional_number(p, "u_limit", path)) s.u_limit = *u;
-  s.convergence_tolerance = optional_number(p, "convergence_tolerance", path).value_or(0.0);
-  if (!(s.convergence_tolerance >= 0.0 && s.convergence_tolerance < 1.0)) throw ApiError::bad_request("must be in [0, 1)", join_path(path, "convergence_tolerance"));
-  s.confirm_iterations = static_cast<int>(optional_integer(p, "confirm_iterations", path, 1, 100).value_or(10));
-  return s;
-}
 
 Json history_json(const std::vector<IlcIteration>& history) {
   Json h = Json::array();
@@ -52,16 +40,6 @@ Json segments_json(const std::vector<DetectedSegment>& segments) {
     a.push_back({{"time_s", s.time_s}, {"start_s", s.start_s}, {"end_s", s.end_s}, {"frequency_hz", s.frequency_hz}, {"axis", s.channels}});
   }
   return a;
-}
-
-SegmentDetection detection_rule(const Json& p, double lti_bandwidth_hz) {
-  SegmentDetection r{lti_bandwidth_hz};
-  r.mad_factor = optional_number(p, "mad_factor", "params").value_or(r.mad_factor);
-  r.min_fraction = optional_number(p, "min_fraction", "params").value_or(r.min_fraction);
-  r.merge_gap_s = optional_number(p, "merge_gap_s", "params").value_or(r.merge_gap_s);
-  r.frequency_fraction = optional_number(p, "frequency_fraction", "params").value_or(r.frequency_fraction);
-  r.smoothing_samples = static_cast<int>(optional_integer(p, "smoothing_samples", "params", 1, 1000).value_or(r.smoothing_samples));
-  return r;
 }
 
 /// Decimates a WVTF map to at most `max_columns` time columns (max |value| per block, sign kept).
@@ -146,20 +124,17 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
       ilc_job_schemas("q_bandwidth_search"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const auto [axis, ref] = axis_reference_ids(app, p);
+        const BandwidthSearchSpec spec = ilc_params::bandwidth_search().parse(p, "params");
         Json n = p;
-        n["start_hz"] = optional_number(p, "start_hz", "params").value_or(50.0);
-        n["step_hz"] = optional_number(p, "step_hz", "params").value_or(50.0);
-        const std::string excitation = optional_string(p, "excitation", "params").value_or("reference");
-        if (excitation != "reference" && excitation != "step") throw ApiError::bad_request("expected reference or step", "params.excitation");
-        n["excitation"] = excitation;
-        learning_spec(p, "params");
+        n["start_hz"] = spec.start_hz;
+        n["step_hz"] = spec.step_hz;
+        n["excitation"] = ilc_params::excitations().name(spec.excitation);
         return {n, axis};
       },
       [&app](JobContext& ctx) {
         const Json& p = ctx.params();
         const AxisAndReference ar = load_axis_and_reference(app, p.at("axis_id"), p.at("reference_id"));
-        BandwidthSearchSpec spec{p.at("start_hz"), p.at("step_hz"), optional_number(p, "max_hz", "params").value_or(0.0), learning_spec(p, "params"),
-                                 p.at("excitation") == "step" ? SearchExcitation::kStep : SearchExcitation::kReference};
+        const BandwidthSearchSpec spec = ilc_params::bandwidth_search().parse(p, "params");
         VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
         const BandwidthSearchResult r = core_call([&] {
           return q_bandwidth_search(*ar.axis.model, stage, ar.ref, spec, [&ctx](double f, const std::string& m) { return ctx.progress(f, m); });
@@ -170,7 +145,7 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
                            {"history", history_json(s.history)}, {"eq5_max_product", number_or_null(s.eq5_max_product)}});
         }
         JobOutput out{{{"max_convergent_hz", r.max_convergent_hz}, {"eq5_first_failure_hz", number_or_null(r.eq5_first_failure_hz)},
-                       {"excitation", to_string(spec.excitation)}, {"steps", steps}, {"plots", {"bandwidth_search"}}},
+                       {"excitation", ilc_params::excitations().name(spec.excitation)}, {"steps", steps}, {"plots", {"bandwidth_search"}}},
                       {}};
         if (r.best_error.length() > 0) out.signals.push_back({"best_error", r.best_error});
         return out;
@@ -178,10 +153,10 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
       [&app](const Json& p) {
         const JobShape shape = job_shape(app, p.at("axis_id"), p.at("reference_id"));
         const double T = app.axes.get(app.repo, p.at("axis_id"), app.limits).record.sample_time_s;
-        const double max_hz = optional_number(p, "max_hz", "params").value_or(0.0) > 0 ? p.at("max_hz").get<double>() : 0.5 / T;
-        const double steps = std::max(1.0, std::floor((max_hz - p.at("start_hz").get<double>()) / p.at("step_hz").get<double>()) + 1.0);
-        const LearningSpec learning = learning_spec(p, "params");
-        return trials_cost(shape, steps * learning.iterations, 3.0, "params.step_hz", learning.support);
+        const BandwidthSearchSpec spec = ilc_params::bandwidth_search().parse(p, "params");
+        const double max_hz = spec.max_hz > 0 ? spec.max_hz : 0.5 / T;
+        const double steps = std::max(1.0, std::floor((max_hz - spec.start_hz) / spec.step_hz) + 1.0);
+        return trials_cost(shape, steps * spec.learning.iterations, 3.0, "params.step_hz", spec.learning.support);
       }});
 
   runner.add_kind(JobKind{
@@ -192,8 +167,9 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         const std::int64_t id = require_integer(p, "trial_id", "params", 1, std::int64_t{1} << 62);
         const auto t = app.repo.get_trial(id, false);
         if (!t) throw ApiError::unprocessable("trial " + std::to_string(id) + " does not exist", "params.trial_id");
+        const ilc_params::WvtfParams w = ilc_params::wvtf().parse(p, "params");
         Json n = p;
-        n["window"] = optional_integer(p, "window", "params", 1, 4096).value_or(64);
+        n["window"] = w.window;
         n["lti_bandwidth_hz"] = require_positive_number(p, "lti_bandwidth_hz", "params");
         if (2 * n["window"].get<std::int64_t>() + 1 > t->length) throw ApiError::bad_request("2 N_W + 1 exceeds the trial length", "params.window");
         if (n["lti_bandwidth_hz"].get<double>() >= 0.5 / t->sample_time_s) throw ApiError::bad_request("must be below the Nyquist frequency", "params.lti_bandwidth_hz");
@@ -205,8 +181,10 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         if (!t) throw ApiError::not_found("trial " + std::to_string(p.at("trial_id").get<std::int64_t>()) + " was deleted");
         const Signal* e = find_signal(*t, "e");
         if (!e) throw ApiError::bad_request("the trial has no error signal", "params.trial_id");
-        const int window = p.at("window");
-        const auto segments = core_call([&] { return detect_alpha_segments(*e, window, detection_rule(p, p.at("lti_bandwidth_hz"))); });
+        ilc_params::WvtfParams w = ilc_params::wvtf().parse(p, "params");
+        w.detection.lti_bandwidth_hz = p.at("lti_bandwidth_hz");
+        const int window = w.window;
+        const auto segments = core_call([&] { return detect_alpha_segments(*e, window, w.detection); });
         JobOutput out{{{"alpha_segments", segments_json(segments)}, {"window", window}, {"rule", "see docs/algorithms.md (α-segment detection)"},
                        {"plots", {"wvtf"}}},
                       {{"error", *e}}};
@@ -240,24 +218,14 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
       ilc_job_schemas("ltv_q_tuning"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const auto [axis, ref] = axis_reference_ids(app, p);
-        learning_spec(p, "params");
+        ilc_params::ltv_q_tuning().parse(p, "params");
         return {p, axis};
       },
       [&app](JobContext& ctx) {
         const Json& p = ctx.params();
         const AxisAndReference ar = load_axis_and_reference(app, p.at("axis_id"), p.at("reference_id"));
-        LtvTuningSpec spec;
-        spec.learning = learning_spec(p, "params");
+        LtvTuningSpec spec = ilc_params::ltv_q_tuning().parse(p, "params");
         spec.search.learning = spec.learning;
-        spec.search.start_hz = optional_number(p, "start_hz", "params").value_or(50.0);
-        spec.search.step_hz = optional_number(p, "step_hz", "params").value_or(50.0);
-        if (auto b = optional_number(p, "lti_bandwidth_hz", "params")) spec.lti_bandwidth_hz = *b;
-        spec.wigner_window = static_cast<int>(optional_integer(p, "wigner_window", "params", 1, 4096).value_or(64));
-        if (p.contains("beta_fractions")) spec.beta_fractions = p["beta_fractions"].get<std::vector<double>>();
-        if (p.contains("alpha_factors")) spec.alpha_factors = p["alpha_factors"].get<std::vector<double>>();
-        if (p.contains("alpha_widths")) spec.alpha_widths = p["alpha_widths"].get<std::vector<int>>();
-        spec.smoothing_samples = static_cast<int>(optional_integer(p, "smoothing_samples", "params", 0, 10000).value_or(5));
-        spec.detection = detection_rule(p, 1.0);
         VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
         const LtvTuningResult r = core_call([&] {
           return ltv_q_tuning(*ar.axis.model, stage, ar.ref, spec, [&ctx](double f, const std::string& m) { return ctx.progress(f, m); });
@@ -300,13 +268,13 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
       },
       [&app](const Json& p) {
         const JobShape shape = job_shape(app, p.at("axis_id"), p.at("reference_id"));
-        const LearningSpec learning = learning_spec(p, "params");
+        const LtvTuningSpec spec = ilc_params::ltv_q_tuning().parse(p, "params");
+        const LearningSpec& learning = spec.learning;
         const double T = app.axes.get(app.repo, p.at("axis_id"), app.limits).record.sample_time_s;
         // The bandwidth search (unless Ω*_LTI is given), then the candidate profiles (β × α × widths).
-        const double steps = p.contains("lti_bandwidth_hz") ? 0.0 : std::floor(0.5 / T / optional_number(p, "step_hz", "params").value_or(50.0));
-        const auto count = [&](const char* key, double fallback) { return p.contains(key) ? static_cast<double>(p[key].size()) : fallback; };
-        const double candidates = count("beta_fractions", 3.0) * count("alpha_factors", 3.0) * count("alpha_widths", 3.0) + 2.0;
-        const double window = static_cast<double>(optional_integer(p, "wigner_window", "params", 1, 4096).value_or(64));
+        const double steps = spec.lti_bandwidth_hz ? 0.0 : std::floor(0.5 / T / spec.search.step_hz);
+        const double candidates = static_cast<double>(spec.beta_fractions.size() * spec.alpha_factors.size() * spec.alpha_widths.size()) + 2.0;
+        const double window = static_cast<double>(spec.wigner_window);
         const double M = std::exp2(std::ceil(std::log2(2.0 * window + 1.0)));
         JobCost map;
         map.bytes = 1.1 * 8.0 * M * shape.samples + 8.0 * 1500.0 * M;
@@ -322,15 +290,13 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
       ilc_job_schemas("noilc"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const auto [axis, ref] = axis_reference_ids(app, p);
+        const ilc_params::NoilcParams q = ilc_params::noilc().parse(p, "params");
         Json n = p;
-        n["iterations"] = optional_integer(p, "iterations", "params", 1, 1000).value_or(10);
-        n["we"] = optional_number(p, "we", "params").value_or(1.0);
+        n["iterations"] = q.iterations;
+        n["we"] = q.we;
         // wu absent: chosen when the job runs, within the axis's input range.
-        if (auto wu = optional_number(p, "wu", "params")) n["wu"] = *wu;
-        n["wdu"] = optional_number(p, "wdu", "params").value_or(0.0);
-        if (!(n["we"].get<double>() > 0)) throw ApiError::bad_request("must be > 0", "params.we");
-        if (n.contains("wu") && n["wu"].get<double>() < 0) throw ApiError::bad_request("must be >= 0", "params.wu");
-        if (n["wdu"].get<double>() < 0) throw ApiError::bad_request("must be >= 0", "params.wdu");
+        if (q.wu) n["wu"] = *q.wu;
+        n["wdu"] = q.wdu;
         return {n, axis};
       },
       [&app](JobContext& ctx) {
@@ -339,9 +305,10 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         // W_u: as given, or the smallest that keeps the feedforward within 80 % of the axis's
         // input range on the nominal model (core/ilc/noilc.h noilc_weights_within).
         const AxisModel& model = *ar.axis.model;
-        NoilcWeights weights{p.at("we").get<double>(), p.value("wu", 0.0), p.at("wdu").get<double>()};
+        const ilc_params::NoilcParams q = ilc_params::noilc().parse(p, "params");
+        NoilcWeights weights{q.we, q.wu.value_or(0.0), q.wdu};
         Json weights_json = {{"chosen_within_range", false}};
-        if (!p.contains("wu") && model.simulator.input_range && model.structure == FeedforwardStructure::kParallel) {
+        if (!q.wu && model.simulator.input_range && model.structure == FeedforwardStructure::kParallel) {
           const LoopSystems loops = core_call([&] { return loop_systems(model.plant, model.feedback); });
           Eigen::MatrixXd r = Eigen::MatrixXd::Zero(ar.ref.length(), model.plant.outputs());
           r.leftCols(ar.ref.position.channels()) = ar.ref.position.samples();
@@ -360,7 +327,7 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         weights_json["wu"] = weights.wu;
         weights_json["wdu"] = weights.wdu;
         const Json body = {{"stage", "sim"}, {"algorithm", "noilc"}, {"we", weights.we}, {"wu", weights.wu}, {"wdu", weights.wdu},
-                           {"gamma", p.value("gamma", 1.0)}, {"max_iterations", p.at("iterations")}, {"convergence_tolerance", 0.0}};
+                           {"gamma", q.gamma}, {"max_iterations", q.iterations}, {"convergence_tolerance", 0.0}};
         const Json parameters = normalize_ilc_parameters(body, *ar.axis.model, ar.ref.length());
         const int channels = ar.axis.model->structure == FeedforwardStructure::kParallel ? ar.axis.record.inputs : ar.axis.record.outputs;
         storage::NewIlcSession ns{ar.axis.record.id, ar.reference.id, "sim", "noilc", dump(parameters), "waiting_for_trial",
@@ -368,7 +335,7 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
         const storage::IlcSessionRecord rec = app.repo.create_ilc_session(ns);
         LoadedSession s = load_session(app, rec.id);
         VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
-        const int n = p.at("iterations");
+        const int n = q.iterations;
         Json max_u = Json::array(), saturated = Json::array();
         for (int i = 0; i < n && s.learner->status() == IlcStatus::kWaitingForTrial; ++i) {
           const TrialSignals t = stage.run({ar.ref.position, s.learner->feedforward(), std::nullopt});
@@ -388,7 +355,7 @@ void register_ilc_jobs(JobRunner& runner, App& app) {
       },
       [&app](const Json& p) {
         const JobShape shape = job_shape(app, p.at("axis_id"), p.at("reference_id"));
-        const double iterations = p.at("iterations").get<double>();
+        const double iterations = ilc_params::noilc().parse(p, "params").iterations;
         return trials_cost(shape, iterations, 3.0, "params.iterations") + noilc_cost(shape, iterations, "params.iterations");
       }});
 }
