@@ -18,7 +18,7 @@ PACKAGES=(
   postgresql libpqxx-dev  # the PostgreSQL backend, and the throwaway cluster of its tests
   clang libclang-rt-14-dev  # ./fftune.sh fuzz (libclang-rt-14-dev ships libFuzzer)
   python3 python3-pip python3-setuptools python3-wheel  # clients/python: its tests, and pip install offline
-  octave  # the controller export's .mat, loaded by GNU Octave in its test
+  octave  # GNU Octave: the controller export's .mat in its test, and the clients/matlab tests
 )
 
 log() { printf '[fftune] %s\n' "$*" >&2; }

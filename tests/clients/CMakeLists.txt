@@ -12,3 +12,17 @@ if(FFTUNE_SYSTEM_PYTHON3)
 else()
   message(STATUS "client tests skipped: /usr/bin/python3 missing (./fftune.sh test installs it)")
 endif()
+
+# MATLAB: clients/matlab/tests/run_tests.m under GNU Octave (octave, curl: fftune.sh PACKAGES) —
+# a daemon of its own, the lab-loop example and the refusals a rig script meets. It answers 77
+# (skipped) when FFTUNED is not set.
+find_program(FFTUNE_OCTAVE NAMES octave-cli octave)
+if(FFTUNE_OCTAVE)
+  add_test(NAME clients.matlab
+           COMMAND ${FFTUNE_OCTAVE} --no-gui --no-window-system --no-history --norc --quiet --eval "exit(run_tests())"
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/clients/matlab/tests)
+  set_tests_properties(clients.matlab PROPERTIES LABELS clients TIMEOUT 300 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "FFTUNED=$<TARGET_FILE:fftuned>")
+else()
+  message(STATUS "clients.matlab skipped: GNU Octave (octave-cli) missing (./fftune.sh test installs it)")
+endif()
