@@ -73,27 +73,10 @@ void signal_shape(const storage::NamedSignal& s, std::int64_t rows, int max_chan
   }
 }
 
-bool known_job_kind(const std::string& kind) {
-  try {
-    (void)ff_job_schemas(kind);
-    return true;
-  } catch (const std::out_of_range&) {
-  }
-  try {
-    (void)ilc_job_schemas(kind);
-    return true;
-  } catch (const std::out_of_range&) {
-  }
-  return false;
-}
+bool known_job_kind(const std::string& kind) { return find_job_schemas(kind).has_value(); }
 
 Json closed_params_schema(const std::string& kind) {
-  Json schema;
-  try {
-    schema = ff_job_schemas(kind).params;
-  } catch (const std::out_of_range&) {
-    schema = ilc_job_schemas(kind).params;
-  }
+  Json schema = job_schemas(kind).params;
   close_object_schemas(schema);
   return schema;
 }

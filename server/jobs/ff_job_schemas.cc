@@ -335,16 +335,11 @@ JobSchemas tuning_run() {
 
 }  // namespace
 
-JobSchemas ff_job_schemas(const std::string& kind) {
-  if (kind == "pipeline") return pipeline();
-  if (kind == "ff_fit") return ff_fit();
-  if (kind == "deltaf_search") return deltaf_search();
-  if (kind == "evaluate") return evaluate();
-  if (kind == "iv_tuning") return iv_tuning();
-  if (kind == "mdi_ilc") return mdi_ilc();
-  if (kind == "compare") return compare();
-  if (kind == "tuning_run") return tuning_run();
-  throw std::out_of_range("no schemas for job kind " + kind);
+const job_schemas_internal::SchemaTable& job_schemas_internal::ff_schema_table() {
+  static const job_schemas_internal::SchemaTable t{{"pipeline", pipeline}, {"ff_fit", ff_fit},       {"deltaf_search", deltaf_search},
+                                                   {"evaluate", evaluate}, {"iv_tuning", iv_tuning}, {"mdi_ilc", mdi_ilc},
+                                                   {"compare", compare},   {"tuning_run", tuning_run}};
+  return t;
 }
 
 }  // namespace fftune::server

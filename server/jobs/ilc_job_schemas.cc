@@ -172,13 +172,10 @@ JobSchemas noilc() {
 
 }  // namespace
 
-JobSchemas ilc_job_schemas(const std::string& kind) {
-  if (kind == "ilc_run") return ilc_run();
-  if (kind == "q_bandwidth_search") return q_bandwidth_search();
-  if (kind == "wvtf") return wvtf();
-  if (kind == "ltv_q_tuning") return ltv_q_tuning();
-  if (kind == "noilc") return noilc();
-  throw std::out_of_range("no schemas for job kind " + kind);
+const job_schemas_internal::SchemaTable& job_schemas_internal::ilc_schema_table() {
+  static const job_schemas_internal::SchemaTable t{
+      {"ilc_run", ilc_run}, {"q_bandwidth_search", q_bandwidth_search}, {"wvtf", wvtf}, {"ltv_q_tuning", ltv_q_tuning}, {"noilc", noilc}};
+  return t;
 }
 
 }  // namespace fftune::server

@@ -1,6 +1,8 @@
 #include "server/jobs/job_schemas.h"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "server/jobs/job_schemas_internal.h"
@@ -342,6 +344,19 @@ std::optional<UnknownField> first_unknown_field(const Json& value, const Json& s
     }
   }
   return std::nullopt;
+}
+
+std::optional<JobSchemas> find_job_schemas(std::string_view kind) {
+  for (const auto* table : {&job_schemas_internal::ff_schema_table(), &job_schemas_internal::ilc_schema_table()})
+    for (const auto& [name, build] : *table)
+      if (name == kind) return build();
+  return std::nullopt;
+}
+
+JobSchemas job_schemas(std::string_view kind) {
+  auto s = find_job_schemas(kind);
+  if (!s) throw std::out_of_range("no schemas for job kind " + std::string(kind));
+  return *std::move(s);
 }
 
 }  // namespace fftune::server

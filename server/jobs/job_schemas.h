@@ -34,13 +34,13 @@ struct JobSchemas {
   Json result;  ///< JSON Schema of the job's result (JobOutput::result)
 };
 
-/// The schemas of a feedforward kind (server/jobs/ff_jobs.cc): pipeline, ff_fit, deltaf_search,
-/// evaluate, iv_tuning, mdi_ilc, compare, tuning_run. @throws std::out_of_range for another name.
-JobSchemas ff_job_schemas(const std::string& kind);
+/// The schemas of the job kind `kind` (ff_job_schemas.cc: pipeline, ff_fit, deltaf_search,
+/// evaluate, iv_tuning, mdi_ilc, compare, tuning_run; ilc_job_schemas.cc: ilc_run,
+/// q_bandwidth_search, wvtf, ltv_q_tuning, noilc); empty for another name.
+std::optional<JobSchemas> find_job_schemas(std::string_view kind);
 
-/// The schemas of an ILC kind (server/jobs/ilc_jobs.cc): ilc_run, q_bandwidth_search, wvtf,
-/// ltv_q_tuning, noilc. @throws std::out_of_range for another name.
-JobSchemas ilc_job_schemas(const std::string& kind);
+/// As find_job_schemas. @throws std::out_of_range for a name that is no job kind.
+JobSchemas job_schemas(std::string_view kind);
 
 /// Sets "additionalProperties": false on every object schema within `schema` that lists
 /// "properties" and says nothing about additional ones (a map, such as coefficients by term,

@@ -5,6 +5,10 @@
 // "Schedule" with the other keys merged over it (JSON merge patch), so a use can change its
 // description or default.
 #include <string_view>
+#include <utility>
+#include <vector>
+
+#include "server/jobs/job_schemas.h"
 
 #include "server/json/json_util.h"
 
@@ -14,5 +18,11 @@ namespace fftune::server::job_schemas_internal {
 /// @throws std::out_of_range for an unknown name, nlohmann::json::parse_error for bad text —
 ///         both programming errors, met when the daemon registers its kinds.
 Json schema(std::string_view text);
+
+/// Kind name → the function that builds its schemas.
+using SchemaTable = std::vector<std::pair<std::string_view, JobSchemas (*)()>>;
+/// The feedforward kinds' (ff_job_schemas.cc) and the ILC kinds' (ilc_job_schemas.cc).
+const SchemaTable& ff_schema_table();
+const SchemaTable& ilc_schema_table();
 
 }  // namespace fftune::server::job_schemas_internal

@@ -21,7 +21,7 @@ JobKind compare_kind(App& app) {
   return JobKind{
       "compare",
       "seed 003 Tables 1–2: several feedforward methods on one schedule of references, RMS and max error per iteration",
-      ff_job_schemas("compare"),
+      job_schemas("compare"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const std::int64_t axis = require_axis(app, p);
         Json n = p;

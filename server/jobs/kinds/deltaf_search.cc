@@ -21,7 +21,7 @@ JobKind deltaf_kind(App& app) {
   return JobKind{
       "deltaf_search",
       "seed 000 sec. V-B, VII: exhaustive (d, m, n) search of ΔF(z) = z^d B/A fitted to a residual ILC signal; stable candidates ranked by output error",
-      ff_job_schemas("deltaf_search"),
+      job_schemas("deltaf_search"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         if (is_explicit_search(p)) {
           const ExplicitSearch e = explicit_search(p, app.limits);

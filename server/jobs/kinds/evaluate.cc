@@ -21,7 +21,7 @@ JobKind evaluate_kind(App& app) {
   return JobKind{
       "evaluate",
       "run a controller's feedforward on one or more references on the virtual stage; stores the trials and the evaluations",
-      ff_job_schemas("evaluate"),
+      job_schemas("evaluate"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const std::int64_t id = require_integer(p, "controller_id", "params", 1, kMaxId);
         const auto c = app.repo.get_controller(id);

@@ -21,7 +21,7 @@ JobKind ff_fit_kind(App& app) {
   return JobKind{
       "ff_fit",
       "seed 000 eq. 13–15: least squares of an ILC signal on the planned derivatives (QR), with standard errors and conditioning",
-      ff_job_schemas("ff_fit"),
+      job_schemas("ff_fit"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         Json n = normalize_target(app, p).params;
         terms_from(p, "terms", {});

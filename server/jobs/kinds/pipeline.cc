@@ -21,7 +21,7 @@ JobKind pipeline_kind(App& app) {
   return JobKind{
       "pipeline",
       "seed 000's whole procedure: learn ILC, fit acc/jerk/snap, learn the residual with it applied, search ΔF, evaluate",
-      ff_job_schemas("pipeline"),
+      job_schemas("pipeline"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const auto [axis_view, reference] = checked_axis_and_reference(app, p);
         const std::int64_t axis = axis_view.record.id;

@@ -23,7 +23,7 @@ JobKind tuning_kind(App& app, TuningMethod method) {
       mdi ? "mdi_ilc" : "iv_tuning",
       mdi ? "seed 003 Procedure 1: model-data integrated ILC (C_mb from the nominal model, FIR θ by instrumental variables), task by task"
           : "seed 001 Procedure 1: iterative feedforward tuning of the basis θ with bootstrapped instrumental variables, task by task",
-      ff_job_schemas(mdi ? "mdi_ilc" : "iv_tuning"),
+      job_schemas(mdi ? "mdi_ilc" : "iv_tuning"),
       [&app, mdi](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const std::int64_t axis = require_axis(app, p);
         Json n = p;

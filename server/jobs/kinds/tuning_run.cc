@@ -21,7 +21,7 @@ JobKind tuning_run_kind(App& app) {
   return JobKind{
       "tuning_run",
       "run a tuning session's tasks on the virtual stage (POST /tuning-sessions/{id}/run)",
-      ff_job_schemas("tuning_run"),
+      job_schemas("tuning_run"),
       [&app](const Json& p) -> std::pair<Json, std::optional<std::int64_t>> {
         const std::int64_t id = require_integer(p, "session_id", "params", 1, kMaxId);
         const auto s = app.repo.get_tuning_session(id);
