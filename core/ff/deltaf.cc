@@ -281,12 +281,6 @@ void summarize(DeltaFSearchResult& r, const DeltaFSearchSpec& spec, const Data& 
 
 }  // namespace
 
-std::string to_string(DeltaFInput input) { return input == DeltaFInput::kSnap ? "snap" : "acceleration"; }
-
-std::string to_string(UnstableCandidates policy) {
-  return policy == UnstableCandidates::kExclude ? "exclude" : "reflect_poles";
-}
-
 bool DeltaFCandidate::ranked() const { return !rank_deficient && std::isfinite(output_error_rms); }
 
 Signal DeltaFModel::apply(const Signal& x) const {

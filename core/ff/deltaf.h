@@ -28,7 +28,6 @@ namespace fftune {
 
 /// The derivative of the reference that drives ΔF (seed 000 sec. VII-A).
 enum class DeltaFInput { kSnap, kAcceleration };
-std::string to_string(DeltaFInput input);
 
 /// What to do with candidates whose A(z) has roots on or outside the unit circle.
 enum class UnstableCandidates {
@@ -38,7 +37,6 @@ enum class UnstableCandidates {
                   ///< VII-C in the style of ZMETC; ranked by the output error of the stabilized
                   ///< filter and marked `stabilized`
 };
-std::string to_string(UnstableCandidates policy);
 
 /// A fitted ΔF.
 struct DeltaFModel {

@@ -11,6 +11,7 @@
 #include "core/common/format.h"
 #include "core/lti/polynomial.h"
 #include "server/io/mat_file.h"
+#include "server/json/enum_names.h"
 
 namespace fftune::server::io {
 
@@ -408,7 +409,7 @@ std::string controller_mat_file(const FeedforwardController& c, const ExportInfo
     w.add_matrix("deltaf_b", d->b.transpose());
     w.add_matrix("deltaf_a", d->a.transpose());
     w.add_scalar("deltaf_d", d->d);
-    w.add_text("deltaf_input", to_string(d->input));
+    w.add_text("deltaf_input", std::string(names::deltaf_inputs().name(d->input)));
     w.add_text("deltaf_unit", comment_text(coefficient_unit(d->input == DeltaFInput::kSnap ? BasisTerm::kSnap : BasisTerm::kAcceleration,
                                                             info.input_unit, info.output_unit)));
   }

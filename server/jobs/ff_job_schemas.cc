@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "server/jobs/job_schemas.h"
+#include "server/jobs/ff_params.h"
 #include "server/jobs/job_schemas_internal.h"
 
 namespace fftune::server {
@@ -18,22 +19,15 @@ JobSchemas pipeline() {
       "reference_id": {"@": "Id", "description": "the training reference (of the axis)"},
       "evaluate_reference_ids": {"type": "array", "maxItems": 20, "items": {"@": "Id"}, "default": [],
                                  "description": "further references of the axis the controllers are evaluated on"},
-      "ilc_iterations": {"type": "integer", "minimum": 1, "maximum": 100, "default": 8, "description": "iterations of each learning phase"},
       "terms": {"@": "BasisTerms", "default": ["acceleration", "jerk", "snap"]},
       "input_kind": {"enum": ["snap", "acceleration"], "default": "snap", "description": "the planned derivative ΔF(z) filters"},
       "d": {"@": "Range", "default": [0, 15], "description": "range of the ΔF shift d (samples); |d| < N/4"},
       "m": {"@": "Range", "default": [0, 20], "description": "range of the order of B (0 … 60); n + m + 1 < N"},
       "n": {"@": "Range", "default": [0, 20], "description": "range of the order of A (0 … 60)"},
       "unstable": {"enum": ["exclude", "reflect"], "default": "exclude",
-                   "description": "unstable ΔF candidates: left out of the ranking, or ranked with their poles reflected into the unit circle"},
-      "pad_references": {"type": "boolean", "default": true,
-                         "description": "add the rest a reference that starts or ends moving lacks before learning (result padding); false: run on the references as given"},
-      "pole_margin": {"type": "number", "minimum": 0, "exclusiveMaximum": 1, "default": 0.001,
-                      "description": "a ΔF candidate counts as stable only with every pole within |z| <= 1 - pole_margin (0.001: a time constant of at most 1000 samples; 0: seed 000's search)"},
-      "deltaf_selection": {"enum": ["minimum", "first_flat"], "default": "minimum",
-                           "description": "the ΔF the controller uses: the smallest output error over every (d, m, n), or seed 000's rule — the smallest d where the best-per-d curve reaches within 10 % of its floor; both are reported"}
+                   "description": "unstable ΔF candidates: left out of the ranking, or ranked with their poles reflected into the unit circle"}
     }
-  })json"),
+  })json", ff_params::pipeline()),
           schema(R"json({
     "type": "object", "additionalProperties": false,
     "required": ["stages", "reference_ids", "basis", "coefficients", "deltaf", "deltaf_decision", "recommended", "recommendation_reason", "padding", "deltaf_selection",
@@ -192,10 +186,7 @@ constexpr std::string_view kTuningParams = R"json({
     "axis_id": {"@": "Id", "description": "a SISO axis with parallel feedforward"},
     "reference_id": {"@": "Id", "description": "one reference of the axis …"},
     "iterations": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 8, "description": "… for this many tasks"},
-    "schedule": {"@": "Schedule", "description": "or varying references: [{reference_id, iterations (default 8)}] (replaces reference_id and iterations)"},
-    "estimator": {"enum": ["instrumental_variable", "least_squares", "iv", "ls"], "default": "instrumental_variable",
-                  "description": "how θ is estimated from each task: bootstrapped instrumental variables (unbiased under noise), or least squares (iv, ls: short forms)"},
-    "u_limit": {"type": "number", "exclusiveMinimum": 0, "description": "the largest |u_ff| handed to the stage (input unit); default unlimited"}
+    "schedule": {"@": "Schedule", "description": "or varying references: [{reference_id, iterations (default 8)}] (replaces reference_id and iterations)"}
   }
 })json";
 
@@ -220,9 +211,9 @@ JobSchemas iv_tuning() {
   Json params = schema(kTuningParams);
   params["properties"].update(schema(R"json({
     "terms": {"@": "BasisTerms", "default": ["velocity", "acceleration", "jerk", "snap"],
-              "description": "basis terms (add position for a plant with a static gain)"},
-    "bootstrap_iterations": {"type": "integer", "minimum": 1, "maximum": 100, "default": 10, "description": "M of seed 001 Procedure 1"}
+              "description": "basis terms (add position for a plant with a static gain)"}
   })json"));
+  params["properties"].update(ff_params::tuning(TuningMethod::kIvBasis).properties());
   Json result = schema(kTuningResult);
   result["properties"]["terms"] = schema(R"json({"@": "BasisTerms", "description": "the basis terms θ belongs to, in its order"})json");
   result["properties"]["updates"] = schema(R"json({
@@ -248,14 +239,7 @@ JobSchemas iv_tuning() {
 
 JobSchemas mdi_ilc() {
   Json params = schema(kTuningParams);
-  params["properties"].update(schema(R"json({
-    "taps": {"type": "integer", "minimum": 1, "maximum": 64, "default": 4, "description": "FIR taps n"},
-    "we": {"type": "number", "exclusiveMinimum": 0, "default": 1, "description": "error weight"},
-    "wu": {"type": "number", "minimum": 0, "default": 0, "description": "input weight"},
-    "wdu": {"type": "number", "minimum": 0, "default": 0, "description": "input-change weight"},
-    "structure": {"enum": ["shifted", "literal"], "default": "shifted",
-                  "description": "literal: C_mb = A/(z^d B_s) with d = deg A − deg B_s (seed 003 eq. 16, 33) and taps z^-1 … z^-n (eq. 17); shifted: the same taps one sample earlier (d one less), the default: on feng-piezo the paper's IV estimator diverges with the literal form (docs/reproductions.md)"}
-  })json"));
+  params["properties"].update(ff_params::tuning(TuningMethod::kMdi).properties());
   return {params, schema(kTuningResult)};
 }
 
@@ -270,16 +254,9 @@ JobSchemas compare() {
                   "description": "zpetc, zmetc, nmpzitc: fixed model inverses; noilc (seed 003 Theorem 1) and ilc (seed 000 T_c⁻¹ u_fb) carry their learned signal across references (every reference then needs the same length); basis, iv, mdi: tuned by instrumental variables; basis_ls, mdi_ls: by least squares"},
       "schedule": {"@": "Schedule", "description": "[{reference_id, iterations (default 5)}]"},
       "reference_id": {"@": "Id", "description": "or one reference …"},
-      "iterations": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 5, "description": "… for this many iterations"},
-      "we": {"type": "number", "default": 1, "description": "NOILC error weight"},
-      "wu": {"type": "number", "default": 0, "description": "NOILC input weight"},
-      "wdu": {"type": "number", "default": 0, "description": "NOILC input-change weight"},
-      "taps": {"type": "integer", "minimum": 1, "maximum": 64, "default": 4, "description": "MDI FIR taps"},
-      "mdi_structure": {"enum": ["shifted", "literal"], "default": "shifted", "description": "MDI structure, as mdi_ilc's structure"},
-      "noilc_within_range": {"type": "boolean", "default": true,
-                             "description": "raise NOILC's wu to the smallest value (10^-12 … 1 × we ‖SP‖²∞) that keeps its feedforward within 80 % of the axis's input range on the nominal model (with wu = wdu = 0 the update inverts the trial's last samples without bound)"}
+      "iterations": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 5, "description": "… for this many iterations"}
     }
-  })json"),
+  })json", ff_params::compare()),
           schema(R"json({
     "type": "object", "required": ["methods", "iterations", "controller_ids", "plots"], "additionalProperties": false,
     "x-signals": [{"name": "error_{method}", "description": "each method's error in the last iteration"}],

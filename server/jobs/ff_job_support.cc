@@ -11,6 +11,7 @@
 #include "server/app/parallel_for.h"
 #include "server/jobs/job_support.h"
 #include "server/json/controller_json.h"
+#include "server/json/enum_names.h"
 #include "server/json/ilc_json.h"
 #include "server/json/trial_json.h"
 
@@ -41,33 +42,11 @@ DeltaFSearchSpec search_spec_from(const Json& p, int threads) {
   std::tie(s.d_min, s.d_max) = range_from(p, "d", {s.d_min, s.d_max});
   std::tie(s.m_min, s.m_max) = range_from(p, "m", {s.m_min, s.m_max});
   std::tie(s.n_min, s.n_max) = range_from(p, "n", {s.n_min, s.n_max});
-  const std::string unstable = optional_string(p, "unstable", "params").value_or("exclude");
-  if (unstable == "exclude") s.unstable = UnstableCandidates::kExclude;
-  else if (unstable == "reflect") s.unstable = UnstableCandidates::kReflectPoles;
-  else throw ApiError::bad_request("expected exclude or reflect", "params.unstable");
+  s.unstable = names::name_from(names::unstable_candidates(), p, "unstable", UnstableCandidates::kExclude);
   return s;
 }
 
-DeltaFInput input_kind_from(const Json& p) {
-  const std::string k = optional_string(p, "input_kind", "params").value_or("snap");
-  if (k == "snap") return DeltaFInput::kSnap;
-  if (k == "acceleration") return DeltaFInput::kAcceleration;
-  throw ApiError::bad_request("expected snap or acceleration", "params.input_kind");
-}
-
-BasisEstimator estimator_from(const Json& p) {
-  const std::string e = optional_string(p, "estimator", "params").value_or("instrumental_variable");
-  if (e == "instrumental_variable" || e == "iv") return BasisEstimator::kInstrumentalVariable;
-  if (e == "least_squares" || e == "ls") return BasisEstimator::kLeastSquares;
-  throw ApiError::bad_request("expected instrumental_variable or least_squares", "params.estimator");
-}
-
-MdiStructure mdi_structure_from(const Json& p, const std::string& field) {
-  const std::string v = optional_string(p, field, "params").value_or(to_string(MdiSettings{}.structure));
-  if (v == "literal") return MdiStructure::kLiteral;
-  if (v == "shifted") return MdiStructure::kShifted;
-  throw ApiError::bad_request("expected literal or shifted", "params." + field);
-}
+DeltaFInput input_kind_from(const Json& p) { return names::name_from(names::deltaf_inputs(), p, "input_kind", DeltaFInput::kSnap); }
 
 Json normalize_schedule(const Json& p, int default_iterations) {
   if (p.contains("schedule")) {

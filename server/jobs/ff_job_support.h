@@ -47,8 +47,6 @@ std::pair<int, int> range_from(const Json& p, const std::string& key, std::pair<
 /// The search of the job's params, run on the job's share of the cores.
 DeltaFSearchSpec search_spec_from(const Json& p, int threads = 1);
 DeltaFInput input_kind_from(const Json& p);
-BasisEstimator estimator_from(const Json& p);
-MdiStructure mdi_structure_from(const Json& p, const std::string& field);
 Json normalize_schedule(const Json& p, int default_iterations);
 LoadedSchedule load_schedule(App& app, std::int64_t axis_id, const Json& schedule);
 std::int64_t require_axis(App& app, const Json& p);

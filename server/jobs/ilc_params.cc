@@ -37,18 +37,13 @@ const ParamTable<SegmentDetection>& detection() {
   return t;
 }
 
-const NameTable<SearchExcitation>& excitations() {
-  static const NameTable<SearchExcitation> t{{SearchExcitation::kReference, "reference"}, {SearchExcitation::kStep, "step"}};
-  return t;
-}
-
 const ParamTable<BandwidthSearchSpec>& bandwidth_search() {
   static const ParamTable<BandwidthSearchSpec> t = [] {
     ParamTable<BandwidthSearchSpec> p;
     p.number("start_hz", &BandwidthSearchSpec::start_hz, above(0), std::nullopt, "the first Gaussian Q bandwidth (Hz)")
         .number("step_hz", &BandwidthSearchSpec::step_hz, above(0), std::nullopt, "the increment (Hz)")
         .number("max_hz", &BandwidthSearchSpec::max_hz, at_least(0), std::nullopt, "the last bandwidth tried (Hz); 0: the Nyquist frequency")
-        .choice("excitation", &BandwidthSearchSpec::excitation, excitations(),
+        .choice("excitation", &BandwidthSearchSpec::excitation, names::search_excitations(),
                 "what each step learns on: the reference, or (seed 002 sec. IV-B-2) a step of its range on every axis at a tenth of "
                 "its length, which excites all frequencies")
         .include(&BandwidthSearchSpec::learning, learning());

@@ -9,6 +9,7 @@
 #include "core/ilc/procedures.h"
 #include "core/ilc/wigner_ville.h"
 #include "server/jobs/param_table.h"
+#include "server/json/enum_names.h"
 
 namespace fftune::server::ilc_params {
 
@@ -16,7 +17,6 @@ namespace fftune::server::ilc_params {
 const ParamTable<LearningSpec>& learning();
 /// The α-segment detection rule of docs/algorithms.md (its lti_bandwidth_hz is the kind's).
 const ParamTable<SegmentDetection>& detection();
-const NameTable<SearchExcitation>& excitations();
 
 /// q_bandwidth_search: start, step, last bandwidth, excitation and the learning per step.
 const ParamTable<BandwidthSearchSpec>& bandwidth_search();

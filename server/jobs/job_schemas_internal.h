@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "server/jobs/job_schemas.h"
+#include "server/jobs/param_table.h"
 
 #include "server/json/json_util.h"
 
@@ -18,6 +19,14 @@ namespace fftune::server::job_schemas_internal {
 /// @throws std::out_of_range for an unknown name, nlohmann::json::parse_error for bad text —
 ///         both programming errors, met when the daemon registers its kinds.
 Json schema(std::string_view text);
+
+/// schema(text) with the fields of a typed params table merged into its properties.
+template <class P>
+Json schema(std::string_view text, const ParamTable<P>& table) {
+  Json s = schema(text);
+  s["properties"].update(table.properties());
+  return s;
+}
 
 /// Kind name → the function that builds its schemas.
 using SchemaTable = std::vector<std::pair<std::string_view, JobSchemas (*)()>>;

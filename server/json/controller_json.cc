@@ -1,5 +1,7 @@
 #include "server/json/controller_json.h"
 
+#include "server/json/enum_names.h"
+
 #include <limits>
 
 #include "core/common/error.h"
@@ -36,7 +38,7 @@ Json controller_definition_to_json(const FeedforwardController& c, const AxisMod
                   {"units", units}};
   }
   if (const auto& d = c.deltaf()) {
-    j["deltaf"] = {{"input", to_string(d->input)}, {"d", d->d}, {"m", d->m()}, {"n", d->n()}, {"b", vector_to_json(d->b)},
+    j["deltaf"] = {{"input", std::string(names::deltaf_inputs().name(d->input))}, {"d", d->d}, {"m", d->m()}, {"n", d->n()}, {"b", vector_to_json(d->b)},
                    {"a", vector_to_json(d->a)}, {"stabilized", d->stabilized}};
   }
   if (const auto& m = c.mdi_part()) {
@@ -79,7 +81,9 @@ FeedforwardController controller_from_record(const storage::ControllerRecord& re
       model.d = d.at("d");
       model.b = vector_of(d.at("b"));
       model.a = vector_of(d.at("a"));
-      model.input = d.at("input") == "snap" ? DeltaFInput::kSnap : DeltaFInput::kAcceleration;
+      const auto input = names::deltaf_inputs().find(d.at("input").get<std::string>());
+      if (!input) throw std::invalid_argument("the stored ΔF input \"" + d.at("input").get<std::string>() + "\" is not " + names::deltaf_inputs().joined());
+      model.input = *input;
       model.stabilized = d.value("stabilized", false);
       model.sample_time_s = T;
       return FeedforwardController::basis_deltaf(spec, theta, model);

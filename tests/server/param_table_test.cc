@@ -11,7 +11,9 @@
 #include <vector>
 
 #include "server/http/problem.h"
+#include "server/jobs/ff_params.h"
 #include "server/jobs/ilc_params.h"
+#include "server/json/enum_names.h"
 #include "tests/server/json_schema_check.h"
 
 namespace fftune::testing {
@@ -64,6 +66,12 @@ void check_table(const char* name, const server::ParamTable<P>& table) {
         table.write(parsed, back);
         if (v.is_number()) {
           EXPECT_DOUBLE_EQ(back[field].template get<double>(), v.template get<double>()) << name << "." << field;
+        } else if (s.contains("enum")) {
+          // A name is written in its canonical form (iv → instrumental_variable), which reads
+          // back as itself.
+          Json again = Json::object();
+          table.write(table.parse({{field, back[field]}}, "params"), again);
+          EXPECT_EQ(again[field], back[field]) << name << "." << field << " = " << v;
         } else {
           EXPECT_EQ(back[field], v) << name << "." << field;
         }
@@ -87,6 +95,50 @@ TEST(ParamTable, EveryIlcFieldParsesExactlyWhatItsSchemaAccepts) {
   check_table("wvtf", server::ilc_params::wvtf());
   check_table("ltv_q_tuning", server::ilc_params::ltv_q_tuning());
   check_table("noilc", server::ilc_params::noilc());
+}
+
+TEST(ParamTable, EveryFeedforwardFieldParsesExactlyWhatItsSchemaAccepts) {
+  check_table("iv_tuning", server::ff_params::tuning(TuningMethod::kIvBasis));
+  check_table("mdi_ilc", server::ff_params::tuning(TuningMethod::kMdi));
+  check_table("pipeline", server::ff_params::pipeline());
+  check_table("compare", server::ff_params::compare());
+}
+
+/// Every value of an enum has a name in its table that reads back as that value, and a name the
+/// table lacks (another case, a near miss, empty) reads as nothing.
+template <class E>
+void check_names(const server::NameTable<E>& t, std::initializer_list<E> values) {
+  for (E e : values) {
+    const std::string n(t.name(e));
+    EXPECT_FALSE(n.empty()) << "a value without a name";
+    EXPECT_EQ(t.find(n), e) << n;
+    std::string upper = n;
+    for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    EXPECT_FALSE(t.find(upper)) << upper;
+    EXPECT_FALSE(t.find(n + " ")) << n;
+  }
+  EXPECT_FALSE(t.find(""));
+}
+
+TEST(NameTable, EveryChoiceHasOneNameThatReadsBack) {
+  namespace n = server::names;
+  check_names(n::estimators(), {BasisEstimator::kInstrumentalVariable, BasisEstimator::kLeastSquares});
+  EXPECT_EQ(n::estimators().find("iv"), BasisEstimator::kInstrumentalVariable);
+  EXPECT_EQ(n::estimators().name(BasisEstimator::kLeastSquares), "least_squares") << "the long form is the one written";
+  check_names(n::mdi_structures(), {MdiStructure::kShifted, MdiStructure::kLiteral});
+  check_names(n::deltaf_selections(), {DeltaFSelection::kMinimum, DeltaFSelection::kFirstFlat});
+  check_names(n::deltaf_inputs(), {DeltaFInput::kSnap, DeltaFInput::kAcceleration});
+  check_names(n::unstable_candidates(), {UnstableCandidates::kExclude, UnstableCandidates::kReflectPoles});
+  EXPECT_EQ(n::unstable_candidates().name(UnstableCandidates::kReflectPoles), "reflect") << "the name the API accepts is the one it writes";
+  check_names(n::search_excitations(), {SearchExcitation::kReference, SearchExcitation::kStep});
+  EXPECT_EQ(n::deltaf_inputs().joined(), "snap or acceleration");
+  try {
+    (void)n::name_from(n::deltaf_inputs(), {{"input_kind", "jerk"}}, "input_kind", DeltaFInput::kSnap);
+    ADD_FAILURE() << "jerk accepted";
+  } catch (const ApiError& e) {
+    EXPECT_EQ(e.field(), "params.input_kind");
+    EXPECT_NE(e.detail().find("snap or acceleration"), std::string::npos) << e.detail();
+  }
 }
 
 TEST(ParamTable, DefaultsAreTheCoreSpecs) {

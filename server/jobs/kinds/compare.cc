@@ -1,5 +1,7 @@
 #include "server/jobs/kinds/ff_kinds.h"
 
+#include "server/jobs/ff_params.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -34,8 +36,7 @@ JobKind compare_kind(App& app) {
           if (!p["methods"][i].is_string()) throw ApiError::bad_request("must be a method name", "params.methods[" + std::to_string(i) + "]");
         const auto methods = p["methods"].get<std::vector<std::string>>();
         core_call([&] { validate_methods(methods); });
-        optional_bool(p, "noilc_within_range", "params");
-        mdi_structure_from(p, "mdi_structure");
+        ff_params::compare().parse(p, "params");
         const bool carries = std::find(methods.begin(), methods.end(), "noilc") != methods.end() ||
                              std::find(methods.begin(), methods.end(), "ilc") != methods.end();
         if (carries)
@@ -51,13 +52,8 @@ JobKind compare_kind(App& app) {
         const Json& p = ctx.params();
         const LoadedSchedule s = load_schedule(app, p.at("axis_id"), p.at("schedule"));
         const AxisView& axis = s.references.front().axis;
-        CompareSpec spec;
+        CompareSpec spec = ff_params::compare().parse(p, "params");
         spec.methods = p.at("methods").get<std::vector<std::string>>();
-        spec.noilc = NoilcWeights{optional_number(p, "we", "params").value_or(1.0), optional_number(p, "wu", "params").value_or(0.0),
-                                  optional_number(p, "wdu", "params").value_or(0.0)};
-        spec.mdi_taps = static_cast<int>(optional_integer(p, "taps", "params", 1, 64).value_or(4));
-        spec.mdi_structure = mdi_structure_from(p, "mdi_structure");
-        spec.noilc_within_range = optional_bool(p, "noilc_within_range", "params").value_or(true);
         VirtualStage stage = job_stage(*axis.model, ctx.job().id);
         const CompareResult r = core_call([&] { return compare_methods(*axis.model, stage, s.entries(), spec, progress_of(ctx)); });
         Json iterations = Json::array();

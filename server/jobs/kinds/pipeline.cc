@@ -1,5 +1,7 @@
 #include "server/jobs/kinds/ff_kinds.h"
 
+#include "server/jobs/ff_params.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -26,8 +28,9 @@ JobKind pipeline_kind(App& app) {
         const auto [axis_view, reference] = checked_axis_and_reference(app, p);
         const std::int64_t axis = axis_view.record.id;
         require_siso_parallel(axis_view, false);
+        const PipelineSpec spec = ff_params::pipeline().parse(p, "params");
         Json n = p;
-        n["ilc_iterations"] = optional_integer(p, "ilc_iterations", "params", 1, 100).value_or(8);
+        n["ilc_iterations"] = spec.ilc.max_iterations;
         Json others = Json::array();
         if (p.contains("evaluate_reference_ids")) {
           if (!p["evaluate_reference_ids"].is_array() || p["evaluate_reference_ids"].size() > 20)
@@ -40,14 +43,10 @@ JobKind pipeline_kind(App& app) {
           }
         }
         n["evaluate_reference_ids"] = others;
-        const double margin = optional_number(p, "pole_margin", "params").value_or(kDeltaFPoleMargin);
-        if (!(margin >= 0.0 && margin < 1.0)) throw ApiError::bad_request("must be in [0, 1)", "params.pole_margin");
-        n["pole_margin"] = margin;
-        n["pad_references"] = optional_bool(p, "pad_references", "params").value_or(true);
+        n["pole_margin"] = spec.search.pole_margin;
+        n["pad_references"] = spec.pad_references;
         terms_from(p, "terms", {});
         input_kind_from(p);
-        if (const auto sel = optional_string(p, "deltaf_selection", "params"); sel && *sel != "minimum" && *sel != "first_flat")
-          throw ApiError::bad_request("expected minimum or first_flat", "params.deltaf_selection");
         core_call([&] { validate(search_spec_from(p), reference.length); });
         return {n, axis};
       },
@@ -62,16 +61,13 @@ JobKind pipeline_kind(App& app) {
           others.push_back(other_ar.back().ref);
           ref_ids.push_back(id.get<std::int64_t>());
         }
-        PipelineSpec spec;
-        spec.ilc.max_iterations = p.at("ilc_iterations");
+        PipelineSpec spec = ff_params::pipeline().parse(p, "params");
+        const double pole_margin = spec.search.pole_margin;
         spec.basis.terms = terms_from(p, "terms", spec.basis.terms);
         spec.deltaf_input = input_kind_from(p);
         spec.search = search_spec_from(p, app.compute_threads);
         spec.search.keep_going = [&ctx] { return ctx.keep_going(); };
-        spec.search.pole_margin = p.at("pole_margin");
-        spec.pad_references = p.at("pad_references").get<bool>();
-        spec.deltaf_selection = optional_string(p, "deltaf_selection", "params").value_or("minimum") == "first_flat" ? DeltaFSelection::kFirstFlat
-                                                                                                         : DeltaFSelection::kMinimum;
+        spec.search.pole_margin = pole_margin;
         VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
         const PipelineResult r = core_call([&] { return run_pipeline(*ar.axis.model, stage, ar.ref, others, spec, progress_of(ctx)); });
 
@@ -123,7 +119,7 @@ JobKind pipeline_kind(App& app) {
                         {"lead_in_needed", r.padding.lead_in_needed},
                         {"dwell_needed", r.padding.dwell_needed},
                         {"reason", r.padding.reason}}},
-                      {"deltaf_selection", to_string(spec.deltaf_selection)},
+                      {"deltaf_selection", names::deltaf_selections().name(spec.deltaf_selection)},
                       {"deltaf_first_flat", r.first_flat ? candidate_json(*r.first_flat) : Json(nullptr)},
                       {"deltaf_selected", r.selected ? candidate_json(*r.selected) : Json(nullptr)},
                       {"ilc_history", ilc_history_json(r.ilc_history)},

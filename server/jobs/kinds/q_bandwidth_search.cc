@@ -33,7 +33,7 @@ JobKind q_bandwidth_search_kind(App& app) {
         Json n = p;
         n["start_hz"] = spec.start_hz;
         n["step_hz"] = spec.step_hz;
-        n["excitation"] = ilc_params::excitations().name(spec.excitation);
+        n["excitation"] = names::search_excitations().name(spec.excitation);
         return {n, axis};
       },
       [&app](JobContext& ctx) {
@@ -50,7 +50,7 @@ JobKind q_bandwidth_search_kind(App& app) {
                            {"history", history_json(s.history)}, {"eq5_max_product", number_or_null(s.eq5_max_product)}});
         }
         JobOutput out{{{"max_convergent_hz", r.max_convergent_hz}, {"eq5_first_failure_hz", number_or_null(r.eq5_first_failure_hz)},
-                       {"excitation", ilc_params::excitations().name(spec.excitation)}, {"steps", steps}, {"plots", {"bandwidth_search"}}},
+                       {"excitation", names::search_excitations().name(spec.excitation)}, {"steps", steps}, {"plots", {"bandwidth_search"}}},
                       {}};
         if (r.best_error.length() > 0) out.signals.push_back({"best_error", r.best_error});
         return out;

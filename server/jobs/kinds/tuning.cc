@@ -1,5 +1,7 @@
 #include "server/jobs/kinds/ff_kinds.h"
 
+#include "server/jobs/ff_params.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -32,32 +34,20 @@ JobKind tuning_kind(App& app, TuningMethod method) {
         n.erase("iterations");
         const LoadedSchedule s = load_schedule(app, axis, n["schedule"]);
         require_siso_parallel(s.references.front().axis, true);
-        estimator_from(p);
-        if (mdi) {
-          MdiSettings m{static_cast<int>(optional_integer(p, "taps", "params", 1, 64).value_or(4)), optional_number(p, "we", "params").value_or(1.0),
-                        optional_number(p, "wu", "params").value_or(0.0), optional_number(p, "wdu", "params").value_or(0.0)};
-          core_call([&] { validate(m); });
-          mdi_structure_from(p, "structure");
-        } else {
-          terms_from(p, "terms", {});
-          optional_integer(p, "bootstrap_iterations", "params", 1, 100);
-        }
-        if (auto u = optional_number(p, "u_limit", "params"); u && !(*u > 0)) throw ApiError::bad_request("must be > 0", "params.u_limit");
+        const TuningSpec spec = ff_params::tuning(mdi ? TuningMethod::kMdi : TuningMethod::kIvBasis).parse(p, "params");
+        if (mdi) core_call([&] { validate(spec.mdi); });
+        else terms_from(p, "terms", {});
         return {n, axis};
       },
       [&app, method, mdi](JobContext& ctx) {
         const Json& p = ctx.params();
         const LoadedSchedule s = load_schedule(app, p.at("axis_id"), p.at("schedule"));
         const AxisView& axis = s.references.front().axis;
-        TuningSpec spec;
-        spec.method = method;
-        spec.iv.estimator = spec.mdi.estimator = estimator_from(p);
+        TuningSpec spec = ff_params::tuning(method).parse(p, "params");
+        // One estimator for the run, whichever settings the method's table filled.
+        if (mdi) spec.iv.estimator = spec.mdi.estimator;
+        else spec.mdi.estimator = spec.iv.estimator;
         spec.iv.terms = terms_from(p, "terms", spec.iv.terms);
-        spec.iv.bootstrap_iterations = static_cast<int>(optional_integer(p, "bootstrap_iterations", "params", 1, 100).value_or(10));
-        spec.mdi = MdiSettings{static_cast<int>(optional_integer(p, "taps", "params", 1, 64).value_or(4)), optional_number(p, "we", "params").value_or(1.0),
-                               optional_number(p, "wu", "params").value_or(0.0), optional_number(p, "wdu", "params").value_or(0.0),
-                               spec.mdi.estimator, mdi_structure_from(p, "structure")};
-        spec.u_limit = optional_number(p, "u_limit", "params").value_or(1e300);
         VirtualStage stage = job_stage(*axis.model, ctx.job().id);
         IterativeTuner tuner = core_call([&] { return IterativeTuner(*axis.model, spec); });
         const TuningOutcome outcome = core_call([&] { return run_tuning(tuner, stage, s.entries(), progress_of(ctx)); });
@@ -73,7 +63,7 @@ JobKind tuning_kind(App& app, TuningMethod method) {
         const AxisAndReference& last = s.references.back();
         const TrialSignals t = run_controller(c, stage, last.ref);
         const ErrorMetrics m = error_metrics(t.e);
-        Json prov = {{"schedule", p.at("schedule")}, {"estimator", to_string(spec.iv.estimator)}};
+        Json prov = {{"schedule", p.at("schedule")}, {"estimator", names::estimators().name(spec.iv.estimator)}};
         const std::int64_t id = store_controller(app, ctx, c, axis, std::string(mdi ? "MDI-ILC" : "IV basis") + " (job " + std::to_string(ctx.job().id) + ")",
                                                  prov, std::nullopt);
         store_evaluation(app, ctx, id, last.reference.id, t.e, std::nullopt);
@@ -104,7 +94,7 @@ JobKind tuning_kind(App& app, TuningMethod method) {
         double tasks = 0.0;
         const JobShape shape = schedule_shape(app, p.at("axis_id"), p.at("schedule"), tasks);
         // The instruments, regressors and their bootstrap copies: 4 columns per parameter of θ.
-        const double theta = mdi ? static_cast<double>(optional_integer(p, "taps", "params", 1, 64).value_or(4))
+        const double theta = mdi ? static_cast<double>(ff_params::tuning(TuningMethod::kMdi).parse(p, "params").mdi.taps)
                                  : static_cast<double>(p.contains("terms") ? p["terms"].size() : 4);
         JobCost estimator;
         estimator.bytes = 8.0 * shape.samples * 4.0 * theta;

@@ -352,7 +352,7 @@ TEST(DeltaFTest, FastSearchEqualsTheIndependentOracleOnTheDaiResidual) {
   spec.m_max = 6;
   spec.n_max = 6;
   for (UnstableCandidates policy : {UnstableCandidates::kExclude, UnstableCandidates::kReflectPoles}) {
-    SCOPED_TRACE(to_string(policy));
+    SCOPED_TRACE(policy == UnstableCandidates::kExclude ? "exclude" : "reflect poles");
     spec.unstable = policy;
     const DeltaFSearchResult fast = search_deltaf(p.residual, p.one.snap, DeltaFInput::kSnap, spec);
     const DeltaFSearchResult slow = search_deltaf_independent(p.residual, p.one.snap, DeltaFInput::kSnap, spec);
@@ -815,13 +815,6 @@ TEST(DeltaFTest, FrequencyResponseIsTheSteadyStateResponseToASinusoid) {
     EXPECT_NEAR(std::abs(H(i)), std::abs(H0(i)), 1e-12);
     EXPECT_LT(std::abs(H(i) - H0(i) * std::polar(1.0, 2.0 * M_PI * f(i) * T * 3.0)), 1e-12);
   }
-}
-
-TEST(DeltaFTest, NamesOfTheEnums) {
-  EXPECT_EQ(to_string(DeltaFInput::kSnap), "snap");
-  EXPECT_EQ(to_string(DeltaFInput::kAcceleration), "acceleration");
-  EXPECT_EQ(to_string(UnstableCandidates::kExclude), "exclude");
-  EXPECT_EQ(to_string(UnstableCandidates::kReflectPoles), "reflect_poles");
 }
 
 }  // namespace
