@@ -1,5 +1,7 @@
 #include "server/app/ilc_service.h"
 
+#include "server/json/enum_names.h"
+
 #include "core/common/error.h"
 #include "server/http/problem.h"
 #include "server/json/ilc_json.h"
@@ -74,10 +76,10 @@ std::int64_t learn_from_trial(App& app, LoadedSession& s, const TrialSignals& si
   storage::IlcStep step;
   step.expected_iteration = iteration;
   step.metrics_json = dump(ilc_iteration_metrics(s.learner->history().back()));
-  step.status = to_string(s.learner->status());
+  step.status = std::string(names::ilc_statuses().name(s.learner->status()));
   step.status_reason = s.learner->status_reason();
   if (!may_converge && s.learner->status() == IlcStatus::kConverged) {
-    step.status = to_string(IlcStatus::kWaitingForTrial);
+    step.status = std::string(names::ilc_statuses().name(IlcStatus::kWaitingForTrial));
     step.status_reason = "not declared converged: the trial's applied feedforward differed from the one issued (accept_mismatch)";
   }
   // After a divergence the learner kept the last safe signal: that one is stored as the next.

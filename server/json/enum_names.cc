@@ -35,4 +35,18 @@ const NameTable<SearchExcitation>& search_excitations() {
   return t;
 }
 
+const NameTable<IlcStatus>& ilc_statuses() {
+  static const NameTable<IlcStatus> t{{IlcStatus::kWaitingForTrial, "waiting_for_trial"},
+                                      {IlcStatus::kConverged, "converged"},
+                                      {IlcStatus::kDiverged, "diverged"},
+                                      {IlcStatus::kStopped, "stopped"}};
+  return t;
+}
+
+const NameTable<IlcAlgorithm>& ilc_algorithms() {
+  static const NameTable<IlcAlgorithm> t{
+      {IlcAlgorithm::kModelInversion, "model_inversion"}, {IlcAlgorithm::kTcInversion, "tc_inversion"}, {IlcAlgorithm::kNoilc, "noilc"}};
+  return t;
+}
+
 }  // namespace fftune::server::names

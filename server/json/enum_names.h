@@ -7,6 +7,7 @@
 #include "core/ff/iv_tuning.h"
 #include "core/ff/mdi.h"
 #include "core/ff/procedures.h"
+#include "core/ilc/learner.h"
 #include "core/ilc/procedures.h"
 #include "server/http/problem.h"
 #include "server/json/json_util.h"
@@ -26,6 +27,12 @@ const NameTable<DeltaFInput>& deltaf_inputs();
 const NameTable<UnstableCandidates>& unstable_candidates();
 /// reference, step.
 const NameTable<SearchExcitation>& search_excitations();
+
+/// waiting_for_trial, converged, diverged, stopped: what a learner is. A stored session may also
+/// be "running" (a job is learning on it): ilc_json.h ilc_status_from_string says what that is.
+const NameTable<IlcStatus>& ilc_statuses();
+/// model_inversion, tc_inversion, noilc.
+const NameTable<IlcAlgorithm>& ilc_algorithms();
 
 /// The enum value the optional string field `key` of `object` names, `fallback` when it is absent.
 /// @throws ApiError 400 naming "path.key" (not a string, or not a name of `table`).

@@ -1,5 +1,7 @@
 #include "server/json/ilc_json.h"
 
+#include "server/json/enum_names.h"
+
 #include <cmath>
 
 #include "core/common/error.h"
@@ -82,10 +84,11 @@ auto core(F&& f, const std::string& prefix) -> decltype(f()) {
 }  // namespace
 
 IlcStatus ilc_status_from_string(const std::string& s) {
-  if (s == "converged") return IlcStatus::kConverged;
-  if (s == "diverged") return IlcStatus::kDiverged;
-  if (s == "stopped") return IlcStatus::kStopped;
-  return IlcStatus::kWaitingForTrial;  // "waiting_for_trial" and "running"
+  // "running": a job was learning on it when the daemon stopped; the learner waits for a trial
+  // again (ilc_run resumes it from its until_iteration).
+  if (s == "running") return IlcStatus::kWaitingForTrial;
+  if (const auto status = names::ilc_statuses().find(s)) return *status;
+  throw std::invalid_argument("the stored ILC session status \"" + s + "\" is not running, " + names::ilc_statuses().joined());
 }
 
 Json normalize_ilc_parameters(const Json& body, const AxisModel& axis, Eigen::Index N) {
@@ -104,9 +107,8 @@ Json normalize_ilc_parameters(const Json& body, const AxisModel& axis, Eigen::In
   if (p["stage"] != "sim" && p["stage"] != "lab") throw ApiError::bad_request("must be sim or lab", "stage");
   const bool siso_parallel = axis.plant.is_siso() && axis.structure == FeedforwardStructure::kParallel;
   p["algorithm"] = optional_string(body, "algorithm", "", 20).value_or(siso_parallel ? "tc_inversion" : "model_inversion");
-  if (p["algorithm"] != "tc_inversion" && p["algorithm"] != "model_inversion" && p["algorithm"] != "noilc") {
-    throw ApiError::bad_request("must be tc_inversion, model_inversion or noilc", "algorithm");
-  }
+  if (!names::ilc_algorithms().find(p["algorithm"].get<std::string>()))
+    throw ApiError::bad_request("must be " + names::ilc_algorithms().joined(), "algorithm");
   p["gamma"] = optional_number(body, "gamma", "").value_or(1.0);
   p["q"] = normalize_q(body.contains("q") ? body["q"] : Json(), T, N);
   p["max_iterations"] = optional_integer(body, "max_iterations", "", 1, 10000).value_or(10);
@@ -136,9 +138,9 @@ Json normalize_ilc_parameters(const Json& body, const AxisModel& axis, Eigen::In
 IlcSettings ilc_settings_from_json(const Json& p, double T, Eigen::Index N) {
   IlcSettings s;
   const std::string algorithm = p.at("algorithm");
-  s.algorithm = algorithm == "tc_inversion" ? IlcAlgorithm::kTcInversion
-                : algorithm == "noilc"      ? IlcAlgorithm::kNoilc
-                                            : IlcAlgorithm::kModelInversion;
+  const auto a = names::ilc_algorithms().find(algorithm);
+  if (!a) throw std::invalid_argument("the stored ILC algorithm \"" + algorithm + "\" is not " + names::ilc_algorithms().joined());
+  s.algorithm = *a;
   s.gamma = p.at("gamma");
   s.q = core([&] { return q_from_json(p.at("q"), T, N); }, "q.");
   s.max_iterations = p.at("max_iterations");

@@ -14,6 +14,7 @@
 #include "server/jobs/ff_params.h"
 #include "server/jobs/ilc_params.h"
 #include "server/json/enum_names.h"
+#include "server/json/ilc_json.h"
 #include "tests/server/json_schema_check.h"
 
 namespace fftune::testing {
@@ -131,6 +132,8 @@ TEST(NameTable, EveryChoiceHasOneNameThatReadsBack) {
   check_names(n::unstable_candidates(), {UnstableCandidates::kExclude, UnstableCandidates::kReflectPoles});
   EXPECT_EQ(n::unstable_candidates().name(UnstableCandidates::kReflectPoles), "reflect") << "the name the API accepts is the one it writes";
   check_names(n::search_excitations(), {SearchExcitation::kReference, SearchExcitation::kStep});
+  check_names(n::ilc_statuses(), {IlcStatus::kWaitingForTrial, IlcStatus::kConverged, IlcStatus::kDiverged, IlcStatus::kStopped});
+  check_names(n::ilc_algorithms(), {IlcAlgorithm::kModelInversion, IlcAlgorithm::kTcInversion, IlcAlgorithm::kNoilc});
   EXPECT_EQ(n::deltaf_inputs().joined(), "snap or acceleration");
   try {
     (void)n::name_from(n::deltaf_inputs(), {{"input_kind", "jerk"}}, "input_kind", DeltaFInput::kSnap);
@@ -139,6 +142,15 @@ TEST(NameTable, EveryChoiceHasOneNameThatReadsBack) {
     EXPECT_EQ(e.field(), "params.input_kind");
     EXPECT_NE(e.detail().find("snap or acceleration"), std::string::npos) << e.detail();
   }
+}
+
+TEST(NameTable, AnUnknownStoredIlcStatusIsAnErrorNotADefault) {
+  // It read back as waiting_for_trial before, so a session stored by a newer fftuned (or edited
+  // by hand) took trials again.
+  EXPECT_EQ(server::ilc_status_from_string("converged"), IlcStatus::kConverged);
+  EXPECT_EQ(server::ilc_status_from_string("running"), IlcStatus::kWaitingForTrial);
+  EXPECT_THROW(server::ilc_status_from_string("paused"), std::invalid_argument);
+  EXPECT_THROW(server::ilc_status_from_string("Converged"), std::invalid_argument);
 }
 
 TEST(ParamTable, DefaultsAreTheCoreSpecs) {

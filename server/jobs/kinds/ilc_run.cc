@@ -1,5 +1,7 @@
 #include "server/jobs/kinds/ilc_kinds.h"
 
+#include "server/json/enum_names.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -59,15 +61,15 @@ JobKind ilc_run_kind(App& app) {
           }
         } catch (const Cancelled&) {
           if (!ctx.stopping()) {
-            app.repo.set_ilc_session_status(id, to_string(s.learner->status()), s.learner->status_reason());
+            app.repo.set_ilc_session_status(id, std::string(names::ilc_statuses().name(s.learner->status())), s.learner->status_reason());
           }
           throw;
         }
         // A session that is still waiting stays waiting (more runs or uploads may follow).
-        app.repo.set_ilc_session_status(id, to_string(s.learner->status()), s.learner->status_reason());
+        app.repo.set_ilc_session_status(id, std::string(names::ilc_statuses().name(s.learner->status())), s.learner->status_reason());
         Json history = Json::array();
         for (const auto& h : s.learner->history()) history.push_back({{"iteration", h.iteration}, {"rms", per_axis(h.rms)}, {"max", per_axis(h.max_abs)}});
-        return JobOutput{{{"session_id", id}, {"status", to_string(s.learner->status())}, {"iteration", s.learner->iteration()}, {"history", history}}, {}};
+        return JobOutput{{{"session_id", id}, {"status", std::string(names::ilc_statuses().name(s.learner->status()))}, {"iteration", s.learner->iteration()}, {"history", history}}, {}};
       },
       [&app](const Json& p) {
         const auto session = app.repo.get_ilc_session(p.at("session_id"));

@@ -1,5 +1,7 @@
 #include "server/jobs/kinds/ilc_kinds.h"
 
+#include "server/json/enum_names.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -88,7 +90,7 @@ JobKind noilc_kind(App& app) {
         }
         Json history = Json::array();
         for (const auto& h : s.learner->history()) history.push_back({{"iteration", h.iteration}, {"rms", per_axis(h.rms)}, {"max", per_axis(h.max_abs)}});
-        return JobOutput{{{"session_id", rec.id}, {"history", history}, {"status", to_string(s.learner->status())}, {"weights", weights_json},
+        return JobOutput{{{"session_id", rec.id}, {"history", history}, {"status", std::string(names::ilc_statuses().name(s.learner->status()))}, {"weights", weights_json},
                           {"max_u", max_u}, {"saturated_samples", saturated}},
                          {}};
       },
