@@ -86,8 +86,8 @@ void register_ilc_api(Router& router, App& app) {
   });
 
   router.get("/api/v1/ilc-sessions/{id}/feedforward", "the feedforward to apply in the next trial (JSON or CSV)", [&app](const Request& req) {
-    const LoadedSession s = load_session(app, req.path_id("id"));
-    const Signal u = s.learner->feedforward();
+    const StoredSession s = stored_session(app, req.path_id("id"));
+    const Signal& u = s.feedforward;
     const IssuedFeedforward issued = issued_ilc(s.record.id, s.record.iteration, u);
     if (req.accepts("text/csv")) {
       Response r = Response::text(200, "text/csv", feedforward_csv(u));

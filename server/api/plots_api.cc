@@ -38,17 +38,17 @@ Signal error_of(const storage::TrialRecord& t) {
 Response session_plot(App& app, const Request& req) {
   const std::int64_t id = req.path_id("id");
   const std::string name = req.path_params.at("name");
-  const LoadedSession s = load_session(app, id);
+  const StoredSession s = stored_session(app, id);
   const auto iterations = app.repo.list_ilc_iterations(id);
   const std::string title = "ILC session " + std::to_string(id) + " on " + s.axis.record.name;
   const std::string unit = s.axis.model->output_unit;
   if (name == "convergence.png") {
-    return figure_response(req, figures::convergence_figure(s.learner->history(), unit, title + ": convergence", size_of(req, 1000, 500)));
+    return figure_response(req, figures::convergence_figure(s.history, unit, title + ": convergence", size_of(req, 1000, 500)));
   }
   if (name == "feedforward.png") {
-    return figure_response(req, figures::feedforward_figure(s.learner->learned(), s.axis.model->input_unit,
+    return figure_response(req, figures::feedforward_figure(s.learned, s.axis.model->input_unit,
                                            title + ": learned feedforward, iteration " + std::to_string(s.record.iteration),
-                                           size_of(req, 1000, 300 * std::max(1, s.learner->feedforward_channels()))));
+                                           size_of(req, 1000, 300 * std::max(1, static_cast<int>(s.learned.channels())))));
   }
   if (name == "errors.png" || name == "contour.png") {
     if (iterations.empty()) throw ApiError::not_found("the session has no trial yet");
@@ -62,7 +62,9 @@ Response session_plot(App& app, const Request& req) {
                                                 title + ": first and last iteration", size_of(req, 1000, 300 * s.axis.record.outputs)));
     }
     if (s.axis.record.outputs < 2) throw ApiError::not_found("contour.png needs an axis with two or more outputs");
-    const Reference ref = reference_from_record(s.reference);
+    const auto reference = app.repo.get_reference(s.record.reference_id, true);
+    if (!reference) throw ApiError::not_found("reference " + std::to_string(s.record.reference_id) + " of the session is gone");
+    const Reference ref = reference_from_record(*reference);
     return figure_response(req, figures::contour_figure(Signal(Eigen::MatrixXd(ref.position.samples().leftCols(2)), ref.sample_time_s()),
                                        {{first_label, "feedback", output_of(*first)}, {last_label, "ilc", output_of(*last)}},
                                        title + ": X–Y contour", size_of(req, 900, 1100)));

@@ -28,6 +28,25 @@ LoadedSession load_session(App& app, std::int64_t id) {
   return {*record, std::move(axis), *reference, std::move(learner)};
 }
 
+StoredSession stored_session(App& app, std::int64_t id) {
+  const auto record = app.repo.get_ilc_session(id);
+  if (!record) throw ApiError::not_found("ILC session " + std::to_string(id) + " does not exist");
+  AxisView axis = app.axes.get(app.repo, record->axis_id, app.limits);
+  auto learned = app.repo.get_ilc_signal(id, record->iteration);
+  if (!learned) throw std::runtime_error("ILC session " + std::to_string(id) + " lacks its signal of iteration " + std::to_string(record->iteration));
+  const Json parameters = Json::parse(record->settings_json);
+  Signal feedforward = *learned;
+  if (parameters.contains("base_controller_id")) {
+    const auto reference = app.repo.get_reference(record->reference_id, true);
+    if (!reference) throw ApiError::not_found("reference " + std::to_string(record->reference_id) + " of the session is gone");
+    const Signal base = base_feedforward(app, parameters, axis, reference_from_record(*reference));
+    feedforward = Signal(base.samples() + learned->samples(), learned->sample_time_s());
+  }
+  std::vector<IlcIteration> history;
+  for (const auto& it : app.repo.list_ilc_iterations(id)) history.push_back(ilc_iteration_from_record(it));
+  return {*record, std::move(axis), *std::move(learned), std::move(feedforward), std::move(history)};
+}
+
 Signal base_feedforward(App& app, const Json& parameters, const AxisView& axis, const Reference& reference) {
   if (!parameters.contains("base_controller_id")) return Signal::zeros(0, 1, axis.record.sample_time_s);
   const std::int64_t id = parameters.at("base_controller_id");
