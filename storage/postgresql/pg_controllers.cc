@@ -1,62 +1,16 @@
 // PostgresRepository: candidate feedforward controllers, their signals and their evaluations.
 #include "storage/postgresql/pg_signal_table.h"
+#include "storage/sql/controller_rows.h"
 
 namespace fftune::storage::postgresql {
 
 namespace {
 
-constexpr const char* kControllerColumns =
-    "id, axis_id, kind, name, sample_time_s, definition_json, provenance_json, job_id, fit_error, evaluated_rms, "
-    "evaluation_count, created_at, created_by";
+using sql::kControllerColumns;
+using sql::kEvaluationColumns;
 
-constexpr const char* kEvaluationColumns =
-    "id, controller_id, reference_id, trial_id, job_id, rms, max_abs, metrics_json, created_at";
-
-ControllerRecord read_controller(const pqxx::row& row) {
-  ControllerRecord controller;
-  controller.id = int8(row[0]);
-  controller.axis_id = int8(row[1]);
-  controller.kind = text(row[2]);
-  controller.name = text(row[3]);
-  controller.sample_time_s = float8(row[4]);
-  controller.definition_json = text(row[5]);
-  controller.provenance_json = text(row[6]);
-  controller.job_id = optional_int8(row[7]);
-  controller.fit_error = optional_float8(row[8]);
-  controller.evaluated_rms = optional_float8(row[9]);
-  controller.evaluation_count = static_cast<int>(int8(row[10]));
-  controller.stamp.created_at = text(row[11]);
-  controller.stamp.created_by = text(row[12]);
-  return controller;
-}
-
-ControllerEvaluationRecord read_evaluation(const pqxx::row& row) {
-  ControllerEvaluationRecord evaluation;
-  evaluation.id = int8(row[0]);
-  evaluation.controller_id = int8(row[1]);
-  evaluation.reference_id = int8(row[2]);
-  evaluation.trial_id = optional_int8(row[3]);
-  evaluation.job_id = optional_int8(row[4]);
-  evaluation.rms = float8(row[5]);
-  evaluation.max_abs = float8(row[6]);
-  evaluation.metrics_json = text(row[7]);
-  evaluation.created_at = text(row[8]);
-  return evaluation;
-}
-
-// ORDER BY clauses of list_controllers (constants), as SQLite's: "x IS NULL" sorts the rows
-// without a value last (false < true); id DESC breaks ties so that pages never overlap.
-const char* order_clause(ControllerOrder order) {
-  switch (order) {
-    case ControllerOrder::kFitError:
-      return "fit_error IS NULL, fit_error, id DESC";
-    case ControllerOrder::kEvaluatedRms:
-      return "evaluated_rms IS NULL, evaluated_rms, id DESC";
-    case ControllerOrder::kNewest:
-      break;
-  }
-  return kNewestFirst;
-}
+ControllerRecord read_controller(const pqxx::row& row) { return sql::read_controller(PgRow{row}); }
+ControllerEvaluationRecord read_evaluation(const pqxx::row& row) { return sql::read_evaluation(PgRow{row}); }
 
 }  // namespace
 
@@ -66,10 +20,8 @@ std::optional<ControllerRecord> find_controller(Transaction& transaction, Id id)
 
 std::vector<ControllerEvaluationRecord> find_controller_evaluations(Transaction& transaction, Id controller_id) {
   std::vector<ControllerEvaluationRecord> evaluations;
-  for (const pqxx::row& row : transaction.exec_params(std::string("SELECT ") + kEvaluationColumns +
-                                                          " FROM controller_evaluations WHERE controller_id = $1 "
-                                                          "ORDER BY id",
-                                                      controller_id)) {
+  for (const pqxx::row& row :
+       transaction.exec_params(std::string("SELECT ") + kEvaluationColumns + " " + pg_sql(sql::kEvaluationsOfController), controller_id)) {
     evaluations.push_back(read_evaluation(row));
   }
   return evaluations;
@@ -96,8 +48,7 @@ ControllerRecord PostgresRepository::create_controller(const NewController& cont
     if (controller.job_id) require_row(transaction, "jobs", "job", *controller.job_id, "controller");
     record.stamp = Stamp{clock_(), controller.created_by};
     const Id id = returned_id(transaction.exec_params(
-        "INSERT INTO controllers (axis_id, kind, name, sample_time_s, definition_json, provenance_json, job_id, "
-        "fit_error, created_at, created_by) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10) RETURNING id",
+        sql::insert_returning_id(sql::kInsertController, sql::Dialect::kPostgres),
         record.axis_id, record.kind, record.name, float8_text(record.sample_time_s), record.definition_json,
         record.provenance_json, nullable_int8(record.job_id), nullable_float8(record.fit_error),
         record.stamp.created_at, record.stamp.created_by));
@@ -121,7 +72,7 @@ Page<ControllerRecord> PostgresRepository::list_controllers(const ControllerQuer
   add_stamp_filter(filter, query.stamp);
   return read("list controllers", [&](Transaction& transaction) {
     return list_page<ControllerRecord>(transaction, "controllers", kControllerColumns, filter, query.limit,
-                                       query.offset, read_controller, order_clause(query.order));
+                                       query.offset, read_controller, sql::controller_order(query.order, kNewestFirst));
   });
 }
 
@@ -160,13 +111,10 @@ ControllerEvaluationRecord PostgresRepository::add_controller_evaluation(const N
     if (record.job_id) require_row(transaction, "jobs", "job", *record.job_id, "evaluation");
     record.created_at = clock_();
     const Id id = returned_id(transaction.exec_params(
-        "INSERT INTO controller_evaluations (controller_id, reference_id, trial_id, job_id, rms, max_abs, "
-        "metrics_json, created_at) VALUES ($1, $2, $3, $4, $5, $6, $7, $8) RETURNING id",
+        sql::insert_returning_id(sql::kInsertEvaluation, sql::Dialect::kPostgres),
         record.controller_id, record.reference_id, nullable_int8(record.trial_id), nullable_int8(record.job_id),
         float8_text(record.rms), float8_text(record.max_abs), record.metrics_json, record.created_at));
-    transaction.exec_params(
-        "UPDATE controllers SET evaluated_rms = $1, evaluation_count = evaluation_count + 1 WHERE id = $2",
-        float8_text(record.rms), record.controller_id);
+    transaction.exec_params(pg_sql(sql::kUpdateEvaluatedRms), float8_text(record.rms), record.controller_id);
     return id;
   });
   return record;
@@ -182,11 +130,8 @@ std::vector<ControllerEvaluationRecord> PostgresRepository::list_axis_evaluation
   require_evaluation_limit(limit);
   return read("list axis evaluations", [axis_id, limit](Transaction& transaction) {
     std::vector<ControllerEvaluationRecord> evaluations;
-    for (const pqxx::row& row : transaction.exec_params(
-             std::string("SELECT ") + kEvaluationColumns +
-                 " FROM (SELECT e.* FROM controller_evaluations e JOIN controllers c ON c.id = e.controller_id"
-                 " WHERE c.axis_id = $1 ORDER BY e.id DESC LIMIT $2) AS newest ORDER BY id",
-             axis_id, limit)) {
+    for (const pqxx::row& row :
+         transaction.exec_params(std::string("SELECT ") + kEvaluationColumns + " " + pg_sql(sql::kEvaluationsOfAxis), axis_id, limit)) {
       evaluations.push_back(read_evaluation(row));
     }
     return evaluations;

@@ -13,6 +13,7 @@
 #include "storage/common/record_checks.h"
 #include "storage/postgresql/pg_connection.h"
 #include "storage/postgresql/pg_repository.h"
+#include "storage/sql/dialect.h"
 #include "storage/postgresql/pg_values.h"
 
 namespace fftune::storage::postgresql {
@@ -106,6 +107,20 @@ inline void add_stamp_filter(Filter& filter, const StampFilter& stamp) {
 
 /// The default order of a list: newest first.
 inline constexpr const char* kNewestFirst = "id DESC";
+
+/// A result row as the shared readers of storage/sql/ read it (each column checked as int8,
+/// float8 … check it: StorageError(kCorrupt) naming the column).
+struct PgRow {
+  const pqxx::row& row;
+  std::int64_t int64(int column) const { return int8(row[column]); }
+  double real(int column) const { return float8(row[column]); }
+  std::string text(int column) const { return postgresql::text(row[column]); }
+  std::optional<std::int64_t> optional_int64(int column) const { return optional_int8(row[column]); }
+  std::optional<double> optional_real(int column) const { return optional_float8(row[column]); }
+};
+
+/// A storage/sql statement with PostgreSQL's placeholders ($1, $2, …).
+inline std::string pg_sql(const char* statement) { return sql::placeholders(statement, sql::Dialect::kPostgres); }
 
 /// "SELECT count(*) FROM table<filter>" and "SELECT columns FROM table<filter> ORDER BY order_by
 /// LIMIT … OFFSET …" in the caller's (read) transaction, decoding each row with read_row(row).

@@ -1,63 +1,17 @@
 // SqliteRepository: candidate feedforward controllers, their signals and their evaluations.
 #include "storage/sqlite/signal_table.h"
 #include "storage/sqlite/sqlite_repository_internal.h"
+#include "storage/sql/controller_rows.h"
 
 namespace fftune::storage::sqlite {
 
 namespace {
 
-constexpr const char* kControllerColumns =
-    "id, axis_id, kind, name, sample_time_s, definition_json, provenance_json, job_id, fit_error, evaluated_rms, "
-    "evaluation_count, created_at, created_by";
+using sql::kControllerColumns;
+using sql::kEvaluationColumns;
 
-constexpr const char* kEvaluationColumns =
-    "id, controller_id, reference_id, trial_id, job_id, rms, max_abs, metrics_json, created_at";
-
-ControllerRecord read_controller(const Statement& row) {
-  ControllerRecord controller;
-  controller.id = row.column_int64(0);
-  controller.axis_id = row.column_int64(1);
-  controller.kind = row.column_text(2);
-  controller.name = row.column_text(3);
-  controller.sample_time_s = row.column_double(4);
-  controller.definition_json = row.column_text(5);
-  controller.provenance_json = row.column_text(6);
-  controller.job_id = row.column_optional_int64(7);
-  controller.fit_error = row.column_optional_double(8);
-  controller.evaluated_rms = row.column_optional_double(9);
-  controller.evaluation_count = static_cast<int>(row.column_int64(10));
-  controller.stamp.created_at = row.column_text(11);
-  controller.stamp.created_by = row.column_text(12);
-  return controller;
-}
-
-ControllerEvaluationRecord read_evaluation(const Statement& row) {
-  ControllerEvaluationRecord evaluation;
-  evaluation.id = row.column_int64(0);
-  evaluation.controller_id = row.column_int64(1);
-  evaluation.reference_id = row.column_int64(2);
-  evaluation.trial_id = row.column_optional_int64(3);
-  evaluation.job_id = row.column_optional_int64(4);
-  evaluation.rms = row.column_double(5);
-  evaluation.max_abs = row.column_double(6);
-  evaluation.metrics_json = row.column_text(7);
-  evaluation.created_at = row.column_text(8);
-  return evaluation;
-}
-
-// ORDER BY clauses of list_controllers (constants). "x IS NULL" sorts the rows without a value
-// last; id DESC breaks ties so that pages never overlap.
-const char* order_clause(ControllerOrder order) {
-  switch (order) {
-    case ControllerOrder::kFitError:
-      return "fit_error IS NULL, fit_error, id DESC";
-    case ControllerOrder::kEvaluatedRms:
-      return "evaluated_rms IS NULL, evaluated_rms, id DESC";
-    case ControllerOrder::kNewest:
-      break;
-  }
-  return kNewestFirst;
-}
+ControllerRecord read_controller(const Statement& row) { return sql::read_controller(StatementRow{row}); }
+ControllerEvaluationRecord read_evaluation(const Statement& row) { return sql::read_evaluation(StatementRow{row}); }
 
 }  // namespace
 
@@ -69,8 +23,7 @@ std::optional<ControllerRecord> find_controller(Connection& connection, Id id) {
 }
 
 std::vector<ControllerEvaluationRecord> find_controller_evaluations(Connection& connection, Id controller_id) {
-  auto select = connection.prepare(std::string("SELECT ") + kEvaluationColumns +
-                                   " FROM controller_evaluations WHERE controller_id = ? ORDER BY id");
+  auto select = connection.prepare(std::string("SELECT ") + kEvaluationColumns + " " + sql::kEvaluationsOfController);
   select->bind_int64(1, controller_id);
   std::vector<ControllerEvaluationRecord> evaluations;
   while (select->step()) evaluations.push_back(read_evaluation(*select));
@@ -101,9 +54,7 @@ ControllerRecord SqliteRepository::create_controller(const NewController& contro
     if (controller.job_id) require_row(connection, "jobs", "job", *controller.job_id, "controller");
     record.stamp = Stamp{clock_(), controller.created_by};
     {
-      auto insert = connection.prepare(
-          "INSERT INTO controllers (axis_id, kind, name, sample_time_s, definition_json, provenance_json, job_id, "
-          "fit_error, created_at, created_by) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      auto insert = connection.prepare(sqlite_sql(sql::kInsertController));
       insert->bind_int64(1, record.axis_id);
       insert->bind_text(2, record.kind);
       insert->bind_text(3, record.name);
@@ -135,7 +86,7 @@ Page<ControllerRecord> SqliteRepository::list_controllers(const ControllerQuery&
   add_stamp_filter(filter, query.stamp);
   return read([&](Connection& connection) {
     return list_page<ControllerRecord>(connection, "controllers", kControllerColumns, filter, query.limit,
-                                       query.offset, read_controller, order_clause(query.order));
+                                       query.offset, read_controller, sql::controller_order(query.order, kNewestFirst));
   });
 }
 
@@ -169,9 +120,7 @@ ControllerEvaluationRecord SqliteRepository::add_controller_evaluation(const New
     if (record.job_id) require_row(connection, "jobs", "job", *record.job_id, "evaluation");
     record.created_at = clock_();
     {
-      auto insert = connection.prepare(
-          "INSERT INTO controller_evaluations (controller_id, reference_id, trial_id, job_id, rms, max_abs, "
-          "metrics_json, created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+      auto insert = connection.prepare(sqlite_sql(sql::kInsertEvaluation));
       insert->bind_int64(1, record.controller_id);
       insert->bind_int64(2, record.reference_id);
       insert->bind_optional_int64(3, record.trial_id);
@@ -184,8 +133,7 @@ ControllerEvaluationRecord SqliteRepository::add_controller_evaluation(const New
     }
     const Id id = connection.last_insert_rowid();
     // The newest evaluation is this one: its rms becomes the controller's.
-    auto update = connection.prepare(
-        "UPDATE controllers SET evaluated_rms = ?, evaluation_count = evaluation_count + 1 WHERE id = ?");
+    auto update = connection.prepare(sqlite_sql(sql::kUpdateEvaluatedRms));
     update->bind_double(1, record.rms);
     update->bind_int64(2, record.controller_id);
     update->run();
@@ -201,9 +149,7 @@ std::vector<ControllerEvaluationRecord> SqliteRepository::list_controller_evalua
 std::vector<ControllerEvaluationRecord> SqliteRepository::list_axis_evaluations(Id axis_id, int limit) {
   require_evaluation_limit(limit);
   return read([axis_id, limit](Connection& connection) {
-    auto select = connection.prepare(std::string("SELECT ") + kEvaluationColumns +
-                                     " FROM (SELECT e.* FROM controller_evaluations e JOIN controllers c ON c.id = e.controller_id"
-                                     " WHERE c.axis_id = ? ORDER BY e.id DESC LIMIT ?) ORDER BY id");
+    auto select = connection.prepare(std::string("SELECT ") + kEvaluationColumns + " " + sql::kEvaluationsOfAxis);
     select->bind_int64(1, axis_id);
     select->bind_int64(2, limit);
     std::vector<ControllerEvaluationRecord> evaluations;

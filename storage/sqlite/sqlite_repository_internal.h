@@ -12,6 +12,7 @@
 #include "storage/sqlite/connection.h"
 #include "storage/sqlite/connection_pool.h"
 #include "storage/sqlite/sqlite_repository.h"
+#include "storage/sql/dialect.h"
 
 namespace fftune::storage::sqlite {
 
@@ -70,6 +71,19 @@ inline void add_stamp_filter(Filter& filter, const StampFilter& stamp) {
 
 /// The default order of a list: newest first.
 inline constexpr const char* kNewestFirst = "id DESC";
+
+/// A result row as the shared readers of storage/sql/ read it.
+struct StatementRow {
+  const Statement& statement;
+  std::int64_t int64(int column) const { return statement.column_int64(column); }
+  double real(int column) const { return statement.column_double(column); }
+  std::string text(int column) const { return statement.column_text(column); }
+  std::optional<std::int64_t> optional_int64(int column) const { return statement.column_optional_int64(column); }
+  std::optional<double> optional_real(int column) const { return statement.column_optional_double(column); }
+};
+
+/// A storage/sql statement with SQLite's placeholders (they are SQLite's already: "?").
+inline std::string sqlite_sql(const char* statement) { return sql::placeholders(statement, sql::Dialect::kSqlite); }
 
 /// Runs "SELECT count(*) FROM table<filter>" and "SELECT columns FROM table<filter> ORDER BY
 /// order_by LIMIT ? OFFSET ?", decoding each row with read_row(Statement&). table, columns and
