@@ -56,17 +56,12 @@ class ParamTable {
   /// A finite number within the bounds given. A start value that is not finite (an unbounded
   /// limit such as 1e300 or infinity) has no "default" in the schema: say so in the description.
   ParamTable& number(std::string name, double P::*member, std::optional<Bound> lo, std::optional<Bound> hi, std::string description) {
-    Json s = {{"type", "number"}};
-    if (lo) s[lo->open ? "exclusiveMinimum" : "minimum"] = lo->value;
-    if (hi) s[hi->open ? "exclusiveMaximum" : "maximum"] = hi->value;
+    Json s = bounded("number", lo, hi);
     const double d = start_.*member;
     if (std::isfinite(d) && std::abs(d) < 1e300) s["default"] = d;
     s["description"] = std::move(description);
     add(std::move(name), std::move(s), [member, lo, hi](const Json& p, const std::string& key, const std::string& path, P& out) {
-      if (!present(p, key, path)) return;
-      const double v = *optional_number(p, key, path);
-      check_bounds(v, lo, hi, join_path(path, key));
-      out.*member = v;
+      if (present(p, key, path)) out.*member = checked_number(p, key, path, lo, hi);
     }, [member](const P& v) { return Json(v.*member); });
     return *this;
   }
@@ -97,15 +92,10 @@ class ParamTable {
   /// A number with no default: absent, the member stays empty (the kind says what that means).
   ParamTable& optional(std::string name, std::optional<double> P::*member, std::optional<Bound> lo, std::optional<Bound> hi,
                        std::string description) {
-    Json s = {{"type", "number"}};
-    if (lo) s[lo->open ? "exclusiveMinimum" : "minimum"] = lo->value;
-    if (hi) s[hi->open ? "exclusiveMaximum" : "maximum"] = hi->value;
+    Json s = bounded("number", lo, hi);
     s["description"] = std::move(description);
     add(std::move(name), std::move(s), [member, lo, hi](const Json& p, const std::string& key, const std::string& path, P& out) {
-      if (!present(p, key, path)) return;
-      const double v = *optional_number(p, key, path);
-      check_bounds(v, lo, hi, join_path(path, key));
-      out.*member = v;
+      if (present(p, key, path)) out.*member = checked_number(p, key, path, lo, hi);
     }, [member](const P& v) { return v.*member ? Json(*(v.*member)) : Json(nullptr); });
     return *this;
   }
@@ -115,9 +105,7 @@ class ParamTable {
   template <class T>
   ParamTable& list(std::string name, std::vector<T> P::*member, std::size_t max_items, std::optional<Bound> lo, std::optional<Bound> hi,
                    std::string description) {
-    Json item = {{"type", std::is_integral_v<T> ? "integer" : "number"}};
-    if (lo) item[lo->open ? "exclusiveMinimum" : "minimum"] = lo->value;
-    if (hi) item[hi->open ? "exclusiveMaximum" : "maximum"] = hi->value;
+    const Json item = bounded(std::is_integral_v<T> ? "integer" : "number", lo, hi);
     Json s = {{"type", "array"}, {"items", item}, {"minItems", 1}, {"maxItems", max_items}, {"default", start_.*member},
               {"description", std::move(description)}};
     add(std::move(name), std::move(s), [member, max_items, lo, hi](const Json& p, const std::string& key, const std::string& path, P& out) {
@@ -214,6 +202,20 @@ class ParamTable {
     if (it == p.end()) return false;
     if (it->is_null()) throw ApiError::bad_request("must be a value, not null (leave the field out for its default)", join_path(path, key));
     return true;
+  }
+  /// {"type": type} with the bounds as JSON Schema says them.
+  static Json bounded(const char* type, const std::optional<Bound>& lo, const std::optional<Bound>& hi) {
+    Json s = {{"type", type}};
+    if (lo) s[lo->open ? "exclusiveMinimum" : "minimum"] = lo->value;
+    if (hi) s[hi->open ? "exclusiveMaximum" : "maximum"] = hi->value;
+    return s;
+  }
+  /// The finite number params[key], within the bounds. @throws ApiError 400 naming path.key.
+  static double checked_number(const Json& p, const std::string& key, const std::string& path, const std::optional<Bound>& lo,
+                               const std::optional<Bound>& hi) {
+    const double v = *optional_number(p, key, path);
+    check_bounds(v, lo, hi, join_path(path, key));
+    return v;
   }
   static void check_bounds(double v, const std::optional<Bound>& lo, const std::optional<Bound>& hi, const std::string& where) {
     const bool low_ok = !lo || (lo->open ? v > lo->value : v >= lo->value);
