@@ -16,6 +16,8 @@ void register_axes_api(Router& router, App& app);
 void register_references_api(Router& router, App& app);
 void register_trials_api(Router& router, App& app);
 void register_plots_api(Router& router, App& app);
+/// The job report page and the job plots (job_pages.cc), laid out by the job-view table.
+void register_job_pages(Router& router, App& app);
 void register_ilc_api(Router& router, App& app);
 void register_jobs_api(Router& router, App& app);
 void register_controllers_api(Router& router, App& app);

@@ -49,6 +49,7 @@ void register_all(Router& router, App& app) {
   register_references_api(router, app);
   register_trials_api(router, app);
   register_plots_api(router, app);
+  register_job_pages(router, app);
   register_ilc_api(router, app);
   register_jobs_api(router, app);
   register_controllers_api(router, app);

@@ -110,33 +110,6 @@ report::Table segments_table(const Json& segments) {
   return t;
 }
 
-Response job_page(App& app, const Request& req) {
-  std::int64_t id = 0;
-  try {
-    id = req.path_id("id");
-  } catch (const ApiError&) {
-    return Response::html(404, report::render_message("Job not found", "There is no job '" + req.path_params.at("id") + "'."));
-  }
-  const auto job = app.repo.get_job(id);
-  if (!job) return Response::html(404, report::render_message("Job not found", "There is no job " + std::to_string(id) + "."));
-  const bool running = job->status == "queued" || job->status == "running";
-  report::DocumentView v;
-  v.title = "Job " + std::to_string(id) + ": " + job->kind;
-  v.refresh_seconds = running ? 2 : 0;
-  v.facts = {{"status", job->status + (running ? " (" + fmt(100.0 * job->progress, "%.0f") + " %)" : "")},
-             {"message", job->message.empty() ? "—" : job->message},
-             {"parameters", job->params_json},
-             {"created", job->stamp.created_at + " by " + job->stamp.created_by},
-             {"started", job->started_at.empty() ? "—" : job->started_at},
-             {"finished", job->finished_at.empty() ? "—" : job->finished_at}};
-  if (!job->error.empty()) v.facts.push_back({"error", job->error});
-  v.links = {{"job (JSON)", "/api/v1/jobs/" + std::to_string(id)}};
-  if (job->axis_id) v.links.push_back({"axis " + std::to_string(*job->axis_id), "/reports/axes/" + std::to_string(*job->axis_id)});
-  if (job->status != "succeeded") return document_response(req, std::move(v));
-  if (const JobViews* views = job_views(job->kind); views && views->sections) views->sections(JobView(app, *job), v);
-  return document_response(req, std::move(v));
-}
-
 }  // namespace
 
 namespace job_parts {
@@ -199,7 +172,6 @@ void ilc_learning_sections(const JobView& j, report::DocumentView& v) {
 void register_ilc_reports(Router& router, App& app) {
   router.get("/reports/ilc-sessions/{id}", "an ILC session: convergence, errors, learned feedforward (HTML)",
              [&app](const Request& req) { return session_page(app, req); });
-  router.get("/reports/jobs/{id}", "a job, laid out by kind (HTML; refreshes while it runs)", [&app](const Request& req) { return job_page(app, req); });
 }
 
 }  // namespace fftune::server

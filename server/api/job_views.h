@@ -2,7 +2,7 @@
 /// @file
 /// What each job kind shows: the sections of its report page (GET /reports/jobs/{id}) and its
 /// plots (GET /api/v1/jobs/{id}/plots/{name}.png), in one table by kind name (job_views.cc). The
-/// job page and the plot route look the kind up there; neither tests a kind's name. The sections
+/// job page and the plot route (job_pages.cc) look the kind up there; neither tests a kind's name. The sections
 /// and plots themselves are in ff_reports.cc, ilc_reports.cc, ff_plots.cc and ilc_plots.cc
 /// (declared in job_view_parts.h).
 #include <optional>

@@ -3,7 +3,6 @@
 
 #include "server/api/api.h"
 #include "server/api/evaluations.h"
-#include "server/api/job_views.h"
 #include "server/api/plot_support.h"
 #include "server/http/problem.h"
 #include "server/json/trial_json.h"
@@ -72,28 +71,11 @@ Response session_plot(App& app, const Request& req) {
   throw ApiError::not_found("session plots: convergence.png, errors.png, feedforward.png, contour.png");
 }
 
-Response job_plot(App& app, const Request& req) {
-  const std::int64_t id = req.path_id("id");
-  const std::string name = req.path_params.at("name");
-  const auto job = app.repo.get_job(id);
-  if (!job) throw ApiError::not_found("job " + std::to_string(id) + " does not exist");
-  if (job->status != "succeeded") throw ApiError::not_found("job " + std::to_string(id) + " is " + job->status + ": no plots yet");
-  const JobViews* views = job_views(job->kind);
-  const std::string_view stem = name.size() > 4 && name.ends_with(".png") ? std::string_view(name).substr(0, name.size() - 4) : std::string_view();
-  const JobPlot draw = views && !stem.empty() ? views->plot(stem) : nullptr;
-  if (!draw) {
-    throw ApiError::not_found("job " + std::to_string(id) + " (" + job->kind + ") has no plot " + name + "; its kind's plots: " +
-                              (views ? views->plot_names() : std::string("none")));
-  }
-  return draw(JobView(app, *job), req);
-}
-
 }  // namespace
 
 void register_plots_api(Router& router, App& app) {
   router.get("/api/v1/ilc-sessions/{id}/plots/{name}", "a session's plot: convergence, errors, feedforward, contour (.png)",
              [&app](const Request& req) { return session_plot(app, req); });
-  router.get("/api/v1/jobs/{id}/plots/{name}", "a job's plot (names in its result's \"plots\")", [&app](const Request& req) { return job_plot(app, req); });
   router.get("/api/v1/trials/{id}/plots/{name}", "a trial's plot: error.png (?width=&height=&window=)", [&app](const Request& req) {
     const std::int64_t id = req.path_id("id");
     const std::string name = req.path_params.at("name");

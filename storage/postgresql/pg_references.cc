@@ -1,26 +1,14 @@
 // PostgresRepository: references.
 #include "storage/postgresql/pg_signal_table.h"
+#include "storage/sql/record_rows.h"
 
 namespace fftune::storage::postgresql {
 
 namespace {
 
-constexpr const char* kReferenceColumns =
-    "id, name, kind, sample_time_s, params_json, length, channels, created_at, created_by";
+using sql::kReferenceColumns;
 
-ReferenceRecord read_reference(const pqxx::row& row) {
-  ReferenceRecord reference;
-  reference.id = int8(row[0]);
-  reference.name = text(row[1]);
-  reference.kind = text(row[2]);
-  reference.sample_time_s = float8(row[3]);
-  reference.params_json = text(row[4]);
-  reference.length = int8(row[5]);
-  reference.channels = static_cast<int>(int8(row[6]));
-  reference.stamp.created_at = text(row[7]);
-  reference.stamp.created_by = text(row[8]);
-  return reference;
-}
+ReferenceRecord read_reference(const pqxx::row& row) { return sql::read_reference(PgRow{row}); }
 
 }  // namespace
 

@@ -1,27 +1,14 @@
 // PostgresRepository: API tokens (records only: the server hashes, storage never sees a secret).
 #include "storage/postgresql/pg_repository_internal.h"
+#include "storage/sql/record_rows.h"
 
 namespace fftune::storage::postgresql {
 
 namespace {
 
-constexpr const char* kTokenColumns =
-    "id, key_id, user_name, role, salt_hex, hash_hex, created_at, created_by, expires_at, revoked_at";
+using sql::kTokenColumns;
 
-TokenRecord read_token(const pqxx::row& row) {
-  TokenRecord token;
-  token.id = int8(row[0]);
-  token.key_id = text(row[1]);
-  token.user = text(row[2]);
-  token.role = text(row[3]);
-  token.salt_hex = text(row[4]);
-  token.hash_hex = text(row[5]);
-  token.created_at = text(row[6]);
-  token.created_by = text(row[7]);
-  token.expires_at = text(row[8]);  // NULL (never) → ""
-  token.revoked_at = text(row[9]);  // NULL (not revoked) → ""
-  return token;
-}
+TokenRecord read_token(const pqxx::row& row) { return sql::read_token(PgRow{row}); }
 
 }  // namespace
 

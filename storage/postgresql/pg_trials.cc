@@ -1,27 +1,14 @@
 // PostgresRepository: trials.
 #include "storage/postgresql/pg_signal_table.h"
+#include "storage/sql/record_rows.h"
 
 namespace fftune::storage::postgresql {
 
 namespace {
 
-constexpr const char* kTrialColumns =
-    "id, axis_id, reference_id, source, applied_json, metrics_json, sample_time_s, length, created_at, created_by";
+using sql::kTrialColumns;
 
-TrialRecord read_trial(const pqxx::row& row) {
-  TrialRecord trial;
-  trial.id = int8(row[0]);
-  trial.axis_id = int8(row[1]);
-  trial.reference_id = optional_int8(row[2]);
-  trial.source = text(row[3]);
-  trial.applied_json = text(row[4]);
-  trial.metrics_json = text(row[5]);
-  trial.sample_time_s = float8(row[6]);
-  trial.length = int8(row[7]);
-  trial.stamp.created_at = text(row[8]);
-  trial.stamp.created_by = text(row[9]);
-  return trial;
-}
+TrialRecord read_trial(const pqxx::row& row) { return sql::read_trial(PgRow{row}); }
 
 }  // namespace
 

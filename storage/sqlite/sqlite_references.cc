@@ -1,27 +1,15 @@
 // SqliteRepository: references.
 #include "storage/sqlite/signal_table.h"
 #include "storage/sqlite/sqlite_repository_internal.h"
+#include "storage/sql/record_rows.h"
 
 namespace fftune::storage::sqlite {
 
 namespace {
 
-constexpr const char* kReferenceColumns =
-    "id, name, kind, sample_time_s, params_json, length, channels, created_at, created_by";
+using sql::kReferenceColumns;
 
-ReferenceRecord read_reference(const Statement& row) {
-  ReferenceRecord reference;
-  reference.id = row.column_int64(0);
-  reference.name = row.column_text(1);
-  reference.kind = row.column_text(2);
-  reference.sample_time_s = row.column_double(3);
-  reference.params_json = row.column_text(4);
-  reference.length = row.column_int64(5);
-  reference.channels = static_cast<int>(row.column_int64(6));
-  reference.stamp.created_at = row.column_text(7);
-  reference.stamp.created_by = row.column_text(8);
-  return reference;
-}
+ReferenceRecord read_reference(const Statement& row) { return sql::read_reference(StatementRow{row}); }
 
 }  // namespace
 

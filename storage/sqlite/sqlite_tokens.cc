@@ -1,28 +1,15 @@
 // SqliteRepository: API tokens (records only: the server hashes, storage never sees a secret).
 #include "storage/common/record_checks.h"
 #include "storage/sqlite/sqlite_repository_internal.h"
+#include "storage/sql/record_rows.h"
 
 namespace fftune::storage::sqlite {
 
 namespace {
 
-constexpr const char* kTokenColumns =
-    "id, key_id, user_name, role, salt_hex, hash_hex, created_at, created_by, expires_at, revoked_at";
+using sql::kTokenColumns;
 
-TokenRecord read_token(const Statement& row) {
-  TokenRecord token;
-  token.id = row.column_int64(0);
-  token.key_id = row.column_text(1);
-  token.user = row.column_text(2);
-  token.role = row.column_text(3);
-  token.salt_hex = row.column_text(4);
-  token.hash_hex = row.column_text(5);
-  token.created_at = row.column_text(6);
-  token.created_by = row.column_text(7);
-  token.expires_at = row.column_text(8);  // NULL (never) → ""
-  token.revoked_at = row.column_text(9);  // NULL (not revoked) → ""
-  return token;
-}
+TokenRecord read_token(const Statement& row) { return sql::read_token(StatementRow{row}); }
 
 std::optional<TokenRecord> find_token(Connection& connection, const std::string& key_id) {
   auto select = connection.prepare(std::string("SELECT ") + kTokenColumns + " FROM tokens WHERE key_id = ?");

@@ -1,28 +1,15 @@
 // SqliteRepository: trials.
 #include "storage/sqlite/signal_table.h"
 #include "storage/sqlite/sqlite_repository_internal.h"
+#include "storage/sql/record_rows.h"
 
 namespace fftune::storage::sqlite {
 
 namespace {
 
-constexpr const char* kTrialColumns =
-    "id, axis_id, reference_id, source, applied_json, metrics_json, sample_time_s, length, created_at, created_by";
+using sql::kTrialColumns;
 
-TrialRecord read_trial(const Statement& row) {
-  TrialRecord trial;
-  trial.id = row.column_int64(0);
-  trial.axis_id = row.column_int64(1);
-  trial.reference_id = row.column_optional_int64(2);
-  trial.source = row.column_text(3);
-  trial.applied_json = row.column_text(4);
-  trial.metrics_json = row.column_text(5);
-  trial.sample_time_s = row.column_double(6);
-  trial.length = row.column_int64(7);
-  trial.stamp.created_at = row.column_text(8);
-  trial.stamp.created_by = row.column_text(9);
-  return trial;
-}
+TrialRecord read_trial(const Statement& row) { return sql::read_trial(StatementRow{row}); }
 
 }  // namespace
 
