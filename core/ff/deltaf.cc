@@ -313,8 +313,8 @@ bool DeltaFModel::is_stable() const { return schur_cohn_stable(a); }
 bool schur_cohn_stable(const Eigen::Ref<const Eigen::VectorXd>& a) {
   FFTUNE_CHECK_ARG(a.size() >= 1 && a(0) != 0.0, "a", "the polynomial must have a non-zero leading coefficient");
   // In place, in one buffer (on the stack up to the search's orders): the search tests every
-  // candidate, and an allocation per step was most of its calls to malloc, which two search
-  // threads share in fftuned's single arena (server/app/heap_settings.h).
+  // candidate, and an allocation per step was most of its calls to malloc, which the search's
+  // threads contend for when they share an allocator arena.
   std::array<double, kMaxOrder + 1> small;
   std::vector<double> large;
   double* p = small.data();
@@ -456,8 +456,8 @@ DeltaFSearchResult search_deltaf(const Signal& target, const Signal& input, Delt
       }
     }
     // The ranked candidates of this (d, n) are scored kLanes at a time. Only those get a
-    // DeltaFModel: the others' θ and A live in the task's buffers (fftuned's search threads
-    // share one malloc arena, server/app/heap_settings.h).
+    // DeltaFModel: the others' θ and A live in the task's buffers (no allocation per candidate,
+    // which parallel search threads would contend for).
     const std::size_t count_m = static_cast<std::size_t>(M - spec.m_min + 1);
     std::vector<std::size_t> pending;
     std::vector<DeltaFModel> pending_models;
