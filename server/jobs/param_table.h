@@ -7,16 +7,15 @@
 /// schema cannot say another than the code does (ParamTableTest, OpenApiParams).
 ///
 /// Fields are optional: an absent one keeps the start value; a null is refused like any other
-/// value of the wrong type. Required fields, ids and signals
-/// stay with the kind's own code; unknown fields are refused before (JobRunner::submit, the
-/// closed params schema).
+/// value of the wrong type. Required fields, ids and signals stay with the kind's own code;
+/// unknown fields are refused before (JobRunner::submit, the closed params schema).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <optional>
-#include <type_traits>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
