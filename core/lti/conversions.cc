@@ -225,6 +225,11 @@ FactoredForm undelayed_form(const StateSpace& ss) {
   } catch (const NumericalFailure& e) {  // the display shows the poles and the gain, and says why
     zeros = Eigen::VectorXcd(0);
     zeros_failed = e.what();
+  } catch (const InvalidArgument& e) {
+    // QZ's finite values not closed under conjugation (smallest_conjugate_closed): computed here,
+    // not given, so a failure of the factored form like the one above, not a bad input.
+    zeros = Eigen::VectorXcd(0);
+    zeros_failed = "the computed zeros do not come in conjugate pairs (" + e.reason() + ")";
   }
   FactoredForm out{Zpk(zeros, poles, gain, ss.time_base()), 0.0, 0.0, true, ""};
   // The relative degree (first Markov parameter above rounding) and the finite zeros (QZ) can

@@ -55,6 +55,9 @@ Eigen::VectorXcd transmission_zeros(const StateSpace& sys) {
 Eigen::VectorXcd smallest_conjugate_closed(const Eigen::VectorXcd& computed, Eigen::Index count) {
   FFTUNE_CHECK_ARG(count >= 0 && count <= computed.size(), "count",
                    "must be in [0, " + std::to_string(computed.size()) + "], got " + std::to_string(count));
+  // None to keep: whatever QZ returned (for a badly scaled system, values that are not even
+  // conjugate-closed) is dropped whole.
+  if (count == 0) return Eigen::VectorXcd(0);
   // sort_conjugate_pairs: the real roots first (imaginary part exactly 0), then the pairs (r, conj r).
   const Eigen::VectorXcd sorted = sort_conjugate_pairs(computed, "zeros");
   std::vector<std::complex<double>> reals, pairs;  // pairs: the member with Im > 0

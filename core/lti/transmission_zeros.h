@@ -27,7 +27,8 @@ Eigen::VectorXcd transmission_zeros(const StateSpace& sys);
 /// half of a pair.
 /// Output order as sort_conjugate_pairs.
 /// @throws InvalidArgument("count") if count is negative or larger than computed.size();
-///         InvalidArgument("zeros") if `computed` is not closed under conjugation;
+///         InvalidArgument("zeros") if `computed` is not closed under conjugation (and count > 0:
+///         keeping none needs no pairing);
 ///         NumericalFailure if no conjugate-closed choice exists (e.g. an odd count, no real root).
 Eigen::VectorXcd smallest_conjugate_closed(const Eigen::VectorXcd& computed, Eigen::Index count);
 

@@ -102,7 +102,8 @@ bool all_finite(const Json& j) {
 // display form GET /axes/{id} shows): refused with a 4xx, accepted and shown with finite
 // numbers, or accepted with no reliable factored form (NumericalFailure: a 422). The two
 // tf_*zeros_not_conjugate inputs (a pole near 3·10⁴ behind a delay) threw InvalidArgument out of
-// to_zpk: a wrong relative degree, and a conjugate pair of spurious zeros cut in half.
+// to_zpk: a wrong relative degree, and a conjugate pair of spurious zeros cut in half; so did
+// tf_subnormal_gain_zeros_not_conjugate (gain 1e-309), whose QZ values were not even paired.
 TEST(ModelJson, EveryFuzzRegressionIsRefusedOrShownFinite) {
   const auto dir = std::filesystem::path(FFTUNE_SOURCE_DIR) / "fuzz" / "regressions" / "model_json";
   int files = 0;

@@ -126,6 +126,9 @@ TEST(SmallestConjugateClosed, ASetNotClosedUnderConjugationIsRefused) {
   Eigen::VectorXcd z(2);
   z << std::complex<double>(0.5, 0.6), std::complex<double>(0.3, -0.6);
   EXPECT_THROW(smallest_conjugate_closed(z, 2), InvalidArgument);
+  // Keeping none needs no pairing: a one-state system of subnormal gain had QZ return two such
+  // values where it has no finite zero (fuzz/regressions/model_json/tf_subnormal_gain_…).
+  EXPECT_EQ(smallest_conjugate_closed(z, 0).size(), 0);
 }
 
 // A PD realized with A = 0 (one state, the delayed input): its zero 0.95 was lost when B and C
