@@ -80,16 +80,6 @@ Eigen::VectorXd bode_grid(double T, int points) {
   return f;
 }
 
-std::string stage_label(const std::string& name) {
-  if (name == "no_feedforward") return "no feedforward";
-  if (name == "basis") return "acc/jerk/snap";
-  if (name == "basis+ilc") return "acc/jerk/snap + ILC";
-  if (name == "basis+deltaf") return "acc/jerk/snap + ΔF";
-  if (name == "basis+training_ilc") return "acc/jerk/snap + the training reference's ILC signal (seed 000 Fig. 9b e2)";
-  if (name == "basis+deltaf_d0") return "acc/jerk/snap + ΔF with d = 0 (seed 000 Fig. 9a e3)";
-  return name;
-}
-
 std::vector<figures::ResponseCurve> controller_curves(App& app, const std::vector<std::int64_t>& ids, const Eigen::VectorXd& f) {
   std::vector<figures::ResponseCurve> curves;
   for (std::int64_t id : ids) {
@@ -142,7 +132,7 @@ Response stage_errors_plot(const JobView& j, const Request& req, bool spectrum) 
   for (const auto& st : j.result.at("stages")) {
     if (st.at("reference_id") != reference_id) continue;
     const std::string n = st.at("name");
-    if (auto e = j.app.repo.get_job_signal(j.job.id, "error_" + n + "_" + std::to_string(index))) curves.push_back({stage_label(n), n, *e});
+    if (auto e = j.app.repo.get_job_signal(j.job.id, "error_" + n + "_" + std::to_string(index))) curves.push_back({stage_label(n, false), n, *e});
   }
   if (curves.empty()) throw ApiError::not_found("no errors for reference index " + std::to_string(index));
   const std::string which = reference_label(j.app.repo, reference_id) + (index == 0 ? ", training" : "");

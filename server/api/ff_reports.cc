@@ -13,14 +13,6 @@
 namespace fftune::server {
 namespace {
 
-std::string stage_label(const std::string& name) {
-  if (name == "no_feedforward") return "no feedforward (feedback only)";
-  if (name == "basis") return "acc/jerk/snap";
-  if (name == "basis+ilc") return "acc/jerk/snap + ILC (training reference only)";
-  if (name == "basis+deltaf") return "acc/jerk/snap + ΔF";
-  return name;
-}
-
 std::string number_or_dash(const Json& v, const char* f = "%.4g") { return v.is_number() ? fmt(v.get<double>(), f) : "—"; }
 
 std::string controller_link(std::int64_t id) { return "/reports/controllers/" + std::to_string(id); }
@@ -90,8 +82,14 @@ report::Section controllers_section(App& app, const Json& ids) {
   return s;
 }
 
-void add_pipeline(App& app, report::DocumentView& v, const Json& r, const std::string& base, const std::string& unit,
-                       const std::string& unit_in) {
+}  // namespace
+
+namespace job_parts {
+
+void pipeline_sections(const JobView& j, report::DocumentView& v) {
+  App& app = j.app;
+  const Json& r = j.result;
+  const std::string base = j.base(), unit = j.output_unit(), unit_in = j.input_unit("");
   // Summary: one row per stage and reference, with the reduction against feedback only.
   report::Table t{{"reference", "stage", "RMS error", "max |e|", "RMS vs feedback only"}, {}, {false, false, true, true, true}, ""};
   std::map<std::int64_t, double> feedback_rms;
@@ -100,7 +98,7 @@ void add_pipeline(App& app, report::DocumentView& v, const Json& r, const std::s
   for (const auto& s : r.at("stages")) {
     const std::int64_t ref = s.at("reference_id");
     const double ratio = s.at("rms").get<double>() / feedback_rms[ref];
-    t.rows.push_back({reference_label(app.repo, ref), stage_label(s.at("name")), length_text(s.at("rms"), unit), length_text(s.at("max"), unit),
+    t.rows.push_back({reference_label(app.repo, ref), stage_label(s.at("name"), true), length_text(s.at("rms"), unit), length_text(s.at("max"), unit),
                       s.at("name") == "no_feedforward" ? "—" : fmt(20.0 * std::log10(ratio), "%.1f") + " dB"});
   }
   // What the job recommends and why, the ΔF it kept or rejected, and the rest it added.
@@ -144,7 +142,33 @@ void add_pipeline(App& app, report::DocumentView& v, const Json& r, const std::s
   v.sections.push_back({"Learning (seed 000 sec. III)", "Model-inversion ILC through T_c^{-1} u_fb with NMPZITC, on the virtual stage.", {}, {h}, {}});
 }
 
-void add_tuning(App& app, report::DocumentView& v, bool mdi, const Json& r, const std::string& base, const std::string& unit) {
+void ff_fit_sections(const JobView& j, report::DocumentView& v) {
+  v.sections.push_back(fit_section(j.result, j.base(), true, j.input_unit("")));
+  v.links.push_back({"controller " + std::to_string(j.result.at("controller_id").get<std::int64_t>()), controller_link(j.result.at("controller_id"))});
+}
+
+void deltaf_search_sections(const JobView& j, report::DocumentView& v) {
+  v.sections.push_back(search_section(j.result, j.base(), j.input_unit("")));
+  if (j.result.contains("controller_id"))
+    v.links.push_back({"controller " + std::to_string(j.result.at("controller_id").get<std::int64_t>()), controller_link(j.result.at("controller_id"))});
+}
+
+void evaluate_sections(const JobView& j, report::DocumentView& v) {
+  const Json& r = j.result;
+  const std::string unit = j.output_unit();
+  report::Table t{{"reference", "trial", "RMS error", "max |e|"}, {}, {false, false, true, true}, ""};
+  for (const auto& e : r.at("evaluations"))
+    t.rows.push_back({reference_label(j.app.repo, e.at("reference_id")), "#" + std::to_string(e.at("trial_id").get<std::int64_t>()),
+                      length_text(e.at("rms"), unit), length_text(e.at("max"), unit)});
+  v.sections.push_back(
+      {"Evaluations", "", {}, {t}, {figure(j.base(), "errors", 1000, 300 * static_cast<int>(r.at("evaluations").size()), "Tracking error per reference.")}});
+  v.links.push_back({"controller " + std::to_string(r.at("controller_id").get<std::int64_t>()), controller_link(r.at("controller_id"))});
+}
+
+void tuning_sections(const JobView& j, report::DocumentView& v, bool mdi) {
+  App& app = j.app;
+  const Json& r = j.result;
+  const std::string base = j.base(), unit = j.output_unit();
   report::Table t{{"task", "reference", "RMS error", "max |e|", "θ (this task)", "condition"}, {}, {true, false, true, true, false, true}, ""};
   for (const auto& h : r.at("history")) {
     std::string theta;
@@ -167,7 +191,10 @@ void add_tuning(App& app, report::DocumentView& v, bool mdi, const Json& r, cons
   v.sections.push_back(sec);
 }
 
-void add_compare(App& app, report::DocumentView& v, const Json& r, const std::string& base, const std::string& unit) {
+void compare_sections(const JobView& j, report::DocumentView& v) {
+  App& app = j.app;
+  const Json& r = j.result;
+  const std::string base = j.base(), unit = j.output_unit();
   const auto methods = r.at("methods").get<std::vector<std::string>>();
   for (const char* which : {"rms", "max"}) {
     report::Table t{{"iteration", "reference"}, {}, {true, false}, ""};
@@ -193,41 +220,6 @@ void add_compare(App& app, report::DocumentView& v, const Json& r, const std::st
                          figure(base, "errors", 1000, 240 * static_cast<int>(methods.size()), "Each method's error in the last iteration.")}});
   v.sections.push_back(controllers_section(app, r.at("controller_ids")));
 }
-
-}  // namespace
-
-namespace job_parts {
-
-void pipeline_sections(const JobView& j, report::DocumentView& v) {
-  add_pipeline(j.app, v, j.result, j.base(), j.output_unit(), j.input_unit(""));
-}
-
-void ff_fit_sections(const JobView& j, report::DocumentView& v) {
-  v.sections.push_back(fit_section(j.result, j.base(), true, j.input_unit("")));
-  v.links.push_back({"controller " + std::to_string(j.result.at("controller_id").get<std::int64_t>()), controller_link(j.result.at("controller_id"))});
-}
-
-void deltaf_search_sections(const JobView& j, report::DocumentView& v) {
-  v.sections.push_back(search_section(j.result, j.base(), j.input_unit("")));
-  if (j.result.contains("controller_id"))
-    v.links.push_back({"controller " + std::to_string(j.result.at("controller_id").get<std::int64_t>()), controller_link(j.result.at("controller_id"))});
-}
-
-void evaluate_sections(const JobView& j, report::DocumentView& v) {
-  const Json& r = j.result;
-  const std::string unit = j.output_unit();
-  report::Table t{{"reference", "trial", "RMS error", "max |e|"}, {}, {false, false, true, true}, ""};
-  for (const auto& e : r.at("evaluations"))
-    t.rows.push_back({reference_label(j.app.repo, e.at("reference_id")), "#" + std::to_string(e.at("trial_id").get<std::int64_t>()),
-                      length_text(e.at("rms"), unit), length_text(e.at("max"), unit)});
-  v.sections.push_back(
-      {"Evaluations", "", {}, {t}, {figure(j.base(), "errors", 1000, 300 * static_cast<int>(r.at("evaluations").size()), "Tracking error per reference.")}});
-  v.links.push_back({"controller " + std::to_string(r.at("controller_id").get<std::int64_t>()), controller_link(r.at("controller_id"))});
-}
-
-void tuning_sections(const JobView& j, report::DocumentView& v, bool mdi) { add_tuning(j.app, v, mdi, j.result, j.base(), j.output_unit()); }
-
-void compare_sections(const JobView& j, report::DocumentView& v) { add_compare(j.app, v, j.result, j.base(), j.output_unit()); }
 
 }  // namespace job_parts
 

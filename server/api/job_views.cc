@@ -1,6 +1,5 @@
 #include "server/api/job_views.h"
 
-#include <algorithm>
 #include <map>
 
 #include "server/api/job_view_parts.h"
@@ -9,7 +8,7 @@
 namespace fftune::server {
 
 JobView::JobView(App& app_, const storage::JobRecord& job_)
-    : app(app_), job(job_), result(Json::parse(job_.result_json)), params(Json::parse(job_.params_json)) {
+    : app(app_), job(job_), result(Json::parse(job_.result_json)) {
   if (job.axis_id && app.repo.get_axis(*job.axis_id)) axis = app.axes.get(app.repo, *job.axis_id, app.limits);
 }
 
@@ -50,40 +49,36 @@ namespace {
 
 using namespace job_parts;
 
-// Plots more than one kind draws alike.
-Response bode(const JobView& j, const Request& q) { return bode_plot(j, q); }
-Response basis_fit(const JobView& j, const Request& q) { return basis_fit_plot(j, q); }
-
 /// The table: every job kind the daemon registers (server/jobs) has a row, checked by
 /// JobViewsTest.EveryKindHasViewsAndEveryListedPlotIsDrawn.
 const std::map<std::string, JobViews, std::less<>>& table() {
   static const std::map<std::string, JobViews, std::less<>> t{
       {"pipeline",
        {pipeline_sections,
-        {{"basis_fit", basis_fit},
+        {{"basis_fit", basis_fit_plot},
          {"deltaf_per_d", [](const JobView& j, const Request& q) { return deltaf_per_d_plot(j, q, j.result.at("deltaf")); }},
          {"deltaf_fit", [](const JobView& j, const Request& q) { return deltaf_fit_plot(j, q, "residual_signal"); }},
          {"errors", [](const JobView& j, const Request& q) { return stage_errors_plot(j, q, false); }},
          {"spectrum", [](const JobView& j, const Request& q) { return stage_errors_plot(j, q, true); }},
-         {"bode", bode}}}},
-      {"ff_fit", {ff_fit_sections, {{"basis_fit", basis_fit}, {"bode", bode}}}},
+         {"bode", bode_plot}}}},
+      {"ff_fit", {ff_fit_sections, {{"basis_fit", basis_fit_plot}, {"bode", bode_plot}}}},
       {"deltaf_search",
        {deltaf_search_sections,
         {{"deltaf_per_d", [](const JobView& j, const Request& q) { return deltaf_per_d_plot(j, q, j.result); }},
          {"deltaf_fit", [](const JobView& j, const Request& q) { return deltaf_fit_plot(j, q, "target"); }},
-         {"bode", bode}}}},
+         {"bode", bode_plot}}}},
       {"evaluate",
-       {evaluate_sections, {{"errors", [](const JobView& j, const Request& q) { return stored_errors_plot(j, q, false, "iv"); }}, {"bode", bode}}}},
+       {evaluate_sections, {{"errors", [](const JobView& j, const Request& q) { return stored_errors_plot(j, q, false, "iv"); }}, {"bode", bode_plot}}}},
       {"iv_tuning",
        {[](const JobView& j, report::DocumentView& p) { tuning_sections(j, p, false); },
         {{"iterations", [](const JobView& j, const Request& q) { return history_plot(j, q, "iv"); }},
          {"errors", [](const JobView& j, const Request& q) { return stored_errors_plot(j, q, false, "iv"); }},
-         {"bode", bode}}}},
+         {"bode", bode_plot}}}},
       {"mdi_ilc",
        {[](const JobView& j, report::DocumentView& p) { tuning_sections(j, p, true); },
         {{"iterations", [](const JobView& j, const Request& q) { return history_plot(j, q, "mdi"); }},
          {"errors", [](const JobView& j, const Request& q) { return stored_errors_plot(j, q, false, "mdi"); }},
-         {"bode", bode}}}},
+         {"bode", bode_plot}}}},
       {"tuning_run",
        {[](const JobView& j, report::DocumentView& p) { tuning_sections(j, p, j.result.value("method", std::string()) == "mdi"); },
         {{"iterations", [](const JobView& j, const Request& q) { return history_plot(j, q, j.result.value("method", std::string("iv"))); }}}}},
@@ -91,13 +86,13 @@ const std::map<std::string, JobViews, std::less<>>& table() {
        {compare_sections,
         {{"iterations", compare_iterations_plot},
          {"errors", [](const JobView& j, const Request& q) { return stored_errors_plot(j, q, true, "iv"); }},
-         {"bode", bode}}}},
+         {"bode", bode_plot}}}},
       {"q_bandwidth_search",
        {q_bandwidth_search_sections, {{"bandwidth_search", [](const JobView& j, const Request& q) { return bandwidth_search_plot(j, q, j.result); }}}}},
       {"wvtf",
        {wvtf_sections,
         {{"wvtf", [](const JobView& j, const Request& q) {
-            return wvtf_plot(j, q, j.params.at("lti_bandwidth_hz").get<double>(), j.signal("error").sample_time_s());
+            return wvtf_plot(j, q, Json::parse(j.job.params_json).at("lti_bandwidth_hz").get<double>(), j.signal("error").sample_time_s());
           }}}}},
       {"ltv_q_tuning",
        {ltv_q_tuning_sections,

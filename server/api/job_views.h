@@ -24,8 +24,8 @@ struct JobView {
 
   App& app;
   const storage::JobRecord& job;
-  Json result;                   ///< JobRecord::result_json parsed
-  Json params;                   ///< JobRecord::params_json parsed
+  Json result;                   ///< JobRecord::result_json parsed (the params are not: an explicit
+                                 ///< deltaf_search holds its arrays there; read them where needed)
   std::optional<AxisView> axis;  ///< none for an explicit deltaf_search, or a deleted axis
 
   /// "/api/v1/jobs/{id}": where the job's plots are.

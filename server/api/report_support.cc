@@ -15,6 +15,26 @@ std::string fmt(double x, const char* f) {
   return b;
 }
 
+std::string stage_label(const std::string& name, bool in_table) {
+  struct Label {
+    const char* name;
+    const char* legend;
+    const char* table;
+  };
+  static constexpr Label kLabels[] = {
+      {"no_feedforward", "no feedforward", "no feedforward (feedback only)"},
+      {"basis", "acc/jerk/snap", "acc/jerk/snap"},
+      {"basis+ilc", "acc/jerk/snap + ILC", "acc/jerk/snap + ILC (training reference only)"},
+      {"basis+deltaf", "acc/jerk/snap + ΔF", "acc/jerk/snap + ΔF"},
+      {"basis+training_ilc", "acc/jerk/snap + the training reference's ILC signal (seed 000 Fig. 9b e2)",
+       "acc/jerk/snap + the training reference's ILC signal (seed 000 Fig. 9b e2)"},
+      {"basis+deltaf_d0", "acc/jerk/snap + ΔF with d = 0 (seed 000 Fig. 9a e3)", "acc/jerk/snap + ΔF with d = 0 (seed 000 Fig. 9a e3)"},
+  };
+  for (const Label& l : kLabels)
+    if (name == l.name) return in_table ? l.table : l.legend;
+  return name;
+}
+
 std::string length_text(const Json& v, const std::string& unit) {
   if (v.is_number()) return figures::format_with_unit(v.get<double>(), figures::display_unit(std::abs(v.get<double>()), unit));
   if (v.is_null()) return "—";

@@ -13,6 +13,9 @@
 namespace fftune::server {
 
 std::string fmt(double x, const char* format = "%.4g");
+/// What a pipeline stage (result.stages[].name) is called: in a figure's legend (short), or in the
+/// report's tables (which say more where the legend is short). Its name for a stage it lacks.
+std::string stage_label(const std::string& name, bool in_table);
 /// A length (number or per-axis array) in a display unit of `unit` ("12.3 nm").
 std::string length_text(const Json& value, const std::string& unit);
 double first_or_value(const Json& value, std::size_t i);
