@@ -3,10 +3,8 @@
 // query string), the login cookie of the report pages, the admin token API, proxy mode, and the
 // refusal to serve a non-loopback address without authentication.
 #include <sqlite3.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cstdio>
 #include <set>
 
@@ -61,11 +59,7 @@ class AuthTest : public ::testing::Test {
     std::system(("rm -rf '" + dir_ + "'").c_str());
   }
 
-  std::string create_token(const std::string& user, const std::string& role) {
-    const auto [status, out] = run_command(std::string(FFTUNED_BINARY) + " token create --user " + user + " --role " + role + " --storage " + storage_);
-    EXPECT_EQ(status, 0) << out;
-    return last_line(out);
-  }
+  std::string create_token(const std::string& user, const std::string& role) { return fftune::testing::create_token(storage_, user, role); }
   void start(const std::string& args = "--auth on") { daemon_ = std::make_unique<Daemon>(args, dir_); }
 
   httplib::Client client() const {

@@ -10,11 +10,16 @@
 #include <cctype>
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
 #include <thread>
 
+#include "server/api/api.h"
+#include "server/jobs/ff_jobs.h"
+#include "server/jobs/ilc_jobs.h"
+#include "storage/repository.h"
 #include "tests/server/json_schema_check.h"
 
 namespace fftune::testing {
@@ -104,6 +109,40 @@ httplib::Result Daemon::get(const std::string& path, const httplib::Headers& hea
     }
   }
   return r;
+}
+
+void with_registrations(const std::function<void(const server::JobRunner&, const server::Router&)>& read) {
+  static int calls = 0;
+  const std::string dir =
+      std::filesystem::temp_directory_path() / ("fftune-registrations-" + std::to_string(getpid()) + "-" + std::to_string(++calls));
+  std::filesystem::create_directories(dir);
+  {
+    std::unique_ptr<storage::Repository> repo = storage::open_repository("sqlite:" + dir + "/registrations.db");
+    server::App app{*repo, server::InputLimits{}, "test", {}};
+    server::JobRunner jobs(*repo, 1, "registrations-test");
+    server::register_ilc_jobs(jobs, app);
+    server::register_ff_jobs(jobs, app);
+    app.jobs = &jobs;
+    server::Router router;
+    server::register_all(router, app);
+    read(jobs, router);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+Json Daemon::run_job(const std::string& kind, const Json& params) const {
+  const auto r = post_json("/api/v1/jobs", {{"kind", kind}, {"params", params}});
+  EXPECT_TRUE(r && r->status == 202) << kind << ": " << (r ? r->body : "no response");
+  if (!r || r->status != 202) return Json::object();
+  const auto done = get("/api/v1/jobs/" + std::to_string(body_json(r)["id"].get<std::int64_t>()) + "?wait=60");
+  EXPECT_TRUE(done && done->status == 200) << kind << ": " << (done ? done->body : "no response");
+  return done ? body_json(done) : Json::object();
+}
+
+Json Daemon::succeeded_job(const std::string& kind, const Json& params) const {
+  const Json j = run_job(kind, params);
+  EXPECT_EQ(j.value("status", ""), "succeeded") << j.dump().substr(0, 2000);
+  return j;
 }
 
 void Daemon::check_job(const Json& job, const httplib::Headers& headers) const {
@@ -303,12 +342,19 @@ Json body_json(const httplib::Result& r) {
 
 std::pair<int, std::string> run_command(const std::string& command) {
   std::string out;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  // In a subshell: the stderr of every part of a pipeline or list is captured, not the last's only.
+  FILE* pipe = popen(("(" + command + ") 2>&1").c_str(), "r");
   if (pipe == nullptr) return {-1, ""};
   std::array<char, 4096> buffer{};
   while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr) out += buffer.data();
   const int status = pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string create_token(const std::string& storage, const std::string& user, const std::string& role) {
+  const auto [status, out] = run_command(std::string(FFTUNED_BINARY) + " token create --user " + user + " --role " + role + " --storage " + storage);
+  EXPECT_EQ(status, 0) << out;
+  return last_line(out);
 }
 
 std::string last_line(std::string text) {

@@ -4,11 +4,17 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <functional>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <utility>
+
+namespace fftune::server {
+class JobRunner;
+class Router;
+}  // namespace fftune::server
 
 namespace fftune::testing {
 
@@ -44,6 +50,12 @@ class Daemon {
   httplib::Result patch_json(const std::string& path, const Json& body) const;
   httplib::Result del(const std::string& path) const;
 
+  /// Submits a job (expecting 202) and waits up to 60 s for its terminal state; the job as the
+  /// API answers it ({} if it was refused, the test failing).
+  Json run_job(const std::string& kind, const Json& params) const;
+  /// As run_job, expecting it to succeed.
+  Json succeeded_job(const std::string& kind, const Json& params) const;
+
   /// Checks a job as the API answers it against its kind's schemas (GET /api/v1/jobs/kinds,
   /// the ones the OpenAPI document is built from): a succeeded job's result against the kind's
   /// result_schema, its signal names against the kind's x-signals; fails the test naming each
@@ -66,6 +78,9 @@ class Daemon {
 
 /// Runs a shell command (stderr folded into stdout): its exit status (−1 if it did not exit) and output.
 std::pair<int, std::string> run_command(const std::string& command);
+/// `fftuned token create --user USER --role ROLE --storage STORAGE` (expecting it to succeed):
+/// the token it prints.
+std::string create_token(const std::string& storage, const std::string& user, const std::string& role);
 /// The last line of a command's output, trailing newlines dropped (a token `fftuned token create` printed).
 std::string last_line(std::string text);
 
@@ -84,12 +99,16 @@ double rss_mib(int pid, bool peak = false);
 /// Starts a new peak-RSS count for the process (echo 5 > /proc/PID/clear_refs).
 void reset_peak_rss(int pid);
 
+/// Runs `read` on what the daemon registers, as main() does (every job kind, every route), in
+/// process on a throwaway SQLite database: for the tests that check the registrations.
+void with_registrations(const std::function<void(const server::JobRunner& jobs, const server::Router& router)>& read);
+
 /// Parses a response body as JSON (fails the test on error).
 Json body_json(const httplib::Result& r);
 
-/// Expects a problem+json error with that status (and field, if given).
 /// A 200 with Content-Type image/png and a PNG signature.
 ::testing::AssertionResult is_png(const httplib::Result& r);
+/// Expects a problem+json error with that status (and field, if given).
 ::testing::AssertionResult is_problem(const httplib::Result& r, int status, const std::string& field = "");
 
 }  // namespace fftune::testing

@@ -32,16 +32,10 @@ struct CommandResult {
   std::string output;  ///< stdout and stderr (stdout only if redirected elsewhere by the command)
 };
 
-/// Runs a shell command, capturing what it prints.
+/// Runs a shell command, capturing what it prints (run_command).
 CommandResult run(const std::string& command) {
-  CommandResult result;
-  FILE* pipe = popen(("(" + command + ") 2>&1").c_str(), "r");
-  if (pipe == nullptr) return result;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) result.output += buffer;
-  const int status = pclose(pipe);
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
+  auto [status, output] = run_command(command);
+  return {status, std::move(output)};
 }
 
 std::string shell_quoted(const std::string& text) { return "'" + text + "'"; }

@@ -3,11 +3,7 @@
 // feedforward refuses other sample times. Each kind's own tests are in tests/server/kinds/.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
-#include <map>
-#include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 

@@ -6,9 +6,7 @@
 // then the answers: bounded error texts, no NUL-cut messages, UTF-8 pages, CSV cells that do not
 // run as formulas, next= kept on this server, lower-case "bearer".
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -31,9 +29,7 @@ class HostileHttp : public ::testing::Test {
     char tmpl[] = "/tmp/fftune-hostile-http-XXXXXX";
     dir_ = new std::string(mkdtemp(tmpl));
     const std::string storage = "sqlite:" + *dir_ + "/fftune.db";
-    const auto [status, out] = run_command(std::string(FFTUNED_BINARY) + " token create --user root --role admin --storage " + storage);
-    EXPECT_EQ(status, 0) << out;
-    admin_ = new std::string(last_line(out));
+    admin_ = new std::string(create_token(storage, "root", "admin"));
     daemon_ = new Daemon("--auth on --max-connections-per-peer 0", *dir_);
   }
   static void TearDownTestSuite() {

@@ -8,9 +8,7 @@
 // is a 400 whoever asks. Then: no GET a read token can make changes anything stored.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <set>
 
@@ -114,11 +112,7 @@ class HostileRoutes : public ::testing::Test {
     char tmpl[] = "/tmp/fftune-hostile-routes-XXXXXX";
     dir_ = new std::string(mkdtemp(tmpl));
     const std::string storage = "sqlite:" + *dir_ + "/fftune.db";
-    auto create = [&](const std::string& user, const std::string& role) {
-      const auto [status, out] = run_command(std::string(FFTUNED_BINARY) + " token create --user " + user + " --role " + role + " --storage " + storage);
-      EXPECT_EQ(status, 0) << out;
-      return last_line(out);
-    };
+    auto create = [&](const std::string& user, const std::string& role) { return create_token(storage, user, role); };
     tokens_ = new std::map<std::string, std::string>();
     (*tokens_)["read"] = create("reader", "read");
     (*tokens_)["write"] = create("writer", "write");

@@ -5,18 +5,14 @@
 //  - a plot a kind does not draw is a 404 that names the plots it does, and a plot whose data
 //    the job lacks (no axis, no controller stored) is a 404 saying so.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <filesystem>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "server/api/job_views.h"
-#include "server/jobs/ff_jobs.h"
-#include "server/jobs/ilc_jobs.h"
-#include "storage/repository.h"
+#include "server/jobs/job_runner.h"
 #include "tests/server/daemon_fixture.h"
 
 namespace fftune::testing {
@@ -24,18 +20,10 @@ namespace {
 
 /// name → result schema of every kind, as main() registers them.
 std::map<std::string, Json> registered_kinds() {
-  const std::string dir = std::filesystem::temp_directory_path() / ("fftune-job-views-" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
   std::map<std::string, Json> out;
-  {
-    std::unique_ptr<storage::Repository> repo = storage::open_repository("sqlite:" + dir + "/kinds.db");
-    server::App app{*repo, server::InputLimits{}, "test", {}};
-    server::JobRunner jobs(*repo, 1, "job-views-test");
-    server::register_ilc_jobs(jobs, app);
-    server::register_ff_jobs(jobs, app);
+  with_registrations([&](const server::JobRunner& jobs, const server::Router&) {
     for (const auto& [name, kind] : jobs.kinds()) out[name] = kind.schemas.result;
-  }
-  std::filesystem::remove_all(dir);
+  });
   return out;
 }
 
@@ -98,12 +86,9 @@ TEST_F(JobViewsApi, APlotTheKindDoesNotDrawIsA404NamingTheOnesItDoes) {
   std::vector<double> x(400), t(400, 0.0);
   for (std::size_t k = 0; k < x.size(); ++k) x[k] = std::sin(0.05 * static_cast<double>(k)) * std::exp(-0.004 * static_cast<double>(k));
   for (std::size_t k = 2; k < x.size(); ++k) t[k] = 0.5 * x[k - 2];
-  const auto submitted = d().post_json("/api/v1/jobs", {{"kind", "deltaf_search"},
-                                                        {"params", {{"target", t}, {"input", x}, {"sample_time", 1e-3}, {"d", {0, 3}}, {"m", {0, 2}}, {"n", {0, 1}}}}});
-  ASSERT_TRUE(submitted && submitted->status == 202) << (submitted ? submitted->body : "no answer");
-  const std::string job = "/api/v1/jobs/" + std::to_string(body_json(submitted)["id"].get<int>());
-  const Json done = body_json(d().get(job + "?wait=60"));
-  ASSERT_EQ(done["status"], "succeeded") << done.dump().substr(0, 1000);
+  const Json done = d().run_job("deltaf_search", {{"target", t}, {"input", x}, {"sample_time", 1e-3}, {"d", {0, 3}}, {"m", {0, 2}}, {"n", {0, 1}}});
+  ASSERT_EQ(done.value("status", ""), "succeeded") << done.dump().substr(0, 1000);
+  const std::string job = "/api/v1/jobs/" + std::to_string(done["id"].get<int>());
   for (const auto& name : done["result"]["plots"]) EXPECT_TRUE(is_png(d().get(job + "/plots/" + name.get<std::string>() + ".png"))) << name;
 
   const auto other = d().get(job + "/plots/basis_fit.png");

@@ -15,10 +15,8 @@
 //    schema says (accepted: no kind rejects unknown params today).
 #include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <filesystem>
 #include <functional>
 #include <map>
 #include <set>
@@ -26,9 +24,7 @@
 #include <vector>
 
 #include "server/api/api.h"
-#include "server/jobs/ff_jobs.h"
-#include "server/jobs/ilc_jobs.h"
-#include "storage/repository.h"
+#include "server/jobs/job_runner.h"
 #include "tests/server/daemon_fixture.h"
 #include "tests/server/json_schema_check.h"
 
@@ -54,26 +50,15 @@ std::string upper(std::string s) {
 /// The routes as the daemon registers them: an in-process register_all on a throwaway database.
 std::set<std::pair<std::string, std::string>> router_routes(std::map<std::pair<std::string, std::string>, std::string>* summaries,
                                                             std::set<std::string>* kinds) {
-  const std::string dir = std::filesystem::temp_directory_path() / ("fftune-openapi-" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
   std::set<std::pair<std::string, std::string>> out;
-  {
-    std::unique_ptr<storage::Repository> repo = storage::open_repository("sqlite:" + dir + "/routes.db");
-    server::App app{*repo, server::InputLimits{}, "test", {}};
-    server::JobRunner jobs(*repo, 1, "openapi-test");
-    server::register_ilc_jobs(jobs, app);
-    server::register_ff_jobs(jobs, app);
-    app.jobs = &jobs;
-    server::Router router;
-    server::register_all(router, app);
+  with_registrations([&](const server::JobRunner& jobs, const server::Router& router) {
     for (const server::Route& r : router.routes()) {
       out.insert({lower(r.method), r.pattern});
       if (summaries) (*summaries)[{lower(r.method), r.pattern}] = r.summary;
     }
     if (kinds)
       for (const auto& [name, _] : jobs.kinds()) kinds->insert(name);
-  }
-  std::filesystem::remove_all(dir);
+  });
   return out;
 }
 

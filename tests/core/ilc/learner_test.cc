@@ -9,7 +9,6 @@
 #include "core/lti/conversions.h"
 #include "core/lti/discretize.h"
 #include "core/lti/interconnect.h"
-#include "core/lti/minimal_realization.h"
 #include "core/presets/presets.h"
 #include "core/stage/virtual_stage.h"
 #include "core/trajectory/fourth_order.h"

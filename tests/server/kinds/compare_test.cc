@@ -4,11 +4,8 @@
 // and one pipeline run per process).
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
-#include <map>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 

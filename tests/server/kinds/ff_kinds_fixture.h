@@ -9,9 +9,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -87,19 +84,10 @@ class FfApiTest : public ::testing::Test {
     EXPECT_TRUE(r && r->status == 200) << path << ": " << (r ? r->body : "no response");
     return body_json(r);
   }
-  /// Submits a job and waits for its terminal state.
-  Json run_job(const std::string& kind, const Json& params) const {
-    const auto r = d().post_json("/api/v1/jobs", {{"kind", kind}, {"params", params}});
-    EXPECT_TRUE(r && r->status == 202) << kind << ": " << (r ? r->body : "no response");
-    if (!r || r->status != 202) return Json::object();
-    return get(id_path("jobs", body_json(r)["id"], "?wait=60"));
-  }
+  /// Submits a job and waits for its terminal state (Daemon::run_job).
+  Json run_job(const std::string& kind, const Json& params) const { return d().run_job(kind, params); }
   /// As run_job, expecting success.
-  Json succeeded(const std::string& kind, const Json& params) const {
-    const Json j = run_job(kind, params);
-    EXPECT_EQ(j.value("status", ""), "succeeded") << j.dump().substr(0, 2000);
-    return j;
-  }
+  Json succeeded(const std::string& kind, const Json& params) const { return d().succeeded_job(kind, params); }
   Json signals(int reference) const { return get(id_path("references", reference, "/signals")); }
   int job_total() const { return get("/api/v1/jobs")["total"]; }
   int controller_total(int axis) const { return get(id_path("axes", axis, "/controllers"))["total"]; }
