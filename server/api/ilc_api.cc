@@ -87,7 +87,7 @@ void register_ilc_api(Router& router, App& app) {
 
   router.get("/api/v1/ilc-sessions/{id}/feedforward", "the feedforward to apply in the next trial (JSON or CSV)", [&app](const Request& req) {
     const StoredSession s = stored_session(app, req.path_id("id"));
-    const Signal& u = s.feedforward;
+    const Signal u = issued_feedforward(app, s);
     const IssuedFeedforward issued = issued_ilc(s.record.id, s.record.iteration, u);
     if (req.accepts("text/csv")) {
       Response r = Response::text(200, "text/csv", feedforward_csv(u));

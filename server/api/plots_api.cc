@@ -38,11 +38,11 @@ Response session_plot(App& app, const Request& req) {
   const std::int64_t id = req.path_id("id");
   const std::string name = req.path_params.at("name");
   const StoredSession s = stored_session(app, id);
-  const auto iterations = app.repo.list_ilc_iterations(id);
+  const auto& iterations = s.iterations;
   const std::string title = "ILC session " + std::to_string(id) + " on " + s.axis.record.name;
   const std::string unit = s.axis.model->output_unit;
   if (name == "convergence.png") {
-    return figure_response(req, figures::convergence_figure(s.history, unit, title + ": convergence", size_of(req, 1000, 500)));
+    return figure_response(req, figures::convergence_figure(history_of(s), unit, title + ": convergence", size_of(req, 1000, 500)));
   }
   if (name == "feedforward.png") {
     return figure_response(req, figures::feedforward_figure(s.learned, s.axis.model->input_unit,

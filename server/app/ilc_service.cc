@@ -34,17 +34,22 @@ StoredSession stored_session(App& app, std::int64_t id) {
   AxisView axis = app.axes.get(app.repo, record->axis_id, app.limits);
   auto learned = app.repo.get_ilc_signal(id, record->iteration);
   if (!learned) throw std::runtime_error("ILC session " + std::to_string(id) + " lacks its signal of iteration " + std::to_string(record->iteration));
-  const Json parameters = Json::parse(record->settings_json);
-  Signal feedforward = *learned;
-  if (parameters.contains("base_controller_id")) {
-    const auto reference = app.repo.get_reference(record->reference_id, true);
-    if (!reference) throw ApiError::not_found("reference " + std::to_string(record->reference_id) + " of the session is gone");
-    const Signal base = base_feedforward(app, parameters, axis, reference_from_record(*reference));
-    feedforward = Signal(base.samples() + learned->samples(), learned->sample_time_s());
-  }
+  return {*record, std::move(axis), *std::move(learned), app.repo.list_ilc_iterations(id)};
+}
+
+Signal issued_feedforward(App& app, const StoredSession& s) {
+  const Json parameters = Json::parse(s.record.settings_json);
+  if (!parameters.contains("base_controller_id")) return s.learned;
+  const auto reference = app.repo.get_reference(s.record.reference_id, true);
+  if (!reference) throw ApiError::not_found("reference " + std::to_string(s.record.reference_id) + " of the session is gone");
+  const Signal base = base_feedforward(app, parameters, s.axis, reference_from_record(*reference));
+  return Signal(base.samples() + s.learned.samples(), s.learned.sample_time_s());
+}
+
+std::vector<IlcIteration> history_of(const StoredSession& s) {
   std::vector<IlcIteration> history;
-  for (const auto& it : app.repo.list_ilc_iterations(id)) history.push_back(ilc_iteration_from_record(it));
-  return {*record, std::move(axis), *std::move(learned), std::move(feedforward), std::move(history)};
+  for (const auto& it : s.iterations) history.push_back(ilc_iteration_from_record(it));
+  return history;
 }
 
 Signal base_feedforward(App& app, const Json& parameters, const AxisView& axis, const Reference& reference) {

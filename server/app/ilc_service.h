@@ -21,19 +21,23 @@ struct LoadedSession {
 /// @throws ApiError 404 if the session (or its axis/reference) no longer exists.
 LoadedSession load_session(App& app, std::int64_t session_id);
 
-/// What a session issues for its next trial and has learned so far, read from the store without
-/// building its learner: no inversion or lifted solve runs (what GET …/feedforward and the
-/// session's plots need, on an HTTP thread; docs/architecture.md). feedforward equals
-/// load_session(…).learner->feedforward() bit for bit (IlcServiceTest).
+/// What a session has learned so far, read from the store without building its learner: no
+/// inversion or lifted solve runs (what GET …/feedforward and the session's plots need, on an
+/// HTTP thread; docs/architecture.md).
 struct StoredSession {
   storage::IlcSessionRecord record;
   AxisView axis;
-  Signal learned;                       ///< the ILC signal of the current iteration
-  Signal feedforward;                   ///< the base controller's feedforward (if any) + learned
-  std::vector<IlcIteration> history;
+  Signal learned;                                    ///< the ILC signal of the current iteration
+  std::vector<storage::IlcIterationRecord> iterations;
 };
 /// @throws ApiError 404 as load_session.
 StoredSession stored_session(App& app, std::int64_t session_id);
+/// What the session issues for its next trial: the base controller's feedforward (if it has one)
+/// plus the learned signal; equal to load_session(…).learner->feedforward() bit for bit
+/// (IlcServiceTest). @throws ApiError as base_feedforward.
+Signal issued_feedforward(App& app, const StoredSession& session);
+/// The learning history of the stored iterations, as the learner holds it.
+std::vector<IlcIteration> history_of(const StoredSession& session);
 
 /// The feedforward applied underneath the learned signal in every trial of a session with
 /// "base_controller_id" (a stored controller of the same axis, e.g. seed 000's acc/jerk/snap

@@ -25,12 +25,6 @@ class IlcService : public ::testing::Test {
     EXPECT_TRUE(r && r->status == status) << path << ": " << (r ? r->body : "no answer");
     return r ? body_json(r) : Json::object();
   }
-  static Json run(Daemon& d, const std::string& kind, const Json& params) {
-    const Json job = post(d, "/api/v1/jobs", {{"kind", kind}, {"params", params}}, 202);
-    const Json done = body_json(d.get("/api/v1/jobs/" + std::to_string(job["id"].get<int>()) + "?wait=60"));
-    EXPECT_EQ(done["status"], "succeeded") << done.dump().substr(0, 600);
-    return done;
-  }
 };
 
 TEST_F(IlcService, TheStoredFeedforwardIsTheLearnersBitForBit) {
@@ -42,35 +36,37 @@ TEST_F(IlcService, TheStoredFeedforwardIsTheLearnersBitForBit) {
   // tc_inversion (the SISO default) before any trial and after three.
   ids.push_back(post(d, sessions, {{"reference_id", ref}}, 201)["id"]);
   ids.push_back(post(d, sessions, {{"reference_id", ref}}, 201)["id"]);
-  run(d, "ilc_run", {{"session_id", ids.back()}, {"iterations", 3}});
+  d.succeeded_job("ilc_run", {{"session_id", ids.back()}, {"iterations", 3}});
   // model inversion with a Gaussian Q.
   ids.push_back(post(d, sessions, {{"reference_id", ref}, {"algorithm", "model_inversion"}, {"q", {{"type", "gaussian"}, {"bandwidth_hz", 400}}}},
                      201)["id"]);
-  run(d, "ilc_run", {{"session_id", ids.back()}, {"iterations", 2}});
+  d.succeeded_job("ilc_run", {{"session_id", ids.back()}, {"iterations", 2}});
   // On a base controller: the base's feedforward plus what is learned.
-  const int base = run(d, "ff_fit", {{"ilc_session_id", ids[1]}})["result"]["controller_id"];
+  const int base = d.succeeded_job("ff_fit", {{"ilc_session_id", ids[1]}})["result"]["controller_id"];
   ids.push_back(post(d, sessions, {{"reference_id", ref}, {"base_controller_id", base}}, 201)["id"]);
   ids.push_back(post(d, sessions, {{"reference_id", ref}, {"base_controller_id", base}}, 201)["id"]);
-  run(d, "ilc_run", {{"session_id", ids.back()}, {"iterations", 2}});
+  d.succeeded_job("ilc_run", {{"session_id", ids.back()}, {"iterations", 2}});
   // NOILC (a lifted solve per trial).
-  ids.push_back(run(d, "noilc", {{"axis_id", axis}, {"reference_id", ref}, {"iterations", 2}})["result"]["session_id"]);
+  ids.push_back(d.succeeded_job("noilc", {{"axis_id", axis}, {"reference_id", ref}, {"iterations", 2}})["result"]["session_id"]);
 
   std::unique_ptr<storage::Repository> repo = storage::open_repository("sqlite:" + d.database_path());
   server::App app{*repo, server::InputLimits{}, "test", {}};
   for (int id : ids) {
     SCOPED_TRACE("session " + std::to_string(id));
     const server::StoredSession stored = server::stored_session(app, id);
+    const Signal feedforward = server::issued_feedforward(app, stored);
+    const std::vector<IlcIteration> history = server::history_of(stored);
     const server::LoadedSession learner = server::load_session(app, id);
     const Signal oracle = learner.learner->feedforward();
-    ASSERT_EQ(stored.feedforward.length(), oracle.length());
-    ASSERT_EQ(stored.feedforward.channels(), oracle.channels());
-    EXPECT_EQ(stored.feedforward.sample_time_s(), oracle.sample_time_s());
-    EXPECT_TRUE((stored.feedforward.samples().array() == oracle.samples().array()).all()) << "the feedforward differs";
+    ASSERT_EQ(feedforward.length(), oracle.length());
+    ASSERT_EQ(feedforward.channels(), oracle.channels());
+    EXPECT_EQ(feedforward.sample_time_s(), oracle.sample_time_s());
+    EXPECT_TRUE((feedforward.samples().array() == oracle.samples().array()).all()) << "the feedforward differs";
     EXPECT_TRUE((stored.learned.samples().array() == learner.learner->learned().samples().array()).all()) << "the learned signal differs";
-    ASSERT_EQ(stored.history.size(), learner.learner->history().size());
-    for (std::size_t i = 0; i < stored.history.size(); ++i) {
-      EXPECT_EQ(stored.history[i].iteration, learner.learner->history()[i].iteration);
-      EXPECT_TRUE((stored.history[i].rms.array() == learner.learner->history()[i].rms.array()).all());
+    ASSERT_EQ(history.size(), learner.learner->history().size());
+    for (std::size_t i = 0; i < history.size(); ++i) {
+      EXPECT_EQ(history[i].iteration, learner.learner->history()[i].iteration);
+      EXPECT_TRUE((history[i].rms.array() == learner.learner->history()[i].rms.array()).all());
     }
     // And what the route answers is that signal.
     const Json got = body_json(d.get("/api/v1/ilc-sessions/" + std::to_string(id) + "/feedforward"));
@@ -78,8 +74,8 @@ TEST_F(IlcService, TheStoredFeedforwardIsTheLearnersBitForBit) {
     EXPECT_DOUBLE_EQ(got["u_ff"][oracle.length() / 2].get<double>(), oracle.samples()(oracle.length() / 2, 0));
   }
   // The base controller shows: at iteration 0 the feedforward is not zero.
-  EXPECT_GT(server::stored_session(app, ids[3]).feedforward.samples().cwiseAbs().maxCoeff(), 0.0);
-  EXPECT_EQ(server::stored_session(app, ids[0]).feedforward.samples().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT(server::issued_feedforward(app, server::stored_session(app, ids[3])).samples().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(server::issued_feedforward(app, server::stored_session(app, ids[0])).samples().cwiseAbs().maxCoeff(), 0.0);
 }
 
 }  // namespace
