@@ -1,6 +1,5 @@
 // The params and result schemas of the feedforward job kinds, read from their validate and run
 // code in ff_jobs.cc (job_schemas.h says which subset of JSON Schema and why params stay open).
-#include <stdexcept>
 
 #include "server/jobs/job_schemas.h"
 #include "server/jobs/ff_params.h"

@@ -36,8 +36,8 @@ std::pair<int, int> range_from(const Json& p, const std::string& key, std::pair<
 }
 
 /// The search of the job's params, run on the job's share of the cores.
-DeltaFSearchSpec search_spec_from(const Json& p, int threads) {
-  DeltaFSearchSpec s;
+DeltaFSearchSpec search_spec_from(const Json& p, int threads, DeltaFSearchSpec start) {
+  DeltaFSearchSpec s = std::move(start);
   if (threads > 1) s.parallel_for = threads_parallel_for(threads);
   std::tie(s.d_min, s.d_max) = range_from(p, "d", {s.d_min, s.d_max});
   std::tie(s.m_min, s.m_max) = range_from(p, "m", {s.m_min, s.m_max});

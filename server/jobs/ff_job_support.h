@@ -45,7 +45,7 @@ struct NormalizedTarget {
 std::vector<BasisTerm> terms_from(const Json& p, const std::string& key, std::vector<BasisTerm> fallback);
 std::pair<int, int> range_from(const Json& p, const std::string& key, std::pair<int, int> fallback);
 /// The search of the job's params, run on the job's share of the cores.
-DeltaFSearchSpec search_spec_from(const Json& p, int threads = 1);
+DeltaFSearchSpec search_spec_from(const Json& p, int threads = 1, DeltaFSearchSpec start = {});
 DeltaFInput input_kind_from(const Json& p);
 Json normalize_schedule(const Json& p, int default_iterations);
 LoadedSchedule load_schedule(App& app, std::int64_t axis_id, const Json& schedule);

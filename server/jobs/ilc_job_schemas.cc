@@ -1,7 +1,6 @@
 // The params and result schemas of the ILC job kinds: the params' scalar fields generated from
 // their typed params (ilc_params.h), the rest read from their validate and run code in
 // ilc_jobs.cc (job_schemas.h says which subset of JSON Schema and why params stay open).
-#include <stdexcept>
 
 #include "server/jobs/job_schemas.h"
 #include "server/jobs/ilc_params.h"
@@ -45,8 +44,7 @@ JobSchemas q_bandwidth_search() {
       "axis_id": {"@": "Id"},
       "reference_id": {"@": "Id", "description": "a reference of the axis"}
     }
-  })json");
-  params["properties"].update(ilc_params::bandwidth_search().properties());
+  })json", ilc_params::bandwidth_search());
   Json result = schema(R"json({
     "type": "object", "required": ["max_convergent_hz", "eq5_first_failure_hz", "excitation", "steps", "plots"], "additionalProperties": false,
     "x-signals": [{"name": "best_error", "description": "the error of the last iteration at max_convergent_hz (absent when even the first step diverged)"}],
@@ -77,8 +75,7 @@ JobSchemas wvtf() {
       "lti_bandwidth_hz": {"type": "number", "exclusiveMinimum": 0, "examples": [100],
                            "description": "Ω*_LTI (Hz), below the Nyquist frequency: energy above it is sought"}
     }
-  })json");
-  params["properties"].update(ilc_params::wvtf().properties());
+  })json", ilc_params::wvtf());
   return {params, schema(R"json({
     "type": "object", "required": ["alpha_segments", "window", "rule", "plots", "frequency_bins"], "additionalProperties": false,
     "x-signals": [{"name": "error", "description": "the trial's error"},
@@ -100,8 +97,7 @@ JobSchemas ltv_q_tuning() {
       "axis_id": {"@": "Id"},
       "reference_id": {"@": "Id", "description": "a reference of the axis"}
     }
-  })json");
-  params["properties"].update(ilc_params::ltv_q_tuning().properties());
+  })json", ilc_params::ltv_q_tuning());
   params["properties"]["iterations"]["description"] = "learning iterations per candidate";
   return {params, schema(R"json({
     "type": "object", "additionalProperties": false,
@@ -165,8 +161,7 @@ JobSchemas noilc() {
       "axis_id": {"@": "Id"},
       "reference_id": {"@": "Id", "description": "a reference of the axis"}
     }
-  })json");
-  params["properties"].update(ilc_params::noilc().properties());
+  })json", ilc_params::noilc());
   return {params, result};
 }
 

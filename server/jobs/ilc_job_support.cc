@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "server/jobs/job_support.h"
 #include "server/json/ilc_json.h"
 
 namespace fftune::server::ilc_jobs {
@@ -14,6 +15,12 @@ Json history_json(const std::vector<IlcIteration>& history) {
     j["iteration"] = it.iteration;
     h.push_back(j);
   }
+  return h;
+}
+
+Json run_history_json(const std::vector<IlcIteration>& history) {
+  Json h = Json::array();
+  for (const auto& it : history) h.push_back({{"iteration", it.iteration}, {"rms", per_axis(it.rms)}, {"max", per_axis(it.max_abs)}});
   return h;
 }
 

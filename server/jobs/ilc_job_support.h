@@ -13,6 +13,9 @@ namespace fftune::server::ilc_jobs {
 
 /// [{iteration, rms, max, …}] of a learning history (ilc_iteration_metrics per row).
 Json history_json(const std::vector<IlcIteration>& history);
+/// [{iteration, rms, max}] (per axis) of a session's history: what ilc_run and noilc answer
+/// (IlcRunHistoryRow).
+Json run_history_json(const std::vector<IlcIteration>& history);
 /// [{time_s, start_s, end_s, frequency_hz, axis}] of detected α-segments.
 Json segments_json(const std::vector<DetectedSegment>& segments);
 /// A WVTF map decimated to at most `max_columns` time columns (max |value| per block, sign kept):

@@ -21,7 +21,7 @@
 
 #include "server/http/problem.h"
 #include "server/json/json_util.h"
-#include "server/json/name_table.h"
+#include "server/json/enum_names.h"
 
 namespace fftune::server {
 
@@ -76,15 +76,11 @@ class ParamTable {
 
   /// One of the names of `names` (a NameTable of the member's enum).
   template <class E>
-  ParamTable& choice(std::string name, E P::*member, const NameTable<E>& names, std::string description) {
-    Json s = {{"enum", names.names()}, {"default", std::string(names.name(start_.*member))}, {"description", std::move(description)}};
-    add(std::move(name), std::move(s), [member, &names](const Json& p, const std::string& key, const std::string& path, P& out) {
-      if (!present(p, key, path)) return;
-      const auto v = optional_string(p, key, path, 64);
-      const auto e = names.find(*v);
-      if (!e) throw ApiError::bad_request("must be one of " + names.joined() + "; got \"" + *v + "\"", join_path(path, key));
-      out.*member = *e;
-    }, [member, &names](const P& v) { return Json(std::string(names.name(v.*member))); });
+  ParamTable& choice(std::string name, E P::*member, const NameTable<E>& table, std::string description) {
+    Json s = {{"enum", table.names()}, {"default", std::string(table.name(start_.*member))}, {"description", std::move(description)}};
+    add(std::move(name), std::move(s), [member, &table](const Json& p, const std::string& key, const std::string& path, P& out) {
+      if (present(p, key, path)) out.*member = names::name_from(table, p, key, out.*member, path);
+    }, [member, &table](const P& v) { return Json(std::string(table.name(v.*member))); });
     return *this;
   }
 
@@ -156,17 +152,10 @@ class ParamTable {
     return out;
   }
 
-  /// Writes every field of `value` (defaults included) into `params`: the normalized params a job
-  /// is stored with, which say what it ran with.
+  /// Writes every field of `value` (defaults included) into `params`, an empty optional as null
+  /// (which parse() refuses): the tests' round trip of what parse() read.
   void write(const P& value, Json& params) const {
     for (const auto& f : fields_) params[f.name] = f.value(value);
-  }
-
-  /// The field names, in the order given.
-  std::vector<std::string> names() const {
-    std::vector<std::string> n;
-    for (const auto& f : fields_) n.push_back(f.name);
-    return n;
   }
 
  private:

@@ -1,19 +1,11 @@
 #include "server/jobs/kinds/ff_kinds.h"
 
-#include <algorithm>
-#include <cmath>
-#include <limits>
 #include "core/common/format.h"
 #include "core/ff/procedures.h"
-#include "core/lti/stability.h"
-#include "core/metrics/metrics.h"
-#include "server/app/tuning_service.h"
-#include "server/app/parallel_for.h"
+#include "server/jobs/ff_job_support.h"
 #include "server/jobs/job_support.h"
 #include "server/json/controller_json.h"
 #include "server/json/ilc_json.h"
-#include "server/json/trial_json.h"
-#include "server/jobs/ff_job_support.h"
 
 namespace fftune::server::ff_jobs {
 

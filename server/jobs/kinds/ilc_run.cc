@@ -1,26 +1,19 @@
 #include "server/jobs/kinds/ilc_kinds.h"
 
-#include "server/json/enum_names.h"
-
 #include <algorithm>
-#include <cmath>
 
 #include "core/common/error.h"
-#include "core/common/format.h"
 #include "core/ilc/noilc.h"
-#include "core/ilc/procedures.h"
-#include "core/lti/interconnect.h"
-#include "core/signal/filter.h"
-#include "core/ilc/wigner_ville.h"
 #include "core/stage/virtual_stage.h"
 #include "server/app/ilc_service.h"
 #include "server/http/problem.h"
+#include "server/jobs/ilc_job_support.h"
 #include "server/jobs/ilc_params.h"
+#include "server/jobs/job_support.h"
+#include "server/json/enum_names.h"
 #include "server/json/ilc_json.h"
 #include "server/json/reference_json.h"
 #include "server/json/trial_json.h"
-#include "server/jobs/ilc_job_support.h"
-#include "server/jobs/job_support.h"
 
 namespace fftune::server::ilc_jobs {
 
@@ -67,8 +60,7 @@ JobKind ilc_run_kind(App& app) {
         }
         // A session that is still waiting stays waiting (more runs or uploads may follow).
         app.repo.set_ilc_session_status(id, std::string(names::ilc_statuses().name(s.learner->status())), s.learner->status_reason());
-        Json history = Json::array();
-        for (const auto& h : s.learner->history()) history.push_back({{"iteration", h.iteration}, {"rms", per_axis(h.rms)}, {"max", per_axis(h.max_abs)}});
+        const Json history = run_history_json(s.learner->history());
         return JobOutput{{{"session_id", id}, {"status", std::string(names::ilc_statuses().name(s.learner->status()))}, {"iteration", s.learner->iteration()}, {"history", history}}, {}};
       },
       [&app](const Json& p) {

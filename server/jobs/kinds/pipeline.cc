@@ -1,21 +1,13 @@
 #include "server/jobs/kinds/ff_kinds.h"
 
-#include "server/jobs/ff_params.h"
-
 #include <algorithm>
-#include <cmath>
-#include <limits>
-#include "core/common/format.h"
+
 #include "core/ff/procedures.h"
-#include "core/lti/stability.h"
-#include "core/metrics/metrics.h"
-#include "server/app/tuning_service.h"
-#include "server/app/parallel_for.h"
+#include "server/jobs/ff_job_support.h"
+#include "server/jobs/ff_params.h"
 #include "server/jobs/job_support.h"
 #include "server/json/controller_json.h"
 #include "server/json/ilc_json.h"
-#include "server/json/trial_json.h"
-#include "server/jobs/ff_job_support.h"
 
 namespace fftune::server::ff_jobs {
 
@@ -47,7 +39,7 @@ JobKind pipeline_kind(App& app) {
         n["pad_references"] = spec.pad_references;
         terms_from(p, "terms", {});
         input_kind_from(p);
-        core_call([&] { validate(search_spec_from(p), reference.length); });
+        core_call([&] { validate(search_spec_from(p, 1, spec.search), reference.length); });
         return {n, axis};
       },
       [&app](JobContext& ctx) {
@@ -62,12 +54,10 @@ JobKind pipeline_kind(App& app) {
           ref_ids.push_back(id.get<std::int64_t>());
         }
         PipelineSpec spec = ff_params::pipeline().parse(p, "params");
-        const double pole_margin = spec.search.pole_margin;
         spec.basis.terms = terms_from(p, "terms", spec.basis.terms);
         spec.deltaf_input = input_kind_from(p);
-        spec.search = search_spec_from(p, app.compute_threads);
+        spec.search = search_spec_from(p, app.compute_threads, spec.search);
         spec.search.keep_going = [&ctx] { return ctx.keep_going(); };
-        spec.search.pole_margin = pole_margin;
         VirtualStage stage = job_stage(*ar.axis.model, ctx.job().id);
         const PipelineResult r = core_call([&] { return run_pipeline(*ar.axis.model, stage, ar.ref, others, spec, progress_of(ctx)); });
 
@@ -100,10 +90,11 @@ JobKind pipeline_kind(App& app) {
           out.signals.push_back({"deltaf_output", selected.apply(input)});
         }
         out.signals.push_back({"reference", r.training->position});
+        const Json basis = fit_json(spec.basis, r.basis_fit, *ar.axis.model);
         out.result = {{"stages", stages},
                       {"reference_ids", ref_ids},
-                      {"basis", fit_json(spec.basis, r.basis_fit, *ar.axis.model)},
-                      {"coefficients", fit_json(spec.basis, r.basis_fit, *ar.axis.model)["coefficients"]},
+                      {"basis", basis},
+                      {"coefficients", basis.at("coefficients")},
                       {"deltaf", search_json(r.search)},
                       {"deltaf_decision",
                        {{"accepted", r.deltaf_decision.accepted},

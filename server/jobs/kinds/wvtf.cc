@@ -1,24 +1,16 @@
 #include "server/jobs/kinds/ilc_kinds.h"
 
-#include <algorithm>
 #include <cmath>
 
 #include "core/common/error.h"
 #include "core/common/format.h"
-#include "core/ilc/noilc.h"
-#include "core/ilc/procedures.h"
-#include "core/lti/interconnect.h"
-#include "core/signal/filter.h"
 #include "core/ilc/wigner_ville.h"
-#include "core/stage/virtual_stage.h"
-#include "server/app/ilc_service.h"
 #include "server/http/problem.h"
-#include "server/jobs/ilc_params.h"
-#include "server/json/ilc_json.h"
-#include "server/json/reference_json.h"
-#include "server/json/trial_json.h"
 #include "server/jobs/ilc_job_support.h"
+#include "server/jobs/ilc_params.h"
 #include "server/jobs/job_support.h"
+#include "server/json/ilc_json.h"
+#include "server/json/trial_json.h"
 
 namespace fftune::server::ilc_jobs {
 
