@@ -45,8 +45,6 @@ TrialSignals run_controller(const FeedforwardController& controller, Stage& stag
 
 // ---------------------------------------------------------------------------------------------
 
-std::string to_string(DeltaFSelection selection) { return selection == DeltaFSelection::kMinimum ? "minimum" : "first_flat"; }
-
 PipelineSpec::PipelineSpec() {
   ilc.algorithm = IlcAlgorithm::kTcInversion;
   ilc.max_iterations = 8;

@@ -45,7 +45,6 @@ enum class DeltaFSelection {
   kMinimum,    ///< the smallest output error over every (d, m, n)
   kFirstFlat,  ///< seed 000's rule: the smallest d where the best-per-d curve reaches its floor (first_flat_d)
 };
-std::string to_string(DeltaFSelection selection);
 
 struct PipelineSpec {
   IlcSettings ilc;           ///< defaults below: tc_inversion (seed 000 sec. III), 8 iterations

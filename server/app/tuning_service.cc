@@ -8,6 +8,7 @@
 #include "core/metrics/metrics.h"
 #include "server/http/problem.h"
 #include "server/json/controller_json.h"
+#include "server/json/enum_names.h"
 #include "server/json/reference_json.h"
 
 namespace fftune::server {
@@ -74,8 +75,10 @@ Json normalize_tuning_parameters(const Json& body, const AxisView& axis) {
 TuningSpec tuning_spec_from_json(const Json& p) {
   TuningSpec s;
   s.method = tuning_method_from_string(p.at("method"));
-  const BasisEstimator e = p.at("estimator") == "least_squares" ? BasisEstimator::kLeastSquares : BasisEstimator::kInstrumentalVariable;
-  s.iv.estimator = s.mdi.estimator = e;
+  const std::string stored = p.at("estimator");
+  const auto e = names::estimators().find(stored);
+  if (!e) throw std::invalid_argument("the stored estimator \"" + stored + "\" is not " + names::estimators().joined());
+  s.iv.estimator = s.mdi.estimator = *e;
   if (s.method == TuningMethod::kMdi) {
     s.mdi.taps = p.at("taps");
     s.mdi.we = p.at("we");

@@ -10,6 +10,7 @@
 #include "server/jobs/job_schemas.h"
 #include "server/json/axis_json.h"
 #include "server/json/controller_json.h"
+#include "server/json/enum_names.h"
 #include "server/json/trial_json.h"
 
 namespace fftune::server {
@@ -73,15 +74,18 @@ void signal_shape(const storage::NamedSignal& s, std::int64_t rows, int max_chan
   }
 }
 
-bool known_job_kind(const std::string& kind) { return find_job_schemas(kind).has_value(); }
-
-Json closed_params_schema(const std::string& kind) {
-  Json schema = job_schemas(kind).params;
-  close_object_schemas(schema);
-  return schema;
+/// The closed params schema of `kind` (every object refuses fields it does not describe); empty
+/// for a name that is no job kind.
+std::optional<Json> closed_params_schema(const std::string& kind) {
+  auto schemas = find_job_schemas(kind);
+  if (!schemas) return std::nullopt;
+  close_object_schemas(schemas->params);
+  return std::move(schemas->params);
 }
 
 const std::set<std::string> kStages = {"sim", "lab"};
+const std::vector<std::string> kIlcAlgorithmNames = names::ilc_algorithms().names();
+const std::set<std::string> kIlcAlgorithms(kIlcAlgorithmNames.begin(), kIlcAlgorithmNames.end());
 const std::set<std::string> kSessionStatuses = {"waiting_for_trial", "running", "converged", "diverged", "stopped"};
 const std::set<std::string> kJobStatuses = {"queued", "running", "succeeded", "failed", "cancelled"};
 
@@ -149,7 +153,7 @@ void validate_history_records(const storage::AxisHistory& h, const InputLimits& 
   for (const auto& ih : h.ilc_sessions) {
     const auto& s = ih.session;
     one_of(s.stage, kStages, "ILC session", s.id, "stage");
-    one_of(s.algorithm, {"tc_inversion", "model_inversion", "noilc"}, "ILC session", s.id, "algorithm");
+    one_of(s.algorithm, kIlcAlgorithms, "ILC session", s.id, "algorithm");
     one_of(s.status, kSessionStatuses, "ILC session", s.id, "status");
     (void)document(s.settings_json, kMaxDocumentBytes, false, "ILC session", s.id, "settings_json");
     if (s.iteration < 0 || s.iteration > 100000) refuse("ILC session", s.id, "iteration", std::to_string(s.iteration));
@@ -159,11 +163,12 @@ void validate_history_records(const storage::AxisHistory& h, const InputLimits& 
   }
   for (const auto& jh : h.jobs) {
     const auto& j = jh.job;
-    if (!known_job_kind(j.kind)) refuse("job", j.id, "kind", "'" + j.kind.substr(0, 60) + "' is not a job kind of this fftune");
+    const std::optional<Json> params_schema = closed_params_schema(j.kind);
+    if (!params_schema) refuse("job", j.id, "kind", "'" + j.kind.substr(0, 60) + "' is not a job kind of this fftune");
     one_of(j.status, kJobStatuses, "job", j.id, "status");
     if (!(j.progress >= 0.0 && j.progress <= 1.0)) refuse("job", j.id, "progress", "must lie in [0, 1]");
     const Json params = document(j.params_json, kMaxDocumentBytes, false, "job", j.id, "params_json");
-    if (const auto unknown = first_unknown_field(params, closed_params_schema(j.kind), "params", /*stored=*/true)) {
+    if (const auto unknown = first_unknown_field(params, *params_schema, "params", /*stored=*/true)) {
       refuse("job", j.id, unknown->path, "is not a field of a " + j.kind + " job");
     }
     if (!j.result_json.empty()) (void)document(j.result_json, kMaxDocumentBytes, false, "job", j.id, "result_json");
