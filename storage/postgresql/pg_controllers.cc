@@ -20,8 +20,8 @@ std::optional<ControllerRecord> find_controller(Transaction& transaction, Id id)
 
 std::vector<ControllerEvaluationRecord> find_controller_evaluations(Transaction& transaction, Id controller_id) {
   std::vector<ControllerEvaluationRecord> evaluations;
-  for (const pqxx::row& row :
-       transaction.exec_params(std::string("SELECT ") + kEvaluationColumns + " " + pg_sql(sql::kEvaluationsOfController), controller_id)) {
+  static const std::string select = std::string("SELECT ") + kEvaluationColumns + " " + pg_sql(sql::kEvaluationsOfController);
+  for (const pqxx::row& row : transaction.exec_params(select, controller_id)) {
     evaluations.push_back(read_evaluation(row));
   }
   return evaluations;
@@ -47,8 +47,9 @@ ControllerRecord PostgresRepository::create_controller(const NewController& cont
     require_row(transaction, "axes", "axis", controller.axis_id, "controller");
     if (controller.job_id) require_row(transaction, "jobs", "job", *controller.job_id, "controller");
     record.stamp = Stamp{clock_(), controller.created_by};
+    static const std::string insert = sql::insert_returning_id(sql::kInsertController, sql::Dialect::kPostgres);
     const Id id = returned_id(transaction.exec_params(
-        sql::insert_returning_id(sql::kInsertController, sql::Dialect::kPostgres),
+        insert,
         record.axis_id, record.kind, record.name, float8_text(record.sample_time_s), record.definition_json,
         record.provenance_json, nullable_int8(record.job_id), nullable_float8(record.fit_error),
         record.stamp.created_at, record.stamp.created_by));
@@ -72,7 +73,7 @@ Page<ControllerRecord> PostgresRepository::list_controllers(const ControllerQuer
   add_stamp_filter(filter, query.stamp);
   return read("list controllers", [&](Transaction& transaction) {
     return list_page<ControllerRecord>(transaction, "controllers", kControllerColumns, filter, query.limit,
-                                       query.offset, read_controller, sql::controller_order(query.order, kNewestFirst));
+                                       query.offset, read_controller, sql::controller_order(query.order));
   });
 }
 
@@ -110,11 +111,13 @@ ControllerEvaluationRecord PostgresRepository::add_controller_evaluation(const N
     if (record.trial_id) require_row(transaction, "trials", "trial", *record.trial_id, "evaluation");
     if (record.job_id) require_row(transaction, "jobs", "job", *record.job_id, "evaluation");
     record.created_at = clock_();
+    static const std::string insert = sql::insert_returning_id(sql::kInsertEvaluation, sql::Dialect::kPostgres);
+    static const std::string update = pg_sql(sql::kUpdateEvaluatedRms);
     const Id id = returned_id(transaction.exec_params(
-        sql::insert_returning_id(sql::kInsertEvaluation, sql::Dialect::kPostgres),
+        insert,
         record.controller_id, record.reference_id, nullable_int8(record.trial_id), nullable_int8(record.job_id),
         float8_text(record.rms), float8_text(record.max_abs), record.metrics_json, record.created_at));
-    transaction.exec_params(pg_sql(sql::kUpdateEvaluatedRms), float8_text(record.rms), record.controller_id);
+    transaction.exec_params(update, float8_text(record.rms), record.controller_id);
     return id;
   });
   return record;
@@ -130,8 +133,8 @@ std::vector<ControllerEvaluationRecord> PostgresRepository::list_axis_evaluation
   require_evaluation_limit(limit);
   return read("list axis evaluations", [axis_id, limit](Transaction& transaction) {
     std::vector<ControllerEvaluationRecord> evaluations;
-    for (const pqxx::row& row :
-         transaction.exec_params(std::string("SELECT ") + kEvaluationColumns + " " + pg_sql(sql::kEvaluationsOfAxis), axis_id, limit)) {
+    static const std::string select = std::string("SELECT ") + kEvaluationColumns + " " + pg_sql(sql::kEvaluationsOfAxis);
+    for (const pqxx::row& row : transaction.exec_params(select, axis_id, limit)) {
       evaluations.push_back(read_evaluation(row));
     }
     return evaluations;

@@ -105,8 +105,7 @@ inline void add_stamp_filter(Filter& filter, const StampFilter& stamp) {
   if (stamp.created_before) filter.add("created_at", "<", *stamp.created_before);
 }
 
-/// The default order of a list: newest first.
-inline constexpr const char* kNewestFirst = "id DESC";
+using sql::kNewestFirst;
 
 /// A result row as the shared readers of storage/sql/ read it (each column checked as int8,
 /// float8 … check it: StorageError(kCorrupt) naming the column).
@@ -119,7 +118,8 @@ struct PgRow {
   std::optional<double> optional_real(int column) const { return optional_float8(row[column]); }
 };
 
-/// A storage/sql statement with PostgreSQL's placeholders ($1, $2, …).
+/// A storage/sql statement with PostgreSQL's placeholders ($1, $2, …). The shared statements are
+/// constants: callers keep the result in a function-local static, not rewriting it per call.
 inline std::string pg_sql(const char* statement) { return sql::placeholders(statement, sql::Dialect::kPostgres); }
 
 /// "SELECT count(*) FROM table<filter>" and "SELECT columns FROM table<filter> ORDER BY order_by

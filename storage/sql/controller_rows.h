@@ -6,6 +6,7 @@
 /// with int64, real, text, optional_int64 and optional_real by column index.
 #include "storage/records.h"
 #include "storage/repository.h"
+#include "storage/sql/dialect.h"
 
 namespace fftune::storage::sql {
 
@@ -73,8 +74,8 @@ ControllerEvaluationRecord read_evaluation(const Row& row) {
 }
 
 /// ORDER BY of list_controllers (constants). "x IS NULL" sorts the rows without a value last
-/// (false < true in both); id DESC breaks ties so that pages never overlap. kNewest: `newest`.
-inline const char* controller_order(ControllerOrder order, const char* newest) {
+/// (false < true in both); id DESC breaks ties so that pages never overlap.
+inline const char* controller_order(ControllerOrder order) {
   switch (order) {
     case ControllerOrder::kFitError:
       return "fit_error IS NULL, fit_error, id DESC";
@@ -83,7 +84,7 @@ inline const char* controller_order(ControllerOrder order, const char* newest) {
     case ControllerOrder::kNewest:
       break;
   }
-  return newest;
+  return kNewestFirst;
 }
 
 }  // namespace fftune::storage::sql

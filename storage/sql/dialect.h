@@ -11,6 +11,9 @@ namespace fftune::storage::sql {
 
 enum class Dialect { kSqlite, kPostgres };
 
+/// The default order of a list: newest first (both backends).
+inline constexpr const char* kNewestFirst = "id DESC";
+
 /// `statement` with its "?" placeholders as `dialect` writes them. The shared statements hold no
 /// "?" other than placeholders (no string literal with one); a statement with one is refused.
 /// @throws std::logic_error for a "?" inside a quoted literal.

@@ -54,7 +54,7 @@ ControllerRecord SqliteRepository::create_controller(const NewController& contro
     if (controller.job_id) require_row(connection, "jobs", "job", *controller.job_id, "controller");
     record.stamp = Stamp{clock_(), controller.created_by};
     {
-      auto insert = connection.prepare(sqlite_sql(sql::kInsertController));
+      auto insert = connection.prepare(sql::kInsertController);
       insert->bind_int64(1, record.axis_id);
       insert->bind_text(2, record.kind);
       insert->bind_text(3, record.name);
@@ -86,7 +86,7 @@ Page<ControllerRecord> SqliteRepository::list_controllers(const ControllerQuery&
   add_stamp_filter(filter, query.stamp);
   return read([&](Connection& connection) {
     return list_page<ControllerRecord>(connection, "controllers", kControllerColumns, filter, query.limit,
-                                       query.offset, read_controller, sql::controller_order(query.order, kNewestFirst));
+                                       query.offset, read_controller, sql::controller_order(query.order));
   });
 }
 
@@ -120,7 +120,7 @@ ControllerEvaluationRecord SqliteRepository::add_controller_evaluation(const New
     if (record.job_id) require_row(connection, "jobs", "job", *record.job_id, "evaluation");
     record.created_at = clock_();
     {
-      auto insert = connection.prepare(sqlite_sql(sql::kInsertEvaluation));
+      auto insert = connection.prepare(sql::kInsertEvaluation);
       insert->bind_int64(1, record.controller_id);
       insert->bind_int64(2, record.reference_id);
       insert->bind_optional_int64(3, record.trial_id);
@@ -133,7 +133,7 @@ ControllerEvaluationRecord SqliteRepository::add_controller_evaluation(const New
     }
     const Id id = connection.last_insert_rowid();
     // The newest evaluation is this one: its rms becomes the controller's.
-    auto update = connection.prepare(sqlite_sql(sql::kUpdateEvaluatedRms));
+    auto update = connection.prepare(sql::kUpdateEvaluatedRms);
     update->bind_double(1, record.rms);
     update->bind_int64(2, record.controller_id);
     update->run();

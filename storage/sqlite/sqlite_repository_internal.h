@@ -69,8 +69,7 @@ inline void add_stamp_filter(Filter& filter, const StampFilter& stamp) {
   if (stamp.created_before) filter.add("created_at < ?", *stamp.created_before);
 }
 
-/// The default order of a list: newest first.
-inline constexpr const char* kNewestFirst = "id DESC";
+using sql::kNewestFirst;
 
 /// A result row as the shared readers of storage/sql/ read it.
 struct StatementRow {
@@ -81,9 +80,6 @@ struct StatementRow {
   std::optional<std::int64_t> optional_int64(int column) const { return statement.column_optional_int64(column); }
   std::optional<double> optional_real(int column) const { return statement.column_optional_double(column); }
 };
-
-/// A storage/sql statement with SQLite's placeholders (they are SQLite's already: "?").
-inline std::string sqlite_sql(const char* statement) { return sql::placeholders(statement, sql::Dialect::kSqlite); }
 
 /// Runs "SELECT count(*) FROM table<filter>" and "SELECT columns FROM table<filter> ORDER BY
 /// order_by LIMIT ? OFFSET ?", decoding each row with read_row(Statement&). table, columns and
