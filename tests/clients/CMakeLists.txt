@@ -1,7 +1,6 @@
 # The clients of clients/ against a real fftuned. Python: Debian's python3 (standard library
 # only), its unittest suite with the lab-loop example, and `pip install` offline into a scratch
 # directory (python3-pip, -setuptools, -wheel: fftune.sh PACKAGES).
-find_program(FFTUNE_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(FFTUNE_SYSTEM_PYTHON3)
   add_test(NAME clients.python
            COMMAND ${FFTUNE_SYSTEM_PYTHON3} -m unittest discover -s ${PROJECT_SOURCE_DIR}/clients/python/tests -v)

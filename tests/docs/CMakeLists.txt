@@ -2,7 +2,6 @@
 # and each answer the doc shows is compared with the daemon's (tests/docs/api_curl_test.py; the
 # convention is at the top of both). Debian's python3 (standard library only), bash, curl and jq
 # (fftune.sh PACKAGES); without one of them the test reports itself skipped.
-find_program(FFTUNE_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(FFTUNE_SYSTEM_PYTHON3)
   add_test(NAME docs.api_curl
            COMMAND ${FFTUNE_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/api_curl_test.py ${PROJECT_SOURCE_DIR}/docs/api.md)

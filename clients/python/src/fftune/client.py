@@ -69,8 +69,8 @@ class Client:
         return self._json("POST", path, body, query=query)
 
     def _json(self, method: str, path: str, body: Any = None, query: Optional[Mapping[str, Any]] = None,
-              timeout: Optional[float] = None) -> Dict[str, Any]:
-        _, _, raw = self.request(method, path, body, query, timeout=timeout)
+              timeout: Optional[float] = None, content_type: Optional[str] = None) -> Dict[str, Any]:
+        _, _, raw = self.request(method, path, body, query, content_type, timeout=timeout)
         return json.loads(raw.decode("utf-8")) if raw else {}
 
     # ---- axes, references, trials ---------------------------------------------------------------
@@ -115,8 +115,7 @@ class Client:
         JSON or (``csv=True``) as CSV."""
         path = "/axes/%d/trials" % axis_id
         if csv:
-            _, _, raw = self.request("POST", path, signals_to_csv(signals), {"reference_id": reference_id}, "text/csv")
-            return Trial.from_json(json.loads(raw.decode("utf-8")))
+            return Trial.from_json(self._json("POST", path, signals_to_csv(signals), {"reference_id": reference_id}, content_type="text/csv"))
         body: Dict[str, Any] = {"reference_id": reference_id, "signals": {k: list(v) for k, v in signals.items()}}
         if applied is not None:
             body["applied"] = dict(applied)
@@ -212,7 +211,7 @@ class IlcSession:
         return self.state.status not in ("waiting_for_trial", "running")
 
     def refresh(self) -> IlcState:
-        self.state = IlcState.from_json(self.client.get("/ilc-sessions/%d" % self.id))
+        self.state = self.client.ilc_session(self.id).state
         return self.state
 
     def next_feedforward(self) -> Feedforward:
